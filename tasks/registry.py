@@ -7,6 +7,7 @@ a sweep of one task never imports the others.
 from __future__ import annotations
 
 import importlib
+import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -24,6 +25,11 @@ _MODULES: dict[str, str] = {
     "cam_identify": "tasks.cam.identify",
     "robot_design": "tasks.robot.task",
 }
+# Extra tasks (tests, plug-ins): MECHSWEEP_TASKS="name=module,name2=module2". Read from the
+# environment so that joblib worker processes see the same registry.
+for _item in filter(None, os.environ.get("MECHSWEEP_TASKS", "").split(",")):
+    _name, _, _mod = _item.partition("=")
+    _MODULES[_name.strip()] = _mod.strip()
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,3 @@
+# @package _global_
+defaults:
+  - /study@studies.demo_paper: demo_paper
