@@ -1,0 +1,314 @@
+"""Simplified hydraulic system of the seed paper, section 4 (figure 1, eqs. 4-6).
+
+Supply tank S (constant p_S) -> laminar-turbulent orifice St -> node C1, where the relief valve
+VLP drains Q_vlp to the return R and the user U absorbs Q_u (negative: backflow). The one
+implicit unknown is p_C1; Q_st and Q_vlp are explicit (eq. 1bis/2bis), and the paper's
+pseudo-dynamic form is eq. 6: C dp_C1/dt = Q_st - Q_u - Q_vlp.
+
+Cavitation: p_C1 cannot fall below the vapour pressure p_vap (a hard lower bound). When the
+requested Q_u exceeds what St passes at p_C1 = p_vap, the node rests at p_vap and the case
+reports the flow actually delivered (Q_u_delivered < Q_u) and ``cavitating = True``.
+
+Solvers (``solver`` field): ``pseudo_dynamic`` (paper, explicit Euler of eq. 6),
+``pseudo_transient`` (SER pseudo-transient continuation), ``newton_hybr`` / ``newton_lm``
+(scipy.optimize.root). ``run_batch`` solves many cases as one numpy array.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Literal
+
+import numpy as np
+from pydantic import model_validator
+from scipy.optimize import brentq
+
+from tasks.hydraulics.elements import laminar_turbulent, relief_valve
+from tasks.hydraulics.newton import solve_root
+from tasks.hydraulics.pseudo_dynamic import solve_pseudo_dynamic
+from tasks.hydraulics.pseudo_transient import solve_pseudo_transient
+from tasks.params import P, Params
+from tasks.registry import TaskSpec
+from tasks.result import CaseResult, RunContext, Series
+
+Solver = Literal["pseudo_dynamic", "pseudo_transient", "newton_hybr", "newton_lm"]
+
+# Paper operating points used by the calibration (section 4, figures 3 and 6).
+PAPER_P_C1_AT_QU0 = 23.0e6      # Pa, fig. 3: p_C1 "about 23 MPa" at Q_u = 0
+PAPER_Q_ST_AT_QU0 = 1.4e-3      # m^3/s, fig. 3: Q_st "about 1.4 l/s" at Q_u = 0
+PAPER_Q_U_CAV_LIMIT = 5.95e-3   # m^3/s, fig. 6: cavitation limit
+P_C1_LIMIT = 1.0e9              # Pa, |p_C1| beyond this is divergence
+
+
+class ReliefParams(Params):
+    """Simplified hydraulic system of figure 1 (paper section 4) and its solver settings."""
+
+    p_S: float = P(30.0e6, "Pa", "supply tank pressure (paper sec. 4)", gt=0, le=1e8)
+    p_R: float = P(1.0e5, "Pa", "return pressure, absolute (chosen: atmospheric tank)",
+                   ge=0, le=1e7)
+    p_vap: float = P(1.0e3, "Pa", "vapour pressure of the oil, absolute (chosen: mineral oil "
+                     "< 1 kPa); hard lower bound of p_C1", ge=0, le=1e6)
+    p_set: float = P(20.0e6, "Pa", "VLP calibration (cracking) pressure p* (paper sec. 4); "
+                     "preload FRV0 = A_vlp (p_set - p_R)", gt=0, le=1e8)
+    Q_u: float = P(0.0, "m^3/s", "user flow, + absorbed, - backflow (paper sec. 4, figs 3-10)",
+                   ge=-0.02, le=0.02)
+    RL_st: float = P(4.98712e9, "kg/s/m^4", "St linear resistance; calibrated to Q_st = 1.4 "
+                     "l/s at p_C1 = 23 MPa (fig. 3) and cavitation at Q_u = 5.95 l/s (fig. 6)",
+                     gt=0, le=1e13)
+    RQ_st: float = P(9.19753e9, "kg/m^7", "St quadratic resistance; calibrated with RL_st "
+                     "(same two paper points)", ge=0, le=1e16)
+    A_vlp: float = P(5.02655e-5, "m^2", "VLP poppet area (chosen: 8 mm poppet)", gt=0, le=1e-2)
+    KRV: float = P(4.79144e5, "N/m", "VLP spring stiffness; calibrated so the VLP passes "
+                   "1.4 l/s at 23 MPa (fig. 3, Q_u = 0)", gt=0, le=1e9)
+    XRVM: float = P(5.0e-4, "m", "VLP maximum poppet travel (chosen: saturates at 24.8 MPa "
+                    "so a -3 l/s backflow reverses Q_st, figs 9-10)", gt=0, le=0.1)
+    Cd_vlp: float = P(0.61, "1", "VLP efflux coefficient (chosen: sharp-edged orifice)",
+                      gt=0, le=1)
+    Phi_vlp: float = P(0.01, "m", "VLP orifice diameter (chosen: 10 mm seat)", gt=0, le=1)
+    rho: float = P(850.0, "kg/m^3", "oil density (chosen: mineral hydraulic oil)", gt=0,
+                   le=2000)
+    solver: Solver = P("pseudo_dynamic", "", "stationary solver: paper's explicit method, SER "
+                       "pseudo-transient, or scipy.optimize.root hybr/lm")
+    C_C1: float = P(1.0e-12, "m^3/Pa", "fictitious capacity C of eq. 6 (chosen: V/beta = "
+                    "1.5 l / 1.5 GPa); explicit step stable iff dt L / C < 2", gt=0, le=1e-6)
+    dt: float = P(1.0e-3, "s", "pseudo-time step of the explicit method (chosen: dt L/C ~ 0.74,"
+                  " monotone)", gt=0, le=10)
+    dt_max: float = P(1.0e3, "s", "largest SER pseudo-time step (pseudo_transient)", gt=0,
+                      le=1e12)
+    p_C1_0: float = P(1.0e5, "Pa", "initial p_C1 (paper: the return pressure)", ge=0, le=1e8)
+    ftol: float = P(1.0e-11, "m^3/s", "convergence: |Q_st - Q_u - Q_vlp| below this", gt=0,
+                    le=1e-3)
+    max_steps: int = P(20000, "1", "step budget (explicit steps, PTC steps, root fevals)",
+                       ge=1, le=10_000_000)
+
+    @model_validator(mode="after")
+    def _pressures_ordered(self) -> ReliefParams:
+        if not self.p_vap < self.p_R < self.p_set:
+            raise ValueError(f"need p_vap < p_R < p_set, got p_vap={self.p_vap}, "
+                             f"p_R={self.p_R}, p_set={self.p_set}")
+        if not self.p_R < self.p_S:
+            raise ValueError(f"need p_R < p_S, got p_R={self.p_R}, p_S={self.p_S}")
+        return self
+
+    @property
+    def FRV0(self) -> float:
+        """VLP spring preload (N) giving cracking at p_set."""
+        return self.A_vlp * (self.p_set - self.p_R)
+
+
+def calibrate(p_S: float = 30.0e6, p_R: float = 1.0e5, p_vap: float = 1.0e3,
+              p_set: float = 20.0e6, rho: float = 850.0, Cd_vlp: float = 0.61,
+              Phi_vlp: float = 0.01, A_vlp: float = 5.02655e-5,
+              p_C1_0: float = PAPER_P_C1_AT_QU0, Q_st_0: float = PAPER_Q_ST_AT_QU0,
+              Q_cav: float = PAPER_Q_U_CAV_LIMIT) -> dict[str, float]:
+    """RL_st, RQ_st (St) and KRV (VLP) from the paper's operating points.
+
+    St: dp = RL Q + RQ Q^2 through (Q_st_0, p_S - p_C1_0) [fig. 3] and (Q_cav, p_S - p_vap)
+    [fig. 6: at the cavitation limit the VLP is shut, Q_st = Q_u, p_C1 = p_vap].
+    VLP: at Q_u = 0 it must drain Q_st_0 at p_C1_0 (open, unsaturated lift).
+    """
+    M = np.array([[Q_st_0, Q_st_0**2], [Q_cav, Q_cav**2]])
+    RL, RQ = np.linalg.solve(M, [p_S - p_C1_0, p_S - p_vap])
+    k = Cd_vlp * np.pi * Phi_vlp
+    KRV = k * A_vlp * (p_C1_0 - p_set) * np.sqrt(2.0 * (p_C1_0 - p_R) / rho) / Q_st_0
+    return {"RL_st": float(RL), "RQ_st": float(RQ), "KRV": float(KRV)}
+
+
+# ----------------------------------------------------------------------------- model
+class _Arrays:
+    """The fields of a batch of ReliefParams as (m,) arrays."""
+
+    def __init__(self, ps: Sequence[ReliefParams]) -> None:
+        for name in ReliefParams.model_fields:
+            if name != "solver":
+                setattr(self, name, np.array([getattr(p, name) for p in ps], dtype=float))
+        self.FRV0 = self.A_vlp * (self.p_set - self.p_R)
+
+    def flows(self, p_C1: np.ndarray, idx: np.ndarray | slice = slice(None)):
+        """Q_st, dQ_st/dp_C1, Q_vlp, dQ_vlp/dp_C1, XRV at p_C1 (eq. 5/6 lines 1-2)."""
+        q_st, dq_st = laminar_turbulent(self.p_S[idx] - p_C1, self.RL_st[idx], self.RQ_st[idx])
+        q_v, dq_v, xrv = relief_valve(p_C1, self.p_R[idx], self.A_vlp[idx], self.FRV0[idx],
+                                      self.KRV[idx], self.XRVM[idx], self.Cd_vlp[idx],
+                                      self.Phi_vlp[idx], self.rho[idx])
+        return q_st, -dq_st, q_v, dq_v, xrv
+
+    def model(self, x: np.ndarray, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Eq. 6: residual Q_st - Q_u - Q_vlp (m^3/s) and explicit (Q_st, Q_vlp, XRV)."""
+        p = x[:, 0]
+        q_st, _, q_v, _, xrv = self.flows(p, idx)
+        return (q_st - self.Q_u[idx] - q_v)[:, None], np.stack([q_st, q_v, xrv], axis=1)
+
+    def jac(self, x: np.ndarray, idx: np.ndarray) -> np.ndarray:
+        """d(residual)/dp_C1, shape (m_a, 1, 1)."""
+        _, dq_st, _, dq_v, _ = self.flows(x[:, 0], idx)
+        return (dq_st - dq_v)[:, None, None]
+
+    def lipschitz(self) -> np.ndarray:
+        """Upper bound L of |d(residual)/dp_C1| over all p_C1 (m^3/s/Pa).
+
+        |dQ_st/dp| <= 1/RL (at dp = 0); dQ_vlp/dp grows with p on the regulating range and
+        falls after saturation, so its maximum is just below the saturation pressure.
+        """
+        p_sat = self.p_R + (self.FRV0 + self.KRV * self.XRVM) / self.A_vlp
+        k = self.Cd_vlp * np.pi * self.Phi_vlp
+        d = p_sat - self.p_R
+        dq_v = k * (self.A_vlp / self.KRV * np.sqrt(2 * d / self.rho)
+                    + self.XRVM / np.sqrt(2 * self.rho * d))
+        return 1.0 / self.RL_st + dq_v
+
+
+def stability_ratio(p: ReliefParams) -> float:
+    """dt L / C_C1: explicit pseudo-dynamic step is stable below 2, monotone below 1."""
+    a = _Arrays([p])
+    return float(p.dt * a.lipschitz()[0] / p.C_C1)
+
+
+def reference_brentq(p: ReliefParams, xtol: float = 1e-6) -> float:
+    """Independent stationary p_C1 (Pa): brentq on the reduced scalar equation of eq. 5.
+
+    r(p) = Q_st(p) - Q_u - Q_vlp(p) is strictly decreasing; if r(p_vap) < 0 the node
+    cavitates and the answer is p_vap.
+    """
+    a = _Arrays([p])
+
+    def r(x: float) -> float:
+        q_st, _, q_v, _, _ = a.flows(np.array([x]))
+        return float(q_st[0] - p.Q_u - q_v[0])
+
+    if r(p.p_vap) <= 0.0:
+        return p.p_vap
+    hi = max(p.p_S, p.p_set) * 2.0
+    while r(hi) > 0.0:
+        hi *= 2.0
+    return float(brentq(r, p.p_vap, hi, xtol=xtol, rtol=4 * np.finfo(float).eps, maxiter=500))
+
+
+# ----------------------------------------------------------------------------- results
+def _case_result(p: ReliefParams, a: _Arrays, j: int, status_raw: str, p_C1: float,
+                 steps: int, nfev: int, t_hist: np.ndarray, x_hist: np.ndarray,
+                 y_hist: np.ndarray, axis: str, extra_msg: str = "") -> CaseResult:
+    """Build the CaseResult of case j of a batch from its stationary p_C1 and its history."""
+    q_st, _, q_v, _, xrv = a.flows(np.array([p_C1]), slice(j, j + 1))
+    q_st, q_v, xrv = float(q_st[0]) + 0.0, float(q_v[0]) + 0.0, float(xrv[0]) + 0.0
+    imbalance = q_st - p.Q_u - q_v
+    cavitating = bool(p_C1 <= p.p_vap and imbalance < 0.0)
+    delivered = q_st - q_v if cavitating else p.Q_u
+    residual = 0.0 if cavitating else abs(imbalance)
+    ratio = float(p.dt * a.lipschitz()[j] / p.C_C1)
+    if status_raw == "converged":
+        status, msg = "ok", f"{p.solver}: converged in {steps} steps, {nfev} evaluations"
+        if cavitating:
+            msg += (f"; cavitation: p_C1 held at p_vap, delivers Q_u = {delivered:.6g} m^3/s "
+                    f"of the {p.Q_u:.6g} requested")
+    else:
+        status = "not_converged"
+        msg = f"{p.solver}: {status_raw} after {steps} steps, {nfev} evaluations"
+        if p.solver == "pseudo_dynamic" and ratio >= 2.0:
+            msg += (f"; explicit step unstable: dt*L/C_C1 = {ratio:.3g} >= 2 "
+                    f"(reduce dt or raise C_C1)")
+        residual = abs(imbalance) if np.isfinite(imbalance) else float("nan")
+    if extra_msg:
+        msg += f"; {extra_msg}"
+    res = CaseResult(status=status, message=msg, iterations=int(steps), nfev=int(nfev),
+                     residual=residual)
+    res.add("solver", p.solver, "")
+    res.add("p_C1", p_C1, "Pa")
+    res.add("Q_st", q_st, "m^3/s")
+    res.add("Q_vlp", q_v, "m^3/s")
+    res.add("X_rv", xrv, "m")
+    res.add("Q_u_delivered", delivered, "m^3/s")
+    res.add("Q_u_deficit", p.Q_u - delivered, "m^3/s")
+    res.add("cavitating", cavitating, "")
+    res.add("vlp_open", bool(xrv > 0.0), "")
+    res.add("st_reversed", bool(q_st < 0.0), "")
+    res.add("p_C1_above_p_S", bool(p_C1 > p.p_S), "")
+    res.add("flow_imbalance", imbalance, "m^3/s")
+    res.add("FRV0", p.FRV0, "N")
+    res.add("stability_ratio", ratio, "1")
+    res.add("pseudo_time", float(t_hist[-1]) if t_hist.size else 0.0, "s")
+    if x_hist.size:
+        res.series["pressure/p_C1"] = Series(x=t_hist, values=x_hist[:, 0], unit="Pa",
+                                             axis=axis)
+        res.series["flow"] = Series(x=t_hist, values=y_hist[:, :2], unit="m^3/s", axis=axis,
+                                    labels=("Q_st", "Q_vlp"))
+    return res
+
+
+def _solve_explicit(ps: Sequence[ReliefParams], a: _Arrays, pseudo_transient: bool
+                    ) -> list[CaseResult]:
+    m = len(ps)
+    x0 = a.p_C1_0[:, None]
+    common = dict(ftol=a.ftol[:, None], max_steps=a.max_steps.astype(np.int64),
+                  lower=a.p_vap[:, None], x_limit=P_C1_LIMIT, record=True)
+    if pseudo_transient:
+        sol = solve_pseudo_transient(a.model, a.jac, x0, a.C_C1[:, None], a.dt,
+                                     dt_max=a.dt_max, **common)
+    else:
+        sol = solve_pseudo_dynamic(a.model, x0, a.C_C1[:, None], a.dt, **common)
+    hist = sol.history.split(m)  # type: ignore[union-attr]
+    out = []
+    for j, p in enumerate(ps):
+        t, xh, yh = hist[j]
+        out.append(_case_result(p, a, j, str(sol.status[j]), float(sol.x[j, 0]),
+                                int(sol.steps[j]), int(sol.nfev[j]), t, xh, yh, "t"))
+    return out
+
+
+def _solve_newton(p: ReliefParams) -> CaseResult:
+    a = _Arrays([p])
+    idx = np.array([0])
+
+    def fun(x: np.ndarray) -> np.ndarray:
+        return a.model(x[None, :], idx)[0][0]
+
+    def jac(x: np.ndarray) -> np.ndarray:
+        return a.jac(x[None, :], idx)[0]
+
+    method = p.solver.removeprefix("newton_")
+    sol = solve_root(fun, jac, np.array([p.p_C1_0]), np.array([p.p_S]), np.array([1e-3]),
+                     method, maxfev=p.max_steps)
+    p_C1 = float(sol.x[0])
+    extra = ""
+    if p_C1 < p.p_vap:  # unconstrained root below the bound: the node cavitates (r decreasing)
+        extra = f"unconstrained root {p_C1:.6g} Pa < p_vap, clamped"
+        p_C1 = p.p_vap
+    imb = float(fun(np.array([p_C1]))[0])
+    good = sol.success and (abs(imb) <= p.ftol or (p_C1 <= p.p_vap and imb < 0))
+    xs = sol.xs[:, 0]
+    ys = np.stack(a.flows(xs, np.zeros(xs.size, dtype=int))[::2][:2], axis=1) if xs.size \
+        else np.zeros((0, 2))
+    t = np.arange(xs.size, dtype=float)
+    if not good:
+        extra = (extra + "; " if extra else "") + f"scipy: {sol.message}"
+    return _case_result(p, a, 0, "converged" if good else "failed_root", p_C1, sol.iterations,
+                        sol.nfev, t, xs[:, None], ys, "iteration", extra)
+
+
+def run(p: ReliefParams, ctx: RunContext = RunContext()) -> CaseResult:
+    """Stationary state of the simplified system for one case (see module doc)."""
+    return run_batch([p], ctx)[0]
+
+
+def run_batch(ps: Sequence[ReliefParams], ctx: RunContext = RunContext()) -> list[CaseResult]:
+    """Solve many cases; pseudo_dynamic/pseudo_transient cases as one vectorised array each.
+
+    Cases may differ in any field; per-case convergence masks keep the results identical to
+    one-case runs. Newton cases are solved one by one (scipy.optimize.root is scalar).
+    """
+    out: list[CaseResult | None] = [None] * len(ps)
+    for solver in ("pseudo_dynamic", "pseudo_transient"):
+        idx = [i for i, p in enumerate(ps) if p.solver == solver]
+        if idx:
+            group = [ps[i] for i in idx]
+            for i, r in zip(idx, _solve_explicit(group, _Arrays(group),
+                                                 solver == "pseudo_transient"), strict=True):
+                out[i] = r
+    for i, p in enumerate(ps):
+        if out[i] is None:
+            out[i] = _solve_newton(p)
+    return out  # type: ignore[return-value]
+
+
+TASK = TaskSpec(name="hydraulic_relief", version="1", params=ReliefParams, run=run,
+                run_batch=run_batch,
+                doc="Simplified hydraulic system (seed paper sec. 4): St orifice, VLP, user")
