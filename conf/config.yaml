@@ -12,6 +12,8 @@ resume: true            # skip cases whose case_id is already stored
 force: false            # recompute (and re-store) every case
 progress: true          # tqdm progress bar on stderr
 fail_on: [failed]       # statuses that make the exit code non-zero
+flush_every: 200        # store a Parquet part after this many finished cases ...
+flush_seconds: 10.0     # ... or after this many seconds (s), whichever comes first
 
 # Single-task mode (task=...): explicit cases and a crossed grid over the task's fields.
 cases: []               # e.g. [{label: a, Q_u: 0.0}]

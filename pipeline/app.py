@@ -57,6 +57,8 @@ def options_from_config(cfg: dict[str, Any]) -> ExecOptions:
     return ExecOptions(
         **par, record=bool(cfg.get("record", True)), resume=bool(cfg.get("resume", True)),
         force=bool(cfg.get("force", False)), progress=bool(cfg.get("progress", True)),
+        flush_every=int(cfg.get("flush_every", 200)),
+        flush_seconds=float(cfg.get("flush_seconds", 10.0)),
         results_root=out / "results", recordings_root=out / "recordings",
     ).checked()
 

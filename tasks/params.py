@@ -89,7 +89,7 @@ class Params(BaseModel):
             close = difflib.get_close_matches(k, list(cls.model_fields), n=1)
             hint = f"; did you mean {close[0]!r}?" if close else ""
             raise ParamError(
-                f"unknown field {prefix}{k!r} for {cls.__name__}{hint} "
+                f"unknown field '{prefix}{k}' for {cls.__name__}{hint} "
                 f"(known: {', '.join(cls.model_fields)})"
             )
         try:

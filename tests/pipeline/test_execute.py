@@ -1,0 +1,113 @@
+"""Execution: failures recorded, resume/force, parallel == sequential, vectorised == per case."""
+
+from dataclasses import replace
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from pipeline.execute import ExecOptions, execute
+from pipeline.record import read_recording, recording_path
+from pipeline.store import load_results, read_metadata, stored_case_ids
+from pipeline.sweep import Study, expand
+from tests.pipeline.demo_task import run
+
+
+def _opts(out, **kw):
+    return ExecOptions(results_root=out / "results", recordings_root=out / "recordings",
+                       progress=False, **kw)
+
+
+def _cases(**grid):
+    return expand(Study("s", "demo", cases=[{"label": "boom", "mode": "raise"},
+                                            {"label": "slow", "mode": "not_converged"}],
+                        grid=grid or {"x": {"start": -2.0, "stop": 2.0, "num": 9}}))
+
+
+def test_failure_is_recorded_and_sweep_goes_on(out):
+    cases = _cases()
+    s = execute(cases, _opts(out, backend="sequential"))
+    assert s.counts["failed"] == 1 and s.counts["not_converged"] == 1 and s.counts["ok"] == 9
+    df = load_results("demo", out / "results")
+    assert len(df) == len(cases)
+    boom = df[df.label == "boom"].iloc[0]
+    assert boom.status == "failed" and "RuntimeError: demo failure on purpose" in boom.message
+    assert pd.isna(boom.y)
+    ok = df[df.status == "ok"]
+    np.testing.assert_allclose(ok.y, ok.a * ok.x**2)
+
+
+def test_resume_skips_and_force_recomputes(out):
+    cases = _cases()
+    execute(cases[:5], _opts(out, backend="sequential"))
+    s = execute(cases, _opts(out, backend="sequential"))
+    assert s.skipped == 5 and s.n_run == len(cases) - 5
+    s = execute(cases, _opts(out, backend="sequential"))
+    assert s.n_run == 0 and s.skipped == len(cases)
+    s = execute(cases, _opts(out, backend="sequential", force=True))
+    assert s.n_run == len(cases)
+    assert len(load_results("demo", out / "results")) == len(cases)
+    assert len(load_results("demo", out / "results", latest=False)) == 2 * len(cases)
+
+
+@pytest.mark.parametrize("backend", ["loky", "threading"])
+def test_parallel_equals_sequential(out, backend):
+    cases = _cases()
+    execute(cases, _opts(out / "seq", backend="sequential"))
+    execute(cases, _opts(out / "par", backend=backend, n_jobs=2, flush_every=3))
+    cols = ["case_id", "status", "y", "residual", "x", "a"]
+    a = load_results("demo", out / "seq" / "results")[cols].sort_values("case_id")
+    b = load_results("demo", out / "par" / "results")[cols].sort_values("case_id")
+    pd.testing.assert_frame_equal(a.reset_index(drop=True), b.reset_index(drop=True))
+    assert len(list((out / "par" / "results" / "demo").glob("part-*.parquet"))) > 1
+
+
+def test_vectorized_mode_same_rows(out):
+    cases = _cases()
+    execute(cases, _opts(out / "a", backend="sequential"))
+    execute(cases, _opts(out / "b", backend="sequential", mode="vectorized", batch_cases=4))
+    cols = ["case_id", "status", "y"]
+    a = load_results("demo", out / "a" / "results")[cols].sort_values("case_id")
+    b = load_results("demo", out / "b" / "results")[cols].sort_values("case_id")
+    pd.testing.assert_frame_equal(a.reset_index(drop=True), b.reset_index(drop=True))
+
+
+def test_schema_metadata_units_roles_provenance(out):
+    execute(_cases(x=[1.0]), _opts(out, backend="sequential"))
+    meta = read_metadata("demo", out / "results")[0]
+    assert meta["units"]["x"] == "m" and meta["units"]["y"] == "m"
+    assert meta["units"]["wall_time_s"] == "s"
+    assert meta["roles"]["x"] == "param" and meta["roles"]["y"] == "output"
+    assert meta["roles"]["status"] == "meta"
+    assert {"code_version", "numpy_version", "scipy_version", "host"} <= set(meta["provenance"])
+    df = load_results("demo", out / "results")
+    assert df.attrs["units"]["y"] == "m"
+
+
+def test_recording_roundtrip(out):
+    cases = _cases(x=[1.5])
+    execute(cases, _opts(out, backend="sequential"))
+    case = [c for c in cases if c.label == "x=1.5"][0]
+    rec = read_recording(recording_path("demo", case.case_id, out / "recordings"))
+    res = run(case.params)
+    for name, s in res.series.items():
+        got = rec[name]
+        np.testing.assert_allclose(got["values"], s.values, rtol=1e-6)  # Points3D are float32
+        np.testing.assert_allclose(got[s.axis], s.x, atol=1e-9)
+
+
+def test_record_off_writes_no_recordings(out):
+    execute(_cases(x=[1.0]), _opts(out, backend="sequential", record=False))
+    assert not list((out / "recordings").rglob("*.rrd"))
+    assert stored_case_ids("demo", out / "results")
+
+
+def test_bad_options_rejected(out):
+    with pytest.raises(ValueError, match="parallel.backend"):
+        _opts(out, backend="slurm").checked()
+    with pytest.raises(ValueError, match="parallel.n_jobs"):
+        _opts(out, n_jobs=0).checked()
+    with pytest.raises(ValueError, match="parallel.mode"):
+        replace(_opts(out), mode="gpu").checked()
+
+
