@@ -211,7 +211,6 @@ def _case_result(p: ReliefParams, a: _Arrays, j: int, status_raw: str, p_C1: flo
         msg += f"; {extra_msg}"
     res = CaseResult(status=status, message=msg, iterations=int(steps), nfev=int(nfev),
                      residual=residual)
-    res.add("solver", p.solver, "")
     res.add("p_C1", p_C1, "Pa")
     res.add("Q_st", q_st, "m^3/s")
     res.add("Q_vlp", q_v, "m^3/s")
