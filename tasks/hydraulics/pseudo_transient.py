@@ -138,8 +138,9 @@ def solve_pseudo_transient(
             ok = ~reject
             t[acc] += dt[acc]
             # SER: dt_{k+1} = dt_k ||f_k|| / ||f_{k+1}||, capped at dt_max
-            ratio = residual[acc] / np.maximum(rn[ok], 1e-300)
-            dt[acc] = np.minimum(dt[acc] * ratio, dt_max[acc])
+            with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+                grown = dt[acc] * (residual[acc] / rn[ok])
+            dt[acc] = np.where(np.isnan(grown), dt_max[acc], np.minimum(grown, dt_max[acc]))
             x[acc], f[acc], y[acc], residual[acc] = xn[ok], fn[ok], yn[ok], rn[ok]
             if history is not None:
                 history.append(acc, t[acc], xn[ok], yn[ok])

@@ -184,17 +184,31 @@ def reference_brentq(p: ReliefParams, xtol: float = 1e-6) -> float:
 
 
 # ----------------------------------------------------------------------------- results
-def _case_result(p: ReliefParams, a: _Arrays, j: int, status_raw: str, p_C1: float,
-                 steps: int, nfev: int, t_hist: np.ndarray, x_hist: np.ndarray,
-                 y_hist: np.ndarray, axis: str, extra_msg: str = "") -> CaseResult:
-    """Build the CaseResult of case j of a batch from its stationary p_C1 and its history."""
-    q_st, _, q_v, _, xrv = a.flows(np.array([p_C1]), slice(j, j + 1))
-    q_st, q_v, xrv = float(q_st[0]) + 0.0, float(q_v[0]) + 0.0, float(xrv[0]) + 0.0
-    imbalance = q_st - p.Q_u - q_v
+def _case_results(ps: Sequence[ReliefParams], a: _Arrays, status_raw: Sequence[str],
+                  p_C1: np.ndarray, steps: np.ndarray, nfev: np.ndarray,
+                  hist: Sequence[tuple[np.ndarray, np.ndarray, np.ndarray]], axis: str,
+                  extra: Sequence[str] | None = None) -> list[CaseResult]:
+    """CaseResults of a batch from the stationary p_C1 (m,) and the per-case histories."""
+    q_st, _, q_v, _, xrv = a.flows(p_C1)
+    imbalance = q_st - a.Q_u - q_v
+    ratio = a.dt * a.lipschitz() / a.C_C1
+    out = []
+    for j, p in enumerate(ps):
+        out.append(_one_result(p, status_raw[j], float(p_C1[j]), float(q_st[j]) + 0.0,
+                               float(q_v[j]) + 0.0, float(xrv[j]) + 0.0, float(imbalance[j]),
+                               float(ratio[j]), int(steps[j]), int(nfev[j]), hist[j], axis,
+                               extra[j] if extra else ""))
+    return out
+
+
+def _one_result(p: ReliefParams, status_raw: str, p_C1: float, q_st: float, q_v: float,
+                xrv: float, imbalance: float, ratio: float, steps: int, nfev: int,
+                hist: tuple[np.ndarray, np.ndarray, np.ndarray], axis: str,
+                extra_msg: str) -> CaseResult:
+    t_hist, x_hist, y_hist = hist
     cavitating = bool(p_C1 <= p.p_vap and imbalance < 0.0)
     delivered = q_st - q_v if cavitating else p.Q_u
     residual = 0.0 if cavitating else abs(imbalance)
-    ratio = float(p.dt * a.lipschitz()[j] / p.C_C1)
     if status_raw == "converged":
         status, msg = "ok", f"{p.solver}: converged in {steps} steps, {nfev} evaluations"
         if cavitating:
@@ -209,7 +223,7 @@ def _case_result(p: ReliefParams, a: _Arrays, j: int, status_raw: str, p_C1: flo
         residual = abs(imbalance) if np.isfinite(imbalance) else float("nan")
     if extra_msg:
         msg += f"; {extra_msg}"
-    res = CaseResult(status=status, message=msg, iterations=int(steps), nfev=int(nfev),
+    res = CaseResult(status=status, message=msg, iterations=steps, nfev=nfev,
                      residual=residual)
     res.add("p_C1", p_C1, "Pa")
     res.add("Q_st", q_st, "m^3/s")
@@ -245,12 +259,8 @@ def _solve_explicit(ps: Sequence[ReliefParams], a: _Arrays, pseudo_transient: bo
     else:
         sol = solve_pseudo_dynamic(a.model, x0, a.C_C1[:, None], a.dt, **common)
     hist = sol.history.split(m)  # type: ignore[union-attr]
-    out = []
-    for j, p in enumerate(ps):
-        t, xh, yh = hist[j]
-        out.append(_case_result(p, a, j, str(sol.status[j]), float(sol.x[j, 0]),
-                                int(sol.steps[j]), int(sol.nfev[j]), t, xh, yh, "t"))
-    return out
+    return _case_results(ps, a, [str(s) for s in sol.status], sol.x[:, 0], sol.steps,
+                         sol.nfev, hist, "t")
 
 
 def _solve_newton(p: ReliefParams) -> CaseResult:
@@ -279,8 +289,9 @@ def _solve_newton(p: ReliefParams) -> CaseResult:
     t = np.arange(xs.size, dtype=float)
     if not good:
         extra = (extra + "; " if extra else "") + f"scipy: {sol.message}"
-    return _case_result(p, a, 0, "converged" if good else "failed_root", p_C1, sol.iterations,
-                        sol.nfev, t, xs[:, None], ys, "iteration", extra)
+    return _case_results([p], a, ["converged" if good else "failed_root"], np.array([p_C1]),
+                         np.array([sol.iterations]), np.array([sol.nfev]),
+                         [(t, xs[:, None], ys)], "iteration", [extra])[0]
 
 
 def run(p: ReliefParams, ctx: RunContext = RunContext()) -> CaseResult:
