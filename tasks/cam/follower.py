@@ -1,0 +1,225 @@
+"""Task ``cam_follower``: LARM cam test-bed model (fig. 6-7, eq. 17-18, Table II).
+
+One camshaft revolution (or ``n_revs``) at constant motor speed, starting from static
+equilibrium in the middle of the base-circle dwell, with unilateral cam-follower contact
+(jump when the contact force would turn tensile, re-contact when the gap closes). Outputs:
+follower acceleration peaks, contact force extremes, contact-loss flag and first loss, impact
+speeds, the energy balance of the run and, optionally, the contact-loss onset speed found by
+a scan plus a root find on speed.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from pydantic import model_validator
+from scipy.optimize import brentq
+
+from tasks.cam.follower_model import FollowerPhysics, Simulation, simulate
+from tasks.cam.profiles import CircularArcCam, geometry_problem
+from tasks.params import P, Params
+from tasks.registry import TaskSpec
+from tasks.result import CaseResult, RunContext, Series
+
+
+class CamFollowerParams(Params):
+    """LARM three-circular-arc cam with translating roller follower (fig. 7)."""
+
+    speed_rpm: float = P(176.0, "rpm", "camshaft speed (paper sec. 6.2: 176 rpm, 0.34 s/rev)",
+                         gt=1.0, le=2000.0)
+    m_f: float = P(0.325, "kg", "follower mass m_f (Table II)", gt=0.0, le=100.0)
+    m_r: float = P(0.040, "kg", "roller mass m_r (Table II)", ge=0.0, le=100.0)
+    m_s: float = P(0.018, "kg", "spring mass m_s (Table II)", ge=0.0, le=100.0)
+    c_rfs: float = P(10.0, "N*s/m", "internal damping of roller-follower-spring c_rfs (Table II)",
+                     ge=0.0, le=1e5)
+    k_s: float = P(235.0, "N/m", "return spring stiffness k_s (Table II)", ge=0.0, le=1e8)
+    k_c: float = P(1.0e7, "N/m", "cam-follower contact stiffness k_c (Table II)",
+                   gt=1e3, le=1e11)
+    c_c: float = P(200.0, "N*s/m", "contact damping c_c (not in Table II; chosen: damping "
+                   "ratio 0.05 of the contact mode, 2*0.05*sqrt(k_c*m))", ge=0.0, le=1e6)
+    k_T: float = P(5.0e4, "N*m/rad", "camshaft torsional stiffness k_T (Table II)",
+                   gt=1.0, le=1e10)
+    J_c: float = P(3.76e-3, "kg*m^2", "cam moment of inertia J_c (Table II)", gt=1e-7, le=1e3)
+    c_T: float = P(0.5, "N*m*s/rad", "camshaft torsional damping (not in Table II; chosen: "
+                   "damping ratio ~0.02 of the torsion mode)", ge=0.0, le=1e5)
+    spring_preload: float = P(22.0, "N", "return-spring force on the base circle, F0 = "
+                              "k_s (y_g0 - y_rfs0) in eq. 17; calibrated so that contact is "
+                              "lost above ~200 rpm (sec. 6.2)", ge=0.0, le=1e5)
+    mu_guide: float = P(0.05, "1", "friction coefficient of the follower guide; Q = mu |P "
+                        "tan(phi)| (eq. 18 reading; chosen, lubricated bushing)", ge=0.0, le=1.0)
+    friction_v_reg: float = P(1e-3, "m/s", "speed scale of the tanh regularisation of Q",
+                              gt=1e-8, le=1.0)
+    gravity: float = P(9.81, "m/s^2", "gravity along -y (follower above the cam; chosen)",
+                       ge=0.0, le=100.0)
+    base_radius: float = P(0.040, "m", "cam base-circle radius (chosen LARM-like geometry)",
+                           gt=1e-3, le=1.0)
+    lift: float = P(0.010, "m", "total follower lift h (chosen)", gt=1e-5, le=0.5)
+    nose_radius: float = P(0.015, "m", "nose-circle radius (chosen)", gt=1e-4, le=1.0)
+    flank_radius: float = P(0.100, "m", "convex flank-arc radius (chosen)", gt=1e-3, le=10.0)
+    roller_radius: float = P(0.010, "m", "roller radius (chosen)", ge=0.0, le=0.5)
+    compliant_camshaft: bool = P(True, "", "camshaft as torsional spring k_T + inertia J_c "
+                                 "(False: rigid, theta = Omega t)")
+    n_revs: int = P(1, "1", "camshaft revolutions simulated; outputs over the last one",
+                    ge=1, le=20)
+    rtol: float = P(1e-7, "1", "relative tolerance of solve_ivp (RK45)", ge=1e-12, le=1e-3)
+    sample_rate: float = P(20000.0, "Hz", "output sampling rate", ge=100.0, le=1e6)
+    find_onset: bool = P(False, "", "also locate the contact-loss onset speed (scan + brentq)")
+    onset_lo_rpm: float = P(100.0, "rpm", "onset search: lowest speed", gt=1.0, le=2000.0)
+    onset_hi_rpm: float = P(300.0, "rpm", "onset search: highest speed", gt=1.0, le=2000.0)
+    onset_scan_step_rpm: float = P(25.0, "rpm", "onset search: coarse scan step", gt=0.1,
+                                   le=500.0)
+    onset_xtol_rpm: float = P(0.5, "rpm", "onset search: brentq tolerance", gt=1e-4, le=50.0)
+
+    @model_validator(mode="after")
+    def _check(self) -> CamFollowerParams:
+        problem = geometry_problem(self.base_radius, self.lift, self.nose_radius,
+                                   self.flank_radius, self.roller_radius)
+        if problem:
+            raise ValueError(problem)
+        if self.onset_lo_rpm >= self.onset_hi_rpm:
+            raise ValueError("onset_lo_rpm must be below onset_hi_rpm")
+        return self
+
+    @property
+    def mass(self) -> float:
+        """Equivalent moving mass m_f + m_r + m_s (kg), fig. 7."""
+        return self.m_f + self.m_r + self.m_s
+
+    def cam(self) -> CircularArcCam:
+        return CircularArcCam(self.base_radius, self.lift, self.nose_radius, self.flank_radius,
+                              self.roller_radius)
+
+    def physics(self) -> FollowerPhysics:
+        return FollowerPhysics(
+            mass=self.mass, k_s=self.k_s, preload=self.spring_preload, c_rfs=self.c_rfs,
+            k_c=self.k_c, c_c=self.c_c, mu_guide=self.mu_guide, v_reg=self.friction_v_reg,
+            gravity=self.gravity, k_T=self.k_T, c_T=self.c_T, J_c=self.J_c,
+            compliant_shaft=self.compliant_camshaft, cam=self.cam())
+
+
+def omega_of(speed_rpm: float) -> float:
+    """Camshaft speed in rad/s from rpm."""
+    return speed_rpm * 2.0 * math.pi / 60.0
+
+
+def run_speed(p: CamFollowerParams, speed_rpm: float, active_only: bool = False) -> Simulation:
+    """Simulate ``p.n_revs`` revolutions at the given speed (rpm) from mid-dwell; with
+    ``active_only`` only the lift event: from 0.1 rad before the rise to 1 rad after the
+    return (the base-circle dwell starts and ends at static equilibrium)."""
+    Om = omega_of(speed_rpm)
+    if active_only:
+        psi_bf = p.cam().rise_angle
+        th0 = math.pi - psi_bf - 0.1
+        return simulate(p.physics(), Om, (2.0 * psi_bf + 1.1) / Om, theta0=th0,
+                        sample_rate=p.sample_rate, rtol=p.rtol)
+    return simulate(p.physics(), Om, p.n_revs * 2.0 * math.pi / Om, theta0=0.0,
+                    sample_rate=p.sample_rate, rtol=p.rtol)
+
+
+def last_rev(sim: Simulation, speed_rpm: float) -> np.ndarray:
+    """Mask of the samples in the last revolution."""
+    T = 60.0 / speed_rpm
+    return sim.t >= sim.t[-1] - T + 0.5 / 1e9 if sim.t.size else np.zeros(0, bool)
+
+
+def contact_margin(sim: Simulation, speed_rpm: float, k_c: float) -> float:
+    """Continuous loss indicator (N): min contact force over the last revolution (or the
+    whole run if shorter) if contact holds, else -k_c * (largest sampled gap), so the
+    onset is its zero."""
+    m = last_rev(sim, speed_rpm)
+    T0 = sim.t[-1] - 60.0 / speed_rpm
+    lost = any(t >= T0 for t in sim.loss_times)
+    if not lost:
+        return float(sim.contact_force[m].min())
+    gap = np.where(sim.in_contact[m], 0.0, sim.y[m] - sim.s[m])
+    return -max(float(k_c * gap.max()), 1e-9)
+
+
+def find_onset(p: CamFollowerParams) -> tuple[float, int, str]:
+    """First speed of contact loss in [onset_lo_rpm, onset_hi_rpm]: coarse scan upwards for
+    the first speed that loses contact, then brentq on :func:`contact_margin`; each speed
+    simulates only the lift event (``active_only``).
+    Returns (onset rpm or nan, simulations used, note)."""
+    count = 0
+
+    def g(rpm: float) -> float:
+        nonlocal count
+        count += 1
+        return contact_margin(run_speed(p, rpm, active_only=True), rpm, p.k_c)
+
+    lo = p.onset_lo_rpm
+    g_lo = g(lo)
+    if g_lo <= 0.0:
+        return lo, count, "contact already lost at onset_lo_rpm"
+    n = int(math.ceil((p.onset_hi_rpm - lo) / p.onset_scan_step_rpm))
+    for k in range(1, n + 1):
+        hi = min(lo + p.onset_scan_step_rpm, p.onset_hi_rpm) if k < n else p.onset_hi_rpm
+        g_hi = g(hi)
+        if g_hi <= 0.0:
+            root = brentq(g, lo, hi, xtol=p.onset_xtol_rpm)
+            return float(root), count, "bracketed by scan, located by brentq"
+        lo = hi
+    return float("nan"), count, "no contact loss up to onset_hi_rpm"
+
+
+def run(p: CamFollowerParams, ctx: RunContext = RunContext()) -> CaseResult:
+    """Simulate the cam-follower at ``p.speed_rpm`` (see module doc)."""
+    sim = run_speed(p, p.speed_rpm)
+    if sim.status != "ok" and sim.t.size < 2:
+        return CaseResult.failure(sim.message, "failed")
+    Om = omega_of(p.speed_rpm)
+    m = last_rev(sim, p.speed_rpm)
+    T0 = sim.t[-1] - 60.0 / p.speed_rpm
+    kin = sim.s2 * Om ** 2 + 0.0  # rigid-follower acceleration s'' Omega^2 (rigid shaft)
+    losses = [t for t in sim.loss_times if t >= T0]
+    impacts = [v for t, v in zip(sim.impact_times, sim.impact_speeds, strict=True) if t >= T0]
+    phi = p.cam().pressure_angle(sim.s, sim.s1)
+    flight = ~sim.in_contact[m]
+    res = CaseResult(status=sim.status, message=sim.message or
+                     f"{len(sim.loss_times)} contact losses, {sim.nfev} rhs evaluations",
+                     nfev=sim.nfev, iterations=len(sim.loss_times) + len(sim.impact_times),
+                     residual=abs(sim.energy_error))
+    res.add("period", 60.0 / p.speed_rpm, "s")
+    res.add("camshaft_speed", Om, "rad/s")
+    res.add("peak_follower_acc", float(np.abs(sim.a[m]).max()), "m/s^2")
+    res.add("max_follower_acc", float(sim.a[m].max()), "m/s^2")
+    res.add("min_follower_acc", float(sim.a[m].min()), "m/s^2")
+    res.add("max_kinematic_acc", float(kin[m].max()), "m/s^2")
+    res.add("min_kinematic_acc", float(kin[m].min()), "m/s^2")
+    res.add("min_contact_force", float(sim.contact_force[m].min()), "N")
+    res.add("max_contact_force", float(sim.contact_force[m].max()), "N")
+    res.add("max_guide_friction", float(np.abs(sim.friction[m]).max()), "N")
+    res.add("max_pressure_angle", float(np.abs(phi[m]).max()), "rad")
+    res.add("max_follower_lift", float(sim.y[m].max()), "m")
+    res.add("contact_lost", bool(losses), "")
+    res.add("n_contact_losses", len(losses), "1")
+    res.add("first_loss_time", float(losses[0] - T0) if losses else float("nan"), "s")
+    res.add("first_loss_cam_angle",
+            float(np.interp(losses[0], sim.t, sim.theta) % (2 * math.pi)) if losses
+            else float("nan"), "rad")
+    res.add("flight_time", float(flight.sum() / p.sample_rate), "s")
+    res.add("max_gap", float(np.where(flight, sim.y[m] - sim.s[m], 0.0).max()), "m")
+    res.add("max_impact_speed", float(max(impacts)) if impacts else 0.0, "m/s")
+    res.add("energy_balance_error", sim.energy_error / sim.energy_scale, "1")
+    if p.find_onset:
+        onset, n_sim, note = find_onset(p)
+        res.add("onset_speed_rpm", onset, "rpm")
+        res.add("onset_simulations", n_sim, "1")
+        res.message += f"; onset search: {note} ({n_sim} simulations)"
+    t = sim.t
+    res.series["follower/lift"] = Series(t, np.c_[sim.y, sim.s], "m", labels=("y", "s_cam"))
+    res.series["follower/velocity"] = Series(t, sim.v, "m/s")
+    res.series["follower/acceleration"] = Series(t, np.c_[sim.a, kin], "m/s^2",
+                                                 labels=("a", "s''Omega^2"))
+    res.series["contact/force"] = Series(t, sim.contact_force, "N")
+    res.series["contact/guide_friction"] = Series(t, sim.friction, "N")
+    res.series["contact/in_contact"] = Series(t, sim.in_contact.astype(float), "1")
+    res.series["cam/pressure_angle"] = Series(t, phi, "rad")
+    if p.compliant_camshaft:
+        res.series["cam/shaft_twist"] = Series(t, Om * (t + 0.0) - sim.theta, "rad")
+    return res
+
+
+TASK = TaskSpec(name="cam_follower", version="1", params=CamFollowerParams, run=run,
+                doc="LARM cam test-bed (fig. 7, eq. 17-18) with unilateral contact")

@@ -1,0 +1,312 @@
+"""LARM cam-follower model of fig. 7 (eq. 17-18) with unilateral contact.
+
+One translating mass m = m_f + m_r + m_s (y, lift of the roller centre, y = 0 on the base
+circle) pressed on the cam by a preloaded spring (k_s, preload F0) and gravity, with
+internal damping c_rfs (eq. 17). The cam-follower contact is a spring-damper (k_c, c_c) that
+acts only in compression: with interference delta = s(theta) - y,
+
+    P = k_c delta + c_c d(delta)/dt   while in contact (P >= 0),     P = 0 in flight.
+
+Contact ends when P would become tensile and starts again when the gap closes; both are
+solve_ivp events. The lateral load that the pressure angle phi puts on the follower guide is
+P tan(phi) (our reading of eq. 18) and the guide friction force is
+
+    Q = mu_g |P tan(phi)| tanh(v / v_reg)          (opposes the follower velocity v).
+
+The camshaft is either rigid (theta = Omega t) or a torsional spring k_T (+ damper c_T)
+between the motor, turning at constant Omega, and the cam inertia J_c (Table II):
+
+    J_c theta'' = k_T (Omega t - theta) + c_T (Omega - theta') - P s'(theta).
+
+Work done by the motor and energy dissipated are integrated as extra states so every run
+carries its own energy balance. SI units; angles in rad.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
+
+from tasks.cam.profiles import CircularArcCam
+
+
+@dataclass(frozen=True)
+class FollowerPhysics:
+    """Physical constants of the cam-follower system (SI)."""
+
+    mass: float                 # kg, m_f + m_r + m_s
+    k_s: float                  # N/m, return spring
+    preload: float              # N, spring force with y = 0
+    c_rfs: float                # N s/m, internal damping of roller-follower-spring
+    k_c: float                  # N/m, contact stiffness
+    c_c: float                  # N s/m, contact damping
+    mu_guide: float             # 1, follower guide friction coefficient
+    v_reg: float                # m/s, friction regularisation speed
+    gravity: float              # m/s^2, along -y
+    k_T: float                  # N m/rad, camshaft torsional stiffness
+    c_T: float                  # N m s/rad, camshaft torsional damping
+    J_c: float                  # kg m^2, cam inertia
+    compliant_shaft: bool       # False: theta = Omega t
+    cam: CircularArcCam
+
+
+@dataclass
+class Simulation:
+    """Sampled histories and event log of one run (arrays on the sample grid ``t``)."""
+
+    t: np.ndarray
+    y: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    theta: np.ndarray
+    omega: np.ndarray
+    s: np.ndarray
+    s1: np.ndarray
+    s2: np.ndarray
+    contact_force: np.ndarray
+    friction: np.ndarray
+    in_contact: np.ndarray
+    energy_error: float
+    energy_scale: float
+    loss_times: list[float] = field(default_factory=list)
+    impact_times: list[float] = field(default_factory=list)
+    impact_speeds: list[float] = field(default_factory=list)
+    nfev: int = 0
+    missed_switches: int = 0
+    status: str = "ok"
+    message: str = ""
+
+
+class FollowerSystem:
+    """Right-hand side, contact events and energy of the model (scalar, fast)."""
+
+    def __init__(self, ph: FollowerPhysics, Omega: float) -> None:
+        self.ph = ph
+        self.Omega = Omega
+        self.lift = ph.cam.lift_at
+        self.r0 = ph.cam.r0
+
+    # state: rigid   z = [y, v, W, D]
+    #        compliant z = [y, v, theta, omega, W, D]   (W motor work, D dissipated energy)
+    def kin(self, t: float, z: np.ndarray) -> tuple[float, float]:
+        if self.ph.compliant_shaft:
+            return z[2], z[3]
+        return self.Omega * t, self.Omega
+
+    def forces(self, t: float, z) -> tuple[float, ...]:
+        """Contact-mode force formula (may be negative) and the cam quantities."""
+        ph = self.ph
+        th, om = self.kin(t, z)
+        s, s1, _ = self.lift(th)
+        delta = s - z[0]
+        ddelta = s1 * om - z[1]
+        return ph.k_c * delta + ph.c_c * ddelta, delta, ddelta, s, s1, th, om
+
+    def rhs(self, t: float, z, contact: bool) -> list[float]:
+        ph = self.ph
+        y, v = z[0], z[1]
+        P, delta, ddelta, s, s1, th, om = self.forces(t, z)
+        if not contact:
+            P = 0.0
+        tanphi = s1 / (self.r0 + s)
+        Q = ph.mu_guide * abs(P * tanphi) * math.tanh(v / ph.v_reg)
+        acc = (P - ph.preload - ph.k_s * y - ph.c_rfs * v - ph.mass * ph.gravity - Q) / ph.mass
+        diss = ph.c_rfs * v * v + Q * v + (ph.c_c * ddelta * ddelta if contact else 0.0)
+        if ph.compliant_shaft:
+            Om = self.Omega
+            T_shaft = ph.k_T * (Om * t - th) + ph.c_T * (Om - om)
+            alpha = (T_shaft - P * s1) / ph.J_c
+            diss += ph.c_T * (Om - om) ** 2
+            return [v, acc, om, alpha, T_shaft * Om, diss]
+        return [v, acc, P * s1 * self.Omega, diss]
+
+    def energy(self, t: float, z, contact: bool) -> float:
+        """Mechanical energy (J) of the current mode, spring energy from y = 0."""
+        ph = self.ph
+        y, v = z[0], z[1]
+        _, delta, _, _, _, th, om = self.forces(t, z)
+        e = 0.5 * ph.mass * v * v + 0.5 * ph.k_s * y * y + (ph.preload + ph.mass * ph.gravity) * y
+        if contact:
+            e += 0.5 * ph.k_c * delta * delta
+        if ph.compliant_shaft:
+            e += 0.5 * ph.J_c * om * om + 0.5 * ph.k_T * (self.Omega * t - th) ** 2
+        return e
+
+    def event_contact_end(self, t: float, z) -> float:
+        return self.forces(t, z)[0]
+
+    def event_contact_start(self, t: float, z) -> float:
+        ph = self.ph
+        _, delta, ddelta, *_ = self.forces(t, z)
+        return ph.k_c * delta + min(0.0, ph.c_c * ddelta)
+
+    def static_start(self, theta0: float) -> np.ndarray:
+        """Static equilibrium on the base circle at cam angle theta0 (s = s' = 0 there)."""
+        ph = self.ph
+        s, s1, _ = self.lift(theta0)
+        # k_c (s - y) = F0 + k_s y + m g
+        y = (ph.k_c * s - ph.preload - ph.mass * ph.gravity) / (ph.k_c + ph.k_s)
+        v = s1 * self.Omega
+        if ph.compliant_shaft:
+            return np.array([y, v, theta0, self.Omega, 0.0, 0.0])
+        return np.array([y, v, 0.0, 0.0])
+
+
+def simulate(ph: FollowerPhysics, Omega: float, t_end: float, theta0: float = 0.0,
+             sample_rate: float = 20000.0, rtol: float = 1e-7, method: str = "RK45",
+             max_events: int = 2000, max_step_fraction: float = 0.5) -> Simulation:
+    """Integrate from static equilibrium at cam angle theta0 (time shifted so that
+    theta(0) = theta0) to t_end, switching contact modes at events.
+
+    solve_ivp looks for event sign changes only at step ends, so the step is capped at
+    ``max_step_fraction`` of the contact period 2 pi sqrt(m/k_c). If a sample still shows
+    the other mode inside a segment (a switch hidden inside one step), the
+    switch is located by brentq on the dense output between the last sample in the right
+    mode and the first in the wrong one (counted in ``Simulation.missed_switches``).
+    """
+    sys_ = FollowerSystem(ph, Omega)
+    t0 = theta0 / Omega          # motor angle is Omega*t, so theta(t0) = theta0
+    tf = t0 + t_end
+    z = sys_.static_start(theta0)
+    contact = True
+    n_samp = int(math.floor(t_end * sample_rate)) + 1
+    t_grid = t0 + np.arange(n_samp) / sample_rate
+    out_t: list[np.ndarray] = []
+    out_z: list[np.ndarray] = []
+    out_c: list[np.ndarray] = []
+    loss: list[float] = []
+    imp_t: list[float] = []
+    imp_v: list[float] = []
+    nfev = 0
+    e0 = sys_.energy(t0, z, contact)
+    d_switch = 0.0
+    scale = max(abs(ph.preload) * ph.cam.lift, ph.mass * (Omega * ph.cam.lift) ** 2, 1e-12)
+    base_atol = ([1e-12, 1e-9, 1e-12, 1e-9] if ph.compliant_shaft else [1e-12, 1e-9]) \
+        + [1e-12 * scale / 1e-8] * 2
+    atol = np.array(base_atol) * (rtol / 1e-8)
+    t_contact = 2.0 * math.pi * math.sqrt(ph.mass / ph.k_c)
+    max_step = max_step_fraction * t_contact
+    t = t0
+    status, message = "ok", ""
+    n_ev = n_missed = 0
+    while t < tf:
+        fn = sys_.event_contact_end if contact else sys_.event_contact_start
+
+        def ev(tt, zz, fn=fn):
+            return fn(tt, zz)
+
+        ev.terminal = True  # type: ignore[attr-defined]
+        ev.direction = -1.0 if contact else 1.0  # type: ignore[attr-defined]
+        sel = t_grid[(t_grid > t) & (t_grid < tf)]
+        sel = np.r_[t, sel, tf]  # first and last points are segment ends, not samples
+        c = contact
+        sol = solve_ivp(lambda tt, zz, c=c: sys_.rhs(tt, zz, c), (t, tf), z,
+                        method=method, rtol=rtol, atol=atol, t_eval=sel, events=ev,
+                        max_step=max_step, dense_output=True)
+        nfev += sol.nfev
+        if sol.status < 0:
+            status, message = "failed", f"integrator failed at t={t - t0:.6g} s: {sol.message}"
+            break
+        ts = np.asarray(sol.t, dtype=float)
+        zs = np.asarray(sol.y, dtype=float).reshape(len(z), -1)
+        hit = sol.status == 1 and sol.t_events[0].size > 0
+        t_hit = float(sol.t_events[0][0]) if hit else np.inf
+        z_hit = sol.y_events[0][0].copy() if hit else None
+        bad = _first_wrong_mode(sys_, ts, zs, contact, t_hit)
+        if bad is not None:
+            # the switch hid inside one step: locate it on the dense output between the
+            # last sample in the right mode and the first in the wrong one
+            t_hit = brentq(lambda tt, fn=fn, sol=sol: fn(tt, sol.sol(tt)), ts[bad - 1],
+                           ts[bad], xtol=1e-13, rtol=4 * np.finfo(float).eps)
+            z_hit = sol.sol(t_hit)
+            hit = True
+            n_missed += 1
+        keep = (ts < min(tf, t_hit)) & ((ts > t) | (ts == t0))  # grid samples only
+        if keep.any():
+            out_t.append(ts[keep])
+            out_z.append(zs[:, keep])
+            out_c.append(np.full(int(keep.sum()), contact))
+        if hit:
+            t = t_hit
+            z = z_hit
+            e_before = sys_.energy(t, z, contact)
+            if contact:
+                loss.append(t)
+            else:
+                imp_t.append(t)
+                imp_v.append(sys_.forces(t, z)[2])
+            contact = not contact
+            d_switch += e_before - sys_.energy(t, z, contact)
+            n_ev += 1
+            if n_ev > max_events:
+                status = "not_converged"
+                message = (f"more than {max_events} contact changes (chattering) before "
+                           f"t={t - t0:.4g} s")
+                break
+        else:
+            t = tf
+            z = zs[:, -1]
+    e_end = sys_.energy(t, z, contact)
+    W, D = z[-2], z[-1]
+    energy_err = (e_end - e0) + D + d_switch - W
+    if out_t:
+        T = np.concatenate(out_t)
+        Z = np.concatenate(out_z, axis=1)
+        C = np.concatenate(out_c)
+    else:
+        T, Z, C = np.empty(0), np.empty((len(z), 0)), np.empty(0, bool)
+    sim = _sampled(sys_, T - t0, T, Z, C, energy_err, scale, loss, imp_t, imp_v, nfev,
+                   status, message, t0)
+    sim.missed_switches = n_missed
+    return sim
+
+
+def _first_wrong_mode(sys_: FollowerSystem, ts: np.ndarray, zs: np.ndarray, contact: bool,
+                      t_hit: float) -> int | None:
+    """Index of the first sample (before the located event) that lies in the other mode."""
+    keep = ts < t_hit
+    if keep.sum() < 2:
+        return None
+    ph = sys_.ph
+    ts, zs = ts[keep], zs[:, keep]
+    if ph.compliant_shaft:
+        th, om = zs[2], zs[3]
+    else:
+        th, om = sys_.Omega * ts, sys_.Omega
+    s, s1, _ = ph.cam.lift_array(th)
+    delta, ddelta = s - zs[0], s1 * om - zs[1]
+    tol = 1e-9 * ph.k_c * max(ph.cam.lift, 1e-3)
+    if contact:
+        wrong = ph.k_c * delta + ph.c_c * ddelta < -tol
+    else:
+        wrong = ph.k_c * delta + np.minimum(0.0, ph.c_c * ddelta) > tol
+    wrong[0] = False  # the segment start sits on the switching surface
+    idx = np.flatnonzero(wrong)
+    return int(idx[0]) if idx.size else None
+
+
+def _sampled(sys_: FollowerSystem, t_rel, T, Z, C, energy_err, scale, loss, imp_t, imp_v,
+             nfev, status, message, t0) -> Simulation:
+    """Vectorised outputs on the sample grid."""
+    ph = sys_.ph
+    y, v = Z[0], Z[1]
+    if ph.compliant_shaft:
+        th, om = Z[2], Z[3]
+    else:
+        th, om = sys_.Omega * T, np.full(T.shape, sys_.Omega)
+    s, s1, s2 = ph.cam.lift_array(th)
+    delta = s - y
+    P = np.where(C, ph.k_c * delta + ph.c_c * (s1 * om - v), 0.0)
+    tanphi = s1 / (ph.cam.r0 + s)
+    Q = ph.mu_guide * np.abs(P * tanphi) * np.tanh(v / ph.v_reg)
+    a = (P - ph.preload - ph.k_s * y - ph.c_rfs * v - ph.mass * ph.gravity - Q) / ph.mass
+    return Simulation(t=t_rel, y=y, v=v, a=a, theta=th, omega=om, s=s, s1=s1, s2=s2,
+                      contact_force=P, friction=Q, in_contact=C.astype(bool),
+                      energy_error=float(energy_err), energy_scale=float(scale),
+                      loss_times=[x - t0 for x in loss], impact_times=[x - t0 for x in imp_t],
+                      impact_speeds=list(imp_v), nfev=nfev, status=status,
+                      message=message)
