@@ -192,3 +192,37 @@ class IndexingLaw:
         h, ai = self.index_angle_out, self.index_angle_in
         beta = h * (rev + y)
         return beta, np.where(moving, h * y1 / ai, 0.0), np.where(moving, h * y2 / ai ** 2, 0.0)
+
+
+def modified_sine_scalar(x: float) -> tuple[float, float, float]:
+    """Scalar :func:`modified_sine` (fast path for ODE right-hand sides)."""
+    k = 4.0 + math.pi
+    if x <= 0.125 or x >= 0.875:
+        off = 4.0 / k if x >= 0.875 else 0.0
+        s4, c4 = math.sin(4 * math.pi * x), math.cos(4 * math.pi * x)
+        return (off + math.pi * x / k - s4 / (4 * k), math.pi / k * (1.0 - c4),
+                4 * math.pi ** 2 / k * s4)
+    arg = math.pi / 3.0 * (1.0 + 4.0 * x)
+    sa, ca = math.sin(arg), math.cos(arg)
+    return (2.0 / k + math.pi * x / k - 9.0 / (4 * k) * sa, math.pi / k - 3 * math.pi / k * ca,
+            4 * math.pi ** 2 / k * sa)
+
+
+def cycloidal_scalar(x: float) -> tuple[float, float, float]:
+    """Scalar :func:`cycloidal`."""
+    s, c = math.sin(TWO_PI * x), math.cos(TWO_PI * x)
+    return x - s / TWO_PI, 1.0 - c, TWO_PI * s
+
+
+LAWS_SCALAR = {"modified_sine": modified_sine_scalar, "cycloidal": cycloidal_scalar}
+
+
+def indexing_law_scalar(law: IndexingLaw, alpha: float) -> tuple[float, float, float]:
+    """Scalar beta, beta', beta'' of an :class:`IndexingLaw` (rad, 1, 1/rad)."""
+    rev = math.floor(alpha / TWO_PI)
+    a = alpha - rev * TWO_PI
+    h, ai = law.index_angle_out, law.index_angle_in
+    if a >= ai:
+        return h * (rev + 1.0), 0.0, 0.0
+    y, y1, y2 = LAWS_SCALAR[law.law](a / ai)
+    return h * (rev + y), h * y1 / ai, h * y2 / ai ** 2
