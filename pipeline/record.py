@@ -40,11 +40,11 @@ def _blueprint(series: Mapping[str, Series]) -> rrb.Blueprint:
             spatial.append(name)
         else:
             groups.setdefault(name.split("/")[0], []).append(name)
-    views: list[rrb.View] = [rrb.Spatial3DView(origin=f"/{n}", name=n) for n in spatial]
+    views: list[rrb.View] = [rrb.Spatial3DView(origin="/", name=n,
+                                               contents=[f"/{n}", f"/{n}_path"])
+                             for n in spatial]
     for g, members in groups.items():
-        views.append(rrb.TimeSeriesView(origin=f"/{g}", name=g,
-                                        contents=[f"/{m}" for m in members]
-                                        if members != [g] else None))
+        views.append(rrb.TimeSeriesView(origin=f"/{g}", name=g, contents=["$origin/**"]))
     return rrb.Blueprint(rrb.Grid(*views), collapse_panels=True)
 
 

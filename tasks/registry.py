@@ -54,6 +54,11 @@ def names() -> list[str]:
     return sorted(_MODULES)
 
 
+def module_of(name: str) -> str:
+    """The module path a task name is registered to."""
+    return _MODULES[name]
+
+
 def get(name: str) -> TaskSpec:
     """The TaskSpec of a registered task; KeyError with the known names otherwise."""
     if name not in _MODULES:

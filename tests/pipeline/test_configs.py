@@ -1,0 +1,53 @@
+"""Every config composes, every study expands, and task yamls equal the Params defaults."""
+
+from pathlib import Path
+
+import pytest
+import yaml
+from hydra import compose, initialize_config_dir
+
+from pipeline.app import CONF_DIR, studies_from_config
+from pipeline.sweep import expand_all
+from tasks import registry
+
+CONF = Path(CONF_DIR)
+TASK_FILES = sorted((CONF / "task").glob("*.yaml"))
+EXPERIMENTS = sorted(p.stem for p in (CONF / "experiment").glob("*.yaml"))
+
+
+@pytest.mark.parametrize("path", TASK_FILES, ids=[p.stem for p in TASK_FILES])
+def test_task_yaml_matches_params_defaults(path):
+    spec = registry.get(path.stem)
+    values = yaml.safe_load(path.read_text()) or {}
+    defaults = spec.params().to_dict()
+    assert set(values) == set(defaults), "task yaml must list every field, and only fields"
+    params = spec.params.from_mapping(values)
+    assert params.to_dict() == defaults
+
+
+def test_every_registered_task_has_a_config():
+    have = {p.stem for p in TASK_FILES}
+    builtin = {n for n in registry.available() if registry.module_of(n).startswith("tasks.")}
+    assert builtin <= have
+
+
+@pytest.mark.parametrize("name", EXPERIMENTS)
+def test_experiment_composes_and_expands(name):
+    with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+        cfg = compose(config_name="config", overrides=[f"experiment={name}"])
+    from omegaconf import OmegaConf
+
+    studies = studies_from_config(OmegaConf.to_container(cfg, resolve=True), None)
+    cases = expand_all(studies)
+    assert cases
+    labels = {(c.study, c.label) for c in cases}
+    for s in studies:
+        for r in s.paper:
+            assert (s.name, r.case) in labels, f"paper row names unknown case {r.case!r}"
+
+
+def test_paper_experiment_includes_every_headline_study():
+    paper = yaml.safe_load((CONF / "experiment" / "paper.yaml").read_text())
+    included = {next(iter(d.values())) for d in paper["defaults"] if isinstance(d, dict)}
+    headline = {p.stem for p in (CONF / "study").glob("*_paper.yaml")}
+    assert headline <= included
