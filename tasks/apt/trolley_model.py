@@ -1,0 +1,324 @@
+"""Equations of motion of the reduced multibody model of one APT loading trolley.
+
+Frame: moves with the trolley's arm station along the circle (rotating frame; centrifugal
+force kept, Coriolis forces of the small relative motions neglected). x forward, y left
+(towards the facility's centre), z up; origin at the static sprung-mass centre of gravity.
+Left wheel = inner wheel (y = +track/2), right wheel = outer (y = -track/2).
+
+Generalised coordinates q (small displacements from the reference geometry in which the
+tyres touch the flat road undeflected):
+
+====  =======  ====================================================================
+ 0    x_c      chassis longitudinal displacement relative to the arm (m)
+ 1    y_c      chassis lateral displacement relative to the arm, + towards centre (m)
+ 2    z_c      chassis heave (m)
+ 3    phi      chassis roll about x (rad)
+ 4    theta    chassis pitch about y (rad)
+ 5    psi      chassis yaw about z (rad)
+ 6    z_L      left wheel-centre vertical displacement = trailing-arm travel (m)
+ 7    z_R      right wheel-centre vertical displacement (m)
+ 8    delta    steer angle of both wheels (one tie rod), + towards the outside (rad)
+====  =======  ====================================================================
+
+Mass matrix: diagonal. The unsprung masses move laterally and longitudinally with the
+chassis (trailing arms are rigid in those directions) and are lumped into x/y inertia.
+
+Force elements (small-angle kinematics; a point r = (x, y, z) of the chassis moves by
+dx = x_c + z theta - y psi, dy = y_c + x psi - z phi, dz = z_c + y phi - x theta):
+- suspension spring (preload m_s g/2) + damper per side, between wheel and chassis at
+  (x_a, +-track/2) as a wheel rate (massless trailing arm);
+- optional bar joining the two trailing arms (spring on the difference of arm travels);
+- tyre vertical: point follower, spring-damper on the road height, no tension (lift-off);
+- tyre horizontal: Fiala forces (tasks.apt.fiala) at the contact point (x_a, +-track/2,
+  -h_g), carried to the chassis by the arms; rolling resistance (f0 + K v^2) Fz (eq. 4)
+  along the wheel heading; slip angle alpha = delta - psi + dy_contact/dt / v;
+  aligning moment on the wheel (reaction on the chassis yaw), mechanical trail t_m;
+- tie rod: actuator displacement u, rod stiffness/damping, steering arm r_s; kingpin damping;
+- bearings: 4 vertical rails (x = +-rail_x, y = +-rail_y) with 2 ball-recirculation bearings
+  each (heights h_b_low, h_b_high w.r.t. the CG); each bearing is a horizontal x-y spring +
+  damper and carries no vertical force (rails are vertical); optional lateral misfit of the
+  front-left rail;
+- gravity, centrifugal force m v^2/R (sprung at the CG, unsprung at the wheel centres),
+  aerodynamic drag 1/2 rho S C_x v^2 (eq. 5) at the CG.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from tasks.apt.fiala import fiala_forces, fiala_scalar
+
+G = 9.80665
+N_DOF = 9
+X, Y, Z, PHI, THE, PSI, ZL, ZR, DEL = range(N_DOF)
+DOF_NAMES = ("x_c", "y_c", "z_c", "phi", "theta", "psi", "z_L", "z_R", "delta")
+
+
+def jx(r: tuple[float, float, float]) -> np.ndarray:
+    """Row d(dx)/dq of a chassis point r = (x, y, z) relative to the CG."""
+    row = np.zeros(N_DOF)
+    row[X], row[THE], row[PSI] = 1.0, r[2], -r[1]
+    return row
+
+
+def jy(r: tuple[float, float, float]) -> np.ndarray:
+    """Row d(dy)/dq of a chassis point."""
+    row = np.zeros(N_DOF)
+    row[Y], row[PSI], row[PHI] = 1.0, r[0], -r[2]
+    return row
+
+
+def jz(r: tuple[float, float, float]) -> np.ndarray:
+    """Row d(dz)/dq of a chassis point."""
+    row = np.zeros(N_DOF)
+    row[Z], row[PHI], row[THE] = 1.0, r[1], -r[0]
+    return row
+
+
+@dataclass
+class TrolleyModel:
+    """Assembled constant matrices and the parameters needed by the nonlinear forces."""
+
+    p: object                      # AptTrolleyParams (kept untyped to avoid an import cycle)
+    mass: np.ndarray               # (9,) diagonal mass matrix, kg / kg m^2
+    K: np.ndarray                  # (9, 9) stiffness of the linear elements
+    C: np.ndarray                  # (9, 9) damping of the linear elements
+    f_const: np.ndarray            # (9,) constant generalised forces (gravity, preload, ...)
+    f_u: np.ndarray                # (9,) generalised force per unit tie-rod displacement
+    J_susp: np.ndarray             # (2, 9) suspension travel rows (left, right)
+    J_bx: np.ndarray               # (8, 9) bearing x rows
+    J_by: np.ndarray               # (8, 9) bearing y rows
+    e_by: np.ndarray               # (8,) bearing y misfit (m)
+    r_b: np.ndarray                # (8, 3) bearing positions
+    J_cx: np.ndarray               # (2, 9) contact-point x rows
+    J_cy: np.ndarray               # (2, 9) contact-point y rows (with trail)
+    y_w: np.ndarray                # (2,) wheel lateral positions
+    m_s: float
+    m_tot: float
+    Fz_nom: float
+    f_rr: float                    # rolling coefficient f0 + K v^2
+    A_lin: np.ndarray = field(init=False)   # (9, 18) -[K C] / mass
+    b_lin: np.ndarray = field(init=False)   # (9,) f_const / mass
+    b_u: np.ndarray = field(init=False)     # (9,) f_u / mass
+    _c: tuple = field(init=False, repr=False)  # plain-float parameters for rhs_fast
+
+    def __post_init__(self) -> None:
+        self.A_lin = -np.hstack([self.K, self.C]) / self.mass[:, None]
+        self.b_lin = self.f_const / self.mass
+        self.b_u = self.f_u / self.mass
+        p = self.p
+        self._c = (float(p.v), float(p.k_t), float(p.c_t), float(p.s), 0.5 * p.C_alpha,
+                   0.5 * p.C_s, float(p.mu0), float(p.mu1), float(p.contact_half_length),
+                   float(self.f_rr), float(p.amplitude), 2.0 * math.pi * p.v / p.wavelength,
+                   p.wavelength / p.v, p.profile == "sine_left", float(p.m_u), float(p.x_a))
+
+    # ------------------------------------------------------------------ road
+    def road(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Road height and its rate under (left, right) wheels: arrays (..., 2) in m, m/s."""
+        p = self.p
+        t = np.asarray(t, dtype=float)
+        z = np.zeros(t.shape + (2,))
+        zd = np.zeros(t.shape + (2,))
+        if p.profile == "sine_left":
+            w = 2.0 * np.pi * p.v / p.wavelength
+            T_r = p.wavelength / p.v                       # amplitude fade-in over 1 period
+            ramp = t < T_r
+            env = np.where(ramp, 0.5 * (1.0 - np.cos(np.pi * t / T_r)), 1.0)
+            envd = np.where(ramp, 0.5 * np.pi / T_r * np.sin(np.pi * t / T_r), 0.0)
+            s, c = np.sin(w * (t + p.x_a / p.v)), np.cos(w * (t + p.x_a / p.v))
+            z[..., 0] = p.amplitude * env * s
+            zd[..., 0] = p.amplitude * (envd * s + env * w * c)
+        return z, zd
+
+    # ------------------------------------------------------------------ forces
+    def tyres(self, t: np.ndarray, q: np.ndarray, qd: np.ndarray) -> dict[str, np.ndarray]:
+        """Tyre forces for states q, qd of shape (..., 9); per-wheel arrays (..., 2)."""
+        p = self.p
+        zr, zrd = self.road(t)
+        pen = zr - q[..., [ZL, ZR]]
+        pend = zrd - qd[..., [ZL, ZR]]
+        touch = pen > 0.0
+        Fz = np.where(touch, np.maximum(p.k_t * pen + p.c_t * pend, 0.0), 0.0)
+        Fz_c = p.k_t * np.maximum(pen, 0.0)                  # conservative (spring) part
+        load = Fz / self.Fz_nom
+        gamma = (q[..., DEL] - q[..., PSI])[..., None]       # wheel steer relative to path
+        yd_c = qd @ self.J_cy.T
+        alpha = gamma + yd_c / p.v
+        fx, fy, mz = fiala_forces(Fz, alpha, p.s, 0.5 * p.C_alpha * load,
+                                  0.5 * p.C_s * load, p.mu0, p.mu1, p.contact_half_length)
+        F_long = -(self.f_rr * Fz + fx)                      # along the wheel heading
+        F_lat = -fy                                          # + to the wheel's left
+        cg, sg = np.cos(gamma), np.sin(gamma)
+        Fx = F_long * cg + F_lat * sg
+        Fy = -F_long * sg + F_lat * cg
+        return {"Fz": Fz, "Fz_c": Fz_c, "pen": pen, "zr": zr, "zrd": zrd, "alpha": alpha,
+                "Fx": Fx, "Fy": Fy, "Mz": mz, "F_lat": F_lat, "F_long": F_long}
+
+    def generalized_forces(self, t: np.ndarray, q: np.ndarray, qd: np.ndarray, u: float
+                           ) -> tuple[np.ndarray, dict[str, np.ndarray], np.ndarray]:
+        """Q(q, qd, t) (..., 9), tyre dict, and the non-potential power (...,) in W.
+
+        The power is dE/dt of E = kinetic + all potentials (linear springs, constant forces,
+        tyre springs, with the road's explicit time dependence): dampers, tyre horizontal
+        forces and aligning moments, tyre damping, and the road doing work on the tyre spring.
+        """
+        ty = self.tyres(t, q, qd)
+        Q_lin = self.f_const + u * self.f_u - q @ self.K.T - qd @ self.C.T
+        Q_t = ty["Fx"] @ self.J_cx + ty["Fy"] @ self.J_cy
+        Mz = ty["Mz"].sum(axis=-1)
+        Q_t[..., PSI] += Mz
+        Q_t[..., DEL] -= Mz
+        Q = Q_lin + Q_t
+        Q[..., ZL] += ty["Fz"][..., 0]
+        Q[..., ZR] += ty["Fz"][..., 1]
+        zwd = qd[..., [ZL, ZR]]
+        power = (-np.einsum("...i,ij,...j->...", qd, self.C, qd)
+                 + np.einsum("...i,...i->...", qd, Q_t)
+                 + ((ty["Fz"] - ty["Fz_c"]) * zwd + ty["Fz_c"] * ty["zrd"]).sum(axis=-1))
+        return Q, ty, power
+
+    def energy(self, t: np.ndarray, q: np.ndarray, qd: np.ndarray, u: float) -> np.ndarray:
+        """Total mechanical energy in the moving frame (J), arrays (..., 9) -> (...)."""
+        p = self.p
+        zr, _ = self.road(t)
+        pen = np.maximum(zr - q[..., [ZL, ZR]], 0.0)
+        kin = 0.5 * np.einsum("...i,i,...i->...", qd, self.mass, qd)
+        pot = (0.5 * np.einsum("...i,ij,...j->...", q, self.K, q)
+               - q @ (self.f_const + u * self.f_u)
+               + 0.5 * p.k_t * (pen**2).sum(axis=-1))
+        return kin + pot
+
+    def rhs(self, t: float, y: np.ndarray, u: float) -> np.ndarray:
+        """State derivative for solve_ivp (vectorised: y of shape (19,) or (19, k))."""
+        yt = y.T
+        q, qd = yt[..., :N_DOF], yt[..., N_DOF:2 * N_DOF]
+        Q, _, power = self.generalized_forces(np.full(yt.shape[:-1], t), q, qd, u)
+        out = np.concatenate([qd, Q / self.mass, power[..., None]], axis=-1)
+        return out.T
+
+    def rhs_fast(self, t: float, y: np.ndarray, u: float) -> np.ndarray:
+        """Same derivative as :meth:`rhs` for one state (19,), with plain-float tyre sums."""
+        (v, k_t, c_t, s_slip, C_a, C_s, mu0, mu1, a_c, f_rr, amp, w, T_r, sine, m_u,
+         x_a) = self._c
+        qd = y[N_DOF:2 * N_DOF]
+        yl = y.tolist()
+        acc = self.A_lin @ y[:2 * N_DOF] + self.b_lin + u * self.b_u
+        power = -float(qd @ (self.C @ qd))
+        zr0 = zrd0 = 0.0
+        if sine:                               # road under the left wheel (right flat)
+            if t < T_r:
+                env = 0.5 * (1.0 - math.cos(math.pi * t / T_r))
+                envd = 0.5 * math.pi / T_r * math.sin(math.pi * t / T_r)
+            else:
+                env, envd = 1.0, 0.0
+            ph = w * (t + x_a / v)
+            sn, cs = math.sin(ph), math.cos(ph)
+            zr0 = amp * env * sn
+            zrd0 = amp * (envd * sn + env * w * cs)
+        gamma = yl[DEL] - yl[PSI]
+        cg, sg = math.cos(gamma), math.sin(gamma)
+        yd_c = (self.J_cy @ qd).tolist()
+        Fxs, Fys = [0.0, 0.0], [0.0, 0.0]
+        mz_sum = 0.0
+        for i, zr, zrd in ((0, zr0, zrd0), (1, 0.0, 0.0)):
+            zw, zwd = yl[ZL + i], yl[N_DOF + ZL + i]
+            pen = zr - zw
+            if pen > 0.0:
+                Fz = max(k_t * pen + c_t * (zrd - zwd), 0.0)
+                Fz_c = k_t * pen
+            else:
+                Fz = Fz_c = 0.0
+            load = Fz / self.Fz_nom
+            alpha = gamma + yd_c[i] / v
+            fx, fy, mz = fiala_scalar(Fz, alpha, s_slip, C_a * load, C_s * load, mu0, mu1,
+                                      a_c)
+            F_long = -(f_rr * Fz + fx)
+            F_lat = -fy
+            Fxs[i] = F_long * cg + F_lat * sg
+            Fys[i] = -F_long * sg + F_lat * cg
+            mz_sum += mz
+            acc[ZL + i] += Fz / m_u
+            power += (Fz - Fz_c) * zwd + Fz_c * zrd
+        Q_t = np.array(Fxs) @ self.J_cx + np.array(Fys) @ self.J_cy
+        Q_t[PSI] += mz_sum
+        Q_t[DEL] -= mz_sum
+        acc += Q_t / self.mass
+        power += float(qd @ Q_t)
+        return np.concatenate([qd, acc, [power]])
+
+    def bearing_forces(self, q: np.ndarray, qd: np.ndarray
+                       ) -> tuple[np.ndarray, np.ndarray]:
+        """Forces of the arm on the chassis at each bearing, x and y: arrays (..., 8) in N."""
+        p = self.p
+        Fbx = -p.K_b * (q @ self.J_bx.T) - p.c_b * (qd @ self.J_bx.T)
+        Fby = -p.K_b * (q @ self.J_by.T - self.e_by) - p.c_b * (qd @ self.J_by.T)
+        return Fbx, Fby
+
+
+def build_model(p: object) -> TrolleyModel:
+    """Assemble the constant matrices of the trolley model from AptTrolleyParams."""
+    m_tot = p.W_tot / G
+    m_s = m_tot - 2.0 * p.m_u
+    mass = np.array([m_tot, m_tot, m_s, p.I_xx, p.I_yy, p.I_zz, p.m_u, p.m_u, p.I_k])
+    K = np.zeros((N_DOF, N_DOF))
+    C = np.zeros((N_DOF, N_DOF))
+    f = np.zeros(N_DOF)
+    y_w = np.array([0.5 * p.track, -0.5 * p.track])
+
+    # suspensions (wheel rate, preload m_s g / 2) and optional bar between the arms
+    J_susp = np.zeros((2, N_DOF))
+    for i in range(2):
+        J = -jz((p.x_a, y_w[i], 0.0))
+        J[ZL + i] += 1.0
+        J_susp[i] = J
+        K += p.k_s * np.outer(J, J)
+        C += p.c_s * np.outer(J, J)
+        f += -0.5 * m_s * G * J
+    J_bar = J_susp[0] - J_susp[1]
+    K += p.bar_stiffness * np.outer(J_bar, J_bar)
+
+    # bearings: 4 rails x 2 heights; x and y springs
+    r_b, J_bx, J_by, e_by = [], [], [], []
+    for sx in (1.0, -1.0):
+        for sy in (1.0, -1.0):
+            for h in (p.h_b_low, p.h_b_high):
+                r = (sx * p.rail_x, sy * p.rail_y, h)
+                r_b.append(r)
+                J_bx.append(jx(r))
+                J_by.append(jy(r))
+                e_by.append(p.rail_misalignment if (sx > 0 and sy > 0) else 0.0)
+    J_bx, J_by, e_by = np.array(J_bx), np.array(J_by), np.array(e_by)
+    K += p.K_b * (J_bx.T @ J_bx + J_by.T @ J_by)
+    C += p.c_b * (J_bx.T @ J_bx + J_by.T @ J_by)
+    f += p.K_b * (J_by.T @ e_by)
+
+    # tie rod and kingpin damping
+    J_tr = np.zeros(N_DOF)
+    J_tr[DEL] = p.r_s
+    K += p.k_tr * np.outer(J_tr, J_tr)
+    C += p.c_tr * np.outer(J_tr, J_tr)
+    C[DEL, DEL] += p.c_k
+    f_u = p.k_tr * J_tr
+
+    # gravity, centrifugal (towards -y), aerodynamic drag (towards -x)
+    f[Z] -= m_s * G
+    f[ZL] -= p.m_u * G
+    f[ZR] -= p.m_u * G
+    a_c = p.v**2 / p.R
+    f += -m_s * a_c * jy((0.0, 0.0, 0.0))
+    for i in range(2):
+        f += -p.m_u * a_c * jy((p.x_a, y_w[i], -p.h_g + p.r_w))
+    f += -0.5 * p.rho * p.S * p.C_x * p.v**2 * jx((0.0, 0.0, 0.0))
+
+    # tyre contact points
+    J_cx = np.array([jx((p.x_a, y_w[i], -p.h_g)) for i in range(2)])
+    J_cy = np.array([jy((p.x_a, y_w[i], -p.h_g)) for i in range(2)])
+    J_cy[:, DEL] += p.t_m
+
+    return TrolleyModel(p=p, mass=mass, K=K, C=C, f_const=f, f_u=f_u, J_susp=J_susp,
+                        J_bx=J_bx, J_by=J_by, e_by=e_by, r_b=np.array(r_b), J_cx=J_cx,
+                        J_cy=J_cy, y_w=y_w, m_s=m_s, m_tot=m_tot, Fz_nom=0.5 * p.W_tot,
+                        f_rr=p.f0 + p.K * p.v**2)
