@@ -61,10 +61,8 @@ def fiala_scalar(Fz: float, alpha: float, kappa: float, C_alpha: float, C_s: flo
     s_s = abs(kappa)
     mu = mu0 - (mu0 - mu1) * min(math.sqrt(s_s * s_s + ta * ta), 1.0)
     f_max = mu * Fz
-    if s_s <= f_max / (2.0 * C_s):
-        fx = C_s * s_s
-    else:
-        fx = f_max - f_max * f_max / (4.0 * s_s * C_s)
+    linear = s_s <= f_max / (2.0 * C_s)
+    fx = C_s * s_s if linear else f_max - f_max * f_max / (4.0 * s_s * C_s)
     fx = math.copysign(fx, kappa) if kappa != 0.0 else 0.0
     fy_max = math.sqrt(max(f_max * f_max - fx * fx, 0.0))
     x = C_alpha * ta / (3.0 * fy_max) if fy_max > 0.0 else math.inf

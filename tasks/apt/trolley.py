@@ -26,13 +26,13 @@ from scipy.optimize import root
 
 from tasks.apt.trolley_model import (
     DEL,
-    G,
     N_DOF,
     PHI,
     PSI,
     THE,
     ZL,
     ZR,
+    G,
     TrolleyModel,
     build_model,
 )
