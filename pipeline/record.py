@@ -33,17 +33,17 @@ def _index(s: Series) -> rr.TimeColumn:
 
 
 def _blueprint(series: Mapping[str, Series]) -> rrb.Blueprint:
-    groups: dict[str, list[str]] = {}
+    groups: dict[str, None] = {}
     spatial: list[str] = []
     for name, s in series.items():
         if s.kind == "points3d":
             spatial.append(name)
         else:
-            groups.setdefault(name.split("/")[0], []).append(name)
+            groups.setdefault(name.split("/")[0], None)
     views: list[rrb.View] = [rrb.Spatial3DView(origin="/", name=n,
                                                contents=[f"/{n}", f"/{n}_path"])
                              for n in spatial]
-    for g, members in groups.items():
+    for g in groups:
         views.append(rrb.TimeSeriesView(origin=f"/{g}", name=g, contents=["$origin/**"]))
     return rrb.Blueprint(rrb.Grid(*views), collapse_panels=True)
 

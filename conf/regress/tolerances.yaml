@@ -1,0 +1,14 @@
+# Regression tolerances (python -m pipeline regress). A float column passes when
+# |new - baseline| <= atol + rtol * |baseline|, atol in the column's own SI unit.
+# Statuses, strings, booleans and integer counts (iterations, nfev) always compare exactly.
+# Tasks are deterministic (same params, same result, bit for bit), so the defaults are tight;
+# they leave room only for BLAS/libm differences between machines of the same kind.
+default: {rtol: 1.0e-9, atol: 1.0e-12}
+timing_band: 3.0        # warn when normalised time is outside [1/3, 3] x baseline
+tasks:
+  demo:
+    default: {rtol: 1.0e-12}
+  hydraulic_relief:
+    default: {rtol: 1.0e-8, atol: 1.0e-12}
+    columns:
+      residual: {rtol: 0.0, atol: 1.0e-10}   # m^3/s, final flow imbalance

@@ -1,0 +1,115 @@
+"""Regression comparison: injected changes caught, re-runs and reordering are not drifts."""
+
+import pytest
+
+from pipeline.execute import ExecOptions, execute
+from pipeline.regress import Tolerances, main, regress
+from pipeline.sweep import Study, expand
+
+
+def _run(out, **params):
+    cases = expand(Study("s", "demo", params=params,
+                         cases=[{"label": "boom", "mode": "raise"}],
+                         grid={"x": [0.5, 1.0, 1.5]}))
+    execute(cases, ExecOptions(results_root=out, progress=False, record=False,
+                               backend="sequential", force=True))
+    return cases
+
+
+@pytest.fixture
+def blessed(tmp_path):
+    res, base = tmp_path / "res", tmp_path / "base"
+    _run(res)
+    table, _ = regress(res, base, Tolerances(), bless=True, calib=1.0)
+    assert list(table.kind) == ["no baseline"]
+    return res, base
+
+
+def test_rerun_and_reorder_are_not_drifts(blessed, tmp_path):
+    res, base = blessed
+    _run(res)  # a second run appends rows: latest per case is compared
+    table, _ = regress(res, base, Tolerances(), calib=1.0)
+    assert table.empty
+    other = tmp_path / "other"
+    cases = _run(other)
+    execute(list(reversed(cases)), ExecOptions(results_root=tmp_path / "rev", progress=False,
+                                               record=False, backend="sequential"))
+    assert regress(tmp_path / "rev", base, Tolerances(), calib=1.0)[0].empty
+
+
+def test_injected_parameter_change_caught_with_case_and_column(blessed, tmp_path):
+    res, base = blessed
+    # same case ids, different physics: a "code change" simulated by editing stored output
+    import pandas as pd
+
+    from pipeline.store import load_results, write_part
+
+    df = load_results("demo", res)
+    df.loc[df.label == "x=1", "y"] *= 1.001
+    new = tmp_path / "new"
+    write_part("demo", df.to_dict("records"), df.attrs["units"], df.attrs["roles"], {}, new)
+    table, _ = regress(new, base, Tolerances(), calib=1.0)
+    assert len(table) == 1
+    row = table.iloc[0]
+    assert row.column == "y" and row.label == "x=1" and row.kind == "value"
+    assert row.new == pytest.approx(row.baseline * 1.001)
+    assert isinstance(df, pd.DataFrame)
+
+
+def test_changed_param_gives_missing_and_extra_cases(blessed, tmp_path):
+    _, base = blessed
+    _run(tmp_path / "new", a=2.5)
+    table, _ = regress(tmp_path / "new", base, Tolerances(), calib=1.0)
+    kinds = set(table.kind)
+    assert kinds == {"missing case", "extra case"}
+    assert (table.kind == "missing case").sum() == 4 and (table.kind == "extra case").sum() == 4
+
+
+def test_tolerance_boundary(blessed, tmp_path):
+    res, base = blessed
+    from pipeline.store import load_results, write_part
+
+    df = load_results("demo", res)
+    y0 = float(df.loc[df.label == "x=1", "y"].iloc[0])
+    df.loc[df.label == "x=1", "y"] = y0 + 0.01
+    new = tmp_path / "new"
+    write_part("demo", df.to_dict("records"), df.attrs["units"], df.attrs["roles"], {}, new)
+    at = Tolerances(tasks={"demo": {"columns": {"y": {"atol": 0.0100001}}}})
+    below = Tolerances(tasks={"demo": {"columns": {"y": {"atol": 0.0099999}}}})
+    rel = Tolerances(tasks={"demo": {"columns": {"y": {"rtol": 0.0100001 / y0}}}})
+    assert regress(new, base, at, calib=1.0)[0].empty
+    assert regress(new, base, rel, calib=1.0)[0].empty
+    t = regress(new, base, below, calib=1.0)[0]
+    assert list(t.column) == ["y"]
+
+
+def test_status_compared_exactly_and_schema_change(blessed, tmp_path):
+    res, base = blessed
+    from pipeline.store import load_results, write_part
+
+    df = load_results("demo", res)
+    df.loc[df.label == "x=0.5", "status"] = "not_converged"
+    df["z_new"] = 1.0
+    df.attrs["roles"]["z_new"] = "output"
+    new = tmp_path / "new"
+    write_part("demo", df.to_dict("records"), df.attrs["units"], df.attrs["roles"], {}, new)
+    t = regress(new, base, Tolerances(), calib=1.0)[0]
+    assert set(zip(t.kind, t.column, strict=True)) == {("value", "status"),
+                                                       ("column added", "z_new")}
+
+
+def test_cli_exit_codes_and_report(blessed, tmp_path):
+    res, base = blessed
+    rep = tmp_path / "rep"
+    assert main(["--results", str(res), "--baselines", str(base), "--report", str(rep),
+                 "--tolerances", str(tmp_path / "none.yaml")]) == 0
+    _run(tmp_path / "new", a=2.5)
+    assert main(["--results", str(tmp_path / "new"), "--baselines", str(base),
+                 "--report", str(rep), "--tolerances", str(tmp_path / "none.yaml")]) == 1
+    assert "missing case" in (rep / "drift.md").read_text()
+    assert (rep / "drift.parquet").exists()
+    assert main(["--results", str(tmp_path / "new"), "--baselines", str(base),
+                 "--report", str(rep), "--bless", "--tolerances",
+                 str(tmp_path / "none.yaml")]) == 0
+    assert main(["--results", str(tmp_path / "new"), "--baselines", str(base),
+                 "--report", str(rep), "--tolerances", str(tmp_path / "none.yaml")]) == 0
