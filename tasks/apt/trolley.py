@@ -247,7 +247,7 @@ def _static_scalars(res: CaseResult, o: dict, p: AptTrolleyParams, u: float) -> 
     res.add("steer_angle_deg", np.rad2deg(o["q"][i, DEL]), "deg")
     res.add("yaw_static", o["q"][i, PSI], "rad")
     res.add("roll_static", o["q"][i, PHI], "rad")
-    res.add("tie_rod_disp", u, "m")
+    res.add("tie_rod_travel_static", u, "m")
     res.add("tie_rod_force_static", o["F_tr"][i], "N")
     res.add("aligning_moment_static", o["Mz"][i].sum(), "N m")
     res.add("arm_axial_force_static", o["arm_axial"][i], "N")

@@ -136,7 +136,7 @@ def test_steering_balance_and_round_trip():
     assert s["tie_rod_force_static"] * p.r_s == pytest.approx(
         s["aligning_moment_static"] + p.t_m * lat, rel=2e-3)
     # the tie-rod travel found for 3 deg, imposed, gives 3 deg back
-    back = _flat(steer_mode="tie_rod", tie_rod_disp=s["tie_rod_disp"])
+    back = _flat(steer_mode="tie_rod", tie_rod_disp=s["tie_rod_travel_static"])
     assert back["sideslip_static_deg"] == pytest.approx(3.0, abs=1e-7)
     # fig. 13: steer angle vs tie-rod travel is monotone, slope ~ 1/r_s minus compliance
     us = [0.0025, 0.005, 0.01, 0.02, 0.03]
@@ -212,3 +212,10 @@ def test_bad_input_messages():
         AptTrolleyParams.from_mapping({"v": 0.0})
     with pytest.raises(ParamError, match="profile"):
         AptTrolleyParams.from_mapping({"profile": "bumpy"})
+
+
+def test_output_names_do_not_clash_with_params():
+    r = _flat()
+    assert not set(r) & set(AptTrolleyParams.model_fields)
+    rs = st.run(st.AptStaticParams()).scalars
+    assert not set(rs) & set(st.AptStaticParams.model_fields)
