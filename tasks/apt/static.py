@@ -213,6 +213,7 @@ def evaluate(cols: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         "cubic_A": A, "cubic_B": B,
         "v_max": v_max, "v_max_stable": v_max_stable,
         "side_force": f_alpha, "centrifugal_force": f_c,
+        "side_force_over_weight": f_alpha / c["W_tot"],
         "lateral_acceleration": v**2 / R,
         "arm_axial_force": f_alpha + f_c,
         "arm_axial_force_steer_inward": f_c - f_alpha,
@@ -227,7 +228,8 @@ UNITS: dict[str, str] = {
     "p_alpha_all_over_motor": "1", "p_slip_all_over_motor": "1",
     "alpha_max": "rad", "alpha_max_deg": "deg", "alpha_full_power_deg": "deg",
     "cubic_A": "N", "cubic_B": "N s^2/m^2", "v_max": "m/s", "v_max_stable": "m/s",
-    "side_force": "N", "centrifugal_force": "N", "lateral_acceleration": "m/s^2",
+    "side_force": "N", "centrifugal_force": "N", "side_force_over_weight": "1",
+    "lateral_acceleration": "m/s^2",
     "arm_axial_force": "N", "arm_axial_force_steer_inward": "N",
     "side_force_full_power": "N", "arm_axial_force_full_power": "N",
 }

@@ -243,6 +243,7 @@ def _static_scalars(res: CaseResult, o: dict, p: AptTrolleyParams, u: float) -> 
     res.add("Fz_sum_static", o["Fz"][i].sum(), "N")
     res.add("Fy_left_static", -o["F_lat"][i, 0], "N")       # outward side force, + outwards
     res.add("Fy_right_static", -o["F_lat"][i, 1], "N")
+    res.add("side_force_over_weight_static", -o["F_lat"][i].sum() / p.W_tot, "1")
     res.add("sideslip_static_deg", np.rad2deg(o["alpha"][i].mean()), "deg")
     res.add("steer_angle_deg", np.rad2deg(o["q"][i, DEL]), "deg")
     res.add("yaw_static", o["q"][i, PSI], "rad")

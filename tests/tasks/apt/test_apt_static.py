@@ -135,6 +135,8 @@ def test_paper_statements():
     assert d["lateral_acceleration"] > 1.5 * G                 # > 1.5 g on a 20 m facility
     assert 100e3 <= DEF.P_mot <= 1e6                           # "some hundreds of kW"
     assert d["p_alpha_all_over_motor"] < 1.0                   # eq. 6 fits in the motor
+    # the sideslip force stays within what a road trailer's structure takes (0.5 g)
+    assert d["side_force_over_weight"] < 0.5 < _case(alpha_deg=6.0)["side_force_over_weight"]
     for v in np.linspace(0.5, 20.0, 40):                       # fig. 5: rolling > aero
         assert _case(v=v, alpha_deg=0.0)["p_roll_over_air"] > 2.0
     assert _case(v=13.0, alpha_deg=0.0, s=0.02)["p_slip_all_over_motor"] > 5.0  # eq. 7
