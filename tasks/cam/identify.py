@@ -1,0 +1,137 @@
+"""Task ``cam_identify``: the paper's 8-step lumped-parameter identification (section 5)
+on virtual experiments. A hidden true LARM system (drawn from ``seed``) is read by virtual
+instruments with relative noise ``noise_level``; the procedure (tasks.cam.procedure) gets
+only those readings; afterwards this task scores the result against the hidden truth."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from tasks.cam.measurements import DesignData
+from tasks.cam.procedure import TUNABLE, Settings, identify
+from tasks.cam.testbed import hidden_truth, measure
+from tasks.params import P, Params
+from tasks.registry import TaskSpec
+from tasks.result import CaseResult, RunContext, Series
+
+
+class CamIdentifyParams(Params):
+    """Virtual identification experiment of the LARM cam test-bed (fig. 6-8)."""
+
+    seed: int = P(1, "1", "seed of the hidden true parameters and of the noise", ge=0,
+                  le=2**31 - 1)
+    spread: float = P(0.2, "1", "hidden truth = Table II nominal * (1 + spread*U(-1,1))",
+                      ge=0.0, le=0.6)
+    noise_level: float = P(0.01, "1", "relative noise of every virtual instrument (std / "
+                           "signal scale)", ge=0.0, le=0.3)
+    n_tuned: int = P(2, "1", f"parameters tuned in step 8, first n of {TUNABLE}", ge=0,
+                     le=len(TUNABLE))
+    test_speed_rpm: float = P(176.0, "rpm", "identification record speed (paper fig. 8)",
+                              ge=60.0, le=400.0)
+    validation_speed_rpm: float = P(150.0, "rpm", "validation record speed (chosen)",
+                                    ge=60.0, le=400.0)
+    epsilon: float = P(0.5, "m/s^2", "acceptable rms calibration error (paper: 0.2 m/s^2 "
+                       "for its measured signal); raised to noise_margin*noise rms",
+                       gt=0.0, le=100.0)
+    noise_margin: float = P(1.2, "1", "epsilon_eff = max(epsilon, noise_margin * accel. "
+                            "noise rms estimated on the dwell)", ge=1.0, le=10.0)
+    film_thickness: float = P(6e-6, "m", "oil film thickness assumed in eq. 2 (chosen)",
+                              gt=1e-8, le=1e-3)
+    oil_pressure_MPa: float = P(300.0, "MPa", "mean contact pressure assumed in eq. 3 "
+                                "(chosen, Hertzian order)", gt=0.01, le=5000.0)
+    bound_factor: float = P(5.0, "1", "tuning bounds [x0/f, x0*f]", gt=1.0, le=100.0)
+    sample_rate: float = P(10000.0, "Hz", "accelerometer sampling rate", ge=2000.0,
+                           le=100000.0)
+    rtol: float = P(1e-8, "1", "solve_ivp relative tolerance of every simulation",
+                    ge=1e-11, le=1e-5)
+    max_nfev: int = P(60, "1", "least-squares residual evaluations at most", ge=1, le=1000)
+    cond_max: float = P(1e4, "1", "identifiable only if cond(J) <= cond_max", gt=1.0,
+                        le=1e16)
+    rel_std_max: float = P(0.05, "1", "identifiable only if every 1-sigma relative "
+                           "standard error <= this", gt=0.0, le=10.0)
+
+
+DESIGN = DesignData(base_radius=0.040, lift=0.010, nose_radius=0.015, flank_radius=0.100,
+                    roller_radius=0.010, cam_width=0.010, oil_density=870.0, gravity=9.81)
+
+
+def run(p: CamIdentifyParams, ctx: RunContext = RunContext()) -> CaseResult:
+    """Make the virtual measurements, identify, score against the hidden truth."""
+    truth = hidden_truth(p.seed, p.spread)
+    try:
+        ms = measure(truth, DESIGN, p.noise_level, p.seed, p.test_speed_rpm,
+                     p.validation_speed_rpm, p.sample_rate, p.rtol)
+    except ValueError as exc:
+        return CaseResult.failure(f"virtual experiment failed: {exc}")
+    st = Settings(n_tuned=p.n_tuned, epsilon=p.epsilon, noise_margin=p.noise_margin,
+                  film_thickness=p.film_thickness, oil_pressure_MPa=p.oil_pressure_MPa,
+                  bound_factor=p.bound_factor, rtol=p.rtol, max_nfev=p.max_nfev,
+                  cond_max=p.cond_max, rel_std_max=p.rel_std_max)
+    try:
+        rep = identify(ms, st)          # sees the measurements only
+    except ValueError as exc:
+        return CaseResult.failure(f"identification step failed: {exc}")
+    tv = truth.values
+    status = "ok" if rep.accepted else "not_converged"
+    msg = (f"Delta_rms {rep.delta_initial:.3g} -> {rep.delta_final:.3g} m/s^2 "
+           f"(epsilon {rep.epsilon_eff:.3g}); tuned {', '.join(rep.tuned_names) or 'none'}")
+    if not rep.accepted:
+        msg += "; Delta > epsilon: the procedure would return to step 1 (richer model)"
+    if rep.non_identifiable:
+        msg += f"; not identifiable: {', '.join(rep.non_identifiable)}"
+    res = CaseResult(status=status, message=msg, iterations=len(rep.history_delta),
+                     nfev=rep.nfev, residual=rep.delta_final)
+    res.add("delta_initial", rep.delta_initial, "m/s^2")
+    res.add("delta_final", rep.delta_final, "m/s^2")
+    res.add("delta_validation", rep.delta_validation, "m/s^2")
+    res.add("epsilon_eff", rep.epsilon_eff, "m/s^2")
+    res.add("noise_rms", rep.noise_rms, "m/s^2")
+    res.add("accepted", rep.accepted, "")
+    res.add("tuned", rep.tuned, "")
+    res.add("identifiable", rep.identifiable, "")
+    res.add("non_identifiable", ",".join(rep.non_identifiable), "")
+    res.add("condition_number", rep.condition_number, "1")
+    corr = rep.correlation
+    off = np.abs(corr[~np.eye(len(corr), dtype=bool)]) if corr.size > 1 else np.zeros(1)
+    res.add("max_param_correlation", float(off.max()) if off.size else 0.0, "1")
+    errs = {}
+    units = {"m_f": "kg", "m_r": "kg", "m_s": "kg", "k_s": "N/m", "spring_preload": "N",
+             "k_T": "N*m/rad", "J_c": "kg*m^2", "c_T": "N*m*s/rad", "c_rfs": "N*s/m",
+             "k_c": "N/m", "c_c": "N*s/m", "mu_guide": "1"}
+    for k, u in units.items():
+        res.add(f"{k}_identified", rep.final[k], u)
+        res.add(f"{k}_true", tv[k], u)
+        errs[k] = rep.final[k] / tv[k] - 1.0
+        res.add(f"{k}_rel_error", errs[k], "1")
+    for k in rep.tuned_names:
+        res.add(f"{k}_rel_std", rep.rel_std.get(k, float("nan")), "1")
+    tuned_err = [abs(errs[k]) for k in rep.tuned_names]
+    res.add("max_tuned_rel_error", max(tuned_err) if tuned_err else 0.0, "1")
+    res.add("max_measured_rel_error",
+            max(abs(errs[k]) for k in units if k not in rep.tuned_names and k not in
+                ("k_c", "c_c", "mu_guide")), "1")
+    for k, v in rep.estimates.items():
+        res.add(f"est_{k}", float(v), _EST_UNITS.get(k, "1"))
+    res.add("c_T_true_for_damping_check", tv["c_T"], "N*m*s/rad")
+    res.add("c_rfs_true_for_damping_check", tv["c_rfs"], "N*s/m")
+    it = np.arange(len(rep.history_delta), dtype=float)
+    res.series["identification/delta_rms"] = Series(it, rep.history_delta, "m/s^2",
+                                                    axis="iteration")
+    if rep.tuned_names:
+        P0 = np.array([[rep.initial[k] for k in rep.tuned_names]])
+        res.series["identification/params_rel_initial"] = Series(
+            it, np.array(rep.history_params) / P0, "1", axis="iteration",
+            labels=tuple(rep.tuned_names))
+    res.series["acceleration/record"] = Series(
+        rep.t, np.c_[rep.a_measured, rep.a_initial, rep.a_final], "m/s^2",
+        labels=("measured", "initial model", "tuned model"))
+    return res
+
+
+_EST_UNITS = {"c_T_logdec": "N*m*s/rad", "c_T_half_power": "N*m*s/rad",
+              "loss_factor_half_power": "1", "torsion_zeta": "1", "c_rfs_eq5": "N*s/m",
+              "spring_zeta": "1", "spring_extremes": "1", "engler_degree": "1",
+              "oil_viscosity": "Pa*s", "c_c_eq2": "N*s/m", "c_c_eq3": "N*s/m"}
+
+TASK = TaskSpec(name="cam_identify", version="1", params=CamIdentifyParams, run=run,
+                doc="8-step lumped-parameter identification on virtual experiments")

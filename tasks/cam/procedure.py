@@ -1,0 +1,218 @@
+"""The 8-step identification procedure of section 5, run on :class:`Measurements` only.
+
+Step 1 settings (epsilon, N = 1 dof model of fig. 7, the parameter list); step 2 split the
+lumped parameters into measurable and non-measurable ones; step 3 measure (weighing,
+static load-deflection, free decay -> log decrement eq. 4-5, harmonic sweep -> half-power
+eq. 6-7); step 4 compute the non-measurable ones (eq. 2 with the viscosity of eq. 9-10,
+eq. 3, literature/handbook values); step 5 simulate r_s; step 6 the measured record r_d;
+step 7 the calibration error Delta (eq. 11, w_i = 1/N) against epsilon; step 8 if
+Delta > epsilon, tune the non-measurable parameters by bounded least squares
+(scipy.optimize.least_squares, the role CONSTR had in the paper) and report Delta,
+identifiability (Jacobian condition number, correlations, standard errors) and the
+validation error at a second speed.
+
+This module imports no hidden value: its only input is a Measurements object.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import least_squares
+from scipy.stats import linregress
+
+from tasks.cam import damping as dmp
+from tasks.cam.measurements import Measurements, Record
+from tasks.cam.testbed import simulate_record
+
+# order in which non-measurable (then measured) parameters are freed for tuning
+TUNABLE = ("k_c", "c_c", "mu_guide", "c_rfs", "k_s", "k_T")
+MEASURABLE = ("m_f", "m_r", "m_s", "k_s", "spring_preload", "k_T", "J_c", "c_T", "c_rfs")
+NON_MEASURABLE = ("k_c", "c_c", "mu_guide")
+
+
+@dataclass(frozen=True)
+class Settings:
+    """Engineer's choices for the procedure (SI)."""
+
+    n_tuned: int = 2
+    epsilon: float = 0.5           # m/s^2, acceptable rms calibration error
+    noise_margin: float = 1.2      # epsilon_eff = max(epsilon, margin * noise rms)
+    k_c_literature: float = 1.0e7  # N/m, starting value for the contact stiffness
+    mu_handbook: float = 0.05      # 1, starting value for the guide friction
+    film_thickness: float = 6e-6   # m, assumed oil film t_f in eq. 2
+    oil_pressure_MPa: float = 300.0  # MPa, mean contact pressure assumed in eq. 3
+    bound_factor: float = 5.0      # tuned values kept within [x0/f, x0*f]
+    rtol: float = 1e-8
+    max_nfev: int = 60
+    cond_max: float = 1e4          # identifiable if cond(J) <= cond_max ...
+    rel_std_max: float = 0.05      # ... and every 1-sigma relative standard error <= this
+
+
+@dataclass
+class Report:
+    """Everything the procedure found (values SI)."""
+
+    measured: dict[str, float]
+    estimates: dict[str, float]
+    initial: dict[str, float]
+    final: dict[str, float]
+    tuned_names: tuple[str, ...]
+    delta_initial: float
+    delta_final: float
+    epsilon_eff: float
+    noise_rms: float
+    tuned: bool
+    accepted: bool
+    delta_validation: float
+    condition_number: float = float("nan")
+    rel_std: dict[str, float] = field(default_factory=dict)
+    correlation: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    identifiable: bool = True
+    non_identifiable: tuple[str, ...] = ()
+    history_delta: list[float] = field(default_factory=list)
+    history_params: list[list[float]] = field(default_factory=list)
+    nfev: int = 0
+    optimizer_status: int = 0
+    optimizer_message: str = ""
+    t: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    a_measured: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    a_initial: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    a_final: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+
+def measure_parameters(ms: Measurements) -> tuple[dict[str, float], dict[str, float]]:
+    """Step 3: measurable lumped parameters from the virtual experiments. Returns the
+    values used by the model and the alternative estimates kept for the report."""
+    est: dict[str, float] = {}
+    m_f, m_r, m_s = ms.m_f_reading, ms.m_r_reading, ms.m_s_reading
+    m = m_f + m_r + m_s
+    k_s = 1.0 / linregress(ms.spring_loads, ms.spring_deflections).slope
+    k_T = 1.0 / linregress(ms.shaft_torques, ms.shaft_twists).slope
+    # camshaft torsion: free decay -> omega_d, lambda -> J_c = k_T / omega_n^2, c_T (eq. 5)
+    floor_T = float(np.std(ms.torsion_decay_x[-len(ms.torsion_decay_x) // 10:]))
+    lam_T, wd_T, _ = dmp.log_decrement_fit(ms.torsion_decay_t, ms.torsion_decay_x, floor_T)
+    c_ex, zeta_T, wn_T = dmp.log_decrement_exact(lam_T, 1.0, wd_T)
+    J_c = k_T / wn_T ** 2
+    c_T_logdec = dmp.log_decrement_c(lam_T, J_c, wn_T)                # eq. 5
+    w1, wpk, w2 = dmp.half_power_points(ms.torsion_sweep_w, ms.torsion_sweep_amp)
+    c_T_half = dmp.half_power_viscous(w1, w2, wpk, k_T, J_c)            # eq. 7
+    est.update(c_T_logdec=c_T_logdec, c_T_half_power=c_T_half,
+               loss_factor_half_power=dmp.half_power_hysteretic(w1, w2, wpk),  # eq. 6
+               torsion_zeta=zeta_T)
+    # follower on its spring (heavily damped): exact log-decrement relations; eq. 5 kept
+    floor_s = float(np.std(ms.spring_decay_x[-len(ms.spring_decay_x) // 10:]))
+    lam_s, wd_s, n_ext = dmp.log_decrement_fit(ms.spring_decay_t, ms.spring_decay_x, floor_s)
+    _, zeta_s, _ = dmp.log_decrement_exact(lam_s, m, wd_s)
+    c_rfs = 2.0 * zeta_s * math.sqrt(k_s * m)   # zeta from lambda, omega_n from k_s and m
+    est.update(c_rfs_eq5=dmp.log_decrement_c(lam_s, m, math.sqrt(k_s / m)),
+               spring_zeta=zeta_s, spring_extremes=float(n_ext))
+    values = {"m_f": m_f, "m_r": m_r, "m_s": m_s, "k_s": k_s,
+              "spring_preload": ms.preload_reading, "k_T": k_T, "J_c": J_c,
+              "c_T": 0.5 * (c_T_logdec + c_T_half), "c_rfs": c_rfs}
+    return values, est
+
+
+def compute_non_measurable(ms: Measurements, values: dict[str, float], st: Settings
+                           ) -> tuple[dict[str, float], dict[str, float]]:
+    """Step 4: c_c from the squeeze film (eq. 2) with the oil viscosity of eq. 9-10;
+    eq. 3 as a cross-check; k_c and mu from literature/handbook."""
+    d = ms.design
+    E = dmp.engler_degree(ms.t_oil, ms.t_water)
+    eta = dmp.ubbelohde_viscosity(d.oil_density, E)
+    c_eq2 = dmp.squeeze_film_damping(eta, d.cam_width, d.roller_radius, d.nose_radius,
+                                     st.film_thickness)
+    m = values["m_f"] + values["m_r"] + values["m_s"]
+    c_eq3 = dmp.empirical_joint_damping(st.oil_pressure_MPa, m, st.k_c_literature)
+    out = {"k_c": st.k_c_literature, "c_c": c_eq2, "mu_guide": st.mu_handbook}
+    return out, {"engler_degree": E, "oil_viscosity": eta, "c_c_eq2": c_eq2,
+                 "c_c_eq3": c_eq3}
+
+
+def _simulate(values: dict[str, float], ms: Measurements, rec: Record, st: Settings):
+    rate = 1.0 / (rec.t[1] - rec.t[0])
+    t, a, _, status = simulate_record(values, ms.design, rec.speed_rpm, rate, st.rtol)
+    n = min(a.size, rec.accel.size)
+    return a[:n], n, status
+
+
+def identify(ms: Measurements, st: Settings) -> Report:
+    """Run steps 1-8 on the measurements (see module doc)."""
+    measured, est = measure_parameters(ms)
+    computed, est2 = compute_non_measurable(ms, measured, st)
+    est.update(est2)
+    initial = {**measured, **computed}
+    names = TUNABLE[: st.n_tuned]
+    rec = ms.test
+    # noise floor of the accelerometer from the base-circle dwell before the rise
+    dwell = rec.accel[: rec.dwell_samples]
+    noise_rms = float(np.std(dwell)) if dwell.size > 10 else 0.0
+    eps = max(st.epsilon, st.noise_margin * noise_rms)
+    a0, n0, _ = _simulate(initial, ms, rec, st)
+    delta0 = dmp.calibration_error(rec.accel[:n0], a0)                       # eq. 11
+    hist_d: list[float] = [math.sqrt(delta0)]
+    hist_p: list[list[float]] = [[initial[k] for k in names]]
+    x0 = np.array([initial[k] for k in names])
+
+    def values_of(theta: np.ndarray) -> dict[str, float]:
+        v = dict(initial)
+        v.update({k: float(x0[i] * math.exp(theta[i])) for i, k in enumerate(names)})
+        return v
+
+    def residual(theta: np.ndarray) -> np.ndarray:
+        a, n, status = _simulate(values_of(theta), ms, rec, st)
+        r = np.full(rec.accel.size, 1e3)    # a failed run is a large, finite misfit
+        if status == "ok":
+            r[:n] = a - rec.accel[:n]
+        r /= math.sqrt(rec.accel.size)
+        hist_d.append(float(math.sqrt(np.sum(r * r))))
+        hist_p.append([float(v) for v in x0 * np.exp(theta)])
+        return r
+
+    rep = Report(measured=measured, estimates=est, initial=initial, final=dict(initial),
+                 tuned_names=names, delta_initial=math.sqrt(delta0),
+                 delta_final=math.sqrt(delta0), epsilon_eff=eps, noise_rms=noise_rms,
+                 tuned=False, accepted=math.sqrt(delta0) <= eps, delta_validation=float("nan"),
+                 t=rec.t[:n0], a_measured=rec.accel[:n0], a_initial=a0, a_final=a0)
+    if not rep.accepted and names:
+        lb = np.full(len(names), -math.log(st.bound_factor))
+        sol = least_squares(residual, np.zeros(len(names)), bounds=(lb, -lb),
+                            diff_step=1e-3, x_scale=1.0, xtol=1e-8, ftol=1e-10,
+                            gtol=1e-10, max_nfev=st.max_nfev)
+        rep.tuned = True
+        rep.final = values_of(sol.x)
+        rep.delta_final = float(math.sqrt(2.0 * sol.cost))
+        rep.accepted = rep.delta_final <= eps
+        rep.nfev, rep.optimizer_status, rep.optimizer_message = sol.nfev, sol.status, \
+            sol.message
+        _identifiability(rep, sol.jac, sol.fun, names, st)
+        rep.a_final = _simulate(rep.final, ms, rec, st)[0]
+    rep.history_delta, rep.history_params = hist_d, hist_p
+    av, nv, _ = _simulate(rep.final, ms, ms.validation, st)
+    rep.delta_validation = math.sqrt(dmp.calibration_error(ms.validation.accel[:nv], av))
+    return rep
+
+
+def _identifiability(rep: Report, jac: np.ndarray, fun: np.ndarray, names, st: Settings
+                     ) -> None:
+    """Condition number of the Jacobian (log-parameters), correlations and relative
+    standard errors from the Gauss-Newton covariance sigma^2 (J^T J)^-1."""
+    J = np.asarray(jac, float)
+    sv = np.linalg.svd(J, compute_uv=False)
+    rep.condition_number = float(sv[0] / sv[-1]) if sv[-1] > 0 else float("inf")
+    n_data, n_par = J.shape
+    sigma2 = float(np.sum(fun ** 2)) / max(n_data - n_par, 1)
+    JtJ = J.T @ J
+    cov = sigma2 * np.linalg.pinv(JtJ)
+    std = np.sqrt(np.clip(np.diag(cov), 0.0, None))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        corr = cov / np.outer(std, std)
+    rep.correlation = np.nan_to_num(corr)
+    rep.rel_std = {k: float(s) for k, s in zip(names, std, strict=True)}  # log-space = rel.
+    bad = [k for k, s in rep.rel_std.items() if not s <= st.rel_std_max]
+    if rep.condition_number > st.cond_max and not bad:
+        bad = [names[int(np.argmax(std))]]
+    rep.non_identifiable = tuple(bad)
+    rep.identifiable = not bad and rep.condition_number <= st.cond_max
