@@ -95,9 +95,7 @@ def app(dcfg: DictConfig) -> int:
     text = None
     if len(table):
         out = Path(cfg.get("output_dir", "outputs")) / "report"
-        out.mkdir(parents=True, exist_ok=True)
-        (out / "paper_table.md").write_text(report.format_table(table, markdown=True) + "\n")
-        table.astype({"paper": str, "ours": str}).to_parquet(out / "paper_table.parquet")
+        report.save_paper_table(table, out)
         text = report.format_table(table, report.SHORT_COLUMNS)
     print_summary(summary, text)
     fail_on = set(cfg.get("fail_on") or [])

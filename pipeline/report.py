@@ -74,6 +74,20 @@ def paper_table(studies: Sequence[Study], cases: Sequence[Case],
     return pd.DataFrame(out, columns=TABLE_COLUMNS)
 
 
+def save_paper_table(table: pd.DataFrame, out: Path) -> pd.DataFrame:
+    """Merge a run's paper rows into ``out/paper_table.{parquet,md}`` (newest row wins)."""
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / "paper_table.parquet"
+    new = table.astype({"paper": str, "ours": str})
+    if path.exists():
+        old = pd.read_parquet(path)
+        new = pd.concat([old, new], ignore_index=True).drop_duplicates(
+            ["study", "case", "column"], keep="last")
+    new.to_parquet(path)
+    (out / "paper_table.md").write_text(format_table(new, markdown=True) + "\n")
+    return new
+
+
 def _fmt(v: Any) -> str:
     if v is None or (isinstance(v, float) and math.isnan(v)):
         return "-"
@@ -102,3 +116,246 @@ def format_table(df: pd.DataFrame, columns: Sequence[str] | None = None,
 
 SHORT_COLUMNS = ["study", "case", "column", "unit", "paper", "ours", "rel_diff", "within",
                  "status"]
+
+
+# ---------------------------------------------------------------------------------------
+# Figures and pages: generic plots of stored results, driven by conf/report/pages.yaml.
+# ---------------------------------------------------------------------------------------
+
+FIGURE_KINDS = ("lines", "bar", "heatmap", "series")
+
+
+def _select(df: pd.DataFrame, spec: Mapping[str, Any]) -> pd.DataFrame:
+    """Rows of a figure: optional study, status (default ok) and equality filters."""
+    if "study" in spec and "study" in df:
+        df = df[df["study"] == spec["study"]]
+    status = spec.get("status", "ok")
+    if status != "any" and "status" in df:
+        df = df[df["status"].isin([status] if isinstance(status, str) else status)]
+    for col, val in (spec.get("where") or {}).items():
+        if col not in df:
+            raise KeyError(f"figure {spec.get('name')}: no column {col!r}")
+        vals = val if isinstance(val, list) else [val]
+        if all(isinstance(v, float) for v in vals):
+            import numpy as np
+
+            mask = np.zeros(len(df), dtype=bool)
+            for v in vals:
+                mask |= np.isclose(df[col].astype(float), v, rtol=1e-9, atol=1e-15)
+            df = df[mask]
+        else:
+            df = df[df[col].isin(vals)]
+    return df
+
+
+def _label(df: pd.DataFrame, col: str, spec: Mapping[str, Any], axis: str) -> str:
+    if spec.get(f"{axis}label"):
+        return str(spec[f"{axis}label"])
+    unit = df.attrs.get("units", {}).get(col, "")
+    return f"{col} [{unit}]" if unit and unit != "1" else col
+
+
+def _draw_lines(ax: Any, df: pd.DataFrame, spec: Mapping[str, Any]) -> None:
+    x = spec["x"]
+    ys = spec["y"] if isinstance(spec["y"], list) else [spec["y"]]
+    xs, yscale = float(spec.get("xscale", 1.0)), float(spec.get("yscale", 1.0))
+    groups = df.groupby(spec["hue"], sort=True) if spec.get("hue") else [(None, df)]
+    marker = spec.get("marker", "")
+    for key, g in groups:
+        g = g.sort_values(x)
+        for y in ys:
+            name = y if key is None else (f"{spec['hue']}={key:.4g}" if isinstance(key, float)
+                                          else f"{spec['hue']}={key}")
+            if key is not None and len(ys) > 1:
+                name = f"{y}, {name}"
+            ax.plot(g[x] * xs, g[y] * yscale, marker=marker, label=name)
+    ax.set_xlabel(_label(df, x, spec, "x"))
+    ax.set_ylabel(_label(df, ys[0], spec, "y") if len(ys) == 1 or spec.get("ylabel")
+                  else ", ".join(ys))
+    if len(ys) > 1 or spec.get("hue"):
+        ax.legend(fontsize="small")
+
+
+def _aggregate(g: pd.DataFrame, y: str, agg: str) -> float:
+    if agg == "ok_rate":
+        return float((g["status"] == "ok").mean())
+    if agg == "count":
+        return float(len(g))
+    return float(getattr(g[y], agg)())
+
+
+def _draw_bar(ax: Any, df: pd.DataFrame, spec: Mapping[str, Any]) -> None:
+    x, y, agg = spec["x"], spec.get("y", "status"), spec.get("agg", "mean")
+    keys = sorted(df[x].unique())
+    vals = [_aggregate(df[df[x] == k], y, agg) for k in keys]
+    ax.bar([str(k) for k in keys], vals)
+    for i, v in enumerate(vals):
+        ax.annotate(f"{v:.3g}", (i, v), ha="center", va="bottom", fontsize="small")
+    ax.set_xlabel(x)
+    ax.set_ylabel(spec.get("ylabel") or f"{agg}({y})")
+
+
+def _draw_heatmap(ax: Any, df: pd.DataFrame, spec: Mapping[str, Any]) -> None:
+    x, y, v = spec["x"], spec["y"], spec["value"]
+    pv = df.pivot_table(index=y, columns=x, values=v, aggfunc=spec.get("agg", "mean"))
+    xs, ys = float(spec.get("xscale", 1.0)), float(spec.get("yscale", 1.0))
+    im = ax.pcolormesh(pv.columns.astype(float) * xs, pv.index.astype(float) * ys,
+                       pv.values * float(spec.get("vscale", 1.0)), shading="nearest")
+    cb = ax.figure.colorbar(im, ax=ax)
+    cb.set_label(spec.get("vlabel") or _label(df, v, {}, "v"))
+    ax.set_xlabel(_label(df, x, spec, "x"))
+    ax.set_ylabel(_label(df, y, spec, "y"))
+
+
+def _draw_series(fig: Any, df: pd.DataFrame, spec: Mapping[str, Any],
+                 recordings_root: Path) -> None:
+    from pipeline.record import read_recording, recording_path
+
+    names = spec["series"] if isinstance(spec["series"], list) else [spec["series"]]
+    labels = spec.get("labels")
+    rows = df if labels is None else df[df["label"].isin(labels)]
+    if labels is not None:
+        rows = rows.set_index("label").loc[[lb for lb in labels if lb in set(rows["label"])]]
+        rows = rows.reset_index()
+    axes = fig.subplots(len(names), 1, sharex=True, squeeze=False)[:, 0]
+    scale = spec.get("scale", {})
+    for _, r in rows.iterrows():
+        path = recording_path(r["task"], r["case_id"], recordings_root)
+        if not path.exists():
+            continue
+        rec = read_recording(path)
+        for ax, name in zip(axes, names, strict=True):
+            if name not in rec:
+                continue
+            d = rec[name]
+            tl = next(k for k in d if k != "values")
+            order = d[tl].argsort()
+            vals = d["values"][order] * float(scale.get(name, 1.0))
+            ax.plot(d[tl][order], vals, label=str(r["label"]))
+            ax.set_title(name, fontsize="small")
+            ax.set_xlabel("t [s]" if tl == "t" else tl)
+    for ax, name in zip(axes, names, strict=True):
+        ax.set_ylabel((spec.get("ylabels") or {}).get(name, name.split("/")[-1]))
+    axes[0].legend(fontsize="x-small", ncol=2)
+
+
+def draw_figure(spec: Mapping[str, Any], results_root: str | Path,
+                recordings_root: str | Path, path: Path) -> Path | None:
+    """Draw one figure spec to a PNG; None if there are no rows to draw."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    kind = spec.get("kind", "lines")
+    if kind not in FIGURE_KINDS:
+        raise ValueError(f"figure {spec.get('name')}: kind {kind!r} not in {FIGURE_KINDS}")
+    df = _select(store.load_results(spec["task"], results_root), spec)
+    if df.empty:
+        return None
+    size = spec.get("size", [7.0, 4.5 if kind != "series" else 2.2 * (
+        len(spec["series"]) if isinstance(spec["series"], list) else 1) + 1.0])
+    fig = plt.figure(figsize=tuple(size), dpi=110)
+    if kind == "series":
+        _draw_series(fig, df, spec, Path(recordings_root))
+    else:
+        ax = fig.add_subplot()
+        {"lines": _draw_lines, "bar": _draw_bar, "heatmap": _draw_heatmap}[kind](ax, df, spec)
+        ax.grid(True, alpha=0.3)
+    fig.suptitle(spec.get("title", spec.get("name", "")), fontsize="medium")
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
+def _html(title: str, body_md: list[tuple[str, str]]) -> str:
+    import html
+
+    parts = [f"<html><head><meta charset='utf-8'><title>{html.escape(title)}</title>"
+             "<style>body{font-family:sans-serif;max-width:1100px;margin:auto}"
+             "table{border-collapse:collapse;font-size:small}td,th{border:1px solid #ccc;"
+             "padding:2px 6px}</style></head><body>"]
+    for kind, content in body_md:
+        if kind == "h1":
+            parts.append(f"<h1>{html.escape(content)}</h1>")
+        elif kind == "h2":
+            parts.append(f"<h2>{html.escape(content)}</h2>")
+        elif kind == "img":
+            parts.append(f"<p><img src='{html.escape(content)}' style='max-width:100%'></p>")
+        elif kind == "table":
+            parts.append(content)
+        else:
+            parts.append(f"<p>{html.escape(content)}</p>")
+    parts.append("</body></html>")
+    return "\n".join(parts)
+
+
+def build_pages(pages: Mapping[str, Mapping[str, Any]], results_root: str | Path,
+                recordings_root: str | Path, out: str | Path,
+                table: pd.DataFrame | None = None) -> list[Path]:
+    """Write one Markdown + HTML page per paper with its figures and paper table."""
+    out = Path(out)
+    written = []
+    index = ["# mechsweep paper-reproduction report", ""]
+    for key, page in pages.items():
+        pdir = out / key
+        md = [f"# {page.get('title', key)}", ""]
+        blocks: list[tuple[str, str]] = [("h1", page.get("title", key))]
+        if page.get("intro"):
+            md += [page["intro"], ""]
+            blocks.append(("p", page["intro"]))
+        studies = set(page.get("studies") or [])
+        if table is not None and len(table) and studies:
+            t = table[table["study"].isin(studies)]
+            if len(t):
+                cols = ["case", "column", "unit", "paper", "ours", "diff", "rel_diff",
+                        "tolerance", "within", "source", "note"]
+                md += ["## Paper vs ours", "", format_table(t, cols, markdown=True), ""]
+                blocks += [("h2", "Paper vs ours"),
+                           ("table", t[cols].to_html(index=False, na_rep="-"))]
+        for spec in page.get("figures") or []:
+            name = spec["name"]
+            try:
+                png = draw_figure(spec, results_root, recordings_root, pdir / f"{name}.png")
+            except (KeyError, ValueError) as exc:
+                md += [f"*figure {name} not drawn: {exc}*", ""]
+                continue
+            if png is None:
+                md += [f"*figure {name}: no results yet (run its experiment)*", ""]
+                continue
+            cap = spec.get("caption", "")
+            md += [f"## {spec.get('title', name)}", "", f"![{name}]({name}.png)", "", cap, ""]
+            blocks += [("h2", spec.get("title", name)), ("img", f"{name}.png"), ("p", cap)]
+        pdir.mkdir(parents=True, exist_ok=True)
+        (pdir / "index.md").write_text("\n".join(md) + "\n")
+        (pdir / "index.html").write_text(_html(page.get("title", key), blocks))
+        written.append(pdir / "index.md")
+        index.append(f"- [{page.get('title', key)}]({key}/index.md)")
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "index.md").write_text("\n".join(index) + "\n")
+    return written
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m pipeline report``: build outputs/report/ from the stored results."""
+    import argparse
+
+    import yaml
+
+    root = Path(__file__).resolve().parent.parent
+    ap = argparse.ArgumentParser(prog="mechsweep report")
+    ap.add_argument("--output-dir", type=Path, default=Path("outputs"),
+                    help="the run's output_dir (results/, recordings/ below it)")
+    ap.add_argument("--pages", type=Path, default=root / "conf" / "report" / "pages.yaml")
+    a = ap.parse_args(argv)
+    pages = yaml.safe_load(a.pages.read_text())["pages"]
+    out = a.output_dir / "report"
+    tpath = out / "paper_table.parquet"
+    table = pd.read_parquet(tpath) if tpath.exists() else None
+    written = build_pages(pages, a.output_dir / "results", a.output_dir / "recordings", out,
+                          table)
+    for w in written:
+        print(f"wrote {w}")
+    return 0
