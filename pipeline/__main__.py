@@ -12,6 +12,10 @@ def main() -> None:
         from pipeline import regress
 
         sys.exit(regress.main(args[1:]))
+    if args and args[0] == "nightly":
+        from pipeline import nightly
+
+        sys.exit(nightly.main(args[1:]))
     if args and args[0] == "report":
         from pipeline import report
 
