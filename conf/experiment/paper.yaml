@@ -3,3 +3,5 @@
 # cases, and the paper-vs-ours table. Each study lives in conf/study/<task>_paper.yaml.
 defaults:
   - /study@studies.hydraulic_relief: hydraulic_relief_paper
+  - /study@studies.apt_static: apt_static_paper
+  - /study@studies.apt_trolley: apt_trolley_paper
