@@ -111,3 +111,15 @@ def test_bad_options_rejected(out):
         replace(_opts(out), mode="gpu").checked()
 
 
+
+
+def test_dask_backend_equals_sequential(out):
+    pytest.importorskip("distributed")
+    cases = _cases(x=[0.5, 1.0, 1.5, 2.0])
+    execute(cases, _opts(out / "seq", backend="sequential"))
+    s = execute(cases, _opts(out / "dask", backend="dask", n_jobs=2, record=False))
+    assert s.counts["failed"] == 1 and s.counts["ok"] == 4
+    cols = ["case_id", "status", "y"]
+    a = load_results("demo", out / "seq" / "results")[cols].sort_values("case_id")
+    b = load_results("demo", out / "dask" / "results")[cols].sort_values("case_id")
+    pd.testing.assert_frame_equal(a.reset_index(drop=True), b.reset_index(drop=True))
