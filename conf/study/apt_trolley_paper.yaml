@@ -12,17 +12,17 @@ cases:
   - {label: "fig11 sideslip 2deg", sideslip_deg: 2.0}
   - {label: "fig11 sideslip 4deg", sideslip_deg: 4.0}
   - {label: "fig11 sideslip 6deg", sideslip_deg: 6.0}
-  - {label: "fig12 K=1e6", K_b: 1.0e6, rail_misalignment: 2.0e-4}
-  - {label: "fig12 K=1e7", K_b: 1.0e7, rail_misalignment: 2.0e-4}
-  - {label: "fig12 K=1e8", K_b: 1.0e8, rail_misalignment: 2.0e-4}
-  - {label: "fig12 K=1e9", K_b: 1.0e9, rail_misalignment: 2.0e-4}
+  - {label: "fig12 K=1e6", K_b: 1.0e+6, rail_misalignment: 2.0e-4}
+  - {label: "fig12 K=1e7", K_b: 1.0e+7, rail_misalignment: 2.0e-4}
+  - {label: "fig12 K=1e8", K_b: 1.0e+8, rail_misalignment: 2.0e-4}
+  - {label: "fig12 K=1e9", K_b: 1.0e+9, rail_misalignment: 2.0e-4}
   - {label: "fig13 tie rod 5mm", steer_mode: tie_rod, tie_rod_disp: 0.005}
   - {label: "fig13 tie rod 10mm", steer_mode: tie_rod, tie_rod_disp: 0.010}
   - {label: "fig13 tie rod 20mm", steer_mode: tie_rod, tie_rod_disp: 0.020}
   - {label: "fig13 tie rod 30mm", steer_mode: tie_rod, tie_rod_disp: 0.030}
   - {label: "fig15-16 sine left, independent arms", profile: sine_left, sideslip_deg: 0.0}
   - {label: "fig17 sine left, stiff bar", profile: sine_left, sideslip_deg: 0.0,
-     bar_stiffness: 5.0e7}
+     bar_stiffness: 5.0e+7}
 paper:
   - {case: "fig10 flat 3deg", column: Fz_sum_static, paper: 120000.0, unit: N, rtol: 1.0e-9,
      source: "sec. 3", note: "120 kN static load, carried by the tyres only"}

@@ -219,3 +219,18 @@ def test_output_names_do_not_clash_with_params():
     assert not set(r) & set(AptTrolleyParams.model_fields)
     rs = st.run(st.AptStaticParams()).scalars
     assert not set(rs) & set(st.AptStaticParams.model_fields)
+
+
+def test_study_numbers_are_yaml_numbers():
+    # PyYAML reads 5.0e7 as a string; every value of our studies must be a real number
+    for f in sorted((ROOT / "conf/study").glob("apt_*.yaml")):
+        study = yaml.safe_load(f.read_text())
+        rows = [*(study.get("cases") or []), study.get("params") or {}]
+        rows += [{k: v for k, v in (study.get("grid") or {}).items()}]
+        for row in rows:
+            for k, v in row.items():
+                vals = v if isinstance(v, list) else (list(v.values()) if isinstance(v, dict)
+                                                      else [v])
+                for x in vals:
+                    if isinstance(x, str) and k != "label":
+                        assert x in ("flat", "sine_left", "sideslip", "tie_rod"), (f.name, k, x)
