@@ -217,9 +217,9 @@ def _outputs(m: TrolleyModel, t: np.ndarray, Y: np.ndarray, u: float) -> dict:
     # force balances (independent of the assembly: external loads vs mass x acceleration)
     vert = ty["Fz"].sum(-1) - p.W_tot - (m.m_s * acc[:, ZC] + p.m_u * (acc[:, ZL] + acc[:, ZR]))
     F_c = m.m_tot * p.v**2 / p.R
-    lat = ty["Fy"].sum(-1) + Fby.sum(-1) - F_c - m.m_tot * acc[:, 1]
+    lat = ty["Fy"].sum(-1) + Fby.sum(-1) - F_c - m.cor * qd[:, 0] - m.m_tot * acc[:, 1]
     lon = (ty["Fx"].sum(-1) + Fbx.sum(-1) - 0.5 * p.rho * p.S * p.C_x * p.v**2
-           - m.m_tot * acc[:, 0])
+           + m.cor * qd[:, 1] - m.m_tot * acc[:, 0])
     r_b = m.r_b
     return {
         "t": t, "q": q, "qd": qd, "Fz": ty["Fz"], "Fy": ty["Fy"], "Fx": ty["Fx"],
@@ -243,6 +243,8 @@ def _static_scalars(res: CaseResult, o: dict, p: AptTrolleyParams, u: float) -> 
     res.add("Fz_sum_static", o["Fz"][i].sum(), "N")
     res.add("Fy_left_static", -o["F_lat"][i, 0], "N")       # outward side force, + outwards
     res.add("Fy_right_static", -o["F_lat"][i, 1], "N")
+    res.add("Fx_left_static", -o["Fx"][i, 0], "N")          # drag on the pavement, + backwards
+    res.add("Fx_right_static", -o["Fx"][i, 1], "N")
     res.add("side_force_over_weight_static", -o["F_lat"][i].sum() / p.W_tot, "1")
     res.add("sideslip_static_deg", np.rad2deg(o["alpha"][i].mean()), "deg")
     res.add("steer_angle_deg", np.rad2deg(o["q"][i, DEL]), "deg")

@@ -1,8 +1,11 @@
 """Equations of motion of the reduced multibody model of one APT loading trolley.
 
-Frame: moves with the trolley's arm station along the circle (rotating frame; centrifugal
-force kept, Coriolis forces of the small relative motions neglected). x forward, y left
+Frame: moves with the trolley's arm station along the circle, i.e. rotates at omega = v/R
+about the vertical (facility turning anticlockwise seen from above). x forward, y left
 (towards the facility's centre), z up; origin at the static sprung-mass centre of gravity.
+Inertial effects of the rotation: centrifugal force (constant, as eq. 3) and the Coriolis
+force of the chassis' small horizontal motions (it does no work); the gyroscopic terms of
+roll/pitch/yaw rates with omega (< 0.6 rad/s) are neglected.
 Left wheel = inner wheel (y = +track/2), right wheel = outer (y = -track/2).
 
 Generalised coordinates q (small displacements from the reference geometry in which the
@@ -104,12 +107,14 @@ class TrolleyModel:
     b_lin: np.ndarray = field(init=False)   # (9,) f_const / mass
     b_u: np.ndarray = field(init=False)     # (9,) f_u / mass
     _c: tuple = field(init=False, repr=False)  # plain-float parameters for rhs_fast
+    cor: float = field(init=False)          # 2 m_tot omega, Coriolis coefficient (kg/s)
 
     def __post_init__(self) -> None:
         self.A_lin = -np.hstack([self.K, self.C]) / self.mass[:, None]
         self.b_lin = self.f_const / self.mass
         self.b_u = self.f_u / self.mass
         p = self.p
+        self.cor = 2.0 * self.m_tot * p.v / p.R
         self._c = (float(p.v), float(p.k_t), float(p.c_t), float(p.s), 0.5 * p.C_alpha,
                    0.5 * p.C_s, float(p.mu0), float(p.mu1), float(p.contact_half_length),
                    float(self.f_rr), float(p.amplitude), 2.0 * math.pi * p.v / p.wavelength,
@@ -172,6 +177,8 @@ class TrolleyModel:
         Q_t[..., PSI] += Mz
         Q_t[..., DEL] -= Mz
         Q = Q_lin + Q_t
+        Q[..., 0] += self.cor * qd[..., 1]      # Coriolis -2 m omega x v_rel (no work)
+        Q[..., 1] -= self.cor * qd[..., 0]
         Q[..., ZL] += ty["Fz"][..., 0]
         Q[..., ZR] += ty["Fz"][..., 1]
         zwd = qd[..., [ZL, ZR]]
@@ -246,6 +253,8 @@ class TrolleyModel:
         Q_t[PSI] += mz_sum
         Q_t[DEL] -= mz_sum
         acc += Q_t / self.mass
+        acc[0] += self.cor * yl[N_DOF + 1] / self.m_tot     # Coriolis (does no work)
+        acc[1] -= self.cor * yl[N_DOF] / self.m_tot
         power += float(qd @ Q_t)
         return np.concatenate([qd, acc, [power]])
 

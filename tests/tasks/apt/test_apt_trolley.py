@@ -234,3 +234,54 @@ def test_study_numbers_are_yaml_numbers():
                 for x in vals:
                     if isinstance(x, str) and k != "label":
                         assert x in ("flat", "sine_left", "sideslip", "tie_rod"), (f.name, k, x)
+
+
+def test_decoupling_improves_with_speed_above_heave_mode():
+    # independent arms decouple by the chassis' inertia: the 0.52 Hz heave mode is passed
+    # at about 4.7 km/h on the 2.5 m wavelength; above it the ratio falls with speed
+    r = [_run(profile="sine_left", sideslip_deg=0.0, v=kmh / 3.6, **SHORT).scalars[
+        "Fz_amp_ratio_right_left"] for kmh in (7.0, 10.0, 15.0)]
+    assert r[0] > r[1] > r[2]
+    assert r[2] < 0.15
+
+
+def _linear_response(p: AptTrolleyParams, omega: float) -> tuple[float, float]:
+    """Steady-state left/right tyre-load amplitudes of the model linearised at equilibrium,
+    solved in the frequency domain (-w^2 M + i w C + K) X = (B_k + i w B_c) A."""
+    m = build_model(p)
+    q0, u, _ = equilibrium(m)
+    zero = np.zeros(9)
+
+    def Q(q, qd, zr, zrd):
+        m.road = lambda t: (np.array([zr, 0.0]), np.array([zrd, 0.0]))
+        return m.generalized_forces(0.0, q, qd, u)[0]
+
+    h = 1e-7
+    K = np.zeros((9, 9))
+    C = np.zeros((9, 9))
+    for j in range(9):
+        e = np.zeros(9)
+        e[j] = h
+        K[:, j] = -(Q(q0 + e, zero, 0, 0) - Q(q0 - e, zero, 0, 0)) / (2 * h)
+        C[:, j] = -(Q(q0, e, 0, 0) - Q(q0, -e, 0, 0)) / (2 * h)
+    Bk = (Q(q0, zero, h, 0) - Q(q0, zero, -h, 0)) / (2 * h)
+    Bc = (Q(q0, zero, 0, h) - Q(q0, zero, 0, -h)) / (2 * h)
+    A = p.amplitude
+    X = np.linalg.solve(-omega**2 * np.diag(m.mass) + 1j * omega * C + K,
+                        (Bk + 1j * omega * Bc) * A)
+    Fl = (p.k_t + 1j * omega * p.c_t) * (A - X[6])
+    Fr = (p.k_t + 1j * omega * p.c_t) * (-X[7])
+    return abs(Fl), abs(Fr)
+
+
+@pytest.mark.parametrize("bar", [0.0, 5e7])
+def test_sine_response_matches_linear_frequency_response(bar):
+    # 50 mm keeps the tyres in contact: the time-domain steady state must agree with the
+    # frequency-domain solution of the linearised model (independent numerical route)
+    kw = {"profile": "sine_left", "sideslip_deg": 0.0, "bar_stiffness": bar,
+          "t_settle": 15.0, "n_periods": 2, "sample_dt": 0.001}
+    p = AptTrolleyParams(**kw)
+    s = _run(**kw).scalars
+    fl, fr = _linear_response(p, 2 * np.pi * p.v / p.wavelength)
+    assert s["Fz_left_amp"] == pytest.approx(fl, rel=1e-4)
+    assert s["Fz_right_amp"] == pytest.approx(fr, rel=2e-4)
