@@ -262,8 +262,9 @@ def _static_scalars(res: CaseResult, o: dict, p: AptTrolleyParams, u: float) -> 
     res.add("bearing_moment_yaw_static", o["bearing_Mz"][i], "N m")
 
 
-def _window_scalars(res: CaseResult, o: dict, w: np.ndarray) -> None:
-    """Scalars over the measuring window (boolean mask w)."""
+def _window_scalars(res: CaseResult, o: dict, w: np.ndarray, W_tot: float) -> None:
+    """Scalars over the measuring window (boolean mask w); the right/left ratio is nan
+    when the left wheel does not oscillate (amplitude below 1e-6 of the static load)."""
     Fz, q = o["Fz"][w], o["q"][w]
     amp_l, amp_r = _amp(Fz[:, 0]), _amp(Fz[:, 1])
     res.add("Fz_left_mean", Fz[:, 0].mean(), "N")
@@ -272,7 +273,8 @@ def _window_scalars(res: CaseResult, o: dict, w: np.ndarray) -> None:
     res.add("Fz_right_amp", amp_r, "N")
     res.add("Fz_left_min", Fz[:, 0].min(), "N")
     res.add("Fz_right_min", Fz[:, 1].min(), "N")
-    res.add("Fz_amp_ratio_right_left", amp_r / amp_l if amp_l > 0 else float("nan"), "1")
+    res.add("Fz_amp_ratio_right_left", amp_r / amp_l if amp_l > 1e-6 * W_tot else float("nan"),
+            "1")
     res.add("wheel_lift_off", bool(np.any(Fz <= 0.0)), "")
     res.add("z_left_amp", _amp(q[:, ZL]), "m")
     res.add("z_right_amp", _amp(q[:, ZR]), "m")
@@ -321,7 +323,7 @@ def simulate(p: AptTrolleyParams) -> tuple[CaseResult, dict | None]:
                      iterations=int(sol.t.size), nfev=int(sol.nfev) + info["nfev"],
                      residual=float(np.max(np.abs(e_res)) / e_scale))
     _static_scalars(res, o, p, u)
-    _window_scalars(res, o, w)
+    _window_scalars(res, o, w, p.W_tot)
     res.add("energy_residual", float(np.max(np.abs(e_res))), "J")
     res.add("energy_residual_rel", float(np.max(np.abs(e_res)) / e_scale), "1")
     res.add("force_balance_residual", float(bal), "N")

@@ -166,6 +166,7 @@ def test_flat_road_is_stationary():
     s = r.scalars
     assert s["Fz_left_amp"] < 1e-6 and s["Fz_right_amp"] < 1e-6
     assert s["tie_rod_force_amp"] < 1e-6 and s["arm_axial_force_amp"] < 1e-6
+    assert np.isnan(s["Fz_amp_ratio_right_left"])      # no oscillation, no ratio
     assert r.series["wheel/load"].values.shape[1] == 2
 
 
