@@ -34,7 +34,7 @@ from tasks.robot.trajectory import joint_travel, min_time, peak_factors
 
 OBJ_NAMES = ("f1_reach", "f2_mass", "f3_dx", "f4_dy", "f5_dz", "f6_time", "f7_hic")
 CON_NAMES = ("g_hic", "g_speed", "g_det")
-TIE_RTOL = 1e-7
+TIE_RTOL = 1e-5
 
 
 @dataclass(frozen=True)

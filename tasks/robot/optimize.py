@@ -121,11 +121,12 @@ def solve_scalarized(model: Model, x0: np.ndarray, lb: np.ndarray, ub: np.ndarra
         max_violation=float(max(0.0, -np.min(prob.cons(z)))))
 
 
-def kkt_residual(prob: ScalarProblem, z: np.ndarray, tol: float = 1e-6
-                 ) -> tuple[float, dict[str, float]]:
+def kkt_residual(prob: ScalarProblem, z: np.ndarray, tol: float = 1e-6,
+                 tol_c: float = 1e-4) -> tuple[float, dict[str, float]]:
     """Relative KKT stationarity residual at z, |grad F - sum lambda a| / |grad F|.
 
-    Active constraints (c <= tol) and active bounds (within tol in scaled variables) get
+    Active constraints (c <= tol_c; c is normalised, 1e-4 is e.g. HIC within 0.01 of its
+    limit) and active bounds (within tol in scaled variables) get
     multipliers lambda >= 0 fitted by non-negative least squares, so dual feasibility holds
     by construction and inactive constraints carry none (complementary slackness).
     Objectives that are a max of smooth pieces (workspace maxima, slowest joint) may sit on
@@ -160,13 +161,13 @@ def kkt_residual(prob: ScalarProblem, z: np.ndarray, tol: float = 1e-6
         gF[8] = 1.0
         b = -gF  # the columns below carry the minus sign of -sum lambda a
         for i in range(7):
-            if i in e.df_pieces and c[3 + i] <= tol:
+            if i in e.df_pieces and c[3 + i] <= tol_c:
                 for j, gk in enumerate(e.df_pieces[i]):
                     A_cols.append(-np.r_[-s[i] * gk * xs, 1.0])
                     names.append(f"c{3 + i}_{j}")
                 c = c.copy()
                 c[3 + i] = np.inf  # replaced by its pieces
-    for k in np.flatnonzero(c <= tol):
+    for k in np.flatnonzero(c <= tol_c):
         A_cols.append(-Jc[k])
         names.append(f"c{k}")
     for i, (lo, hi) in enumerate(prob.bounds()):

@@ -108,9 +108,9 @@ class RobotParams(Params):
     scalarization: Literal["weighted_sum", "min_max"] = P(
         "weighted_sum", "", "sum of w_i f_i/f_i(start), or max of w_i f_i/f_i(start)")
     weights: WEIGHT7 = P((1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0), "1", "objective weights w1..w7")
-    max_iter: int = P(200, "1", "SLSQP iteration limit (paper: < 100 iterations)",
+    max_iter: int = P(300, "1", "SLSQP iteration limit (paper: < 100 iterations)",
                       ge=1, le=10000)
-    ftol: float = P(1e-10, "1", "SLSQP tolerance on the scalarised objective", gt=0.0, le=1.0)
+    ftol: float = P(1e-14, "1", "SLSQP tolerance on the scalarised objective", gt=0.0, le=1.0)
     kkt_tol: float = P(1e-3, "1", "relative KKT residual accepted at the optimum",
                        gt=0.0, le=1.0)
     # Pareto front

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import minimize
 
-from tasks.robot.kinematics import forward, joint_grid
+from tasks.robot.kinematics import forward
 
 
 def max_reach(L: np.ndarray, q_min: np.ndarray, q_max: np.ndarray,
@@ -19,8 +19,9 @@ def max_reach(L: np.ndarray, q_min: np.ndarray, q_max: np.ndarray,
     """Reach R (m), its gradient dR/dL (4,) and the maximising configuration q* (rad)."""
     lo, hi = q_min.copy(), q_max.copy()
     lo[0] = hi[0] = 0.5 * (q_min[0] + q_max[0])
-    Q = joint_grid(lo, hi, n_grid)
-    Q = np.unique(Q, axis=0)
+    grid = [np.linspace(a, b, n_grid) for a, b in zip(lo[1:], hi[1:], strict=True)]
+    Q = np.stack(np.meshgrid(*grid, indexing="ij"), -1).reshape(-1, 3)
+    Q = np.c_[np.full(len(Q), lo[0]), Q]
     r2 = np.sum(forward(Q, L).tip ** 2, axis=1)
     q0 = Q[int(np.argmax(r2))]
 

@@ -1,0 +1,18 @@
+# Objective weights x link-length bounds (experiment robot_weights): the scalarised optimum
+# (SLSQP, weighted sum) for 6 weight vectors crossed with 3 upper link-length bounds
+# (eq. 3), 18 cases, ~3-15 s each. Weight vectors: equal; reach, mass, stiffness (f3-f5),
+# time and safety emphasised 5x each.
+defaults:
+  - /task@params: robot_design
+  - _self_
+task: robot_design
+params: {mode: scalarized}
+grid:
+  weights:
+    - [1, 1, 1, 1, 1, 1, 1]
+    - [5, 1, 1, 1, 1, 1, 1]
+    - [1, 5, 1, 1, 1, 1, 1]
+    - [1, 1, 5, 5, 5, 1, 1]
+    - [1, 1, 1, 1, 1, 5, 1]
+    - [1, 1, 1, 1, 1, 1, 5]
+  L_max: [0.35, 0.50, 0.70]    # m, upper link-length bound (eq. 3)
