@@ -1,6 +1,8 @@
 # Headline cases of the APT trolley multibody model (paper section 5, figs. 10-17).
-# Flat-road cases reach their static equilibrium and stay there (cheap); the two sine-road
-# cases integrate 6 s of settling plus 3 profile periods. ~6 s in all on one core.
+# Flat-road cases start in their static equilibrium and stay there (cheap), except the
+# fig. 11 ones, which start unsteered and ramp the tie rod in 1 s (time history of the tie-rod
+# force); the two sine-road cases integrate 6 s of settling plus 3 profile periods.
+# About 10 s in all on one core.
 defaults:
   - /task@params: apt_trolley
   - _self_
@@ -8,10 +10,10 @@ task: apt_trolley
 params: {}
 cases:
   - {label: "fig10 flat 3deg"}                                        # default case
-  - {label: "fig11 sideslip 1deg", sideslip_deg: 1.0}
-  - {label: "fig11 sideslip 2deg", sideslip_deg: 2.0}
-  - {label: "fig11 sideslip 4deg", sideslip_deg: 4.0}
-  - {label: "fig11 sideslip 6deg", sideslip_deg: 6.0}
+  - {label: "fig11 sideslip 1deg", sideslip_deg: 1.0, steer_ramp_time: 1.0}
+  - {label: "fig11 sideslip 2deg", sideslip_deg: 2.0, steer_ramp_time: 1.0}
+  - {label: "fig11 sideslip 4deg", sideslip_deg: 4.0, steer_ramp_time: 1.0}
+  - {label: "fig11 sideslip 6deg", sideslip_deg: 6.0, steer_ramp_time: 1.0}
   - {label: "fig12 K=1e6", K_b: 1.0e+6, rail_misalignment: 2.0e-4}
   - {label: "fig12 K=1e7", K_b: 1.0e+7, rail_misalignment: 2.0e-4}
   - {label: "fig12 K=1e8", K_b: 1.0e+8, rail_misalignment: 2.0e-4}

@@ -35,6 +35,7 @@ amplitude: 0.05         # m, sine profile amplitude, paper sec. 5
 steer_mode: sideslip    # sideslip: solve tie-rod travel for sideslip_deg | tie_rod: impose it
 sideslip_deg: 3.0       # deg, static sideslip target, paper fig. 10
 tie_rod_disp: 0.0       # m, imposed tie-rod displacement (steer_mode tie_rod, fig. 13)
+steer_ramp_time: 0.0    # s, 0 start steered; > 0 start unsteered and ramp the tie rod (fig. 11)
 s: 0.0                  # 1, imposed braking slip (Fiala longitudinal force)
 W_tot: 120000.0         # N, static load, paper sec. 3
 m_u: 400.0              # kg, unsprung mass per side, calibrated

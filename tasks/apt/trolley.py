@@ -63,6 +63,9 @@ class AptTrolleyParams(Params):
                             "+ = steered outwards", ge=-12.0, le=12.0)
     tie_rod_disp: float = P(0.0, "m", "imposed tie-rod actuator displacement "
                             "(steer_mode=tie_rod, fig. 13)", ge=-0.05, le=0.05)
+    steer_ramp_time: float = P(0.0, "s", "0: start in the steered equilibrium; > 0: start "
+                               "unsteered and ramp the tie rod to its travel (fig. 11)",
+                               ge=0.0, le=50.0)
     s: float = P(0.0, "1", "imposed braking slip of both wheels (Fiala longitudinal force)",
                  ge=0.0, le=0.3)
     # --- masses and geometry (calibrated, see conf/task/apt_trolley.yaml)
@@ -151,6 +154,9 @@ class AptTrolleyParams(Params):
             raise ValueError(f"h_b_low={self.h_b_low} must be below h_b_high={self.h_b_high}")
         if self.mu1 > self.mu0:
             raise ValueError(f"mu1={self.mu1} (sliding) must not exceed mu0={self.mu0}")
+        if self.steer_ramp_time > self.t_settle:
+            raise ValueError(f"steer_ramp_time={self.steer_ramp_time} s must end before the "
+                             f"measuring window (t_settle={self.t_settle} s)")
         t_end = self.t_settle + self.n_periods * self.wavelength / self.v
         if t_end > T_END_MAX:
             raise ValueError(f"t_settle + n_periods*wavelength/v = {t_end:.1f} s exceeds "
@@ -164,16 +170,23 @@ _QSCALE = np.array([1e-3, 1e-3, 1e-2, 1e-3, 1e-3, 1e-3, 1e-2, 1e-2, 1e-2])
 _FSCALE = 1e3
 
 
-def equilibrium(m: TrolleyModel) -> tuple[np.ndarray, float, dict]:
-    """Static equilibrium on the flat road at t = 0: (q, tie-rod displacement u, info)."""
+def equilibrium(m: TrolleyModel, u_fixed: float | None = None
+                ) -> tuple[np.ndarray, float, dict]:
+    """Static equilibrium on the flat road at t = 0: (q, tie-rod displacement u, info).
+
+    The tie-rod travel is ``u_fixed`` if given, else set by ``steer_mode``: solved for the
+    target sideslip, or the imposed ``tie_rod_disp``.
+    """
     p = m.p
+    u_imp = p.tie_rod_disp if u_fixed is None else u_fixed
+    mode = "tie_rod" if u_fixed is not None else p.steer_mode
     qd0 = np.zeros(N_DOF)
     Fz0 = 0.5 * p.W_tot
     q0 = np.zeros(N_DOF)
     q0[[ZL, ZR]] = -Fz0 / p.k_t
     q0[ZC] = q0[ZL]
     alpha_t = np.deg2rad(p.sideslip_deg)
-    if p.steer_mode == "sideslip":
+    if mode == "sideslip":
         q0[DEL] = alpha_t
 
         def fun(x: np.ndarray) -> np.ndarray:
@@ -183,18 +196,18 @@ def equilibrium(m: TrolleyModel) -> tuple[np.ndarray, float, dict]:
 
         x0 = np.append(q0 / _QSCALE, p.r_s * alpha_t / 1e-2)
     else:
-        q0[DEL] = p.tie_rod_disp / p.r_s
+        q0[DEL] = u_imp / p.r_s
 
         def fun(x: np.ndarray) -> np.ndarray:
-            Q, _, _ = m.generalized_forces(0.0, x * _QSCALE, qd0, p.tie_rod_disp)
+            Q, _, _ = m.generalized_forces(0.0, x * _QSCALE, qd0, u_imp)
             return Q / _FSCALE
 
         x0 = q0 / _QSCALE
     sol = root(fun, x0, method="hybr", options={"xtol": 1e-12})
-    if p.steer_mode == "sideslip":
+    if mode == "sideslip":
         q, u = sol.x[:N_DOF] * _QSCALE, float(sol.x[N_DOF] * 1e-2)
     else:
-        q, u = sol.x * _QSCALE, p.tie_rod_disp
+        q, u = sol.x * _QSCALE, u_imp
     Q, _, _ = m.generalized_forces(0.0, q, qd0, u)
     info = {"success": bool(sol.success), "nfev": int(sol.nfev),
             "residual": float(np.max(np.abs(Q))), "message": str(sol.message)}
@@ -207,13 +220,14 @@ def _amp(x: np.ndarray) -> float:
     return float(0.5 * (np.max(x) - np.min(x)))
 
 
-def _outputs(m: TrolleyModel, t: np.ndarray, Y: np.ndarray, u: float) -> dict:
+def _outputs(m: TrolleyModel, t: np.ndarray, Y: np.ndarray, u: np.ndarray,
+             ud: np.ndarray) -> dict:
     q, qd = Y[:, :N_DOF], Y[:, N_DOF:2 * N_DOF]
-    Q, ty, _ = m.generalized_forces(t, q, qd, u)
+    Q, ty, _ = m.generalized_forces(t, q, qd, u, ud)
     acc = Q / m.mass
     Fbx, Fby = m.bearing_forces(q, qd)
     p = m.p
-    F_tr = p.k_tr * (u - p.r_s * q[:, DEL]) - p.c_tr * p.r_s * qd[:, DEL]
+    F_tr = p.k_tr * (u - p.r_s * q[:, DEL]) + p.c_tr * (ud - p.r_s * qd[:, DEL])
     # force balances (independent of the assembly: external loads vs mass x acceleration)
     vert = ty["Fz"].sum(-1) - p.W_tot - (m.m_s * acc[:, ZC] + p.m_u * (acc[:, ZL] + acc[:, ZR]))
     F_c = m.m_tot * p.v**2 / p.R
@@ -231,12 +245,12 @@ def _outputs(m: TrolleyModel, t: np.ndarray, Y: np.ndarray, u: float) -> dict:
         "bearing_Mz": (Fby * r_b[:, 0] - Fbx * r_b[:, 1]).sum(-1),
         "res_vert": vert, "res_lat": lat, "res_lon": lon,
         "energy": m.energy(t, q, qd, u),
-        "work_nc": Y[:, 2 * N_DOF],
+        "work_nc": Y[:, 2 * N_DOF], "u": u,
     }
 
 
 def _static_scalars(res: CaseResult, o: dict, p: AptTrolleyParams, u: float) -> None:
-    """Scalars of the equilibrium state (first sample)."""
+    """Scalars of the (target) static equilibrium, ``o`` evaluated at that one state."""
     i = 0
     res.add("Fz_left_static", o["Fz"][i, 0], "N")
     res.add("Fz_right_static", o["Fz"][i, 1], "N")
@@ -294,6 +308,13 @@ def simulate(p: AptTrolleyParams) -> tuple[CaseResult, dict | None]:
     """Equilibrium + time integration; returns the result and the raw output arrays."""
     m = build_model(p)
     q_eq, u, info = equilibrium(m)
+    q_start = q_eq
+    if info["residual"] <= 1e-7 * p.W_tot and p.steer_ramp_time > 0.0:
+        q_start, _, info0 = equilibrium(m, u_fixed=0.0)       # unsteered start
+        info = {**info0, "nfev": info["nfev"] + info0["nfev"],
+                "residual": max(info["residual"], info0["residual"])}
+        m.u_start, m.t_ramp = 0.0, p.steer_ramp_time
+    m.u_end = u
     if info["residual"] > 1e-7 * p.W_tot:        # judged on the force residual itself
         return CaseResult(status="not_converged",
                           message=f"static equilibrium failed: {info['message']} "
@@ -303,15 +324,17 @@ def simulate(p: AptTrolleyParams) -> tuple[CaseResult, dict | None]:
     t_end = p.t_settle + p.n_periods * period
     n_s = int(round(t_end / p.sample_dt)) + 1
     t_eval = np.linspace(0.0, t_end, n_s)
-    y0 = np.concatenate([q_eq, np.zeros(N_DOF), [0.0]])
+    y0 = np.concatenate([q_start, np.zeros(N_DOF), [0.0]])
     scale = np.concatenate([np.array([1e-2, 1e-2, 0.05, 1e-2, 1e-2, 1e-2, 0.05, 0.05, 1e-2]),
                             np.array([0.1, 0.1, 0.5, 0.1, 0.1, 0.1, 0.5, 0.5, 0.1]), [1e3]])
     sol = solve_ivp(m.rhs_fast, (0.0, t_end), y0, method=p.method, t_eval=t_eval,
-                    rtol=p.rtol, atol=p.rtol * scale, args=(u,))
+                    rtol=p.rtol, atol=p.rtol * scale)
     if sol.status != 0 or sol.y.shape[1] != n_s:
         return CaseResult(status="failed", message=f"solve_ivp: {sol.message}",
                           nfev=int(sol.nfev)), None
-    o = _outputs(m, sol.t, sol.y.T, u)
+    o = _outputs(m, sol.t, sol.y.T, *m.steer_input(sol.t))
+    y_eq = np.concatenate([q_eq, np.zeros(N_DOF), [0.0]])[None, :]
+    o_eq = _outputs(m, np.zeros(1), y_eq, np.full(1, u), np.zeros(1))
     w = sol.t >= p.t_settle - 1e-12
     e_res = o["energy"] - o["energy"][0] - o["work_nc"]
     e_scale = max(float(np.ptp(o["energy"])), float(np.max(np.abs(o["work_nc"]))), 1.0)
@@ -322,7 +345,11 @@ def simulate(p: AptTrolleyParams) -> tuple[CaseResult, dict | None]:
                              f"{len(sol.t)} samples, {sol.nfev} rhs evals",
                      iterations=int(sol.t.size), nfev=int(sol.nfev) + info["nfev"],
                      residual=float(np.max(np.abs(e_res)) / e_scale))
-    _static_scalars(res, o, p, u)
+    _static_scalars(res, o_eq, p, u)
+    # flat road: the end state must be the static equilibrium (ramped runs settle into it)
+    dq = np.abs(sol.y[:N_DOF, -1] - q_eq) if p.profile == "flat" else np.full(N_DOF, np.nan)
+    res.add("settle_error_translation", float(np.max(dq[[0, 1, ZC, ZL, ZR]])), "m")
+    res.add("settle_error_rotation", float(np.max(dq[[PHI, THE, PSI, DEL]])), "rad")
     _window_scalars(res, o, w, p.W_tot)
     res.add("energy_residual", float(np.max(np.abs(e_res))), "J")
     res.add("energy_residual_rel", float(np.max(np.abs(e_res)) / e_scale), "1")
@@ -347,6 +374,7 @@ def _series(res: CaseResult, o: dict) -> None:
     res.series["arm/force"] = Series(t, np.c_[o["arm_axial"], o["arm_tangential"]], "N",
                                      labels=("axial", "tangential"))
     res.series["steering/tie_rod_force"] = Series(t, o["F_tr"], "N")
+    res.series["steering/actuator_travel"] = Series(t, o["u"], "m")
     res.series["steering/steer_angle"] = Series(t, o["q"][:, DEL], "rad")
     res.series["bearings/force_max"] = Series(t, o["bearing_max"], "N")
     res.series["bearings/moment"] = Series(

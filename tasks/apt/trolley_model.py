@@ -106,6 +106,11 @@ class TrolleyModel:
     A_lin: np.ndarray = field(init=False)   # (9, 18) -[K C] / mass
     b_lin: np.ndarray = field(init=False)   # (9,) f_const / mass
     b_u: np.ndarray = field(init=False)     # (9,) f_u / mass
+    b_ud: np.ndarray = field(init=False)    # (9,) f_ud / mass
+    f_ud: np.ndarray = field(init=False)    # (9,) generalised force per unit actuator rate
+    u_start: float = 0.0                    # tie-rod actuator travel at t = 0 (m)
+    u_end: float = 0.0                      # ... after the ramp (m)
+    t_ramp: float = 0.0                     # ramp duration (s); 0 = constant u_end
     _c: tuple = field(init=False, repr=False)  # plain-float parameters for rhs_fast
     cor: float = field(init=False)          # 2 m_tot omega, Coriolis coefficient (kg/s)
 
@@ -113,6 +118,9 @@ class TrolleyModel:
         self.A_lin = -np.hstack([self.K, self.C]) / self.mass[:, None]
         self.b_lin = self.f_const / self.mass
         self.b_u = self.f_u / self.mass
+        self.f_ud = np.zeros(N_DOF)
+        self.f_ud[DEL] = self.p.c_tr * self.p.r_s
+        self.b_ud = self.f_ud / self.mass
         p = self.p
         self.cor = 2.0 * self.m_tot * p.v / p.R
         self._c = (float(p.v), float(p.k_t), float(p.c_t), float(p.s), 0.5 * p.C_alpha,
@@ -162,16 +170,32 @@ class TrolleyModel:
         return {"Fz": Fz, "Fz_c": Fz_c, "pen": pen, "zr": zr, "zrd": zrd, "alpha": alpha,
                 "Fx": Fx, "Fy": Fy, "Mz": mz, "F_lat": F_lat, "F_long": F_long}
 
-    def generalized_forces(self, t: np.ndarray, q: np.ndarray, qd: np.ndarray, u: float
+    def steer_input(self, t: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
+        """Tie-rod actuator displacement u(t) (m) and rate (m/s): constant ``u_end``, or a
+        half-cosine ramp from ``u_start`` over ``t_ramp`` seconds."""
+        t = np.asarray(t, dtype=float)
+        if self.t_ramp <= 0.0:
+            return np.full(t.shape, self.u_end), np.zeros(t.shape)
+        x = np.clip(t / self.t_ramp, 0.0, 1.0)
+        du = self.u_end - self.u_start
+        u = self.u_start + du * 0.5 * (1.0 - np.cos(np.pi * x))
+        ud = np.where(t < self.t_ramp, du * 0.5 * np.pi / self.t_ramp * np.sin(np.pi * x), 0.0)
+        return u, ud
+
+    def generalized_forces(self, t: np.ndarray, q: np.ndarray, qd: np.ndarray,
+                           u: np.ndarray | float, ud: np.ndarray | float = 0.0
                            ) -> tuple[np.ndarray, dict[str, np.ndarray], np.ndarray]:
         """Q(q, qd, t) (..., 9), tyre dict, and the non-potential power (...,) in W.
 
         The power is dE/dt of E = kinetic + all potentials (linear springs, constant forces,
         tyre springs, with the road's explicit time dependence): dampers, tyre horizontal
-        forces and aligning moments, tyre damping, and the road doing work on the tyre spring.
+        forces and aligning moments, tyre damping, the road doing work on the tyre spring and
+        the tie-rod actuator (rate ud) doing work on the tie rod.
         """
         ty = self.tyres(t, q, qd)
-        Q_lin = self.f_const + u * self.f_u - q @ self.K.T - qd @ self.C.T
+        u = np.asarray(u, dtype=float)[..., None]
+        ud = np.asarray(ud, dtype=float)[..., None]
+        Q_lin = self.f_const + u * self.f_u + ud * self.f_ud - q @ self.K.T - qd @ self.C.T
         Q_t = ty["Fx"] @ self.J_cx + ty["Fy"] @ self.J_cy
         Mz = ty["Mz"].sum(axis=-1)
         Q_t[..., PSI] += Mz
@@ -182,38 +206,55 @@ class TrolleyModel:
         Q[..., ZL] += ty["Fz"][..., 0]
         Q[..., ZR] += ty["Fz"][..., 1]
         zwd = qd[..., [ZL, ZR]]
+        p = self.p
+        F_act = p.k_tr * (u[..., 0] - p.r_s * q[..., DEL]) + p.c_tr * p.r_s * qd[..., DEL]
         power = (-np.einsum("...i,ij,...j->...", qd, self.C, qd)
                  + np.einsum("...i,...i->...", qd, Q_t)
-                 + ((ty["Fz"] - ty["Fz_c"]) * zwd + ty["Fz_c"] * ty["zrd"]).sum(axis=-1))
+                 + ((ty["Fz"] - ty["Fz_c"]) * zwd + ty["Fz_c"] * ty["zrd"]).sum(axis=-1)
+                 + ud[..., 0] * F_act)
         return Q, ty, power
 
-    def energy(self, t: np.ndarray, q: np.ndarray, qd: np.ndarray, u: float) -> np.ndarray:
+    def energy(self, t: np.ndarray, q: np.ndarray, qd: np.ndarray,
+               u: np.ndarray | float) -> np.ndarray:
         """Total mechanical energy in the moving frame (J), arrays (..., 9) -> (...)."""
         p = self.p
+        u = np.asarray(u, dtype=float)
         zr, _ = self.road(t)
         pen = np.maximum(zr - q[..., [ZL, ZR]], 0.0)
         kin = 0.5 * np.einsum("...i,i,...i->...", qd, self.mass, qd)
         pot = (0.5 * np.einsum("...i,ij,...j->...", q, self.K, q)
-               - q @ (self.f_const + u * self.f_u)
+               - q @ self.f_const - u * (q @ self.f_u) + 0.5 * p.k_tr * u**2
                + 0.5 * p.k_t * (pen**2).sum(axis=-1))
         return kin + pot
 
-    def rhs(self, t: float, y: np.ndarray, u: float) -> np.ndarray:
+    def rhs(self, t: float, y: np.ndarray) -> np.ndarray:
         """State derivative for solve_ivp (vectorised: y of shape (19,) or (19, k))."""
         yt = y.T
         q, qd = yt[..., :N_DOF], yt[..., N_DOF:2 * N_DOF]
-        Q, _, power = self.generalized_forces(np.full(yt.shape[:-1], t), q, qd, u)
+        tt = np.full(yt.shape[:-1], t)
+        u, ud = self.steer_input(tt)
+        Q, _, power = self.generalized_forces(tt, q, qd, u, ud)
         out = np.concatenate([qd, Q / self.mass, power[..., None]], axis=-1)
         return out.T
 
-    def rhs_fast(self, t: float, y: np.ndarray, u: float) -> np.ndarray:
+    def rhs_fast(self, t: float, y: np.ndarray) -> np.ndarray:
         """Same derivative as :meth:`rhs` for one state (19,), with plain-float tyre sums."""
         (v, k_t, c_t, s_slip, C_a, C_s, mu0, mu1, a_c, f_rr, amp, w, T_r, sine, m_u,
          x_a) = self._c
         qd = y[N_DOF:2 * N_DOF]
         yl = y.tolist()
-        acc = self.A_lin @ y[:2 * N_DOF] + self.b_lin + u * self.b_u
+        if self.t_ramp > 0.0 and t < self.t_ramp:
+            x = math.pi * t / self.t_ramp
+            du = self.u_end - self.u_start
+            u = self.u_start + du * 0.5 * (1.0 - math.cos(x))
+            ud = du * 0.5 * math.pi / self.t_ramp * math.sin(x)
+        else:
+            u, ud = self.u_end, 0.0
+        acc = self.A_lin @ y[:2 * N_DOF] + self.b_lin + u * self.b_u + ud * self.b_ud
         power = -float(qd @ (self.C @ qd))
+        if ud != 0.0:
+            p = self.p
+            power += ud * (p.k_tr * (u - p.r_s * yl[DEL]) + p.c_tr * p.r_s * yl[N_DOF + DEL])
         zr0 = zrd0 = 0.0
         if sine:                               # road under the left wheel (right flat)
             if t < T_r:

@@ -38,11 +38,11 @@ def main() -> None:
 
     p = AptTrolleyParams(profile="sine_left", sideslip_deg=0.0)
     m = build_model(p)
-    q, u, _ = equilibrium(m)
+    q, m.u_end, _ = equilibrium(m)
     y = np.concatenate([q, np.full(9, 0.01), [0.0]])
     n = 2000
-    t_vec = _timed(lambda: m.rhs(1.0, y, u), n)
-    t_fast = _timed(lambda: m.rhs_fast(1.0, y, u), n)
+    t_vec = _timed(lambda: m.rhs(1.0, y), n)
+    t_fast = _timed(lambda: m.rhs_fast(1.0, y), n)
     print(f"trolley_rhs_fast_us: {1e6 * t_fast:.1f}")
     print(f"trolley_rhs_vectorised_over_fast_ratio: {t_vec / t_fast:.2f}")
 

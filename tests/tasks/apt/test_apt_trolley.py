@@ -92,12 +92,13 @@ def test_fast_rhs_equals_vectorised_rhs():
     p = AptTrolleyParams(profile="sine_left", sideslip_deg=2.0, s=0.01, bar_stiffness=1e6)
     m = build_model(p)
     q, u, _ = equilibrium(m)
+    m.u_start, m.u_end, m.t_ramp = 0.0, u, 2.0          # covers the tie-rod ramp too
     rng = np.random.default_rng(2)
     for _ in range(20):
         y = np.concatenate([q + 2e-3 * rng.standard_normal(9), 0.2 * rng.standard_normal(9),
                             [0.0]])
         t = rng.uniform(0, 4)
-        a, b = m.rhs(t, y, u), m.rhs_fast(t, y, u)
+        a, b = m.rhs(t, y), m.rhs_fast(t, y)
         np.testing.assert_allclose(b, a, rtol=1e-11, atol=1e-9 * np.abs(a).max())
 
 
@@ -254,7 +255,7 @@ def _linear_response(p: AptTrolleyParams, omega: float) -> tuple[float, float]:
     zero = np.zeros(9)
 
     def Q(q, qd, zr, zrd):
-        m.road = lambda t: (np.array([zr, 0.0]), np.array([zrd, 0.0]))
+        m.road = lambda t: (np.array([zr, 0.0]), np.array([zrd, 0.0]))  # frozen road input
         return m.generalized_forces(0.0, q, qd, u)[0]
 
     h = 1e-7
@@ -286,3 +287,17 @@ def test_sine_response_matches_linear_frequency_response(bar):
     fl, fr = _linear_response(p, 2 * np.pi * p.v / p.wavelength)
     assert s["Fz_left_amp"] == pytest.approx(fl, rel=1e-4)
     assert s["Fz_right_amp"] == pytest.approx(fr, rel=2e-4)
+
+
+def test_steer_ramp_settles_into_the_static_equilibrium():
+    # fig. 11 as a time history: start unsteered, ramp the tie rod over 1 s, settle
+    r = _run(sideslip_deg=3.0, steer_ramp_time=1.0, t_settle=4.0, n_periods=1)
+    s, ref = r.scalars, _flat(sideslip_deg=3.0)
+    f = r.series["steering/tie_rod_force"].values
+    assert abs(f[0]) < 1e-6 * ref["tie_rod_force_static"]
+    assert s["tie_rod_force_mean"] == pytest.approx(ref["tie_rod_force_static"], rel=1e-5)
+    assert s["settle_error_rotation"] < 1e-8 and s["settle_error_translation"] < 1e-8
+    assert s["energy_residual_rel"] < 5 * AptTrolleyParams().rtol
+    assert s["force_balance_residual"] < 1e-6
+    with pytest.raises(ParamError, match="steer_ramp_time"):
+        AptTrolleyParams.from_mapping({"steer_ramp_time": 5.0, "t_settle": 2.0})
