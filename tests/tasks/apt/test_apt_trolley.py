@@ -301,3 +301,11 @@ def test_steer_ramp_settles_into_the_static_equilibrium():
     assert s["force_balance_residual"] < 1e-6
     with pytest.raises(ParamError, match="steer_ramp_time"):
         AptTrolleyParams.from_mapping({"steer_ramp_time": 5.0, "t_settle": 2.0})
+
+
+def test_no_decoupling_near_the_heave_mode():
+    # at 3 km/h the left-track input (0.33 Hz) is below the 0.52 Hz heave mode: the chassis
+    # follows, the tyre-load sum stays near the weight, so the right wheel sees the same order
+    s = _run(profile="sine_left", sideslip_deg=0.0, v=3 / 3.6, t_settle=6.0,
+             n_periods=2).scalars
+    assert s["Fz_amp_ratio_right_left"] > 1.0
