@@ -309,3 +309,12 @@ def test_no_decoupling_near_the_heave_mode():
     s = _run(profile="sine_left", sideslip_deg=0.0, v=3 / 3.6, t_settle=6.0,
              n_periods=2).scalars
     assert s["Fz_amp_ratio_right_left"] > 1.0
+
+
+def test_deterministic():
+    p = AptTrolleyParams(profile="sine_left", sideslip_deg=1.0, t_settle=0.5, n_periods=1)
+    a, b = run(p), run(p)
+    assert a.scalars == b.scalars or all(
+        (x == y) or (np.isnan(x) and np.isnan(y)) for x, y in
+        zip(a.scalars.values(), b.scalars.values(), strict=True))
+    np.testing.assert_array_equal(a.series["wheel/load"].values, b.series["wheel/load"].values)
