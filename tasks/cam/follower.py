@@ -62,7 +62,7 @@ class CamFollowerParams(Params):
                                  "(False: rigid, theta = Omega t)")
     n_revs: int = P(1, "1", "camshaft revolutions simulated; outputs over the last one",
                     ge=1, le=20)
-    rtol: float = P(1e-7, "1", "relative tolerance of solve_ivp (RK45)", ge=1e-12, le=1e-3)
+    rtol: float = P(1e-7, "1", "relative tolerance of solve_ivp (DOP853)", ge=1e-12, le=1e-3)
     sample_rate: float = P(20000.0, "Hz", "output sampling rate", ge=100.0, le=1e6)
     find_onset: bool = P(False, "", "also locate the contact-loss onset speed (scan + brentq)")
     onset_lo_rpm: float = P(100.0, "rpm", "onset search: lowest speed", gt=1.0, le=2000.0)

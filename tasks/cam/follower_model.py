@@ -157,7 +157,7 @@ class FollowerSystem:
 
 
 def simulate(ph: FollowerPhysics, Omega: float, t_end: float, theta0: float = 0.0,
-             sample_rate: float = 20000.0, rtol: float = 1e-7, method: str = "RK45",
+             sample_rate: float = 20000.0, rtol: float = 1e-7, method: str = "DOP853",
              max_events: int = 2000, max_step_fraction: float = 0.5) -> Simulation:
     """Integrate from static equilibrium at cam angle theta0 (time shifted so that
     theta(0) = theta0) to t_end, switching contact modes at events.
@@ -220,8 +220,15 @@ def simulate(ph: FollowerPhysics, Omega: float, t_end: float, theta0: float = 0.
         if bad is not None:
             # the switch hid inside one step: locate it on the dense output between the
             # last sample in the right mode and the first in the wrong one
-            t_hit = brentq(lambda tt, fn=fn, sol=sol: fn(tt, sol.sol(tt)), ts[bad - 1],
-                           ts[bad], xtol=1e-13, rtol=4 * np.finfo(float).eps)
+            sgn = 1.0 if contact else -1.0      # sign of fn while in the current mode
+            j = bad - 1
+            while j > 0 and not sgn * fn(ts[j], zs[:, j]) > 0.0:
+                j -= 1
+            if sgn * fn(ts[j], zs[:, j]) > 0.0:
+                t_hit = brentq(lambda tt, fn=fn, sol=sol: fn(tt, sol.sol(tt)), ts[j],
+                               ts[bad], xtol=1e-13, rtol=4 * np.finfo(float).eps)
+            else:                                # switching right at the segment start
+                t_hit = ts[bad]
             z_hit = sol.sol(t_hit)
             hit = True
             n_missed += 1

@@ -42,8 +42,10 @@ class CamIdentifyParams(Params):
     bound_factor: float = P(5.0, "1", "tuning bounds [x0/f, x0*f]", gt=1.0, le=100.0)
     sample_rate: float = P(10000.0, "Hz", "accelerometer sampling rate", ge=2000.0,
                            le=100000.0)
-    rtol: float = P(1e-8, "1", "solve_ivp relative tolerance of every simulation",
-                    ge=1e-11, le=1e-5)
+    rtol: float = P(1e-6, "1", "solve_ivp relative tolerance of the procedure's model runs",
+                    ge=1e-11, le=1e-4)
+    testbed_rtol: float = P(1e-8, "1", "solve_ivp relative tolerance of the virtual "
+                            "test-bed (the 'real' system)", ge=1e-11, le=1e-4)
     max_nfev: int = P(60, "1", "least-squares residual evaluations at most", ge=1, le=1000)
     cond_max: float = P(1e4, "1", "identifiable only if cond(J) <= cond_max", gt=1.0,
                         le=1e16)
@@ -60,7 +62,7 @@ def run(p: CamIdentifyParams, ctx: RunContext = RunContext()) -> CaseResult:
     truth = hidden_truth(p.seed, p.spread)
     try:
         ms = measure(truth, DESIGN, p.noise_level, p.seed, p.test_speed_rpm,
-                     p.validation_speed_rpm, p.sample_rate, p.rtol)
+                     p.validation_speed_rpm, p.sample_rate, p.testbed_rtol)
     except ValueError as exc:
         return CaseResult.failure(f"virtual experiment failed: {exc}")
     st = Settings(n_tuned=p.n_tuned, epsilon=p.epsilon, noise_margin=p.noise_margin,

@@ -45,8 +45,10 @@ class Settings:
     film_thickness: float = 6e-6   # m, assumed oil film t_f in eq. 2
     oil_pressure_MPa: float = 300.0  # MPa, mean contact pressure assumed in eq. 3
     bound_factor: float = 5.0      # tuned values kept within [x0/f, x0*f]
-    rtol: float = 1e-8
+    rtol: float = 1e-6            # model runs inside the procedure
     max_nfev: int = 60
+    xtol: float = 1e-6             # least_squares step tolerance (log-parameters)
+    ftol: float = 1e-6             # least_squares relative cost-reduction tolerance
     cond_max: float = 1e4          # identifiable if cond(J) <= cond_max ...
     rel_std_max: float = 0.05      # ... and every 1-sigma relative standard error <= this
 
@@ -179,7 +181,7 @@ def identify(ms: Measurements, st: Settings) -> Report:
     if not rep.accepted and names:
         lb = np.full(len(names), -math.log(st.bound_factor))
         sol = least_squares(residual, np.zeros(len(names)), bounds=(lb, -lb),
-                            diff_step=1e-3, x_scale=1.0, xtol=1e-8, ftol=1e-10,
+                            diff_step=1e-3, x_scale=1.0, xtol=st.xtol, ftol=st.ftol,
                             gtol=1e-10, max_nfev=st.max_nfev)
         rep.tuned = True
         rep.final = values_of(sol.x)
@@ -192,6 +194,34 @@ def identify(ms: Measurements, st: Settings) -> Report:
     rep.history_delta, rep.history_params = hist_d, hist_p
     av, nv, _ = _simulate(rep.final, ms, ms.validation, st)
     rep.delta_validation = math.sqrt(dmp.calibration_error(ms.validation.accel[:nv], av))
+    return rep
+
+
+def local_identifiability(ms: Measurements, st: Settings, values: dict[str, float],
+                          names: tuple[str, ...], h: float = 1e-3) -> Report:
+    """Identifiability of ``names`` at ``values`` without tuning: forward-difference
+    Jacobian of the residual in log-parameters (len(names) + 1 simulations)."""
+    rec = ms.test
+    n = rec.accel.size
+
+    def res(v: dict[str, float]) -> np.ndarray:
+        a, k, _ = _simulate(v, ms, rec, st)
+        r = np.full(n, 1e3)
+        r[:k] = a - rec.accel[:k]
+        return r / math.sqrt(n)
+
+    r0 = res(values)
+    J = np.empty((n, len(names)))
+    for j, k in enumerate(names):
+        v = dict(values)
+        v[k] = values[k] * math.exp(h)
+        J[:, j] = (res(v) - r0) / h
+    d = float(math.sqrt(np.sum(r0 * r0)))
+    rep = Report(measured={}, estimates={}, initial=dict(values), final=dict(values),
+                 tuned_names=tuple(names), delta_initial=d, delta_final=d,
+                 epsilon_eff=float("nan"), noise_rms=float("nan"), tuned=False,
+                 accepted=False, delta_validation=float("nan"))
+    _identifiability(rep, J, r0, names, st)
     return rep
 
 

@@ -19,7 +19,7 @@ NOMINAL = {"m_f": 0.325, "m_r": 0.040, "m_s": 0.018, "k_s": 235.0, "spring_prelo
            "c_rfs": 10.0, "k_c": 1.0e7, "c_c": 200.0, "mu_guide": 0.05, "k_T": 5.0e4,
            "J_c": 3.76e-3, "c_T": 0.5}
 PRE_TRIGGER = 0.3     # rad of base-circle dwell recorded before the rise
-POST_RETURN = 0.6     # rad recorded after the return
+POST_RETURN = 0.3     # rad recorded after the return
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,48 @@
+# cam_follower: LARM cam test-bed, simplified 1-dof follower model of fig. 7, eq. 17-18,
+# Table II (paper "A characterization of cam transmissions through identification of lumped
+# parameters", IJMC 8(2) 2007, sec. 6.2). SI units; speeds in rpm only where named *_rpm.
+#
+# Choices where the paper publishes nothing:
+# - Cam: a symmetric three-circular-arc cam (base circle, two convex flank arcs, nose
+#   circle, each tangent to the next) with a radial roller follower: base 40 mm, lift
+#   10 mm, nose 15 mm, flank 100 mm, roller 10 mm. Rise (and return) angle 55.2 deg;
+#   the curvature, hence the follower acceleration, jumps at the arc junctions (a known
+#   trait of circular-arc cams) and rings the contact mode (~810 Hz).
+# - Eq. 18 read as: lateral guide load = P tan(phi) from the axial contact force P and the
+#   pressure angle phi (tan phi = s'/(r_b + r_r + s)); friction Q = mu_guide |P tan phi|,
+#   opposing the follower velocity (tanh regularised).
+# - Contact damping c_c = 200 N s/m (damping ratio 0.05 of the contact mode); camshaft
+#   torsional damping c_T = 0.5 N m s/rad (ratio ~0.02). Gravity acts on the follower.
+# - Spring preload: calibrated to the paper's statement that contact is continuous from
+#   ~100 to ~200 rpm and jumps above ~200 rpm. With F0 = 22 N the computed first
+#   contact-loss speed (scan + brentq on speed, find_onset) is 203.9 rpm; F0 = 20 N gives
+#   loss below 200 rpm, F0 = 30 N pushes it to ~245 rpm.
+speed_rpm: 176.0            # rpm, camshaft speed; paper sec. 6.2 (176 rpm, 0.34 s/rev)
+m_f: 0.325                  # kg, follower mass, Table II
+m_r: 0.040                  # kg, roller mass, Table II
+m_s: 0.018                  # kg, spring mass, Table II
+c_rfs: 10.0                 # N*s/m, roller-follower-spring damping, Table II
+k_s: 235.0                  # N/m, return spring stiffness, Table II
+k_c: 1.0e+7                 # N/m, contact stiffness, Table II
+c_c: 200.0                  # N*s/m, contact damping; chosen (damping ratio 0.05)
+k_T: 5.0e+4                 # N*m/rad, camshaft torsional stiffness, Table II
+J_c: 3.76e-3                # kg*m^2, cam inertia, Table II
+c_T: 0.5                    # N*m*s/rad, camshaft torsional damping; chosen (ratio ~0.02)
+spring_preload: 22.0        # N, spring force on the base circle; calibrated (see top)
+mu_guide: 0.05              # 1, follower guide friction (eq. 18 reading); chosen
+friction_v_reg: 1.0e-3      # m/s, tanh regularisation speed of Q; numerical
+gravity: 9.81               # m/s^2, along -y (follower above the cam); chosen
+base_radius: 0.040          # m, cam base circle; chosen geometry
+lift: 0.010                 # m, total lift; chosen geometry
+nose_radius: 0.015          # m, nose circle; chosen geometry
+flank_radius: 0.100         # m, convex flank arcs; chosen geometry
+roller_radius: 0.010        # m, roller; chosen geometry
+compliant_camshaft: true    # camshaft as k_T + J_c (false: rigid, theta = Omega t)
+n_revs: 1                   # 1, revolutions simulated from mid-dwell (steady: see tests)
+rtol: 1.0e-7                # 1, solve_ivp DOP853 relative tolerance
+sample_rate: 20000.0        # Hz, output sampling
+find_onset: false           # also locate the contact-loss onset speed
+onset_lo_rpm: 100.0         # rpm, onset search lower end
+onset_hi_rpm: 300.0         # rpm, onset search upper end
+onset_scan_step_rpm: 25.0   # rpm, coarse scan step before brentq
+onset_xtol_rpm: 0.5         # rpm, brentq tolerance

@@ -1,0 +1,33 @@
+# cam_identify: the 8-step identification procedure of sec. 5 of "A characterization of
+# cam transmissions through identification of lumped parameters" (IJMC 8(2) 2007) run on
+# virtual experiments of the LARM test-bed (cam_follower model, fig. 7).
+#
+# A hidden true system (Table II values and our cam_follower choices, each scaled by
+# 1 + spread*U(-1,1), drawn from seed) is read by virtual instruments: scale (0.1 g),
+# static load-deflection of the spring and of the camshaft, free decay of the follower on
+# its spring and of the cam on its shaft (log decrement, eq. 4-5), harmonic sweep of the
+# camshaft (half power, eq. 6-7), Engler viscometer (eq. 9-10), and the follower
+# accelerometer S1 at test and validation speeds, all with relative noise noise_level.
+# The procedure sees only these readings (tasks/cam/measurements.py). Non-measurable
+# parameters: k_c (start: Table II value), c_c (start: eq. 2 with the eq. 9-10 viscosity),
+# mu_guide (start: handbook 0.05). Step 8 tunes the first n_tuned of
+# (k_c, c_c, mu_guide, c_rfs, k_s, k_T) with scipy least_squares on log-parameters.
+# epsilon: the paper accepted 0.2 m/s^2 for its measured signal; our default 0.5 m/s^2, and
+# never below 1.2 x the accelerometer noise rms estimated on the dwell part of the record.
+seed: 1                      # 1, hidden truth and noise seed
+spread: 0.2                  # 1, hidden truth spread about nominal
+noise_level: 0.01            # 1, relative instrument noise
+n_tuned: 2                   # 1, parameters tuned in step 8
+test_speed_rpm: 176.0        # rpm, identification record (paper fig. 8)
+validation_speed_rpm: 150.0  # rpm, validation record; chosen
+epsilon: 0.5                 # m/s^2, acceptable rms calibration error; chosen (paper 0.2)
+noise_margin: 1.2            # 1, epsilon_eff >= noise_margin * noise rms
+film_thickness: 6.0e-6       # m, oil film thickness in eq. 2; chosen
+oil_pressure_MPa: 300.0      # MPa, mean pressure in eq. 3; chosen (Hertzian order)
+bound_factor: 5.0            # 1, tuning bounds [x0/f, x0*f]
+sample_rate: 10000.0         # Hz, accelerometer sampling
+rtol: 1.0e-6                 # 1, solve_ivp rtol of the procedure's model runs
+testbed_rtol: 1.0e-8         # 1, solve_ivp rtol of the virtual test-bed ('real' system)
+max_nfev: 60                 # 1, least-squares evaluations at most
+cond_max: 1.0e+4             # 1, identifiability: Jacobian condition number limit
+rel_std_max: 0.05            # 1, identifiability: 1-sigma relative standard error limit
