@@ -22,6 +22,7 @@ test_speed_rpm: 176.0        # rpm, identification record (paper fig. 8)
 validation_speed_rpm: 150.0  # rpm, validation record; chosen
 epsilon: 0.5                 # m/s^2, acceptable rms calibration error; chosen (paper 0.2)
 noise_margin: 1.2            # 1, epsilon_eff >= noise_margin * noise rms
+k_c_start: 1.0e+7            # N/m, starting contact stiffness (literature / Table II)
 film_thickness: 6.0e-6       # m, oil film thickness in eq. 2; chosen
 oil_pressure_MPa: 300.0      # MPa, mean pressure in eq. 3; chosen (Hertzian order)
 bound_factor: 5.0            # 1, tuning bounds [x0/f, x0*f]

@@ -35,6 +35,8 @@ class CamIdentifyParams(Params):
                        gt=0.0, le=100.0)
     noise_margin: float = P(1.2, "1", "epsilon_eff = max(epsilon, noise_margin * accel. "
                             "noise rms estimated on the dwell)", ge=1.0, le=10.0)
+    k_c_start: float = P(1.0e7, "N/m", "step-4 starting value of the contact stiffness "
+                         "(literature; Table II value)", gt=1e3, le=1e11)
     film_thickness: float = P(6e-6, "m", "oil film thickness assumed in eq. 2 (chosen)",
                               gt=1e-8, le=1e-3)
     oil_pressure_MPa: float = P(300.0, "MPa", "mean contact pressure assumed in eq. 3 "
@@ -66,6 +68,7 @@ def run(p: CamIdentifyParams, ctx: RunContext = RunContext()) -> CaseResult:
     except ValueError as exc:
         return CaseResult.failure(f"virtual experiment failed: {exc}")
     st = Settings(n_tuned=p.n_tuned, epsilon=p.epsilon, noise_margin=p.noise_margin,
+                  k_c_literature=p.k_c_start,
                   film_thickness=p.film_thickness, oil_pressure_MPa=p.oil_pressure_MPa,
                   bound_factor=p.bound_factor, rtol=p.rtol, max_nfev=p.max_nfev,
                   cond_max=p.cond_max, rel_std_max=p.rel_std_max)
