@@ -1,0 +1,57 @@
+# Low-thrust relative orbit transfer (seed paper "Optimization of relative orbit transfer with
+# low thrust propulsion", eq. 1-38, Table I, figs 6-10). All values SI unless a name ends in
+# _deg (degrees, converted to rad inside the task).
+#
+# Published by the paper: spacecraft 100 kg, Isp 4000 s, |u| <= 2 mN (sec. 4); reference orbits
+# of Table I (circular a = 7378 km; eccentric a = 26570 km, e = 0.7 - its i = 1.01 rad, omega and
+# Omega do not enter the two-body relative dynamics of eq. 4/5/10); one reference period per
+# transfer, four for the multi-revolution case; J = int |u|^2 dt (eq. 34); RK4 inside elements;
+# mu_{k+1} = b mu_k with 0.25 < b < 1 (eq. 33).
+#
+# Not published, chosen here:
+#  * relative-orbit family: at phase 0 / pericentre x = rho, x' = 0, y = 0, z = rho tan(incl),
+#    z' = 0, y' from eq. 7 (CW) or eq. 13 (eccentric); plane contains the along-track axis.
+#    With rho = 100 m the unconstrained minimum-energy 0 -> 30 deg transfer needs 1.82 mN peak
+#    (issue 4: "about 1.8 mN"), 0 -> 45 deg 3.16 mN ("about 3.2 mN"), and rho 10 -> 100 m in one
+#    period 1.14 mN ("about 1.1 mN"): this family reproduces the issue's reference figures.
+#  * fixed start point for orbit initialisation: 100 m behind the reference, at rest (a CW
+#    equilibrium).
+#  * grid N = 8 phases x M = 2 elements, p = 3 Gauss-Legendre control nodes (quadratic thrust
+#    per element), 4 RK4 steps per element: 256 NLP variables ("hundreds", paper conclusions);
+#    J agrees with the analytic Gramian optimum to ~1e-10 when the limit is inactive.
+#  * barrier settings (scaled problem: cost J / (U_MAX^2 T), c = kappa (1 - |u|^2/U_MAX^2)):
+#    mu0 = 1e-2, b = 0.3, mu_final = 1e-7 (duality gap mu * nodes ~ 5e-6 of the scaled cost),
+#    kappa = 10 so that the tanh branch of eq. 32 saturates inside the feasible set;
+#    mu_max = 1e3 is where an infeasible request is given up.
+model: cw                    # "", cw (eq. 5, circular, time) or ltv (eq. 10, eccentric, true anomaly)
+ref_a_m: 7378000.0           # m, reference semi-major axis (Table I, circular)
+ref_e: 0.0                   # 1, reference eccentricity (Table I, circular)
+start_kind: orbit            # "", orbit (rho0, incl0) or point (start_point_m, at rest; fig. 8)
+rho0_m: 100.0                # m, radial amplitude of the start orbit (chosen, issue 4)
+incl0_deg: 0.0               # deg, tilt of the start orbit plane about the along-track axis
+start_point_m: [0.0, -100.0, 0.0]  # m, fixed start position (chosen: CW equilibrium 100 m behind)
+rho1_m: 100.0                # m, radial amplitude of the target orbit
+incl1_deg: 30.0              # deg, tilt of the target orbit plane (fig. 6 inclination change)
+revolutions: 1.0             # 1, duration in reference periods (paper: 1; fig. 10: 4)
+mass0_kg: 100.0              # kg, initial mass (paper sec. 4)
+isp_s: 4000.0                # s, specific impulse (paper sec. 4)
+thrust_max_N: 0.002          # N, thrust limit U_MAX (eq. 37; paper: 2 mN)
+n_phases: 8                  # 1, N phases (eq. 16; chosen)
+n_elements: 2                # 1, M elements per phase (eq. 16; chosen)
+control_nodes: 3             # 1, p Lagrange nodal values per element (eq. 25-27; chosen)
+rk4_steps: 4                 # 1, fixed RK4 steps per element (sec. 3.1.1; chosen)
+segment_mode: vectorized     # "", vectorized | threads | processes | sequential
+gradient: exact              # "", exact (RK4 map derivative) | fd (central differences)
+fd_step: 1.0e-6              # 1, relative finite-difference step (gradient = fd)
+sqp_engine: slsqp            # "", scipy SQP engine: slsqp | trust-constr
+barrier_mu0: 0.01            # 1, initial barrier weight (chosen)
+barrier_b: 0.3               # 1, mu_{k+1} = b mu_k (eq. 33, 0.25 < b < 1; chosen)
+barrier_mu_final: 1.0e-7     # 1, last barrier weight (chosen)
+barrier_mu_max: 1000.0       # 1, largest weight tried while infeasible (our addition)
+ineq_scale: 10.0             # 1, kappa in c = kappa (1 - |u|^2/U_MAX^2) (chosen)
+max_outer: 40                # 1, maximum barrier iterations
+sqp_maxiter: 400             # 1, maximum SQP iterations per subproblem
+sqp_tol: 1.0e-12             # 1, SLSQP ftol / trust-constr gtol
+defect_tol: 1.0e-8           # 1, defects below this fraction of the state scale (issue 4)
+initial_guess: blend         # "", blend | drift | unconstrained
+nonlinear_check: true        # "", replay the control through eq. 4

@@ -1,0 +1,272 @@
+"""Relative orbital dynamics of the seed paper (section 2).
+
+State convention: ``[x, y, z, vx, vy, vz]`` in the rotating local frame of fig. 1
+(x radial, y along-track, z orbit normal). For the Clohessy-Wiltshire (CW) model the
+independent variable is time t (s) and velocities are in m/s. For the eccentric-reference
+linear time-varying (LTV) model of eq. 10 the independent variable is the true anomaly
+theta (rad) and "velocities" are derivatives with respect to theta (m/rad).
+
+All functions take and return SI units (m, s, rad, kg, N).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.integrate import solve_ivp
+from scipy.linalg import expm
+from scipy.optimize import newton
+
+MU_EARTH = 3.986004418e14  # m^3/s^2, Earth gravitational parameter (EGM96/WGS84 value)
+G0 = 9.80665  # m/s^2, standard gravity used in the rocket equation (eq. 14-15)
+
+
+# --------------------------------------------------------------------------------------
+# reference orbit (Table I)
+# --------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class ReferenceOrbit:
+    """Keplerian reference orbit of the frame origin: semi-major axis a (m), eccentricity e."""
+
+    a: float
+    e: float
+    mu: float = MU_EARTH
+
+    @property
+    def p(self) -> float:
+        """Semi-latus rectum (m)."""
+        return self.a * (1.0 - self.e**2)
+
+    @property
+    def h(self) -> float:
+        """Specific angular momentum (m^2/s)."""
+        return float(np.sqrt(self.mu * self.p))
+
+    @property
+    def n(self) -> float:
+        """Mean motion (rad/s)."""
+        return float(np.sqrt(self.mu / self.a**3))
+
+    @property
+    def period(self) -> float:
+        """Orbital period (s)."""
+        return 2.0 * np.pi / self.n
+
+    def radius(self, theta: np.ndarray | float) -> np.ndarray:
+        """Orbit radius r0 (m) at true anomaly theta (rad)."""
+        return self.p / (1.0 + self.e * np.cos(theta))
+
+    def theta_dot(self, theta: np.ndarray | float) -> np.ndarray:
+        """d theta / dt (rad/s) at true anomaly theta."""
+        return self.h / self.radius(theta) ** 2
+
+    def r_dot(self, theta: np.ndarray | float) -> np.ndarray:
+        """d r0 / dt (m/s) at true anomaly theta."""
+        return self.mu / self.h * self.e * np.sin(theta)
+
+    def time_of(self, theta: np.ndarray | float) -> np.ndarray:
+        """Time since pericentre (s) at true anomaly theta (rad), continuous over revolutions."""
+        th = np.asarray(theta, dtype=float)
+        revs = np.floor((th + np.pi) / (2.0 * np.pi))
+        thw = th - 2.0 * np.pi * revs  # in [-pi, pi)
+        E = 2.0 * np.arctan(np.sqrt((1.0 - self.e) / (1.0 + self.e)) * np.tan(thw / 2.0))
+        M = E - self.e * np.sin(E)
+        return (M + 2.0 * np.pi * revs) / self.n
+
+    def theta_of(self, t: np.ndarray | float) -> np.ndarray:
+        """True anomaly (rad, continuous) at time t (s) since pericentre (Kepler's equation)."""
+        M = self.n * np.asarray(t, dtype=float)
+        revs = np.floor((M + np.pi) / (2.0 * np.pi))
+        Mw = M - 2.0 * np.pi * revs
+        E = newton(lambda E: E - self.e * np.sin(E) - Mw, Mw,
+                   fprime=lambda E: 1.0 - self.e * np.cos(E), tol=1e-14, maxiter=100)
+        th = 2.0 * np.arctan(np.sqrt((1.0 + self.e) / (1.0 - self.e)) * np.tan(E / 2.0))
+        return th + 2.0 * np.pi * revs
+
+
+# --------------------------------------------------------------------------------------
+# Clohessy-Wiltshire (eq. 5-8)
+# --------------------------------------------------------------------------------------
+def cw_matrix(n: float) -> np.ndarray:
+    """State matrix A (6x6, 1/s) of the CW equations (eq. 5), dX/dt = A X + [0; a]."""
+    A = np.zeros((6, 6))
+    A[:3, 3:] = np.eye(3)
+    A[3, 0] = 3.0 * n * n
+    A[3, 4] = 2.0 * n
+    A[4, 3] = -2.0 * n
+    A[5, 2] = -n * n
+    return A
+
+
+def cw_closed_form(x0: np.ndarray, n: float, t: np.ndarray | float) -> np.ndarray:
+    """Free CW motion (eq. 6 and its time derivative) from state x0 at t=0; (len(t), 6)."""
+    t = np.atleast_1d(np.asarray(t, dtype=float))
+    X, Y, Z, XD, YD, ZD = np.asarray(x0, dtype=float)
+    s, c = np.sin(n * t), np.cos(n * t)
+    x = XD / n * s - (2 * YD / n + 3 * X) * c + (2 * YD / n + 4 * X)
+    y = (2 * XD / n * c + (4 * YD / n + 6 * X) * s + (Y - 2 * XD / n)
+         - (3 * YD + 6 * n * X) * t)
+    z = Z * c + ZD / n * s
+    vx = XD * c + (2 * YD + 3 * n * X) * s
+    vy = -2 * XD * s + (4 * YD + 6 * n * X) * c - (3 * YD + 6 * n * X)
+    vz = -Z * n * s + ZD * c
+    return np.stack([x, y, z, vx, vy, vz], axis=-1)
+
+
+def cw_bounded_centred_state(n: float, rho: float, incl: float) -> np.ndarray:
+    """CW state (m, m/s) at phase 0 of the centred bounded relative orbit.
+
+    The orbit has radial amplitude ``rho`` (m), along-track amplitude 2 rho, and its plane
+    contains the along-track axis, tilted by ``incl`` (rad) from the orbital plane:
+    z(t) = tan(incl) x(t). At phase 0: x = rho, vx = 0, y = 0, z = rho tan(incl), vz = 0;
+    vy = -2 n x (eq. 7, no secular drift) and 2 vx - n y = 0 (eq. 8, centred).
+    """
+    x, vx, z = rho, 0.0, rho * np.tan(incl)
+    vy = -2.0 * n * x  # eq. 7
+    y = 2.0 * vx / n  # eq. 8
+    return np.array([x, y, z, vx, vy, 0.0])
+
+
+def cw_drift_rate(x0: np.ndarray, n: float) -> float:
+    """Along-track secular drift (m/s) of eq. 6: -(3 vy0 + 6 n x0); zero iff eq. 7 holds."""
+    return float(-(3.0 * x0[4] + 6.0 * n * x0[0]))
+
+
+# --------------------------------------------------------------------------------------
+# eccentric reference, true anomaly as independent variable (eq. 9-13)
+# --------------------------------------------------------------------------------------
+def ltv_matrix(e: float, theta: np.ndarray | float) -> np.ndarray:
+    """State matrix A(theta) (..., 6, 6) of eq. 10: dX/dtheta = A X, X = [r, r']."""
+    th = np.asarray(theta, dtype=float)
+    k = 1.0 + e * np.cos(th)
+    s = 2.0 * e * np.sin(th) / k
+    A = np.zeros(th.shape + (6, 6))
+    A[..., 0, 3] = A[..., 1, 4] = A[..., 2, 5] = 1.0
+    # velocity block (first matrix of eq. 10)
+    A[..., 3, 3] = s
+    A[..., 3, 4] = 2.0
+    A[..., 4, 3] = -2.0
+    A[..., 4, 4] = s
+    A[..., 5, 5] = s
+    # position block (second matrix of eq. 10)
+    A[..., 3, 0] = (3.0 + e * np.cos(th)) / k
+    A[..., 3, 1] = -s
+    A[..., 4, 0] = s
+    A[..., 4, 1] = e * np.cos(th) / k
+    A[..., 5, 2] = -1.0 / k
+    return A
+
+
+def ltv_stm(e: float, theta0: float, theta1: float, rtol: float = 1e-12) -> np.ndarray:
+    """Transition matrix (6x6) of eq. 10 from theta0 to theta1 (scipy DOP853)."""
+    def rhs(th: float, y: np.ndarray) -> np.ndarray:
+        return (ltv_matrix(e, th) @ y.reshape(6, 6)).ravel()
+
+    sol = solve_ivp(rhs, (theta0, theta1), np.eye(6).ravel(), method="DOP853",
+                    rtol=rtol, atol=1e-14)
+    return sol.y[:, -1].reshape(6, 6)
+
+
+def ltv_periodic_state(e: float, rho: float, incl: float) -> np.ndarray:
+    """State at pericentre (theta = 0) of a periodic, symmetric relative orbit of eq. 10.
+
+    x(0) = rho, x'(0) = 0 (symmetry), z(0) = rho tan(incl), z'(0) = 0 (as in fig. 3);
+    y(0) and y'(0) follow from the periodicity conditions of eq. 13 (in-plane part of the
+    monodromy matrix M: (M - I) X(0) = 0), solved in the least-squares sense (the system
+    is consistent; its residual is checked in the tests).
+    """
+    M = ltv_stm(e, 0.0, 2.0 * np.pi)
+    idx = [0, 1, 3, 4]  # x, y, x', y'
+    Mi = M[np.ix_(idx, idx)] - np.eye(4)
+    # unknowns y(0), y'(0); knowns x(0)=rho, x'(0)=0
+    rhs = -Mi[:, 0] * rho
+    sol, *_ = np.linalg.lstsq(Mi[:, [1, 3]], rhs, rcond=None)
+    return np.array([rho, sol[0], rho * np.tan(incl), 0.0, sol[1], 0.0])
+
+
+def ltv_to_time_velocity(ref: ReferenceOrbit, theta: np.ndarray | float,
+                         X: np.ndarray) -> np.ndarray:
+    """Convert [r, dr/dtheta] (m, m/rad) to [r, dr/dt] (m, m/s) using eq. 9."""
+    X = np.array(X, dtype=float)
+    X[..., 3:6] = X[..., 3:6] * np.asarray(ref.theta_dot(theta))[..., None]
+    return X
+
+
+def time_to_ltv_velocity(ref: ReferenceOrbit, theta: np.ndarray | float,
+                         X: np.ndarray) -> np.ndarray:
+    """Convert [r, dr/dt] (m, m/s) to [r, dr/dtheta] (m, m/rad) using eq. 9."""
+    X = np.array(X, dtype=float)
+    X[..., 3:6] = X[..., 3:6] / np.asarray(ref.theta_dot(theta))[..., None]
+    return X
+
+
+# --------------------------------------------------------------------------------------
+# full nonlinear relative two-body motion (eq. 4)
+# --------------------------------------------------------------------------------------
+def nonlinear_rhs(ref: ReferenceOrbit, Xt: np.ndarray, accel: np.ndarray) -> np.ndarray:
+    """Right-hand side of eq. 4 in time, with the reference true anomaly as 7th state.
+
+    ``Xt = [x, y, z, vx, vy, vz, theta]`` (m, m/s, rad); ``accel`` (m/s^2) the thrust
+    acceleration in the rotating frame. Returns d/dt of Xt.
+    """
+    x, y, z, vx, vy, vz, th = Xt
+    r0 = ref.radius(th)
+    thd = ref.theta_dot(th)
+    r0d = ref.r_dot(th)
+    thdd = -2.0 * r0d * thd / r0
+    rs3 = ((r0 + x) ** 2 + y**2 + z**2) ** 1.5
+    mu = ref.mu
+    ax = 2 * thd * vy + thdd * y + thd**2 * x + mu / r0**2 - mu * (r0 + x) / rs3
+    ay = -2 * thd * vx - thdd * x + thd**2 * y - mu * y / rs3
+    az = -mu * z / rs3
+    return np.array([vx, vy, vz, ax + accel[0], ay + accel[1], az + accel[2], thd])
+
+
+def linearised_rhs(ref: ReferenceOrbit, Xt: np.ndarray, accel: np.ndarray) -> np.ndarray:
+    """Eq. 4 linearised about the origin (small x, y, z), time domain; same layout."""
+    x, y, z, vx, vy, vz, th = Xt
+    r0 = ref.radius(th)
+    thd = ref.theta_dot(th)
+    thdd = -2.0 * ref.r_dot(th) * thd / r0
+    k = ref.mu / r0**3
+    ax = 2 * thd * vy + thdd * y + thd**2 * x + 2 * k * x
+    ay = -2 * thd * vx - thdd * x + thd**2 * y - k * y
+    az = -k * z
+    return np.array([vx, vy, vz, ax + accel[0], ay + accel[1], az + accel[2], thd])
+
+
+# --------------------------------------------------------------------------------------
+# analytic minimum-energy optimum of a linear time-invariant system (CW)
+# --------------------------------------------------------------------------------------
+def cw_min_energy(n: float, x0: np.ndarray, xf: np.ndarray, T: float,
+                  mass: float) -> tuple[float, np.ndarray, np.ndarray]:
+    """Minimum of J = int |u|^2 dt (N^2 s) for CW with constant mass from x0 to xf in T (s).
+
+    Uses the controllability Gramian W = int_0^T e^{As} B B^T e^{A^T s} ds (Van Loan's block
+    exponential). Returns (J*, lam, A) where the optimal thrust is
+    u*(t) = mass B^T e^{A^T (T-t)} lam (N), lam = W^{-1} (xf - e^{AT} x0).
+    """
+    A = cw_matrix(n)
+    B = np.zeros((6, 3))
+    B[3:] = np.eye(3)
+    Z = np.zeros((12, 12))
+    Z[:6, :6] = -A
+    Z[:6, 6:] = B @ B.T
+    Z[6:, 6:] = A.T
+    E = expm(Z * T)
+    Phi = E[6:, 6:].T
+    W = Phi @ E[:6, 6:]
+    lam = np.linalg.solve(W, xf - Phi @ x0)
+    J = mass**2 * float((xf - Phi @ x0) @ lam)
+    return J, lam, A
+
+
+def cw_min_energy_thrust(n: float, lam: np.ndarray, T: float, mass: float,
+                         t: np.ndarray) -> np.ndarray:
+    """Optimal thrust history (len(t), 3) in N of :func:`cw_min_energy`."""
+    A = cw_matrix(n)
+    out = np.empty((len(t), 3))
+    for i, ti in enumerate(t):
+        out[i] = mass * (expm(A.T * (T - ti)) @ lam)[3:]
+    return out

@@ -1,0 +1,355 @@
+"""Low-thrust relative orbit transfer (seed paper "Optimization of relative orbit transfer
+with low thrust propulsion", eq. 1-38, Table I, figs 6-10). Task ``orbit_transfer``.
+
+One case: a spacecraft (100 kg, Isp 4000 s, |u| <= 2 mN) moves from a start state (a
+bounded relative orbit or a fixed point) to a state on a target relative orbit in a given
+number of reference periods, minimising J = int |u|^2 dt (eq. 34). The dynamics are CW
+(eq. 5, circular reference, time) or the eccentric LTV model (eq. 10, true anomaly); the
+transcription is parallel multiple shooting (tasks/orbit/transcription.py) and the NLP is
+solved by the paper's barrier method (tasks/orbit/barrier.py). Afterwards the control is
+replayed through the full nonlinear model (eq. 4) to measure the linearisation error.
+
+Relative orbit family (both references): at pericentre / phase 0 the state is x = rho,
+x' = 0, y = 0, z = rho tan(incl), z' = 0, and y' follows from the bounded-motion condition
+(eq. 7 for CW, the periodicity conditions of eq. 13 for the eccentric model). The orbit is
+an ellipse of radial amplitude rho (along-track 2 rho on CW) in a plane that contains the
+along-track axis and is tilted by ``incl`` from the orbital plane.
+"""
+
+from __future__ import annotations
+
+import math
+from contextlib import nullcontext
+from typing import Literal
+
+import numpy as np
+from pydantic import model_validator
+from scipy.integrate import solve_ivp
+
+from tasks.orbit.barrier import BarrierOptions, _subproblem, barrier_solve
+from tasks.orbit.dynamics import (
+    G0,
+    ReferenceOrbit,
+    cw_bounded_centred_state,
+    cw_closed_form,
+    cw_min_energy,
+    cw_min_energy_thrust,
+    linearised_rhs,
+    ltv_periodic_state,
+    ltv_stm,
+    ltv_to_time_velocity,
+    nonlinear_rhs,
+)
+from tasks.orbit.transcription import (
+    ElementIntegrator,
+    Grid,
+    LinearModel,
+    ShootingNLP,
+    lagrange_basis,
+    rk4_elements,
+)
+from tasks.params import P, Params
+from tasks.registry import TaskSpec
+from tasks.result import CaseResult, RunContext, Series
+
+try:  # keep BLAS single-threaded inside a case: cases and segments are the parallel level
+    from threadpoolctl import threadpool_limits
+except ImportError:  # pragma: no cover
+    threadpool_limits = None
+
+
+class OrbitParams(Params):
+    """Relative orbit transfer with low thrust (seed paper sections 2-4)."""
+
+    model: Literal["cw", "ltv"] = P("cw", "", "relative dynamics: Clohessy-Wiltshire (eq. 5, "
+                                    "circular reference, time) or eccentric LTV (eq. 10, true "
+                                    "anomaly)")
+    ref_a_m: float = P(7378.0e3, "m", "reference semi-major axis (Table I: 7378 km circular, "
+                       "26570 km eccentric)", ge=6.5e6, le=1.0e8)
+    ref_e: float = P(0.0, "1", "reference eccentricity (Table I: 0 circular, 0.7 eccentric)",
+                     ge=0.0, le=0.9)
+    start_kind: Literal["orbit", "point"] = P("orbit", "", "start on a relative orbit "
+                                              "(rho0, incl0) or at rest at start_point_m "
+                                              "(orbit initialisation, fig. 8)")
+    rho0_m: float = P(100.0, "m", "radial amplitude of the start relative orbit (chosen: "
+                      "~100 m orbits make the 2 mN limit matter, issue 4)", ge=0.0, le=1.0e4)
+    incl0_deg: float = P(0.0, "deg", "tilt of the start orbit plane about the along-track "
+                         "axis, in degrees", ge=-80.0, le=80.0)
+    start_point_m: tuple[float, float, float] = P(
+        (0.0, -100.0, 0.0), "m", "fixed start position (x, y, z), zero relative velocity "
+        "(chosen: 100 m behind the reference, a CW equilibrium)")
+    rho1_m: float = P(100.0, "m", "radial amplitude of the target relative orbit", ge=0.0,
+                      le=1.0e4)
+    incl1_deg: float = P(30.0, "deg", "tilt of the target orbit plane, in degrees (fig. 6: "
+                         "inclination change)", ge=-80.0, le=80.0)
+    revolutions: float = P(1.0, "1", "transfer duration in reference periods (paper: 1; "
+                           "multi-revolution fig. 10: 4)", gt=0.05, le=20.0)
+    mass0_kg: float = P(100.0, "kg", "initial spacecraft mass (paper sec. 4)", gt=0.0,
+                        le=1.0e4)
+    isp_s: float = P(4000.0, "s", "specific impulse (paper sec. 4, ion engine)", gt=0.0,
+                     le=1.0e5)
+    thrust_max_N: float = P(2.0e-3, "N", "thrust magnitude limit U_MAX (eq. 37, paper: 2 mN)",
+                            gt=0.0, le=10.0)
+    n_phases: int = P(8, "1", "N, phases of the multiple shooting grid (eq. 16)", ge=1, le=256)
+    n_elements: int = P(2, "1", "M, elements per phase (eq. 16)", ge=1, le=64)
+    control_nodes: int = P(3, "1", "p, Lagrange nodal values per element (eq. 25-27); "
+                           "polynomial order p-1", ge=1, le=8)
+    rk4_steps: int = P(4, "1", "fixed RK4 steps per element (paper sec. 3.1.1)", ge=1, le=200)
+    segment_mode: Literal["vectorized", "threads", "processes", "sequential"] = P(
+        "vectorized", "", "how element integrations run: one vectorised numpy RK4, joblib "
+        "threads/processes (ctx.inner_n_jobs workers), or a sequential loop")
+    gradient: Literal["exact", "fd"] = P("exact", "", "sensitivities: exact derivative of the "
+                                         "RK4 map, or central finite differences")
+    fd_step: float = P(1.0e-6, "1", "relative finite-difference step (gradient = fd)", gt=0.0,
+                       le=1e-2)
+    sqp_engine: Literal["slsqp", "trust-constr"] = P("slsqp", "", "scipy SQP engine of the "
+                                                     "equality-constrained subproblems")
+    barrier_mu0: float = P(1.0e-2, "1", "initial barrier weight (scaled cost units; chosen)",
+                           gt=0.0, le=1e3)
+    barrier_b: float = P(0.3, "1", "barrier reduction mu_{k+1} = b mu_k (eq. 33, 0.25 < b < 1)",
+                         gt=0.25, lt=1.0)
+    barrier_mu_final: float = P(1.0e-7, "1", "last barrier weight (duality gap ~ mu * nodes; "
+                                "chosen for J to ~1e-5)", gt=0.0, le=1.0)
+    barrier_mu_max: float = P(1.0e3, "1", "largest weight tried while infeasible before "
+                              "declaring the request infeasible (our addition)", gt=0.0,
+                              le=1e8)
+    ineq_scale: float = P(10.0, "1", "kappa in c = kappa (1 - |u|^2/U_MAX^2) (chosen: tanh "
+                          "branch of eq. 32 saturates inside the feasible set)", gt=0.0,
+                          le=1e4)
+    max_outer: int = P(40, "1", "maximum outer (barrier) iterations", ge=1, le=1000)
+    sqp_maxiter: int = P(400, "1", "maximum SQP iterations per subproblem", ge=1, le=100000)
+    sqp_tol: float = P(1.0e-12, "1", "SQP tolerance (SLSQP ftol / trust-constr gtol)", gt=0.0,
+                       le=1e-3)
+    defect_tol: float = P(1.0e-8, "1", "converged when every continuity/boundary defect is "
+                          "below this fraction of the state scale (issue 4)", gt=0.0, le=1e-2)
+    initial_guess: Literal["blend", "drift", "unconstrained"] = P(
+        "blend", "", "element start states: blend of start and target orbits (zero thrust), "
+        "coast on the start orbit, or the unconstrained optimum (may violate the limit)")
+    nonlinear_check: bool = P(True, "", "replay the control through eq. 4 (scipy DOP853)")
+
+    @model_validator(mode="after")
+    def _check(self) -> OrbitParams:
+        if self.model == "cw" and self.ref_e != 0.0:
+            raise ValueError(f"model='cw' needs ref_e = 0 (circular reference, eq. 5), got "
+                             f"ref_e={self.ref_e}; use model='ltv'")
+        if self.ref_a_m * (1.0 - self.ref_e) < 6.5e6:
+            raise ValueError(f"ref_a_m={self.ref_a_m} and ref_e={self.ref_e} put the pericentre "
+                             "below 6500 km")
+        return self
+
+
+# --------------------------------------------------------------------------------------
+def _setup(p: OrbitParams) -> dict:
+    """Reference orbit, model, boundary states (model variables) and state scales."""
+    ref = ReferenceOrbit(p.ref_a_m, p.ref_e)
+    model = LinearModel(p.model, ref)
+    i0, i1 = math.radians(p.incl0_deg), math.radians(p.incl1_deg)
+    if p.model == "cw":
+        s0, sf = 0.0, p.revolutions * ref.period
+        x1 = cw_bounded_centred_state(ref.n, p.rho1_m, i1)
+        x0 = (cw_bounded_centred_state(ref.n, p.rho0_m, i0) if p.start_kind == "orbit"
+              else np.r_[np.array(p.start_point_m), 0.0, 0.0, 0.0])
+        vel = ref.n
+
+        def stm(s: np.ndarray) -> np.ndarray:
+            return np.stack([cw_closed_form(e, ref.n, s) for e in np.eye(6)], axis=-1)
+    else:
+        s0, sf = 0.0, 2.0 * math.pi * p.revolutions
+        x1 = ltv_periodic_state(ref.e, p.rho1_m, i1)
+        x0 = (ltv_periodic_state(ref.e, p.rho0_m, i0) if p.start_kind == "orbit"
+              else np.r_[np.array(p.start_point_m), 0.0, 0.0, 0.0])
+        vel = 1.0
+
+        def stm(s: np.ndarray) -> np.ndarray:
+            out = [np.eye(6)]
+            for a, b in zip(s[:-1], s[1:], strict=True):
+                out.append(ltv_stm(ref.e, a, b) @ out[-1])
+            return np.stack(out)
+    L = max(p.rho0_m, p.rho1_m, float(np.max(np.abs(x0[:3]))), float(np.max(np.abs(x1[:3]))),
+            1.0)
+    xs = np.array([L, L, L, L * vel, L * vel, L * vel, p.mass0_kg])
+    return {"ref": ref, "model": model, "s0": s0, "sf": sf, "x0": x0, "x1": x1, "xs": xs,
+            "stm": stm}
+
+
+def _guess(kind: str, nlp: ShootingNLP, grid: Grid, S: dict, Phi: np.ndarray,
+           p: OrbitParams) -> np.ndarray:
+    """Initial NLP vector (see ``initial_guess``)."""
+    drift = np.einsum("kij,j->ki", Phi[:-1], S["x0"])
+    target = np.einsum("kij,j->ki", Phi[:-1], S["x1"])
+    w = ((grid.bounds[:-1] - grid.s0) / (grid.sf - grid.s0))[:, None]
+    X6 = drift if kind == "drift" else (1.0 - w) * drift + w * target
+    X = np.c_[X6, np.full(grid.K, p.mass0_kg)]
+    return nlp.pack(X, np.zeros((grid.K, grid.p, 3)))
+
+
+def _control_at(grid: Grid, U: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """Thrust (len(s), 3) in N of the element polynomials at s."""
+    s = np.atleast_1d(s)
+    k = np.clip(np.searchsorted(grid.bounds, s, side="right") - 1, 0, grid.K - 1)
+    sig = 2.0 * (s - grid.bounds[k]) / grid.h_el[k] - 1.0
+    Lb = lagrange_basis(grid.sig, sig)  # (n, p)
+    return np.einsum("nj,njc->nc", Lb, U[k])
+
+
+def _dense(grid: Grid, X: np.ndarray, U: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """States at every RK4 step (s grid (K*S+1,), states (K*S+1, 7))."""
+    Xc = X.copy()
+    out = [X[:, None, :]]
+    for st in range(grid.steps):
+        Xc, _ = rk4_elements(Xc, U, grid.A_stage[:, st:st + 1], grid.g_stage[:, st:st + 1],
+                             grid.cm_stage[:, st:st + 1], grid.hs, grid.L_stage[st:st + 1],
+                             sens=False)
+        out.append(Xc[:, None, :])
+    traj = np.concatenate(out, axis=1)  # (K, S+1, 7)
+    s = grid.bounds[:-1, None] + grid.hs[:, None] * np.arange(grid.steps + 1)[None, :]
+    s_all = np.r_[s[:, :-1].ravel(), grid.bounds[-1]]
+    x_all = np.r_[traj[:, :-1].reshape(-1, 7), traj[-1, -1][None]]
+    return s_all, x_all
+
+
+def _replay(p: OrbitParams, S: dict, grid: Grid, U: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Integrate eq. 4 and its linearisation in time with the optimal control (scipy DOP853).
+
+    Returns the final [r (m), v (m/s), m (kg)] of the nonlinear and of the linearised model.
+    Elements are integrated one by one (the control is only piecewise smooth); the
+    reference true anomaly is carried as a state.
+    """
+    ref, model = S["ref"], S["model"]
+    x0 = S["x0"]
+    if p.model == "ltv":
+        x0 = ltv_to_time_velocity(ref, 0.0, x0)
+    y0 = np.r_[x0, 0.0, p.mass0_kg]  # theta(0) = 0: phase 0 / pericentre
+    y = np.r_[y0, y0]
+    tb = model.time(grid.bounds)
+    isp_g0 = p.isp_s * G0
+    for k in range(grid.K):
+        Uk, b0, hk = U[k], grid.bounds[k], grid.h_el[k]
+
+        def f(t: float, yy: np.ndarray, Uk=Uk, b0=b0, hk=hk) -> np.ndarray:
+            out = np.empty(16)
+            for j, rhs in ((0, nonlinear_rhs), (8, linearised_rhs)):
+                st = yy[j:j + 8]
+                s = t if p.model == "cw" else st[6]
+                u = lagrange_basis(grid.sig, 2.0 * (s - b0) / hk - 1.0) @ Uk
+                out[j:j + 7] = rhs(ref, st[:7], u / st[7])
+                out[j + 7] = -math.sqrt(u @ u) / isp_g0
+            return out
+
+        sol = solve_ivp(f, (tb[k], tb[k + 1]), y, method="DOP853", rtol=1e-10,
+                        atol=1e-10 * float(np.max(S["xs"][:3])))
+        y = sol.y[:, -1]
+    return np.r_[y[:6], y[7]], np.r_[y[8:14], y[15]]
+
+
+def _series(res: CaseResult, p: OrbitParams, S: dict, grid: Grid, X: np.ndarray,
+            U: np.ndarray, hist: list[dict[str, float]]) -> None:
+    """Trajectory, thrust, mass and solver-history series."""
+    s_all, x_all = _dense(grid, X, U)
+    t_all = S["model"].time(s_all)
+    res.series["trajectory/relative"] = Series(x=t_all, values=x_all[:, :3], unit="m",
+                                               kind="points3d")
+    # thrust on a finer grid than the nodes (polynomials evaluated between them)
+    s_f = np.linspace(grid.s0, grid.sf, 16 * grid.K + 1)
+    u_f = _control_at(grid, U, s_f)
+    mag = np.linalg.norm(u_f, axis=1)
+    res.series["thrust/u"] = Series(
+        x=S["model"].time(s_f), values=np.c_[u_f, mag, np.full_like(mag, p.thrust_max_N)],
+        unit="N", labels=("u_x", "u_y", "u_z", "|u|", "U_max"))
+    res.series["mass/m"] = Series(x=t_all, values=x_all[:, 6], unit="kg")
+    it = np.arange(1, len(hist) + 1, dtype=float)
+    for key, unit in (("mu", "1"), ("cost", "N^2 s"), ("max_defect", "1"),
+                      ("max_violation", "1"), ("sqp_iterations", "1")):
+        res.series[f"solver/{key}"] = Series(x=it, values=[h[key] for h in hist], unit=unit,
+                                             axis="iteration")
+
+
+def run(p: OrbitParams, ctx: RunContext = RunContext()) -> CaseResult:
+    """Solve one transfer; see the module docstring."""
+    limiter = threadpool_limits(1) if threadpool_limits is not None else nullcontext()
+    with limiter:
+        try:
+            return _run(p, ctx)
+        except (np.linalg.LinAlgError, ValueError, FloatingPointError) as exc:
+            return CaseResult.failure(f"{type(exc).__name__}: {exc}")
+
+
+def _run(p: OrbitParams, ctx: RunContext) -> CaseResult:
+    S = _setup(p)
+    grid = Grid(S["model"], S["s0"], S["sf"], p.n_phases, p.n_elements, p.control_nodes,
+                p.rk4_steps, p.isp_s * G0)
+    mode = p.segment_mode
+    note = ""
+    if mode == "processes" and ctx.inner_prefer == "threads":
+        note = " (segment_mode processes ran as threads: no processes inside a worker)"
+    integ = ElementIntegrator(grid, mode=mode, n_jobs=max(1, ctx.inner_n_jobs),
+                              prefer=ctx.inner_prefer, gradient=p.gradient,
+                              fd_dX=p.fd_step * S["xs"], fd_dU=p.fd_step * p.thrust_max_N)
+    x_init = np.r_[S["x0"], p.mass0_kg]
+    Phi = S["stm"](grid.bounds)
+    x_final = Phi[-1] @ S["x1"]
+    nlp = ShootingNLP(grid, integ, x_init, x_final, p.thrust_max_N, S["xs"],
+                      ineq_scale=p.ineq_scale)
+    opt = BarrierOptions(mu0=p.barrier_mu0, b=p.barrier_b, mu_final=p.barrier_mu_final,
+                         mu_max=p.barrier_mu_max, max_outer=p.max_outer, engine=p.sqp_engine,
+                         sub_maxiter=p.sqp_maxiter, sub_tol=p.sqp_tol, eq_tol=p.defect_tol)
+    cost_scale = p.thrust_max_N**2 * nlp.t_total
+    z_blend = _guess("blend", nlp, grid, S, Phi, p)
+    # unconstrained optimum of the transcription (no thrust limit): reference and guess
+    z_unc, nit_unc, ok_unc, _ = _subproblem(nlp, z_blend, 0.0, "none", opt)
+    J_unc = nlp.J_of(z_unc)
+    z0 = {"unconstrained": z_unc, "blend": z_blend}.get(
+        p.initial_guess, _guess("drift", nlp, grid, S, Phi, p))
+    br = barrier_solve(nlp, z0, opt, cost_scale=cost_scale)
+    X, U = nlp.unpack(br.z)
+    umag = np.linalg.norm(U, axis=2)
+    J = nlp.J_of(br.z)
+    s_f = np.linspace(grid.s0, grid.sf, 64 * grid.K + 1)
+    peak_dense = float(np.max(np.linalg.norm(_control_at(grid, U, s_f), axis=1)))
+    res = CaseResult(status=br.status, message=br.message + note, iterations=br.n_inner,
+                     nfev=nlp.n_integrations, residual=nlp.max_defect(br.z))
+    ref = S["ref"]
+    res.add("J_N2s", J, "N^2 s")
+    res.add("J_unconstrained_N2s", J_unc, "N^2 s")
+    res.add("J_excess_rel", J / J_unc - 1.0 if J_unc > 0 else 0.0, "1")
+    res.add("thrust_peak_N", float(np.max(umag)), "N")
+    res.add("thrust_peak_dense_N", peak_dense, "N")
+    Uu = nlp.unpack(z_unc)[1]
+    res.add("thrust_peak_unconstrained_N", float(np.max(np.linalg.norm(Uu, axis=2))), "N")
+    res.add("thrust_limit_active", bool(np.max(umag) >= (1.0 - 1e-3) * p.thrust_max_N), "")
+    res.add("max_violation_rel", max(0.0, float(np.max(umag)) / p.thrust_max_N - 1.0), "1")
+    res.add("max_defect", nlp.max_defect(br.z), "1")
+    res.add("max_continuity_defect", nlp.max_continuity_defect(br.z), "1")
+    if p.model == "cw":
+        Jg, lam, _ = cw_min_energy(ref.n, S["x0"], x_final, S["sf"], p.mass0_kg)
+        tt = np.linspace(0.0, S["sf"], 721)
+        peak_g = float(np.max(np.linalg.norm(
+            cw_min_energy_thrust(ref.n, lam, S["sf"], p.mass0_kg, tt), axis=1)))
+        res.add("J_gramian_N2s", Jg, "N^2 s")
+        res.add("thrust_peak_gramian_N", peak_g, "N")
+    # propellant and delta-v from the RK4 mass state and the quadrature
+    s_all, x_all = _dense(grid, X, U)
+    m_f = float(x_all[-1, 6])
+    res.add("propellant_kg", p.mass0_kg - m_f, "kg")
+    res.add("delta_v_mps", p.isp_s * G0 * math.log(p.mass0_kg / m_f), "m/s")
+    res.add("duration_s", float(S["model"].time(np.array(S["sf"]))), "s")
+    res.add("n_nlp_variables", nlp.n, "1")
+    res.add("n_eq_constraints", nlp.n_eq, "1")
+    res.add("n_ineq_constraints", nlp.n_ineq, "1")
+    res.add("n_elements_total", grid.K, "1")
+    res.add("outer_iterations", br.n_outer, "1")
+    res.add("sqp_iterations", br.n_inner, "1")
+    res.add("best_violation_rel", br.best_violation / p.ineq_scale
+            if math.isfinite(br.best_violation) else -1.0, "1")
+    if p.nonlinear_check and br.status != "infeasible":
+        xf_si = x_final if p.model == "cw" else ltv_to_time_velocity(ref, S["sf"], x_final)
+        nl, lin = _replay(p, S, grid, U)
+        res.add("linear_miss_m", float(np.linalg.norm(lin[:3] - xf_si[:3])), "m")
+        res.add("nonlinear_miss_m", float(np.linalg.norm(nl[:3] - xf_si[:3])), "m")
+        res.add("nonlinear_miss_mps", float(np.linalg.norm(nl[3:6] - xf_si[3:6])), "m/s")
+    _series(res, p, S, grid, X, U, br.history)
+    return res
+
+
+TASK = TaskSpec(name="orbit_transfer", version="1", params=OrbitParams, run=run,
+                doc="Low-thrust relative orbit transfer: multiple shooting + barrier method")

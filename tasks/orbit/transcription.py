@@ -1,0 +1,423 @@
+"""Parallel multiple-shooting transcription of the relative transfer (paper section 3.1).
+
+The domain of the independent variable s (time t in s for CW, true anomaly theta in rad
+for the eccentric LTV model) is split into N phases of M elements (eq. 16). On each element
+the thrust is a Lagrange polynomial through p nodal values (eq. 25-27) placed at the
+Gauss-Legendre points of the element, the state [r, v, m] is propagated by fixed-step
+classical RK4 (the paper's choice), and continuity defects (eq. 17) join consecutive
+elements. The cost J = int |u|^2 dt (eq. 34) is the Gauss quadrature of eq. 21 on the
+control nodes (exact for CW, where |u|^2 is a polynomial of degree 2p-2 in t).
+
+Element integrations are independent: the fast path integrates all elements at once in
+one vectorised numpy RK4; ``segment_mode`` = threads/processes hands chunks of elements to
+joblib workers, ``sequential`` loops over elements one by one (the baseline).
+
+Sensitivities: ``exact`` differentiates the RK4 map itself (forward-mode through every
+stage: the discrete variational equations), ``fd`` uses central finite differences of
+the same map.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+from joblib import Parallel, delayed
+
+from tasks.orbit.dynamics import ReferenceOrbit, cw_matrix, ltv_matrix
+
+SegmentMode = Literal["vectorized", "threads", "processes", "sequential"]
+Gradient = Literal["exact", "fd"]
+
+_RK4_C = (0.0, 0.5, 0.5, 1.0)
+_RK4_W = (1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0)
+
+
+# --------------------------------------------------------------------------------------
+# linear models in a common form: dr/ds = v, dv/ds = A_rv(s) [r; v] + g(s) u/m
+# --------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class LinearModel:
+    """CW (s = t, s) or eccentric LTV (s = theta, rad) relative dynamics with thrust."""
+
+    kind: Literal["cw", "ltv"]
+    ref: ReferenceOrbit
+
+    def A(self, s: np.ndarray) -> np.ndarray:
+        """State matrix (..., 6, 6) at s (eq. 5 or eq. 10)."""
+        s = np.asarray(s, dtype=float)
+        if self.kind == "cw":
+            return np.broadcast_to(cw_matrix(self.ref.n), s.shape + (6, 6))
+        return ltv_matrix(self.ref.e, s)
+
+    def gain(self, s: np.ndarray) -> np.ndarray:
+        """Factor turning a thrust acceleration (m/s^2) into d v/ds: 1 (CW), 1/theta_dot^2."""
+        s = np.asarray(s, dtype=float)
+        if self.kind == "cw":
+            return np.ones_like(s)
+        return 1.0 / self.ref.theta_dot(s) ** 2
+
+    def dtds(self, s: np.ndarray) -> np.ndarray:
+        """dt/ds: 1 (CW) or 1/theta_dot (s/rad) for the LTV model (eq. 9)."""
+        s = np.asarray(s, dtype=float)
+        if self.kind == "cw":
+            return np.ones_like(s)
+        return 1.0 / self.ref.theta_dot(s)
+
+    def time(self, s: np.ndarray) -> np.ndarray:
+        """Time (s) at s; for LTV measured from pericentre (Kepler)."""
+        return np.asarray(s, dtype=float) if self.kind == "cw" else self.ref.time_of(s)
+
+
+# --------------------------------------------------------------------------------------
+# grid and Lagrange control (eq. 16, 25-27)
+# --------------------------------------------------------------------------------------
+def lagrange_basis(nodes: np.ndarray, sigma: np.ndarray) -> np.ndarray:
+    """Lagrange basis values L_j(sigma) (len(sigma), p) through ``nodes`` (eq. 27)."""
+    sigma = np.asarray(sigma, dtype=float)
+    p = len(nodes)
+    L = np.ones(sigma.shape + (p,))
+    for j in range(p):
+        for k in range(p):
+            if k != j:
+                L[..., j] *= (sigma - nodes[k]) / (nodes[j] - nodes[k])
+    return L
+
+
+@dataclass
+class Grid:
+    """Element boundaries and everything precomputed at the RK4 stage points."""
+
+    model: LinearModel
+    s0: float
+    sf: float
+    n_phases: int
+    n_elements: int
+    p: int
+    steps: int
+    isp_g0: float
+    bounds: np.ndarray = field(init=False)  # (K+1,) element boundaries in s
+    sig: np.ndarray = field(init=False)  # (p,) control nodes on [-1, 1]
+    wq: np.ndarray = field(init=False)  # (p,) Gauss weights on [-1, 1]
+
+    def __post_init__(self) -> None:
+        K = self.n_phases * self.n_elements
+        self.bounds = np.linspace(self.s0, self.sf, K + 1)
+        self.sig, self.wq = np.polynomial.legendre.leggauss(self.p)
+        self.h_el = np.diff(self.bounds)  # (K,)
+        hs = self.h_el / self.steps
+        # stage points: (K, steps, 4)
+        loc = (np.arange(self.steps)[:, None] + np.array(_RK4_C)[None, :]) / self.steps
+        self.s_stage = self.bounds[:-1, None, None] + self.h_el[:, None, None] * loc[None]
+        self.hs = hs
+        sigma = 2.0 * loc - 1.0
+        self.L_stage = lagrange_basis(self.sig, sigma)  # (steps, 4, p)
+        self.A_stage = np.ascontiguousarray(self.model.A(self.s_stage)[..., 3:, :])
+        self.g_stage = self.model.gain(self.s_stage)
+        self.cm_stage = self.model.dtds(self.s_stage) / self.isp_g0
+        # control nodes (K, p) in s and quadrature weights in time (s) for eq. 21
+        self.s_ctrl = (self.bounds[:-1, None]
+                       + 0.5 * (self.sig[None, :] + 1.0) * self.h_el[:, None])
+        self.wt_ctrl = 0.5 * self.h_el[:, None] * self.wq[None, :] * self.model.dtds(self.s_ctrl)
+
+    @property
+    def K(self) -> int:
+        """Total number of elements N*M."""
+        return self.n_phases * self.n_elements
+
+    def chunk(self, idx: np.ndarray) -> dict[str, np.ndarray]:
+        """Stage data of the elements ``idx`` (for a worker)."""
+        return {"A": self.A_stage[idx], "g": self.g_stage[idx], "cm": self.cm_stage[idx],
+                "hs": self.hs[idx]}
+
+
+# --------------------------------------------------------------------------------------
+# vectorised RK4 with exact sensitivities
+# --------------------------------------------------------------------------------------
+def _rhs(X: np.ndarray, u: np.ndarray, A: np.ndarray, g: np.ndarray,
+         cm: np.ndarray) -> np.ndarray:
+    """d[r, v, m]/ds for k elements: X (k,7), u (k,3) N, A (k,3,6), g, cm (k,)."""
+    out = np.empty_like(X)
+    out[:, :3] = X[:, 3:6]
+    out[:, 3:6] = np.einsum("kij,kj->ki", A, X[:, :6]) + (g / X[:, 6])[:, None] * u
+    out[:, 6] = -cm * np.sqrt(np.einsum("ki,ki->k", u, u))
+    return out
+
+
+def rk4_elements(X0: np.ndarray, U: np.ndarray, A: np.ndarray, g: np.ndarray,
+                 cm: np.ndarray, hs: np.ndarray, L: np.ndarray,
+                 sens: bool) -> tuple[np.ndarray, np.ndarray | None]:
+    """Propagate k elements with fixed-step RK4.
+
+    X0 (k,7) start states [m, m/s or m/rad, kg]; U (k,p,3) nodal thrusts (N); A (k,S,4,3,6),
+    g, cm (k,S,4) stage data; hs (k,) step in s; L (S,4,p) Lagrange values at the stages.
+    Returns X_end (k,7) and, if ``sens``, d X_end / d[X0, U] as (k, 7, 7 + 3p).
+    """
+    k, p = U.shape[0], U.shape[1]
+    X = X0.copy()
+    nz = 7 + 3 * p
+    S = None
+    if sens:
+        S = np.zeros((k, 7, nz))
+        S[:, :, :7] = np.eye(7)
+        eye3 = np.eye(3)
+    for st in range(L.shape[0]):
+        kX, kS = [], []
+        for q in range(4):
+            a = _RK4_C[q]
+            if q == 0:
+                Xq, Sq = X, S
+            else:
+                Xq = X + (a * hs)[:, None] * kX[-1]
+                Sq = S + (a * hs)[:, None, None] * kS[-1] if sens else None
+            Lq = L[st, q]  # (p,)
+            u = np.einsum("j,kjc->kc", Lq, U)
+            Aq, gq, cq = A[:, st, q], g[:, st, q], cm[:, st, q]
+            kX.append(_rhs(Xq, u, Aq, gq, cq))
+            if sens:
+                m = Xq[:, 6]
+                unorm = np.sqrt(np.einsum("ki,ki->k", u, u))
+                dS = np.zeros_like(Sq)
+                dS[:, :3] = Sq[:, 3:6]
+                dS[:, 3:6] = (np.einsum("kij,kjz->kiz", Aq, Sq[:, :6])
+                              - ((gq / m**2)[:, None] * u)[:, :, None] * Sq[:, 6][:, None, :])
+                # direct control terms: d u / d U_{j,c} = L_j delta_c
+                dudU = np.einsum("j,cd->cjd", Lq, eye3).reshape(3, 3 * p)
+                dS[:, 3:6, 7:] += (gq / m)[:, None, None] * dudU[None]
+                safe = np.where(unorm > 0.0, unorm, 1.0)
+                dnorm = np.where(unorm[:, None] > 0.0, u / safe[:, None], 0.0)  # (k,3)
+                dS[:, 6, 7:] -= cq[:, None] * (dnorm @ dudU)
+                kS.append(dS)
+        X = X + hs[:, None] * sum(w * kk for w, kk in zip(_RK4_W, kX, strict=True))
+        if sens:
+            S = S + hs[:, None, None] * sum(w * kk for w, kk in zip(_RK4_W, kS, strict=True))
+    return X, S
+
+
+def _fd_sens(X0: np.ndarray, U: np.ndarray, A: np.ndarray, g: np.ndarray, cm: np.ndarray,
+             hs: np.ndarray, L: np.ndarray, dX: np.ndarray, dU: float) -> np.ndarray:
+    """Central finite-difference sensitivities (k, 7, 7 + 3p), all perturbations batched."""
+    k, p = U.shape[0], U.shape[1]
+    nz = 7 + 3 * p
+    Xb = np.repeat(X0[None], 2 * nz, axis=0)  # (2nz, k, 7)
+    Ub = np.repeat(U.reshape(k, 3 * p)[None], 2 * nz, axis=0)
+    steps = np.concatenate([dX, np.full(3 * p, dU)])
+    for i in range(nz):
+        for sgn, row in ((1.0, 2 * i), (-1.0, 2 * i + 1)):
+            if i < 7:
+                Xb[row, :, i] += sgn * steps[i]
+            else:
+                Ub[row, :, i - 7] += sgn * steps[i]
+    tile = (2 * nz,) + (1,) * (A.ndim - 1)
+    Xe, _ = rk4_elements(Xb.reshape(-1, 7), Ub.reshape(-1, p, 3), np.tile(A, tile),
+                         np.tile(g, (2 * nz, 1, 1)), np.tile(cm, (2 * nz, 1, 1)),
+                         np.tile(hs, 2 * nz), L, sens=False)
+    Xe = Xe.reshape(2 * nz, k, 7)
+    S = (Xe[0::2] - Xe[1::2]) / (2.0 * steps[:, None, None])  # (nz, k, 7)
+    return np.transpose(S, (1, 2, 0))
+
+
+def _integrate_chunk(X0, U, data, L, sens, gradient, dX, dU):  # noqa: ANN001, ANN202
+    """Worker body: one chunk of elements (module-level so processes can pickle it)."""
+    if not sens or gradient == "exact":
+        return rk4_elements(X0, U, data["A"], data["g"], data["cm"], data["hs"], L, sens)
+    Xe, _ = rk4_elements(X0, U, data["A"], data["g"], data["cm"], data["hs"], L, False)
+    return Xe, _fd_sens(X0, U, data["A"], data["g"], data["cm"], data["hs"], L, dX, dU)
+
+
+@dataclass
+class ElementIntegrator:
+    """Integrates all elements of a grid in the configured mode (vectorised by default)."""
+
+    grid: Grid
+    mode: SegmentMode = "vectorized"
+    n_jobs: int = 1
+    prefer: Literal["threads", "processes"] = "threads"
+    gradient: Gradient = "exact"
+    fd_dX: np.ndarray | None = None
+    fd_dU: float = 1e-6
+
+    def __post_init__(self) -> None:
+        K = self.grid.K
+        if self.mode == "sequential":
+            self._chunks = [np.array([i]) for i in range(K)]
+        elif self.mode in ("threads", "processes"):
+            self._chunks = [c for c in np.array_split(np.arange(K), max(1, self.n_jobs))
+                            if len(c)]
+        else:
+            self._chunks = [np.arange(K)]
+        self._data = [self.grid.chunk(c) for c in self._chunks]
+        if self.fd_dX is None:
+            self.fd_dX = np.full(7, 1e-6)
+        backend = "processes" if (self.mode == "processes" and self.prefer == "processes") \
+            else "threads"
+        self.backend = backend
+        self._pool = None
+        if self.mode in ("threads", "processes") and len(self._chunks) > 1:
+            self._pool = Parallel(n_jobs=len(self._chunks), prefer=backend)
+
+    def __call__(self, X0: np.ndarray, U: np.ndarray,
+                 sens: bool) -> tuple[np.ndarray, np.ndarray | None]:
+        """X_end (K,7) and sensitivities (K,7,7+3p) or None."""
+        L = self.grid.L_stage
+        args = (sens, self.gradient, self.fd_dX, self.fd_dU)
+        if self._pool is None and len(self._chunks) == 1:
+            return _integrate_chunk(X0, U, self._data[0], L, *args)
+        jobs = [delayed(_integrate_chunk)(X0[c], U[c], d, L, *args)
+                for c, d in zip(self._chunks, self._data, strict=True)]
+        outs = self._pool(jobs) if self._pool is not None else [
+            j[0](*j[1], **j[2]) for j in jobs]
+        Xe = np.concatenate([o[0] for o in outs])
+        S = np.concatenate([o[1] for o in outs]) if sens else None
+        return Xe, S
+
+
+# --------------------------------------------------------------------------------------
+# the NLP (eq. 21-23, 34-38)
+# --------------------------------------------------------------------------------------
+@dataclass
+class ShootingNLP:
+    """Scaled NLP of the transfer: variables z = [X_k / xs, U_k / u_max].
+
+    Equalities (scaled by xs): initial state incl. mass (eq. 35-36), continuity defects
+    between consecutive elements (eq. 17), final position/velocity (eq. 35).
+    Inequalities: c = kappa (1 - |U|^2/u_max^2) >= 0 at every control node (eq. 37-38);
+    kappa scales c so that the modified barrier's tanh branch (eq. 32) saturates well inside
+    the feasible region and only nodes near or past the limit are pushed.
+    Objective: F = J / (u_max^2 (t_f - t_0)), J = sum w |u|^2 (eq. 21, 34).
+    """
+
+    grid: Grid
+    integrator: ElementIntegrator
+    x_init: np.ndarray  # (7,) [r, v, m] at s0
+    x_final: np.ndarray  # (6,) [r, v] at sf
+    u_max: float  # N
+    xs: np.ndarray  # (7,) state scales
+    ineq_scale: float = 10.0  # kappa in c = kappa (1 - |U|^2/u_max^2)
+    _cache_key: bytes | None = field(default=None, init=False)
+    _cache: tuple | None = field(default=None, init=False)
+    n_integrations: int = field(default=0, init=False)
+
+    def __post_init__(self) -> None:
+        g = self.grid
+        self.K, self.p = g.K, g.p
+        self.nX = 7 * self.K
+        self.nU = 3 * self.p * self.K
+        self.n = self.nX + self.nU
+        self.n_eq = 7 * self.K + 6
+        self.n_ineq = self.K * self.p
+        self.t_total = float(np.sum(g.wt_ctrl))
+        self.Wc = (g.wt_ctrl / self.t_total).ravel()  # (K*p,) weights of |v|^2 in F
+
+    # ---- packing ------------------------------------------------------------------
+    def unpack(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Physical X (K,7) and U (K,p,3) in N from the scaled vector."""
+        X = z[:self.nX].reshape(self.K, 7) * self.xs
+        U = z[self.nX:].reshape(self.K, self.p, 3) * self.u_max
+        return X, U
+
+    def pack(self, X: np.ndarray, U: np.ndarray) -> np.ndarray:
+        """Scaled vector from physical X (K,7) and U (K,p,3)."""
+        return np.concatenate([(X / self.xs).ravel(), (U / self.u_max).ravel()])
+
+    # ---- objective -----------------------------------------------------------------
+    def cost(self, z: np.ndarray) -> tuple[float, np.ndarray]:
+        """Scaled cost F and gradient."""
+        v = z[self.nX:].reshape(-1, 3)
+        F = float(np.sum(self.Wc * np.einsum("ic,ic->i", v, v)))
+        gr = np.zeros(self.n)
+        gr[self.nX:] = (2.0 * self.Wc[:, None] * v).ravel()
+        return F, gr
+
+    def cost_hess_diag(self) -> np.ndarray:
+        """Diagonal of the (constant) Hessian of F."""
+        d = np.zeros(self.n)
+        d[self.nX:] = np.repeat(2.0 * self.Wc, 3)
+        return d
+
+    def J_of(self, z: np.ndarray) -> float:
+        """Physical cost J (N^2 s)."""
+        return self.cost(z)[0] * self.u_max**2 * self.t_total
+
+    # ---- inequalities ----------------------------------------------------------------
+    def ineq(self, z: np.ndarray) -> np.ndarray:
+        """c_i = kappa (1 - |U_i/u_max|^2) at every control node, (K*p,)."""
+        v = z[self.nX:].reshape(-1, 3)
+        return self.ineq_scale * (1.0 - np.einsum("ic,ic->i", v, v))
+
+    def ineq_grad_blocks(self, z: np.ndarray) -> np.ndarray:
+        """d c_i / d v_i (K*p, 3); c_i depends on its own node only."""
+        return -2.0 * self.ineq_scale * z[self.nX:].reshape(-1, 3)
+
+    def ineq_jac(self, z: np.ndarray) -> np.ndarray:
+        """Dense Jacobian (K*p, n) of :meth:`ineq`."""
+        nc = self.n_ineq
+        Jc = np.zeros((nc, self.n))
+        cols = self.nX + 3 * np.arange(nc)[:, None] + np.arange(3)[None, :]
+        Jc[np.arange(nc)[:, None], cols] = self.ineq_grad_blocks(z)
+        return Jc
+
+    def ineq_hess(self, z: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """sum_i w_i Hess(c_i) (n, n): -2 w_i on the 3 variables of node i."""
+        d = np.zeros(self.n)
+        d[self.nX:] = np.repeat(-2.0 * self.ineq_scale * np.asarray(w), 3)
+        return np.diag(d)
+
+    # ---- equalities ------------------------------------------------------------------
+    def _propagate(self, z: np.ndarray, sens: bool) -> tuple:
+        """Integrate all elements at z (cached on z; sensitivities if asked or cached)."""
+        key = z.tobytes()
+        if self._cache_key == key and (self._cache[3] is not None or not sens):
+            return self._cache
+        X, U = self.unpack(z)
+        Xe, S = self.integrator(X, U, sens)
+        self.n_integrations += 1
+        self._cache_key, self._cache = key, (X, U, Xe, S)
+        return self._cache
+
+    def eq(self, z: np.ndarray) -> np.ndarray:
+        """Scaled equality residuals (7K + 6,)."""
+        X, U, Xe, _ = self._propagate(z, sens=False)
+        xs = self.xs
+        r0 = (X[0] - self.x_init) / xs
+        d = ((Xe[:-1] - X[1:]) / xs).ravel()
+        rf = (Xe[-1, :6] - self.x_final) / xs[:6]
+        return np.concatenate([r0, d, rf])
+
+    def eq_jac(self, z: np.ndarray) -> np.ndarray:
+        """Dense Jacobian (7K + 6, n) of :meth:`eq`."""
+        X, U, Xe, S = self._propagate(z, sens=True)
+        K, p, xs = self.K, self.p, self.xs
+        Jm = np.zeros((self.n_eq, self.n))
+        Jm[:7, :7] = np.eye(7)
+        # scaled sensitivities: rows / xs, X columns * xs, U columns * u_max
+        Sx = S[:, :, :7] * xs[None, None, :] / xs[None, :, None]
+        Su = S[:, :, 7:] * self.u_max / xs[None, :, None]
+        nu = 3 * p
+        for k in range(K):
+            r = 7 + 7 * k
+            ucol = self.nX + nu * k
+            if k < K - 1:
+                Jm[r:r + 7, 7 * k:7 * k + 7] = Sx[k]
+                Jm[r:r + 7, 7 * (k + 1):7 * (k + 1) + 7] = -np.eye(7)
+                Jm[r:r + 7, ucol:ucol + nu] = Su[k]
+            else:
+                Jm[r:r + 6, 7 * k:7 * k + 7] = Sx[k, :6]
+                Jm[r:r + 6, ucol:ucol + nu] = Su[k, :6]
+        return Jm
+
+    # ---- helpers ---------------------------------------------------------------------
+    def max_defect(self, z: np.ndarray) -> float:
+        """Largest scaled continuity/boundary residual (fraction of the state scale)."""
+        return float(np.max(np.abs(self.eq(z))))
+
+    def max_continuity_defect(self, z: np.ndarray) -> float:
+        """Largest scaled continuity defect between elements only (eq. 17)."""
+        e = self.eq(z)
+        return float(np.max(np.abs(e[7:7 + 7 * (self.K - 1)]))) if self.K > 1 else 0.0
+
+    def guess(self, kind: str, drift_states: np.ndarray, blend_states: np.ndarray) -> np.ndarray:
+        """Initial vector: element start states given, zero thrust."""
+        X = drift_states if kind == "drift" else blend_states
+        return self.pack(X, np.zeros((self.K, self.p, 3)))
