@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import sys
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -17,10 +18,28 @@ from pipeline.sweep import PaperRow, Study, SweepError, expand_all
 EXIT_CODES: list[int] = []
 
 
-def studies_from_config(cfg: dict[str, Any], task_choice: str | None) -> list[Study]:
+def study_names(choices: Mapping[str, Any]) -> dict[str, str]:
+    """Study key -> study file name, from Hydra's choices (``study@studies.<key>: <file>``).
+
+    A study is named after its file, so the same study carries the same name (the ``study``
+    column, the paper-table rows) in every experiment that includes it; a file included
+    twice in one experiment keeps its keys as names.
+    """
+    files = {k.removeprefix("study@studies."): str(v) for k, v in choices.items()
+             if k.startswith("study@studies.") and v}
+    counts: dict[str, int] = {}
+    for f in files.values():
+        counts[f] = counts.get(f, 0) + 1
+    return {k: f for k, f in files.items() if counts[f] == 1}
+
+
+def studies_from_config(cfg: dict[str, Any], task_choice: str | None,
+                        names: Mapping[str, str] | None = None) -> list[Study]:
     """Studies of the experiment, or one study made of ``task`` + ``cases`` + ``grid``."""
     studies = []
+    names = names or {}
     for key, node in (cfg.get("studies") or {}).items():
+        key = names.get(key, key)
         node = dict(node or {})
         unknown = set(node) - {"task", "params", "cases", "grid", "paper"}
         if unknown:
@@ -81,9 +100,9 @@ def app(dcfg: DictConfig) -> int:
     """Run the composed experiment; records the exit code for the console script."""
     cfg = OmegaConf.to_container(dcfg, resolve=True)
     assert isinstance(cfg, dict)
-    choice = HydraConfig.get().runtime.choices.get("task")
+    choices = HydraConfig.get().runtime.choices
     try:
-        studies = studies_from_config(cfg, choice)
+        studies = studies_from_config(cfg, choices.get("task"), study_names(choices))
         opts = options_from_config(cfg)
         cases = expand_all(studies)
     except (SweepError, ValueError, TypeError) as exc:

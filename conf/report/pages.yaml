@@ -7,7 +7,7 @@
 pages:
   hydraulics:
     title: "Pseudo-dynamic simulation method solving hydraulic stationary problems"
-    studies: [hydraulic_relief, hydraulic_circuit]
+    studies: [hydraulic_relief_paper, hydraulic_circuit_paper]
     intro: >-
       Simplified system (section 4, figure 1) and five-capacity circuit (section 5,
       figure 11), solved by the paper's explicit pseudo-dynamic method and its peers.
@@ -48,3 +48,126 @@ pages:
         xlabel: "Q_u [l/s]"
         yscale: 1000.0
         ylabel: "flow [l/s]"
+  apt:
+    title: "Multi-body dynamic modelling of the expected performance of APT facilities"
+    studies: [apt_static_paper, apt_trolley_paper]
+    intro: >-
+      Static design calculations (section 4, eqs. 1-15) and a reduced 9-DOF multibody model
+      of one loading trolley (section 5). Run `python -m pipeline experiment=apt_regulation`
+      (figures 5-8) and `experiment=apt_profile` (speed sweep on the sinusoidal track).
+    figures:
+      - name: fig05_power
+        title: "Power per trolley against speed, no slip (figure 5)"
+        kind: lines
+        task: apt_static
+        study: apt_regulation
+        where: {alpha_deg: 0.0}
+        x: v
+        y: [p_roll, p_air]
+        yscale: 1.0e-3
+        ylabel: "power per trolley [kW]"
+      - name: fig06_alpha_max
+        title: "Maximum sideslip angle against speed at full motor power (figure 6)"
+        kind: lines
+        task: apt_static
+        study: apt_regulation
+        where: {alpha_deg: 0.0}
+        x: v
+        y: alpha_max_deg
+      - name: fig07_v_max
+        title: "Maximum speed against sideslip angle (figure 7, Cardano eqs. 13-15)"
+        kind: lines
+        task: apt_static
+        study: apt_regulation
+        where: {v: 0.0}
+        x: alpha_deg
+        y: v_max
+      - name: fig08_arm_force
+        title: "Arm axial force at full motor power (figure 8)"
+        kind: lines
+        task: apt_static
+        study: apt_regulation
+        where: {alpha_deg: 0.0}
+        x: v
+        y: [arm_axial_force_full_power, side_force_full_power, centrifugal_force]
+        yscale: 1.0e-3
+        ylabel: "force [kN]"
+      - name: regulation_margin
+        title: "Power margin eta_t P_mot - P_tot of the four trolleys (regulation map)"
+        kind: heatmap
+        task: apt_static
+        study: apt_regulation
+        x: v
+        y: alpha_deg
+        value: power_margin
+        vscale: 1.0e-3
+        vlabel: "margin [kW]"
+        status: [ok, infeasible]
+      - name: fig10_flat_3deg
+        title: "Wheel loads and side forces, flat road, 3 deg sideslip (figure 10)"
+        kind: series
+        task: apt_trolley
+        labels: ["fig10 flat 3deg"]
+        series: ["wheel/load", "wheel/side_force"]
+      - name: fig11_tie_rod_history
+        title: "Tie-rod force while the sideslip is applied (figure 11)"
+        kind: series
+        task: apt_trolley
+        labels: ["fig11 sideslip 1deg", "fig11 sideslip 2deg", "fig11 sideslip 4deg",
+                 "fig11 sideslip 6deg"]
+        series: ["steering/tie_rod_force", "wheel/sideslip"]
+        size: [8, 6]
+      - name: fig11_tie_rod
+        title: "Tie-rod force against static sideslip (figure 11)"
+        kind: lines
+        task: apt_trolley
+        study: apt_trolley_paper
+        where: {profile: flat, steer_mode: sideslip, K_b: 5.0e+7, rail_misalignment: 0.0}
+        x: sideslip_static_deg
+        y: tie_rod_force_static
+        marker: "o"
+      - name: fig12_bearings
+        title: "Largest bearing force against bearing stiffness, 0.2 mm rail misfit (figure 12)"
+        kind: bar
+        task: apt_trolley
+        where: {rail_misalignment: 2.0e-4}
+        x: K_b
+        y: bearing_force_max_static
+      - name: fig13_steer
+        title: "Tyre steer angle against tie-rod displacement (figure 13)"
+        kind: lines
+        task: apt_trolley
+        study: apt_trolley_paper
+        where: {profile: flat, K_b: 5.0e+7}
+        x: tie_rod_travel_static
+        y: steer_angle_deg
+        marker: "o"
+      - name: fig15_17_wheels
+        title: "Left track sinusoidal, 10 km/h: independent arms vs stiff bar (figures 15-17)"
+        kind: series
+        task: apt_trolley
+        labels: ["fig15-16 sine left, independent arms", "fig17 sine left, stiff bar"]
+        series: ["wheel/load", "wheel/displacement"]
+        size: [8, 6]
+      - name: profile_sweep
+        title: "Wheel-load oscillation against speed on the sinusoidal track"
+        kind: lines
+        task: apt_trolley
+        study: apt_profile
+        x: v
+        xscale: 3.6
+        xlabel: "v [km/h]"
+        y: [Fz_left_amp, Fz_right_amp]
+        hue: bar_stiffness
+        yscale: 1.0e-3
+        ylabel: "load amplitude [kN]"
+      - name: profile_ratio
+        title: "Right/left wheel-load oscillation ratio against speed"
+        kind: lines
+        task: apt_trolley
+        study: apt_profile
+        x: v
+        xscale: 3.6
+        xlabel: "v [km/h]"
+        y: Fz_amp_ratio_right_left
+        hue: bar_stiffness

@@ -5,8 +5,9 @@ from pathlib import Path
 import pytest
 import yaml
 from hydra import compose, initialize_config_dir
+from omegaconf import OmegaConf
 
-from pipeline.app import CONF_DIR, studies_from_config
+from pipeline.app import CONF_DIR, studies_from_config, study_names
 from pipeline.sweep import expand_all
 from tasks import registry
 
@@ -34,10 +35,13 @@ def test_every_registered_task_has_a_config():
 @pytest.mark.parametrize("name", EXPERIMENTS)
 def test_experiment_composes_and_expands(name):
     with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
-        cfg = compose(config_name="config", overrides=[f"experiment={name}"])
-    from omegaconf import OmegaConf
-
-    studies = studies_from_config(OmegaConf.to_container(cfg, resolve=True), None)
+        cfg = compose(config_name="config", overrides=[f"experiment={name}"],
+                      return_hydra_config=True)
+    choices = OmegaConf.to_container(cfg.hydra.runtime.choices)
+    plain = {k: v for k, v in OmegaConf.to_container(cfg).items() if k != "hydra"}
+    studies = studies_from_config(plain, None, study_names(choices))
+    for s in studies:
+        assert (CONF / "study" / f"{s.name}.yaml").exists(), "a study is named after its file"
     cases = expand_all(studies)
     assert cases
     labels = {(c.study, c.label) for c in cases}
