@@ -12,3 +12,12 @@ tasks:
     default: {rtol: 1.0e-8, atol: 1.0e-12}
     columns:
       residual: {rtol: 0.0, atol: 1.0e-10}   # m^3/s, final flow imbalance
+  apt_static:
+    default: {rtol: 1.0e-10, atol: 1.0e-9}      # closed form: only libm differences
+  apt_trolley:
+    default: {rtol: 1.0e-6, atol: 1.0e-6}       # Radau at rtol 1e-8: step sequences may differ
+    columns:
+      energy_residual: {atol: 1.0e-3}            # J, integrator-tolerance sized by nature
+      energy_residual_rel: {atol: 1.0e-6}
+      force_balance_residual: {atol: 1.0e-6}     # N
+      equilibrium_residual: {atol: 1.0e-6}       # N
