@@ -21,3 +21,5 @@ tasks:
       energy_residual_rel: {atol: 1.0e-6}
       force_balance_residual: {atol: 1.0e-6}     # N
       equilibrium_residual: {atol: 1.0e-6}       # N
+      settle_error_rotation: {atol: 1.0e-6}      # rad
+      settle_error_translation: {atol: 1.0e-6}   # m
