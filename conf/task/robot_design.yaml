@@ -7,8 +7,8 @@
 #    (+90, -90, +90, 0) deg: yaw-pitch-yaw-pitch, consecutive axes orthogonal.
 #  * Stiffness (eqs. 18-21): the eight lumped springs act in series, so the compliance is
 #    C = J_M K_theta^-1 J_M^T and K = C^-1 (the printed K = J K_theta J^T is not
-#    dimensionally consistent). k_i = E A_i/L_i; k_beam,i = 3 E I_i/L_i^2 (cantilever tip
-#    deflection F L^3/3EI seen as a joint rotation), I = A^2/(4 pi): the Table I areas are
+#    dimensionally consistent). k_i = E A_i/L_i; k_beam,i = 3 E I_i/L_i in N m/rad
+#    (cantilever tip deflection F L^3/3EI seen as a joint rotation), I = A^2/(4 pi): the Table I areas are
 #    exactly those of solid 80 mm and 40 mm rods (50.27 and 12.57 cm^2).
 #  * f3..f7: we minimise the ratios dS/dS_d, t_path/t_straight, HIC/HIC_sd, i.e. maximise
 #    the paper's printed 1 - ratio (minimising that literally would reward bad designs).
@@ -28,7 +28,7 @@
 #    the start; motors 1.5 + 1.5 kg (module 1) and 0.6 + 0.6 kg (module 2) plus 0.4 kg of
 #    other components close the sum: 11.970 kg. Paper optimum design: 5.23 kg (paper 5.48).
 #  * dS: k_motor = 2e4 N m/rad for every joint (harmonic-drive gearmotor class) gives
-#    0.217 / 0.209 / 0.147 mm for the 10 N per-axis force (paper 0.189 / 0.398 / 0.190): same
+#    0.228 / 0.223 / 0.164 mm for the 10 N per-axis force (paper 0.189 / 0.398 / 0.190): same
 #    order; our x-y workspace is symmetric (joint 1 spans -90..90 deg), so we cannot produce
 #    the paper's dS_y ~ 2 dS_x without an unpublished asymmetry.
 #  * t_path = 0.91 s: quintic profiles, velocity-limited: w_max = 3.05 rad/s (29 rpm output)

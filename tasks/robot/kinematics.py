@@ -88,17 +88,17 @@ class Springs:
 def springs(L: np.ndarray, A: np.ndarray, E: np.ndarray, k_motor: np.ndarray) -> Springs:
     """Lumped stiffnesses of eqs. 20-21 for solid round links.
 
-    Axial k_i = E_i A_i / L_i. Bending about the joint axis: the rotational spring that
-    gives a cantilever's tip deflection F L^3 / (3 E I) under a tip force,
-    k_beam = 3 E I / L^2, with I = A^2 / (4 pi) (solid circular section, as the Table I
+    Axial k_i = E_i A_i / L_i. Bending about the joint axis: the rotational spring
+    (N m/rad) that gives a cantilever's tip deflection F L^3 / (3 E I) under a tip force,
+    k_beam = 3 E I / L, with I = A^2 / (4 pi) (solid circular section, as the Table I
     areas are those of 80 mm and 40 mm rods). Eq. 21: 1/k_T = 1/k_beam + 1/k_motor.
     """
     inv_k = L / (E * A)
-    inv_kb = 4.0 * np.pi * L**2 / (3.0 * E * A**2)
+    inv_kb = 4.0 * np.pi * L / (3.0 * E * A**2)
     return Springs(
         inv_kT=inv_kb + 1.0 / k_motor,
         inv_k=inv_k,
-        dinv_kT_dL=2.0 * inv_kb / L,
+        dinv_kT_dL=inv_kb / L,
         dinv_kT_dA=-2.0 * inv_kb / A,
         dinv_k_dL=1.0 / (E * A),
         dinv_k_dA=-inv_k / A,

@@ -1,0 +1,132 @@
+"""The scalarised optimum (SLSQP), its KKT certificate, and the Pareto front (NSGA-II)."""
+
+import numpy as np
+import pytest
+
+from tasks.registry import get
+from tasks.robot.objectives import evaluate
+from tasks.robot.optimize import ScalarProblem, kkt_residual, non_dominated
+from tasks.robot.params import RobotParams
+
+TASK = get("robot_design")
+
+
+@pytest.fixture(scope="module")
+def equal() -> object:
+    return TASK.run(RobotParams())
+
+
+@pytest.fixture(scope="module")
+def reach20() -> object:
+    return TASK.run(RobotParams(weights=(20, 1, 1, 1, 1, 1, 1)))
+
+
+def test_optimum_is_kkt_point_and_feasible(equal) -> None:  # noqa: ANN001
+    s = equal.scalars
+    assert equal.status == "ok", equal.message
+    assert s["kkt_residual"] < 1e-3
+    assert s["max_violation"] < 1e-9 and s["feasible"]
+    assert s["hic"] <= 100.0 * (1 + 1e-6) and s["hic_active"]
+    assert equal.iterations < 300
+
+
+def test_kkt_check_rejects_non_optimal_points() -> None:
+    """The certificate can fail: at the start design the residual is O(1)."""
+    p = RobotParams()
+    m = p.model()
+    x0 = p.x_init()
+    f0 = evaluate(x0, m, grad=False).f
+    lb, ub = p.bounds()
+    prob = ScalarProblem(m, x0, f0, np.ones(7), "weighted_sum", lb, ub)
+    res, _ = kkt_residual(prob, np.ones(8))
+    assert res > 0.1
+
+
+def test_optimum_is_a_local_minimum_along_feasible_directions(equal) -> None:  # noqa: ANN001
+    """Second check independent of the multipliers: no feasible random step improves F."""
+    p = RobotParams()
+    m = p.model()
+    x0 = p.x_init()
+    f0 = evaluate(x0, m, grad=False).f
+    x = np.array([equal.scalars[f"L{i}"] for i in range(1, 5)]
+                 + [equal.scalars[f"A{i}"] for i in range(1, 5)])
+    lb, ub = p.bounds()
+    F = float(np.sum(evaluate(x, m, grad=False).f / f0))
+    rng = np.random.default_rng(3)
+    better = 0
+    for _ in range(40):
+        d = rng.normal(size=8) * x * 1e-3
+        y = np.clip(x + d, lb, ub)
+        e = evaluate(y, m, grad=False)
+        if np.all(e.g >= 0) and np.sum(e.f / f0) < F - 1e-9 * F:
+            better += 1
+    assert better == 0
+
+
+def test_history_series_figs_4_to_6(equal) -> None:  # noqa: ANN001
+    ser = equal.series
+    n = len(ser["objectives"].x)
+    assert 2 <= n <= equal.iterations + 1  # start + one entry per accepted SLSQP step
+    for k in ("constraints", "design/lengths", "design/areas", "scalarised"):
+        assert ser[k].axis == "iteration" and len(ser[k].x) == n
+    F = ser["scalarised"].values
+    assert F[0] == pytest.approx(7.0)  # sum of f_i/f_i(start) at the start
+    assert F[-1] < F[0]
+    assert np.allclose(ser["design/lengths"].values[0], RobotParams().L_init)
+    assert ser["trajectory/H"].kind == "points3d"
+
+
+def test_optimum_moves_in_the_papers_direction(reach20) -> None:  # noqa: ANN001
+    """Table I/II: L1 longer, areas smaller, mass about halved, HIC down by orders of
+    magnitude, reach up (with the reach weight that lets the optimum reach R_human)."""
+    s = reach20.scalars
+    assert reach20.status == "ok", reach20.message
+    assert s["L1"] > s["L1_init"]
+    assert all(s[f"A{i}"] < s[f"A{i}_init"] for i in range(1, 5))
+    assert 0.4 < s["mass_ratio"] < 0.6            # paper 5.48 / 11.97 = 0.46
+    assert s["hic_ratio"] < 0.02                   # paper 12.67 / 7246 = 0.0017
+    assert s["reach_ratio"] > 1.2                  # paper 739.2 / 599.1 = 1.23
+    assert s["t_path_ratio"] < 1.0                 # paper 0.40 / 0.91 = 0.44
+    assert s["kkt_residual"] < 1e-3
+
+
+def test_min_max_scalarisation() -> None:
+    r = TASK.run(RobotParams(scalarization="min_max"))
+    assert r.status == "ok", r.message
+    f = r.series["objectives"].values
+    f0 = f[0]
+    worst = np.max(f[-1] / f0)
+    assert worst == pytest.approx(r.scalars["scalarised_opt"], rel=1e-6)
+    # a min-max optimum balances several objectives at the common worst level
+    assert np.sum(f[-1] / f0 >= worst * (1 - 1e-4)) >= 2
+    assert r.scalars["kkt_residual"] < 1e-3
+
+
+def test_non_dominated_filter() -> None:
+    F = np.array([[1, 2], [2, 1], [2, 2], [0.5, 3], [1, 2]])
+    assert non_dominated(F).tolist() == [True, True, False, True, True]
+
+
+def test_pareto_front_small_and_deterministic() -> None:
+    p = RobotParams(mode="pareto", pop_size=12, n_gen=3, seed=5)
+    r1 = TASK.run(p)
+    r2 = TASK.run(p)
+    assert r1.status == "ok", r1.message
+    F = r1.series["pareto/objectives"].values
+    assert non_dominated(F).all() and r1.scalars["pareto_nondominated"]
+    assert np.array_equal(F, r2.series["pareto/objectives"].values)
+    assert r1.scalars["opt_dominated_by_front"] == 0
+    assert r1.scalars["opt_distance_to_front"] >= 0.0
+
+
+def test_expected_failures_are_results() -> None:
+    # an unattainable HIC limit: SLSQP cannot reach feasibility
+    r = TASK.run(RobotParams(HIC_max=1e-3, max_iter=40))
+    assert r.status in ("infeasible", "not_converged")
+    assert r.message
+
+
+def test_run_is_deterministic() -> None:
+    p = RobotParams(mode="scalarized", scalarization="min_max")
+    a, b = TASK.run(p), TASK.run(p)
+    assert a.scalars == b.scalars
