@@ -49,6 +49,7 @@ barrier_b: 0.3               # 1, mu_{k+1} = b mu_k (eq. 33, 0.25 < b < 1; chose
 barrier_mu_final: 1.0e-7     # 1, last barrier weight (chosen)
 barrier_mu_max: 1000.0       # 1, largest weight tried while infeasible (our addition)
 ineq_scale: 10.0             # 1, kappa in c = kappa (1 - |u|^2/U_MAX^2) (chosen)
+state_var_scale: 100.0       # 1, beta: state variables X / (beta x_scale) (chosen: fewer SQP iterations)
 max_outer: 40                # 1, maximum barrier iterations
 sqp_maxiter: 400             # 1, maximum SQP iterations per subproblem
 sqp_tol: 1.0e-12             # 1, SLSQP ftol / trust-constr gtol

@@ -116,6 +116,10 @@ class OrbitParams(Params):
     ineq_scale: float = P(10.0, "1", "kappa in c = kappa (1 - |u|^2/U_MAX^2) (chosen: tanh "
                           "branch of eq. 32 saturates inside the feasible set)", gt=0.0,
                           le=1e4)
+    state_var_scale: float = P(100.0, "1", "beta: NLP state variables are X / (beta x_scale) "
+                               "(chosen: shrinks the states' share of the SQP engine's initial "
+                               "Hessian; 100 halves SLSQP iterations on the eccentric cases)",
+                               gt=0.0, le=1e6)
     max_outer: int = P(40, "1", "maximum outer (barrier) iterations", ge=1, le=1000)
     sqp_maxiter: int = P(400, "1", "maximum SQP iterations per subproblem", ge=1, le=100000)
     sqp_tol: float = P(1.0e-12, "1", "SQP tolerance (SLSQP ftol / trust-constr gtol)", gt=0.0,
@@ -289,7 +293,7 @@ def _run(p: OrbitParams, ctx: RunContext) -> CaseResult:
     Phi = S["stm"](grid.bounds)
     x_final = Phi[-1] @ S["x1"]
     nlp = ShootingNLP(grid, integ, x_init, x_final, p.thrust_max_N, S["xs"],
-                      ineq_scale=p.ineq_scale)
+                      ineq_scale=p.ineq_scale, state_var_scale=p.state_var_scale)
     opt = BarrierOptions(mu0=p.barrier_mu0, b=p.barrier_b, mu_final=p.barrier_mu_final,
                          mu_max=p.barrier_mu_max, max_outer=p.max_outer, engine=p.sqp_engine,
                          sub_maxiter=p.sqp_maxiter, sub_tol=p.sqp_tol, eq_tol=p.defect_tol)
@@ -306,7 +310,13 @@ def _run(p: OrbitParams, ctx: RunContext) -> CaseResult:
     J = nlp.J_of(br.z)
     s_f = np.linspace(grid.s0, grid.sf, 64 * grid.K + 1)
     peak_dense = float(np.max(np.linalg.norm(_control_at(grid, U, s_f), axis=1)))
-    res = CaseResult(status=br.status, message=br.message + note, iterations=br.n_inner,
+    message = br.message
+    if br.status == "infeasible":
+        peak_best = p.thrust_max_N * math.sqrt(1.0 + br.best_violation / p.ineq_scale)
+        message = (f"infeasible with |u| <= {p.thrust_max_N * 1e3:.3g} mN in "
+                   f"{p.revolutions:g} period(s): the smallest peak thrust the barrier reached "
+                   f"is {peak_best * 1e3:.3g} mN ({br.message})")
+    res = CaseResult(status=br.status, message=message + note, iterations=br.n_inner,
                      nfev=nlp.n_integrations, residual=nlp.max_defect(br.z))
     ref = S["ref"]
     res.add("J_N2s", J, "N^2 s")

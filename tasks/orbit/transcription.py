@@ -278,7 +278,11 @@ class ElementIntegrator:
 # --------------------------------------------------------------------------------------
 @dataclass
 class ShootingNLP:
-    """Scaled NLP of the transfer: variables z = [X_k / xs, U_k / u_max].
+    """Scaled NLP of the transfer: variables z = [X_k / (beta xs), U_i / us_i].
+
+    The node-wise control scale us_i = u_max / sqrt(2 W_i) makes the cost F = 1/2 |v|^2
+    (unit Hessian, which is also the SQP engine's initial quasi-Newton matrix), and beta
+    (``state_var_scale``) shrinks the states' share of the reduced Hessian.
 
     Equalities (scaled by xs): initial state incl. mass (eq. 35-36), continuity defects
     between consecutive elements (eq. 17), final position/velocity (eq. 35).
@@ -295,6 +299,7 @@ class ShootingNLP:
     u_max: float  # N
     xs: np.ndarray  # (7,) state scales
     ineq_scale: float = 10.0  # kappa in c = kappa (1 - |U|^2/u_max^2)
+    state_var_scale: float = 1.0  # beta
     _cache_key: bytes | None = field(default=None, init=False)
     _cache: tuple | None = field(default=None, init=False)
     n_integrations: int = field(default=0, init=False)
@@ -308,32 +313,36 @@ class ShootingNLP:
         self.n_eq = 7 * self.K + 6
         self.n_ineq = self.K * self.p
         self.t_total = float(np.sum(g.wt_ctrl))
-        self.Wc = (g.wt_ctrl / self.t_total).ravel()  # (K*p,) weights of |v|^2 in F
+        self.Wc = (g.wt_ctrl / self.t_total).ravel()  # (K*p,) weights of |U/u_max|^2 in F
+        self.us = self.u_max / np.sqrt(2.0 * self.Wc)  # (K*p,) N per unit variable
+        self.r = (self.us / self.u_max) ** 2  # |U_i/u_max|^2 = r_i |v_i|^2
+        self.zx = self.xs * self.state_var_scale
 
     # ---- packing ------------------------------------------------------------------
     def unpack(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Physical X (K,7) and U (K,p,3) in N from the scaled vector."""
-        X = z[:self.nX].reshape(self.K, 7) * self.xs
-        U = z[self.nX:].reshape(self.K, self.p, 3) * self.u_max
+        X = z[:self.nX].reshape(self.K, 7) * self.zx
+        U = (z[self.nX:].reshape(-1, 3) * self.us[:, None]).reshape(self.K, self.p, 3)
         return X, U
 
     def pack(self, X: np.ndarray, U: np.ndarray) -> np.ndarray:
         """Scaled vector from physical X (K,7) and U (K,p,3)."""
-        return np.concatenate([(X / self.xs).ravel(), (U / self.u_max).ravel()])
+        return np.concatenate([(X / self.zx).ravel(),
+                               (U.reshape(-1, 3) / self.us[:, None]).ravel()])
 
     # ---- objective -----------------------------------------------------------------
     def cost(self, z: np.ndarray) -> tuple[float, np.ndarray]:
         """Scaled cost F and gradient."""
         v = z[self.nX:].reshape(-1, 3)
-        F = float(np.sum(self.Wc * np.einsum("ic,ic->i", v, v)))
+        F = float(np.sum(self.Wc * self.r * np.einsum("ic,ic->i", v, v)))
         gr = np.zeros(self.n)
-        gr[self.nX:] = (2.0 * self.Wc[:, None] * v).ravel()
+        gr[self.nX:] = (2.0 * (self.Wc * self.r)[:, None] * v).ravel()
         return F, gr
 
     def cost_hess_diag(self) -> np.ndarray:
         """Diagonal of the (constant) Hessian of F."""
         d = np.zeros(self.n)
-        d[self.nX:] = np.repeat(2.0 * self.Wc, 3)
+        d[self.nX:] = np.repeat(2.0 * self.Wc * self.r, 3)
         return d
 
     def J_of(self, z: np.ndarray) -> float:
@@ -344,11 +353,11 @@ class ShootingNLP:
     def ineq(self, z: np.ndarray) -> np.ndarray:
         """c_i = kappa (1 - |U_i/u_max|^2) at every control node, (K*p,)."""
         v = z[self.nX:].reshape(-1, 3)
-        return self.ineq_scale * (1.0 - np.einsum("ic,ic->i", v, v))
+        return self.ineq_scale * (1.0 - self.r * np.einsum("ic,ic->i", v, v))
 
     def ineq_grad_blocks(self, z: np.ndarray) -> np.ndarray:
         """d c_i / d v_i (K*p, 3); c_i depends on its own node only."""
-        return -2.0 * self.ineq_scale * z[self.nX:].reshape(-1, 3)
+        return -2.0 * self.ineq_scale * self.r[:, None] * z[self.nX:].reshape(-1, 3)
 
     def ineq_jac(self, z: np.ndarray) -> np.ndarray:
         """Dense Jacobian (K*p, n) of :meth:`ineq`."""
@@ -361,7 +370,7 @@ class ShootingNLP:
     def ineq_hess(self, z: np.ndarray, w: np.ndarray) -> np.ndarray:
         """sum_i w_i Hess(c_i) (n, n): -2 w_i on the 3 variables of node i."""
         d = np.zeros(self.n)
-        d[self.nX:] = np.repeat(-2.0 * self.ineq_scale * np.asarray(w), 3)
+        d[self.nX:] = np.repeat(-2.0 * self.ineq_scale * self.r * np.asarray(w), 3)
         return np.diag(d)
 
     # ---- equalities ------------------------------------------------------------------
@@ -390,17 +399,19 @@ class ShootingNLP:
         X, U, Xe, S = self._propagate(z, sens=True)
         K, p, xs = self.K, self.p, self.xs
         Jm = np.zeros((self.n_eq, self.n))
-        Jm[:7, :7] = np.eye(7)
-        # scaled sensitivities: rows / xs, X columns * xs, U columns * u_max
-        Sx = S[:, :, :7] * xs[None, None, :] / xs[None, :, None]
-        Su = S[:, :, 7:] * self.u_max / xs[None, :, None]
+        beta = self.state_var_scale
+        Jm[:7, :7] = beta * np.eye(7)
+        # scaled sensitivities: rows / xs, X columns * beta xs, U columns * us
+        Sx = S[:, :, :7] * self.zx[None, None, :] / xs[None, :, None]
+        ucs = np.repeat(self.us.reshape(K, p), 3, axis=1)  # (K, 3p)
+        Su = S[:, :, 7:] * ucs[:, None, :] / xs[None, :, None]
         nu = 3 * p
         for k in range(K):
             r = 7 + 7 * k
             ucol = self.nX + nu * k
             if k < K - 1:
                 Jm[r:r + 7, 7 * k:7 * k + 7] = Sx[k]
-                Jm[r:r + 7, 7 * (k + 1):7 * (k + 1) + 7] = -np.eye(7)
+                Jm[r:r + 7, 7 * (k + 1):7 * (k + 1) + 7] = -beta * np.eye(7)
                 Jm[r:r + 7, ucol:ucol + nu] = Su[k]
             else:
                 Jm[r:r + 6, 7 * k:7 * k + 7] = Sx[k, :6]

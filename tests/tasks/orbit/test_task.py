@@ -1,0 +1,147 @@
+"""orbit_transfer task: analytic optimum, active limit, infeasibility, barrier path, configs."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from tasks.orbit.dynamics import G0, ReferenceOrbit
+from tasks.orbit.task import TASK, OrbitParams, run
+from tasks.params import ParamError
+from tasks.registry import get
+
+ROOT = Path(__file__).resolve().parents[3]
+FAST = {"n_phases": 4, "n_elements": 2, "nonlinear_check": False}
+
+
+@pytest.fixture(scope="module")
+def inactive():  # noqa: ANN201
+    """Circular, 100 m orbit tilted 0 -> 30 deg in one period: unconstrained peak 1.82 mN."""
+    return run(OrbitParams(**FAST))
+
+
+@pytest.fixture(scope="module")
+def active():  # noqa: ANN201
+    """Tilt 0 -> 35 deg: the unconstrained optimum needs 2.2 mN, so the 2 mN limit binds."""
+    return run(OrbitParams(**FAST, incl1_deg=35.0, initial_guess="unconstrained"))
+
+
+def test_registry_and_defaults_yaml() -> None:
+    assert get("orbit_transfer") is TASK
+    data = yaml.safe_load((ROOT / "conf/task/orbit_transfer.yaml").read_text())
+    defaults = OrbitParams().to_dict()
+    assert data == defaults
+
+
+def test_bad_input_is_rejected_with_field_names() -> None:
+    with pytest.raises(ParamError, match="barrier_b"):
+        OrbitParams.from_mapping({"barrier_b": 0.2})  # eq. 33: 0.25 < b < 1
+    with pytest.raises(ParamError, match="ref_e"):
+        OrbitParams.from_mapping({"model": "cw", "ref_e": 0.1})
+    with pytest.raises(ParamError, match="thrust_max_N"):
+        OrbitParams.from_mapping({"thrust_max_N": -1.0})
+
+
+def test_inactive_limit_matches_gramian_optimum(inactive) -> None:  # noqa: ANN001
+    s = inactive.scalars
+    assert inactive.status == "ok", inactive.message
+    assert s["thrust_limit_active"] is False
+    assert s["J_N2s"] == pytest.approx(s["J_gramian_N2s"], rel=5e-3)  # issue: within 0.5 %
+    assert s["J_N2s"] >= s["J_gramian_N2s"] * (1 - 1e-9)  # discrete controls: never below
+    assert s["thrust_peak_gramian_N"] == pytest.approx(1.8e-3, rel=0.03)  # issue figure
+    assert s["max_defect"] <= 1e-8
+    assert s["max_continuity_defect"] <= 1e-8
+
+
+def test_active_limit_is_respected_and_costs_more(active) -> None:  # noqa: ANN001
+    s = active.scalars
+    assert active.status == "ok", active.message
+    assert s["thrust_peak_gramian_N"] > 2.1e-3  # the unconstrained optimum would violate
+    assert s["thrust_limit_active"] is True
+    assert s["thrust_peak_N"] <= 2e-3 * (1 + 1e-6)  # every control node
+    assert s["J_N2s"] > s["J_gramian_N2s"] * (1 + 1e-3)
+    assert s["J_N2s"] > s["J_unconstrained_N2s"]
+    assert s["max_defect"] <= 1e-8
+
+
+def test_infeasible_initial_guess_goes_through_modified_barrier(active) -> None:  # noqa: ANN001
+    """Start at the unconstrained optimum (violates 2 mN): eq. 32 first, then eq. 31."""
+    log = active.series["solver/mu"].values  # one entry per outer iteration
+    viol = active.series["solver/max_violation"].values
+    assert len(log) == active.scalars["outer_iterations"]
+    assert viol[-1] == 0.0
+    ref = run(OrbitParams(**FAST, incl1_deg=35.0, initial_guess="blend"))
+    assert ref.status == "ok"
+    assert active.scalars["J_N2s"] == pytest.approx(ref.scalars["J_N2s"], rel=1e-5)
+    # barrier weight falls by b per feasible outer iteration (eq. 33)
+    ratios = log[1:] / log[:-1]
+    assert np.all((ratios <= 1 / 0.3 + 1e-9) & (ratios > 0))
+    assert log[-1] == pytest.approx(1e-7)
+
+
+def test_impossible_transfer_is_reported_infeasible() -> None:
+    """0 -> 60 deg tilt of a 100 m orbit in one period with 2 mN cannot be done.
+
+    Proof: z is a harmonic oscillator; its amplitude A obeys |dA/dt| <= |a_z| / n, so
+    A(T) <= U_max T / (m_min n) = 127 m < 100 tan 60 deg = 173 m.
+    """
+    ref = ReferenceOrbit(7378.0e3, 0.0)
+    bound = 2e-3 * ref.period / (99.99 * ref.n)
+    assert bound < 100.0 * math.tan(math.radians(60.0))
+    r = run(OrbitParams(**FAST, incl1_deg=60.0, barrier_mu_max=10.0))
+    assert r.status == "infeasible", r.message
+    assert r.scalars["best_violation_rel"] > 0.0
+    assert "infeasible" in r.message
+
+
+def test_series_and_mass_balance(inactive) -> None:  # noqa: ANN001
+    se = inactive.series
+    traj = se["trajectory/relative"]
+    assert traj.kind == "points3d" and traj.values.shape[1] == 3
+    np.testing.assert_allclose(traj.values[0], [100.0, 0.0, 0.0], atol=1e-9)
+    thr = se["thrust/u"]
+    assert thr.labels == ("u_x", "u_y", "u_z", "|u|", "U_max")
+    assert se["solver/cost"].axis == "iteration"
+    m = se["mass/m"].values
+    assert m[0] == 100.0 and np.all(np.diff(m) <= 0.0)
+    # rocket equation consistency (eq. 14-15): dv from propellant vs int |u|/m dt
+    s = inactive.scalars
+    t = thr.x
+    dv = np.trapezoid(thr.values[:, 3] / 100.0, t)
+    assert s["delta_v_mps"] == pytest.approx(dv, rel=1e-3)
+    assert s["propellant_kg"] == pytest.approx(100 * (1 - math.exp(-dv / (4000 * G0))),
+                                               rel=1e-3)
+
+
+def test_deterministic() -> None:
+    a = run(OrbitParams(**FAST, incl1_deg=20.0))
+    b = run(OrbitParams(**FAST, incl1_deg=20.0))
+    assert a.scalars == b.scalars
+
+
+def test_eccentric_transfer_rk4_order_and_linearisation_error() -> None:
+    """Replaying the optimal control through scipy (time domain) converges at 4th order."""
+    out = {}
+    for steps in (8, 16):
+        r = run(OrbitParams(model="ltv", ref_a_m=26570e3, ref_e=0.7, n_phases=4, n_elements=2,
+                            rk4_steps=steps))
+        assert r.status == "ok", r.message
+        assert r.scalars["max_defect"] <= 1e-8
+        assert r.scalars["thrust_peak_N"] < 2e-3
+        out[steps] = r.scalars
+    ratio = out[8]["linear_miss_m"] / out[16]["linear_miss_m"]
+    assert 12.0 < ratio < 20.0  # RK4 in true anomaly: error ~ h^4
+    assert out[16]["linear_miss_m"] < 0.05
+    # the full nonlinear model of eq. 4 misses by more (linearisation), < 1 % of 100 m
+    assert out[16]["linear_miss_m"] < out[16]["nonlinear_miss_m"] < 1.0
+    assert out[16]["J_N2s"] == pytest.approx(out[8]["J_N2s"], rel=1e-3)
+
+
+def test_paper_claim_hundreds_of_variables() -> None:
+    p = OrbitParams()
+    n = p.n_phases * p.n_elements * (7 + 3 * p.control_nodes)
+    assert 100 <= n < 1000
