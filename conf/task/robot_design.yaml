@@ -78,8 +78,9 @@ kappa_floor: 1.0e-9         # 1, eq. 10 floor on det(C)/(tr C/3)^3
 eps_abs: 1.0e-3             # 1, smoothing of |.| in f1, f2
 scalarization: weighted_sum # weighted_sum | min_max
 weights: [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]   # 1, w1..w7 (paper does not publish them)
+solver: SLSQP               # SLSQP | trust-constr (scipy)
 max_iter: 300               # 1, SLSQP iterations (paper: < 100)
-ftol: 1.0e-14               # 1, SLSQP tolerance
+ftol: 1.0e-14               # 1, SLSQP tolerance (trust-constr: xtol, gtol = sqrt)
 kkt_tol: 1.0e-3             # 1, relative KKT residual accepted
 seed: 1                     # 1, NSGA-II RNG seed
 pop_size: 40                # 1, NSGA-II population

@@ -13,7 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import minimize, nnls
+from scipy.optimize import NonlinearConstraint, minimize, nnls
 
 from tasks.robot.objectives import Evaluation, Model, evaluate
 
@@ -98,9 +98,9 @@ class ScalarResult:
 
 
 def solve_scalarized(model: Model, x0: np.ndarray, lb: np.ndarray, ub: np.ndarray,
-                     weights: np.ndarray, kind: str, max_iter: int, ftol: float
-                     ) -> ScalarResult:
-    """Solve the scalarised problem from x0 with scipy SLSQP and check KKT at the end."""
+                     weights: np.ndarray, kind: str, max_iter: int, ftol: float,
+                     solver: str = "SLSQP") -> ScalarResult:
+    """Solve the scalarised problem from x0 (scipy SLSQP or trust-constr), check KKT."""
     f0 = evaluate(x0, model, grad=False).f
     f_scale = np.maximum(np.abs(f0), 1e-6)
     prob = ScalarProblem(model, x0.copy(), f_scale, weights, kind, lb, ub)
@@ -108,14 +108,29 @@ def solve_scalarized(model: Model, x0: np.ndarray, lb: np.ndarray, ub: np.ndarra
     if kind == "min_max":
         z0 = np.r_[z0, float(np.max(prob.fhat(z0)[0]))]
     hist = [z0.copy()]
-    sol = minimize(prob.objective, z0, jac=True, method="SLSQP", bounds=prob.bounds(),
-                   constraints=[{"type": "ineq", "fun": prob.cons, "jac": prob.cons_jac}],
-                   callback=lambda zk: hist.append(np.array(zk, dtype=float)),
-                   options={"maxiter": max_iter, "ftol": ftol})
-    z = sol.x
+    if solver == "SLSQP":
+        sol = minimize(prob.objective, z0, jac=True, method="SLSQP", bounds=prob.bounds(),
+                       constraints=[{"type": "ineq", "fun": prob.cons,
+                                     "jac": prob.cons_jac}],
+                       callback=lambda zk: hist.append(np.array(zk, dtype=float)),
+                       options={"maxiter": max_iter, "ftol": ftol})
+        nit = int(sol.nit)
+    else:
+        bnds = [(-np.inf if lo is None else lo, np.inf if hi is None else hi)
+                for lo, hi in prob.bounds()]
+        sol = minimize(prob.objective, z0, jac=True, method="trust-constr",
+                       bounds=list(bnds),
+                       constraints=[NonlinearConstraint(prob.cons, 0.0, np.inf,
+                                                        jac=prob.cons_jac)],
+                       callback=lambda zk, *_: hist.append(np.array(zk, dtype=float)),
+                       options={"maxiter": max_iter, "gtol": ftol ** 0.5, "xtol": ftol})
+        nit = int(sol.nit)
+    z = np.asarray(sol.x, dtype=float)
+    if not np.array_equal(hist[-1], z):
+        hist.append(z.copy())
     res, mult = kkt_residual(prob, z)
     return ScalarResult(
-        x=z[:8] * x0, success=bool(sol.success), message=str(sol.message), nit=int(sol.nit),
+        x=z[:8] * x0, success=bool(sol.success), message=str(sol.message), nit=nit,
         nfev=int(sol.nfev), history=[h[:8] * x0 for h in hist],
         F_history=[prob.objective(h)[0] for h in hist], kkt_residual=res, multipliers=mult,
         max_violation=float(max(0.0, -np.min(prob.cons(z)))))

@@ -38,9 +38,11 @@ class RobotParams(Params):
         "problem (SLSQP), or compute the Pareto front (pymoo NSGA-II)")
     # design: start point (Table I initial guess) and bounds (eqs. 3, 4, 7)
     L_init: LEN4 = P((0.221, 0.202, 0.221, 0.202), "m",
-                   "link lengths L1..L4 of the start design (Table I, initial guess)")
+                   "link lengths L1..L4 of the start design, each in (0, 2] "
+                   "(Table I, initial guess)")
     A_init: AREA4 = P((50.27e-4, 12.57e-4, 50.27e-4, 12.57e-4), "m^2",
-                   "cross-section areas A1..A4 of the start design (Table I, initial guess)")
+                    "cross-section areas A1..A4 of the start design, each in (0, 0.05] "
+                    "(Table I, initial guess)")
     L_min: float = P(0.10, "m", "lower link-length bound (eq. 4); Table I optimum L2=100 mm "
                      "sits on it", gt=0.0, le=2.0)
     L_max: float = P(0.50, "m", "upper link-length bound (eq. 3); Table I optimum L1=500 mm "
@@ -54,16 +56,18 @@ class RobotParams(Params):
                  gt=1e8, le=5e11)
     rho: float = P(2700.0, "kg/m^3", "link density (aluminium 6061-T6, chosen)",
                    gt=10.0, le=20000.0)
-    m_motor: MASS4 = P((1.5, 1.5, 0.6, 0.6), "kg", "actuator masses, joints 1..4 (calibrated: "
-                    "M_T(Table I start) = 11.97 kg, Table II)")
+    m_motor: MASS4 = P((1.5, 1.5, 0.6, 0.6), "kg", "actuator masses, joints 1..4, each in [0, 50] "
+                    "(calibrated: M_T(Table I start) = 11.97 kg, Table II)")
     m_components: float = P(0.4, "kg", "other components: gripper, electronics, bearings "
                             "(calibrated with m_motor)", ge=0.0, le=50.0)
-    k_motor: STIFF4 = P((2.0e4, 2.0e4, 2.0e4, 2.0e4), "N m/rad", "actuator torsional stiffness "
-                    "(harmonic-drive class, chosen: dS of order Table II start)")
+    k_motor: STIFF4 = P((2.0e4, 2.0e4, 2.0e4, 2.0e4), "N m/rad", "actuator torsional stiffness, "
+                      "each in (1, 1e9] (harmonic-drive class, chosen: dS of order Table II "
+                      "start)")
     # workspace (eq. 13) and wrench (sec. 4)
-    q_min_deg: ANGLE4 = P((-90.0, 54.0, 54.0, 54.0), "deg", "lower joint limits (calibrated: "
-                      "R_robot(start) = 599.1 mm, Table II)")
-    q_max_deg: ANGLE4 = P((90.0, 150.0, 150.0, 150.0), "deg", "upper joint limits (chosen)")
+    q_min_deg: ANGLE4 = P((-90.0, 54.0, 54.0, 54.0), "deg", "lower joint limits, each in "
+                          "[-360, 360] (calibrated: R_robot(start) = 599.1 mm, Table II)")
+    q_max_deg: ANGLE4 = P((90.0, 150.0, 150.0, 150.0), "deg", "upper joint limits, each in "
+                          "[-360, 360] (chosen)")
     n_workspace: int = P(5, "1", "grid points per joint for the workspace scan of f3-f5",
                          ge=2, le=15)
     wrench: float = P(10.0, "N", "each component of the force on H (sec. 4: 10 N)",
@@ -80,10 +84,10 @@ class RobotParams(Params):
     HIC_design: float = P(100.0, "1", "design HIC of eq. 16 (chosen = the safety limit)",
                           gt=0.0, le=1e6)
     # trajectory (eqs. 11-14)
-    q_ref_deg: ANGLE4 = P((0.0, 90.0, 90.0, 90.0), "deg", "reference posture of the task move "
-                      "(chosen: middle of the joint box)")
-    dx_task: MOVE3 = P((0.0, 0.3, 0.0), "m", "Cartesian task move of H "
-                                            "(chosen: 0.3 m sideways)")
+    q_ref_deg: ANGLE4 = P((0.0, 90.0, 90.0, 90.0), "deg", "reference posture of the task move, "
+                          "inside the joint box (chosen: its middle)")
+    dx_task: MOVE3 = P((0.0, 0.3, 0.0), "m", "Cartesian task move of H, each "
+                       "component in [-3, 3] (chosen: 0.3 m sideways)")
     w_max: float = P(3.05, "rad/s", "joint velocity limit (eq. 14; calibrated: t_path(start) "
                      "= 0.91 s, Table II)", gt=0.0, le=100.0)
     a_max: float = P(12.0, "rad/s^2", "joint acceleration limit (eq. 14, chosen)",
@@ -107,10 +111,14 @@ class RobotParams(Params):
     # scalarised problem
     scalarization: Literal["weighted_sum", "min_max"] = P(
         "weighted_sum", "", "sum of w_i f_i/f_i(start), or max of w_i f_i/f_i(start)")
-    weights: WEIGHT7 = P((1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0), "1", "objective weights w1..w7")
+    weights: WEIGHT7 = P((1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0), "1", "objective weights w1..w7, "
+                         "each in [0, 1000], not all 0 (paper: unpublished)")
+    solver: Literal["SLSQP", "trust-constr"] = P(
+        "SLSQP", "", "scipy gradient-based constrained solver of the scalarised problem")
     max_iter: int = P(300, "1", "SLSQP iteration limit (paper: < 100 iterations)",
                       ge=1, le=10000)
-    ftol: float = P(1e-14, "1", "SLSQP tolerance on the scalarised objective", gt=0.0, le=1.0)
+    ftol: float = P(1e-14, "1", "SLSQP tolerance on the scalarised objective (trust-constr: "
+                    "xtol, with gtol = sqrt(ftol))", gt=0.0, le=1.0)
     kkt_tol: float = P(1e-3, "1", "relative KKT residual accepted at the optimum",
                        gt=0.0, le=1.0)
     # Pareto front

@@ -87,18 +87,18 @@ def _scalarized(p: RobotParams, res_init: Evaluation) -> tuple[CaseResult, np.nd
     x0 = p.x_init()
     lb, ub = p.bounds()
     sol = solve_scalarized(m, x0, lb, ub, np.array(p.weights), p.scalarization, p.max_iter,
-                           p.ftol)
+                           p.ftol, p.solver)
     e = evaluate(sol.x, m)
     # convergence is certified by the KKT check, not by SLSQP's own stopping test (which
     # may stop on its iteration limit while creeping along a kink of a max-type objective)
     if sol.max_violation > VIOLATION_TOL:
         status, msg = "infeasible", f"constraint violation {sol.max_violation:.3g} at the end"
     elif sol.kkt_residual > p.kkt_tol:
-        status, msg = "not_converged", (f"SLSQP stopped after {sol.nit} iterations "
+        status, msg = "not_converged", (f"{p.solver} stopped after {sol.nit} iterations "
                                         f"({sol.message}); KKT residual "
                                         f"{sol.kkt_residual:.3g} exceeds {p.kkt_tol:g}")
     else:
-        status, msg = "ok", (f"SLSQP: {sol.message} after {sol.nit} iterations; KKT "
+        status, msg = "ok", (f"{p.solver}: {sol.message} after {sol.nit} iterations; KKT "
                              f"residual {sol.kkt_residual:.2g}")
     res = CaseResult(status=status, message=msg, iterations=sol.nit, nfev=sol.nfev,
                      residual=sol.kkt_residual)
