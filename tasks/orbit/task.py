@@ -263,7 +263,7 @@ def _series(res: CaseResult, p: OrbitParams, S: dict, grid: Grid, X: np.ndarray,
     res.series["mass/m"] = Series(x=t_all, values=x_all[:, 6], unit="kg")
     it = np.arange(1, len(hist) + 1, dtype=float)
     for key, unit in (("mu", "1"), ("cost", "N^2 s"), ("max_defect", "1"),
-                      ("max_violation", "1"), ("sqp_iterations", "1")):
+                      ("max_violation", "1"), ("sqp_iterations", "1"), ("log_barrier", "1")):
         res.series[f"solver/{key}"] = Series(x=it, values=[h[key] for h in hist], unit=unit,
                                              axis="iteration")
 
@@ -278,7 +278,8 @@ def run(p: OrbitParams, ctx: RunContext = RunContext()) -> CaseResult:
             return CaseResult.failure(f"{type(exc).__name__}: {exc}")
 
 
-def _run(p: OrbitParams, ctx: RunContext) -> CaseResult:
+def build_problem(p: OrbitParams, ctx: RunContext = RunContext()) -> dict:
+    """Setup, grid, NLP and barrier options of a case (also used by the peer/benchmark)."""
     S = _setup(p)
     grid = Grid(S["model"], S["s0"], S["sf"], p.n_phases, p.n_elements, p.control_nodes,
                 p.rk4_steps, p.isp_s * G0)
@@ -297,8 +298,16 @@ def _run(p: OrbitParams, ctx: RunContext) -> CaseResult:
     opt = BarrierOptions(mu0=p.barrier_mu0, b=p.barrier_b, mu_final=p.barrier_mu_final,
                          mu_max=p.barrier_mu_max, max_outer=p.max_outer, engine=p.sqp_engine,
                          sub_maxiter=p.sqp_maxiter, sub_tol=p.sqp_tol, eq_tol=p.defect_tol)
-    cost_scale = p.thrust_max_N**2 * nlp.t_total
     z_blend = _guess("blend", nlp, grid, S, Phi, p)
+    return {"S": S, "grid": grid, "nlp": nlp, "opt": opt, "Phi": Phi, "x_final": x_final,
+            "z_blend": z_blend, "note": note}
+
+
+def _run(p: OrbitParams, ctx: RunContext) -> CaseResult:
+    B = build_problem(p, ctx)
+    S, grid, nlp, opt, Phi = B["S"], B["grid"], B["nlp"], B["opt"], B["Phi"]
+    x_final, z_blend, note = B["x_final"], B["z_blend"], B["note"]
+    cost_scale = p.thrust_max_N**2 * nlp.t_total
     # unconstrained optimum of the transcription (no thrust limit): reference and guess
     z_unc, nit_unc, ok_unc, _ = _subproblem(nlp, z_blend, 0.0, "none", opt)
     J_unc = nlp.J_of(z_unc)

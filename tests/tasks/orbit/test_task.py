@@ -74,6 +74,8 @@ def test_infeasible_initial_guess_goes_through_modified_barrier(active) -> None:
     viol = active.series["solver/max_violation"].values
     assert len(log) == active.scalars["outer_iterations"]
     assert viol[-1] == 0.0
+    kind = active.series["solver/log_barrier"].values
+    assert kind[0] == 0.0 and kind[-1] == 1.0  # eq. 32 first (infeasible start), then eq. 31
     ref = run(OrbitParams(**FAST, incl1_deg=35.0, initial_guess="blend"))
     assert ref.status == "ok"
     assert active.scalars["J_N2s"] == pytest.approx(ref.scalars["J_N2s"], rel=1e-5)

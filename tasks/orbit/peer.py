@@ -1,0 +1,81 @@
+"""Peer solver: the same multiple-shooting transcription in CasADi, solved by IPOPT.
+
+Only imported on request (benchmark, ``nlp_solver="ipopt_peer"``); needs the optional
+``casadi`` package (pyproject extra ``peer``). Same variables (element start states incl.
+mass, Lagrange nodal thrusts), same fixed-step RK4 with the same stage data, same Gauss
+quadrature of J, same boundary conditions; the thrust limit enters IPOPT as the inequality
+|u|^2 / U_MAX^2 <= 1 at every control node (IPOPT's own primal-dual barrier).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from tasks.orbit.transcription import Grid, ShootingNLP
+
+
+def solve_ipopt(nlp: ShootingNLP, z0: np.ndarray, tol: float = 1e-10,
+                max_iter: int = 3000) -> dict[str, float | str | np.ndarray]:
+    """Solve ``nlp`` (our scaled layout, beta = nlp.state_var_scale) with CasADi + IPOPT.
+
+    Returns z (same layout as ours), J (N^2 s), status, iterations, build and solve wall
+    times (s).
+    """
+    import casadi as ca
+
+    t0 = time.perf_counter()
+    g: Grid = nlp.grid
+    K, p = g.K, g.p
+    z = ca.SX.sym("z", nlp.n)
+    zx = nlp.zx
+    X = [z[7 * k:7 * k + 7] * zx for k in range(K)]
+    us = nlp.us.reshape(K, p)
+    U = [[z[nlp.nX + 3 * (k * p + j):nlp.nX + 3 * (k * p + j) + 3] * us[k, j]
+          for j in range(p)] for k in range(K)]
+    c_rk = (0.0, 0.5, 0.5, 1.0)
+    w_rk = (1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0)
+
+    def rhs(x, u, A, gq, cm):  # noqa: ANN001, ANN202
+        acc = ca.mtimes(ca.DM(A), x[:6]) + gq * u / x[6]
+        return ca.vertcat(x[3:6], acc, -cm * ca.sqrt(ca.sumsqr(u) + 1e-30))
+
+    ends = []
+    for k in range(K):
+        x = X[k]
+        h = float(g.hs[k])
+        for st in range(g.steps):
+            ks = []
+            for q in range(4):
+                xq = x if q == 0 else x + c_rk[q] * h * ks[-1]
+                Lq = g.L_stage[st, q]
+                u = sum(float(Lq[j]) * U[k][j] for j in range(p))
+                ks.append(rhs(xq, u, g.A_stage[k, st, q], float(g.g_stage[k, st, q]),
+                              float(g.cm_stage[k, st, q])))
+            x = x + h * sum(w * kk for w, kk in zip(w_rk, ks, strict=True))
+        ends.append(x)
+    xs = ca.DM(nlp.xs)
+    eqs = [(X[0] - ca.DM(nlp.x_init)) / xs]
+    for k in range(K - 1):
+        eqs.append((ends[k] - X[k + 1]) / xs)
+    eqs.append((ends[-1][:6] - ca.DM(nlp.x_final)) / xs[:6])
+    v = z[nlp.nX:]
+    Wr = np.repeat(nlp.Wc * nlp.r, 3)
+    F = ca.sum1(ca.DM(Wr) * v**2)
+    r = nlp.r
+    ineq = [r[i] * ca.sumsqr(v[3 * i:3 * i + 3]) for i in range(K * p)]
+    G = ca.vertcat(*eqs, *ineq)
+    n_eq = nlp.n_eq
+    lbg = np.r_[np.zeros(n_eq), np.full(K * p, -np.inf)]
+    ubg = np.r_[np.zeros(n_eq), np.ones(K * p)]
+    solver = ca.nlpsol("peer", "ipopt", {"x": z, "f": F, "g": G},
+                       {"ipopt.tol": tol, "ipopt.print_level": 0, "print_time": False,
+                        "ipopt.max_iter": max_iter, "ipopt.constr_viol_tol": 1e-12})
+    t1 = time.perf_counter()
+    sol = solver(x0=z0, lbg=lbg, ubg=ubg)
+    t2 = time.perf_counter()
+    stats = solver.stats()
+    zs = np.array(sol["x"]).ravel()
+    return {"z": zs, "J": nlp.J_of(zs), "status": str(stats["return_status"]),
+            "iterations": float(stats["iter_count"]), "build_s": t1 - t0, "solve_s": t2 - t1}
