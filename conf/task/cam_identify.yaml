@@ -31,4 +31,4 @@ rtol: 1.0e-6                 # 1, solve_ivp rtol of the procedure's model runs
 testbed_rtol: 1.0e-8         # 1, solve_ivp rtol of the virtual test-bed ('real' system)
 max_nfev: 60                 # 1, least-squares evaluations at most
 cond_max: 1.0e+4             # 1, identifiability: Jacobian condition number limit
-rel_std_max: 0.05            # 1, identifiability: 1-sigma relative standard error limit
+rel_change_max: 0.05         # 1, identifiability: a 5 % change must raise Delta_rms by >= 10 %

@@ -65,24 +65,41 @@ def calibration_error(r_d: np.ndarray, r_s: np.ndarray, w: np.ndarray | float | 
     return float(np.sum((r_d - r_s) ** 2 * w))
 
 
-def decay_peaks(t: np.ndarray, x: np.ndarray, noise_floor: float) -> tuple[np.ndarray, ...]:
+def decay_peaks(t: np.ndarray, x: np.ndarray, noise_floor: float, min_snr: float = 10.0
+                ) -> tuple[np.ndarray, ...]:
     """Successive extremes (both signs) of a free decay about its final value, kept while
-    above 3x the noise floor; a release from rest at t[0] counts as the first extreme.
+    above ``min_snr`` x the noise floor; a release from rest at t[0] counts as the first
+    extreme.
     Returns times, absolute amplitudes, signs."""
-    x = np.asarray(x, float) - np.median(x[-max(len(x) // 10, 1):])
-    x = _smooth(x, noise_floor)
+    raw = np.asarray(x, float) - np.median(x[-max(len(x) // 10, 1):])
+    x, half = _smooth(raw, noise_floor)
+    w2 = max(2, int(half / 4))
     out_t, out_a, out_s = [], [], []
     for sgn in (1.0, -1.0):
         idx, _ = find_peaks(sgn * x, prominence=3.0 * noise_floor)
-        out_t.append(t[idx])
-        out_a.append(sgn * x[idx])
+        tp, ap = [], []
+        for i in idx:
+            # parabola through the raw samples around the extreme: its vertex is the
+            # amplitude (no max-of-noisy-samples bias)
+            lo, hi = max(i - w2, 0), min(i + w2 + 1, raw.size)
+            if hi - lo < 3:
+                tp.append(t[i])
+                ap.append(sgn * raw[i])
+                continue
+            tc = t[lo:hi] - t[i]
+            c2, c1, c0 = np.polyfit(tc, sgn * raw[lo:hi], 2)
+            tv = -c1 / (2 * c2) if c2 < 0 and abs(c1 / (2 * c2)) <= abs(tc).max() else 0.0
+            tp.append(t[i] + tv)
+            ap.append(c0 + c1 * tv + c2 * tv * tv)
+        out_t.append(np.array(tp))
+        out_a.append(np.array(ap))
         out_s.append(np.full(idx.size, sgn))
     tt, aa, ss = (np.concatenate(v) for v in (out_t, out_a, out_s))
     order = np.argsort(tt)
     tt, aa, ss = tt[order], aa[order], ss[order]
     if abs(x[0]) > (aa[0] if aa.size else 0.0):   # released from rest: t[0] is a peak
         tt, aa, ss = np.r_[t[0], tt], np.r_[abs(x[0]), aa], np.r_[np.sign(x[0]), ss]
-    keep = aa > 3.0 * noise_floor
+    keep = aa > min_snr * noise_floor    # near the floor noise biases |A| upwards
     # stop at the first peak below the floor: later ones are noise
     if not keep.all():
         n = int(np.argmin(keep))
@@ -90,25 +107,26 @@ def decay_peaks(t: np.ndarray, x: np.ndarray, noise_floor: float) -> tuple[np.nd
     return tt, aa, ss
 
 
-def _smooth(x: np.ndarray, noise_floor: float) -> np.ndarray:
+def _smooth(x: np.ndarray, noise_floor: float) -> tuple[np.ndarray, float]:
     """Savitzky-Golay software filter (cubic, ~1/6 of a half period wide) so that noise
-    does not bias the extremes; the half period comes from a first, light pass."""
+    does not create false extremes; the half period (samples, also returned) comes from a
+    first, light pass."""
     x0 = savgol_filter(x, 11, 3) if x.size > 11 else x
     idx = np.sort(np.concatenate([find_peaks(s * x0, prominence=3.0 * noise_floor)[0]
                                   for s in (1.0, -1.0)]))
     if idx.size < 1:
-        return x0
+        return x0, 8.0
     half = float(np.median(np.diff(np.r_[0, idx]))) if idx.size > 1 else float(idx[0])
     w = max(5, int(half / 6.0) | 1)
-    return savgol_filter(x, w, 3) if x.size > w else x0
+    return (savgol_filter(x, w, 3) if x.size > w else x0), half
 
 
-def log_decrement_fit(t: np.ndarray, x: np.ndarray, noise_floor: float
-                      ) -> tuple[float, float, int]:
+def log_decrement_fit(t: np.ndarray, x: np.ndarray, noise_floor: float,
+                      min_snr: float = 10.0) -> tuple[float, float, int]:
     """Logarithmic decrement (per full period) and damped angular frequency from a free
     decay: least-squares line through ln|A_k| against half-period index k (eq. 4 applied to
     all successive extremes). Returns (lambda, omega_d, number of extremes used)."""
-    tt, aa, _ = decay_peaks(t, x, noise_floor)
+    tt, aa, _ = decay_peaks(t, x, noise_floor, min_snr)
     if tt.size < 2:
         raise ValueError("free decay: fewer than two extremes above the noise floor")
     k = np.arange(tt.size)

@@ -51,8 +51,9 @@ class CamIdentifyParams(Params):
     max_nfev: int = P(60, "1", "least-squares residual evaluations at most", ge=1, le=1000)
     cond_max: float = P(1e4, "1", "identifiable only if cond(J) <= cond_max", gt=1.0,
                         le=1e16)
-    rel_std_max: float = P(0.05, "1", "identifiable only if every 1-sigma relative "
-                           "standard error <= this", gt=0.0, le=10.0)
+    rel_change_max: float = P(0.05, "1", "identifiable only if, for each tuned parameter, "
+                              "a change by this fraction (others re-fitted) raises the rms "
+                              "calibration error by >= 10 %", gt=0.0, le=10.0)
 
 
 DESIGN = DesignData(base_radius=0.040, lift=0.010, nose_radius=0.015, flank_radius=0.100,
@@ -71,7 +72,7 @@ def run(p: CamIdentifyParams, ctx: RunContext = RunContext()) -> CaseResult:
                   k_c_literature=p.k_c_start,
                   film_thickness=p.film_thickness, oil_pressure_MPa=p.oil_pressure_MPa,
                   bound_factor=p.bound_factor, rtol=p.rtol, max_nfev=p.max_nfev,
-                  cond_max=p.cond_max, rel_std_max=p.rel_std_max)
+                  cond_max=p.cond_max, rel_change_max=p.rel_change_max)
     try:
         rep = identify(ms, st)          # sees the measurements only
     except ValueError as exc:
@@ -110,6 +111,7 @@ def run(p: CamIdentifyParams, ctx: RunContext = RunContext()) -> CaseResult:
         res.add(f"{k}_rel_error", errs[k], "1")
     for k in rep.tuned_names:
         res.add(f"{k}_rel_std", rep.rel_std.get(k, float("nan")), "1")
+        res.add(f"{k}_misfit_change", rep.misfit_change.get(k, float("nan")), "1")
     tuned_err = [abs(errs[k]) for k in rep.tuned_names]
     res.add("max_tuned_rel_error", max(tuned_err) if tuned_err else 0.0, "1")
     res.add("max_measured_rel_error",

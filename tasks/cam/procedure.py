@@ -48,9 +48,10 @@ class Settings:
     rtol: float = 1e-6            # model runs inside the procedure
     max_nfev: int = 60
     xtol: float = 1e-6             # least_squares step tolerance (log-parameters)
+    fd_step: float = 1e-3          # forward-difference step of the Jacobian (log-parameters)
     ftol: float = 1e-6             # least_squares relative cost-reduction tolerance
     cond_max: float = 1e4          # identifiable if cond(J) <= cond_max ...
-    rel_std_max: float = 0.05      # ... and every 1-sigma relative standard error <= this
+    rel_change_max: float = 0.05   # ... and a 5 % change of each raises Delta_rms by >= 10 %
 
 
 @dataclass
@@ -71,6 +72,7 @@ class Report:
     delta_validation: float
     condition_number: float = float("nan")
     rel_std: dict[str, float] = field(default_factory=dict)
+    misfit_change: dict[str, float] = field(default_factory=dict)
     correlation: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
     identifiable: bool = True
     non_identifiable: tuple[str, ...] = ()
@@ -106,7 +108,8 @@ def measure_parameters(ms: Measurements) -> tuple[dict[str, float], dict[str, fl
                torsion_zeta=zeta_T)
     # follower on its spring (heavily damped): exact log-decrement relations; eq. 5 kept
     floor_s = float(np.std(ms.spring_decay_x[-len(ms.spring_decay_x) // 10:]))
-    lam_s, wd_s, n_ext = dmp.log_decrement_fit(ms.spring_decay_t, ms.spring_decay_x, floor_s)
+    lam_s, wd_s, n_ext = dmp.log_decrement_fit(ms.spring_decay_t, ms.spring_decay_x, floor_s,
+                                               min_snr=4.0)  # 2-3 extremes only
     _, zeta_s, _ = dmp.log_decrement_exact(lam_s, m, wd_s)
     c_rfs = 2.0 * zeta_s * math.sqrt(k_s * m)   # zeta from lambda, omega_n from k_s and m
     est.update(c_rfs_eq5=dmp.log_decrement_c(lam_s, m, math.sqrt(k_s / m)),
@@ -163,7 +166,12 @@ def identify(ms: Measurements, st: Settings) -> Report:
         v.update({k: float(x0[i] * math.exp(theta[i])) for i, k in enumerate(names)})
         return v
 
+    cache: dict[bytes, np.ndarray] = {}
+
     def residual(theta: np.ndarray) -> np.ndarray:
+        key = np.asarray(theta, float).tobytes()
+        if key in cache:
+            return cache[key]
         a, n, status = _simulate(values_of(theta), ms, rec, st)
         r = np.full(rec.accel.size, 1e3)    # a failed run is a large, finite misfit
         if status == "ok":
@@ -171,7 +179,23 @@ def identify(ms: Measurements, st: Settings) -> Report:
         r /= math.sqrt(rec.accel.size)
         hist_d.append(float(math.sqrt(np.sum(r * r))))
         hist_p.append([float(v) for v in x0 * np.exp(theta)])
+        cache.clear()
+        cache[key] = r
         return r
+
+    def jacobian(theta: np.ndarray) -> np.ndarray:
+        # forward differences with a fixed step in log-parameters: scipy's relative
+        # step would collapse to sqrt(eps) at theta = 0, far below the integrator noise
+        r0 = residual(theta)
+        J = np.empty((r0.size, theta.size))
+        for j in range(theta.size):
+            e = np.array(theta, float)
+            e[j] += st.fd_step if e[j] + st.fd_step <= math.log(st.bound_factor) \
+                else -st.fd_step
+            J[:, j] = (residual(e) - r0) / (e[j] - theta[j])
+        cache.clear()
+        cache[np.asarray(theta, float).tobytes()] = r0
+        return J
 
     rep = Report(measured=measured, estimates=est, initial=initial, final=dict(initial),
                  tuned_names=names, delta_initial=math.sqrt(delta0),
@@ -180,15 +204,15 @@ def identify(ms: Measurements, st: Settings) -> Report:
                  t=rec.t[:n0], a_measured=rec.accel[:n0], a_initial=a0, a_final=a0)
     if not rep.accepted and names:
         lb = np.full(len(names), -math.log(st.bound_factor))
-        sol = least_squares(residual, np.zeros(len(names)), bounds=(lb, -lb),
-                            diff_step=1e-3, x_scale=1.0, xtol=st.xtol, ftol=st.ftol,
-                            gtol=1e-10, max_nfev=st.max_nfev)
+        sol = least_squares(residual, np.zeros(len(names)), jac=jacobian, bounds=(lb, -lb),
+                            x_scale=1.0, xtol=st.xtol, ftol=st.ftol, gtol=1e-10,
+                            max_nfev=st.max_nfev)
         rep.tuned = True
         rep.final = values_of(sol.x)
         rep.delta_final = float(math.sqrt(2.0 * sol.cost))
         rep.accepted = rep.delta_final <= eps
-        rep.nfev, rep.optimizer_status, rep.optimizer_message = sol.nfev, sol.status, \
-            sol.message
+        rep.nfev = len(hist_d) - 1          # model runs of step 8 (residuals + Jacobians)
+        rep.optimizer_status, rep.optimizer_message = sol.status, sol.message
         _identifiability(rep, sol.jac, sol.fun, names, st)
         rep.a_final = _simulate(rep.final, ms, rec, st)[0]
     rep.history_delta, rep.history_params = hist_d, hist_p
@@ -198,11 +222,12 @@ def identify(ms: Measurements, st: Settings) -> Report:
 
 
 def local_identifiability(ms: Measurements, st: Settings, values: dict[str, float],
-                          names: tuple[str, ...], h: float = 1e-3) -> Report:
+                          names: tuple[str, ...], h: float | None = None) -> Report:
     """Identifiability of ``names`` at ``values`` without tuning: forward-difference
     Jacobian of the residual in log-parameters (len(names) + 1 simulations)."""
     rec = ms.test
     n = rec.accel.size
+    h = st.fd_step if h is None else h
 
     def res(v: dict[str, float]) -> np.ndarray:
         a, k, _ = _simulate(v, ms, rec, st)
@@ -228,7 +253,8 @@ def local_identifiability(ms: Measurements, st: Settings, values: dict[str, floa
 def _identifiability(rep: Report, jac: np.ndarray, fun: np.ndarray, names, st: Settings
                      ) -> None:
     """Condition number of the Jacobian (log-parameters), correlations and relative
-    standard errors from the Gauss-Newton covariance sigma^2 (J^T J)^-1."""
+    standard errors from the Gauss-Newton covariance sigma^2 (J^T J)^-1, and the
+    practical-identifiability measure ``misfit_change``."""
     J = np.asarray(jac, float)
     sv = np.linalg.svd(J, compute_uv=False)
     rep.condition_number = float(sv[0] / sv[-1]) if sv[-1] > 0 else float("inf")
@@ -241,7 +267,15 @@ def _identifiability(rep: Report, jac: np.ndarray, fun: np.ndarray, names, st: S
         corr = cov / np.outer(std, std)
     rep.correlation = np.nan_to_num(corr)
     rep.rel_std = {k: float(s) for k, s in zip(names, std, strict=True)}  # log-space = rel.
-    bad = [k for k, s in rep.rel_std.items() if not s <= st.rel_std_max]
+    # practical identifiability (the paper's warning: different parameter sets give
+    # similar Delta): the relative change of p_j that, with the other tuned parameters
+    # re-fitted (linearised), raises the rms calibration error by 10 %:
+    #   Delta^2 (1.1^2 - 1) = dtheta_j^2 / [(J^T J)^-1]_jj
+    Cjj = np.clip(np.diag(np.linalg.pinv(JtJ)), 0.0, None)
+    d_rms = math.sqrt(float(np.sum(fun ** 2)))
+    rep.misfit_change = {k: float(d_rms * math.sqrt(c * (1.1 ** 2 - 1.0)))
+                         for k, c in zip(names, Cjj, strict=True)}
+    bad = [k for k, u in rep.misfit_change.items() if not u <= st.rel_change_max]
     if rep.condition_number > st.cond_max and not bad:
         bad = [names[int(np.argmax(std))]]
     rep.non_identifiable = tuple(bad)
