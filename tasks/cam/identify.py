@@ -138,7 +138,8 @@ def run(p: CamIdentifyParams, ctx: RunContext = RunContext()) -> CaseResult:
 _EST_UNITS = {"c_T_logdec": "N*m*s/rad", "c_T_half_power": "N*m*s/rad",
               "loss_factor_half_power": "1", "torsion_zeta": "1", "c_rfs_eq5": "N*s/m",
               "spring_zeta": "1", "spring_extremes": "1", "engler_degree": "1",
-              "oil_viscosity": "Pa*s", "c_c_eq2": "N*s/m", "c_c_eq3": "N*s/m"}
+              "oil_viscosity": "Pa*s", "c_c_eq2": "N*s/m", "c_c_eq3": "N*s/m",
+              "k_c_frequency_match": "N/m", "frequency_match_runs": "1"}
 
 TASK = TaskSpec(name="cam_identify", version="1", params=CamIdentifyParams, run=run,
                 doc="8-step lumped-parameter identification on virtual experiments")

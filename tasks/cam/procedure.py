@@ -25,6 +25,7 @@ from scipy.stats import linregress
 
 from tasks.cam import damping as dmp
 from tasks.cam.measurements import Measurements, Record
+from tasks.cam.profiles import CircularArcCam
 from tasks.cam.testbed import simulate_record
 
 # order in which non-measurable (then measured) parameters are freed for tuning
@@ -136,6 +137,51 @@ def compute_non_measurable(ms: Measurements, values: dict[str, float], st: Setti
                  "c_c_eq3": c_eq3}
 
 
+def ringing_frequency(ms: Measurements, rec: Record, accel: np.ndarray, f_guess: float
+                      ) -> float:
+    """Dominant frequency (Hz) of the follower vibration in a record: FFT (Hann window,
+    8x zero padding, parabolic peak) of the acceleration minus the rigid-follower
+    acceleration s''(theta) Omega^2 of the cam drawing, in [f_guess/2, 2 f_guess]."""
+    d = ms.design
+    cam = CircularArcCam(d.base_radius, d.lift, d.nose_radius, d.flank_radius,
+                         d.roller_radius)
+    Om = rec.speed_rpm * 2.0 * math.pi / 60.0
+    n = min(accel.size, rec.t.size)
+    r = accel[:n] - cam.lift_array(rec.theta0 + Om * rec.t[:n])[2] * Om ** 2
+    nfft = 8 * int(2 ** math.ceil(math.log2(n)))
+    F = np.abs(np.fft.rfft(r * np.hanning(n), nfft))
+    f = np.fft.rfftfreq(nfft, rec.t[1] - rec.t[0])
+    band = np.flatnonzero((f > 0.5 * f_guess) & (f < 2.0 * f_guess))
+    i = band[int(np.argmax(F[band]))]
+    a, b, c = F[i - 1], F[i], F[i + 1]
+    shift = 0.5 * (a - c) / (a - 2 * b + c) if (a - 2 * b + c) != 0 else 0.0
+    return float(f[i] + shift * (f[1] - f[0]))
+
+
+def match_contact_frequency(ms: Measurements, values: dict[str, float], st: Settings,
+                            iterations: int = 4) -> tuple[float, list[float]]:
+    """Start value of k_c for step 8: scale k_c by (f_measured/f_model)^2 until the
+    dominant vibration frequency of the model record matches the measured one (the
+    coupled contact/torsion mode, so coupling is accounted for). Returns k_c and the
+    frequency ratios seen."""
+    rec = ms.test
+    m = values["m_f"] + values["m_r"] + values["m_s"]
+    v = dict(values)
+    f_guess = math.sqrt(v["k_c"] / m) / (2.0 * math.pi)
+    f_meas = ringing_frequency(ms, rec, rec.accel, f_guess)
+    ratios = []
+    for _ in range(iterations):
+        a, _, status = _simulate(v, ms, rec, st)
+        if status != "ok":
+            break
+        q = f_meas / ringing_frequency(ms, rec, a, f_guess)
+        ratios.append(q)
+        v["k_c"] *= q * q
+        if abs(q - 1.0) < 1e-3:
+            break
+    return v["k_c"], ratios
+
+
 def _simulate(values: dict[str, float], ms: Measurements, rec: Record, st: Settings):
     rate = 1.0 / (rec.t[1] - rec.t[0])
     t, a, _, status = simulate_record(values, ms.design, rec.speed_rpm, rate, st.rtol)
@@ -157,12 +203,19 @@ def identify(ms: Measurements, st: Settings) -> Report:
     eps = max(st.epsilon, st.noise_margin * noise_rms)
     a0, n0, _ = _simulate(initial, ms, rec, st)
     delta0 = dmp.calibration_error(rec.accel[:n0], a0)                       # eq. 11
+    start = dict(initial)
+    if "k_c" in names and math.sqrt(delta0) > eps:
+        # the misfit is multimodal in k_c (ringing phase): start step 8 from the k_c
+        # whose model record rings at the measured frequency
+        start["k_c"], ratios = match_contact_frequency(ms, initial, st)
+        est["k_c_frequency_match"] = start["k_c"]
+        est["frequency_match_runs"] = float(len(ratios))
     hist_d: list[float] = [math.sqrt(delta0)]
     hist_p: list[list[float]] = [[initial[k] for k in names]]
-    x0 = np.array([initial[k] for k in names])
+    x0 = np.array([start[k] for k in names])
 
     def values_of(theta: np.ndarray) -> dict[str, float]:
-        v = dict(initial)
+        v = dict(start)
         v.update({k: float(x0[i] * math.exp(theta[i])) for i, k in enumerate(names)})
         return v
 
