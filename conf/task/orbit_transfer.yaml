@@ -53,6 +53,7 @@ state_var_scale: 100.0       # 1, beta: state variables X / (beta x_scale) (chos
 max_outer: 40                # 1, maximum barrier iterations
 sqp_maxiter: 400             # 1, maximum SQP iterations per subproblem
 sqp_tol: 1.0e-12             # 1, SLSQP ftol / trust-constr gtol
+sqp_tol_mu: 0.01             # 1, intermediate subproblem tolerance max(sqp_tol, sqp_tol_mu mu) (chosen)
 defect_tol: 1.0e-8           # 1, defects below this fraction of the state scale (issue 4)
 initial_guess: blend         # "", blend | drift | unconstrained
 nonlinear_check: true        # "", replay the control through eq. 4

@@ -92,6 +92,7 @@ class BarrierOptions:
     engine: Engine = "trust-constr"
     sub_maxiter: int = 300
     sub_tol: float = 1e-10
+    sub_tol_mu: float = 0.0  # intermediate subproblems: tol = max(sub_tol, sub_tol_mu * mu)
     eq_tol: float = 1e-8
     log_switch_tol: float = 1e-6
     time_limit: float = 600.0
@@ -111,9 +112,10 @@ class BarrierResult:
 
 
 def _subproblem(prob: BarrierProblem, z: np.ndarray, mu: float, kind: str,
-                opt: BarrierOptions) -> tuple[np.ndarray, int, bool, str]:
+                opt: BarrierOptions, tol: float | None = None) -> tuple[np.ndarray, int, bool, str]:
     """Solve one equality-constrained barrier subproblem; returns (z, nit, success, msg)."""
     delta = 1e-2 * mu
+    tol = opt.sub_tol if tol is None else tol
 
     def phi(c: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         if kind == "log":
@@ -143,14 +145,14 @@ def _subproblem(prob: BarrierProblem, z: np.ndarray, mu: float, kind: str,
     if opt.engine == "slsqp":
         res = minimize(fun, z, jac=True, method="SLSQP",
                        constraints=[{"type": "eq", "fun": prob.eq, "jac": prob.eq_jac}],
-                       options={"maxiter": opt.sub_maxiter, "ftol": opt.sub_tol})
+                       options={"maxiter": opt.sub_maxiter, "ftol": tol})
         return res.x, int(res.nit), bool(res.success), str(res.message)
     n = prob.n
     zero_h = csr_matrix((n, n))
     con = NonlinearConstraint(prob.eq, 0.0, 0.0, jac=prob.eq_jac,
                               hess=lambda x, v: zero_h)
     res = minimize(fun, z, jac=True, hess=hess, method="trust-constr", constraints=[con],
-                   options={"maxiter": opt.sub_maxiter, "gtol": opt.sub_tol,
+                   options={"maxiter": opt.sub_maxiter, "gtol": tol,
                             "xtol": 1e-14, "verbose": 0})
     ok = res.status in (1, 2)
     return res.x, int(res.nit), ok, str(res.message)
@@ -172,7 +174,9 @@ def barrier_solve(prob: BarrierProblem, z0: np.ndarray, opt: BarrierOptions,
     for k in range(opt.max_outer):
         inside = np.all(prob.ineq(z) > 0.0) and np.max(np.abs(prob.eq(z))) <= opt.log_switch_tol
         kind = "log" if inside else "modified"
-        z, nit, success, sub_msg = _subproblem(prob, z, mu, kind, opt)
+        last = mu <= opt.mu_final * (1 + 1e-12)
+        tol = opt.sub_tol if last else max(opt.sub_tol, opt.sub_tol_mu * mu)
+        z, nit, success, sub_msg = _subproblem(prob, z, mu, kind, opt, tol)
         n_inner += nit
         c = prob.ineq(z)
         viol = float(np.max(np.maximum(-c, 0.0))) if c.size else 0.0

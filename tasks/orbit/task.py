@@ -124,6 +124,9 @@ class OrbitParams(Params):
     sqp_maxiter: int = P(400, "1", "maximum SQP iterations per subproblem", ge=1, le=100000)
     sqp_tol: float = P(1.0e-12, "1", "SQP tolerance (SLSQP ftol / trust-constr gtol)", gt=0.0,
                        le=1e-3)
+    sqp_tol_mu: float = P(1.0e-2, "1", "intermediate subproblems are solved to tolerance "
+                          "max(sqp_tol, sqp_tol_mu * mu), the last one to sqp_tol (chosen: "
+                          "halves SQP iterations, same J to 1e-10)", ge=0.0, le=1.0)
     defect_tol: float = P(1.0e-8, "1", "converged when every continuity/boundary defect is "
                           "below this fraction of the state scale (issue 4)", gt=0.0, le=1e-2)
     initial_guess: Literal["blend", "drift", "unconstrained"] = P(
@@ -297,7 +300,8 @@ def build_problem(p: OrbitParams, ctx: RunContext = RunContext()) -> dict:
                       ineq_scale=p.ineq_scale, state_var_scale=p.state_var_scale)
     opt = BarrierOptions(mu0=p.barrier_mu0, b=p.barrier_b, mu_final=p.barrier_mu_final,
                          mu_max=p.barrier_mu_max, max_outer=p.max_outer, engine=p.sqp_engine,
-                         sub_maxiter=p.sqp_maxiter, sub_tol=p.sqp_tol, eq_tol=p.defect_tol)
+                         sub_maxiter=p.sqp_maxiter, sub_tol=p.sqp_tol, sub_tol_mu=p.sqp_tol_mu,
+                         eq_tol=p.defect_tol)
     z_blend = _guess("blend", nlp, grid, S, Phi, p)
     return {"S": S, "grid": grid, "nlp": nlp, "opt": opt, "Phi": Phi, "x_final": x_final,
             "z_blend": z_blend, "note": note}

@@ -1,0 +1,101 @@
+"""Benchmark of the orbit-transfer solver (issue 4). Run as a script:
+
+    python tests/benchmarks/bench_orbit.py [--quick]
+
+Prints ``name: ratio`` lines, all relative to a baseline measured in the same process:
+* ``orbit/<case>/N=<n>/wall_ours_over_ipopt``: our barrier method (SLSQP subproblems) wall
+  time over CasADi+IPOPT's solve time on the same transcription (``..._incl_build`` adds
+  CasADi's graph construction); ``J_ours_over_ipopt``: cost ratio (goal: 1 to 1e-3);
+* ``segments/K=<k>/<mode>_speedup``: one evaluation of all element maps with exact
+  sensitivities, sequential loop time over the mode's time (threads/processes: 2 workers).
+Needs casadi for the peer lines (pip install casadi); they are skipped without it.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
+
+from tasks.orbit.barrier import _subproblem, barrier_solve  # noqa: E402
+from tasks.orbit.task import OrbitParams, build_problem  # noqa: E402
+from tasks.orbit.transcription import ElementIntegrator  # noqa: E402
+from tasks.result import RunContext  # noqa: E402
+
+try:
+    from threadpoolctl import threadpool_limits
+except ImportError:  # pragma: no cover
+    threadpool_limits = None
+
+ECC = {"model": "ltv", "ref_a_m": 26570e3, "ref_e": 0.7, "rk4_steps": 16}
+CASES = {"circ_tilt30": {}, "circ_tilt35_active": {"incl1_deg": 35.0},
+         "ecc_tilt30": ECC, "circ_init": {"start_kind": "point"}}
+
+
+def ours(p: OrbitParams) -> tuple[float, float, str]:
+    """Wall time (s), J (N^2 s) and status of our solve (as in task.run, without replay)."""
+    t0 = time.perf_counter()
+    B = build_problem(p)
+    nlp, opt = B["nlp"], B["opt"]
+    _subproblem(nlp, B["z_blend"], 0.0, "none", opt)  # task.run's unconstrained reference
+    br = barrier_solve(nlp, B["z_blend"], opt)
+    return time.perf_counter() - t0, nlp.J_of(br.z), br.status
+
+
+def peer(p: OrbitParams) -> tuple[float, float, float, str]:
+    from tasks.orbit.peer import solve_ipopt
+
+    B = build_problem(p)
+    r = solve_ipopt(B["nlp"], B["z_blend"])
+    return float(r["solve_s"]), float(r["build_s"]), float(r["J"]), str(r["status"])
+
+
+def segments(K: int, reps: int) -> None:
+    p = OrbitParams(n_phases=K, n_elements=1, **ECC)
+    times = {}
+    for mode in ("sequential", "vectorized", "threads", "processes"):
+        B = build_problem(p, RunContext(inner_n_jobs=2, inner_prefer="processes"))
+        nlp = B["nlp"]
+        integ = ElementIntegrator(nlp.grid, mode=mode, n_jobs=2, prefer="processes")
+        X, U = nlp.unpack(B["z_blend"] + 0.01)
+        integ(X, U, True)  # warm-up (worker start)
+        t0 = time.perf_counter()
+        for _ in range(reps):
+            integ(X, U, True)
+        times[mode] = (time.perf_counter() - t0) / reps
+    for mode in ("vectorized", "threads", "processes"):
+        print(f"segments/K={K}/{mode}_speedup: {times['sequential'] / times[mode]:.3g}")
+
+
+def main() -> None:
+    quick = "--quick" in sys.argv
+    try:
+        import casadi  # noqa: F401
+        have_peer = True
+    except ImportError:
+        have_peer = False
+        print("# casadi not installed: peer lines skipped")
+    for K, reps in ((64, 5), (256, 2)):
+        segments(K, reps)
+    for name, kw in CASES.items():
+        for N in ((4, 8) if quick else (4, 8, 16)):
+            p = OrbitParams(**kw, n_phases=N, n_elements=2, nonlinear_check=False)
+            w, J, st = ours(p)
+            tag = f"orbit/{name}/N={N}"
+            print(f"# {tag}: ours {w:.3f} s J={J:.8g} N^2 s ({st})")
+            if have_peer:
+                ws, wb, Jp, sp = peer(p)
+                print(f"# {tag}: ipopt solve {ws:.3f} s + build {wb:.3f} s J={Jp:.8g} ({sp})")
+                print(f"{tag}/wall_ours_over_ipopt: {w / ws:.3g}")
+                print(f"{tag}/wall_ours_over_ipopt_incl_build: {w / (ws + wb):.3g}")
+                print(f"{tag}/J_ours_over_ipopt: {J / Jp:.8f}")
+
+
+if __name__ == "__main__":
+    if threadpool_limits is not None:
+        with threadpool_limits(1):
+            main()
+    else:
+        main()
