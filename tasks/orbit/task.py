@@ -26,7 +26,7 @@ import numpy as np
 from pydantic import model_validator
 from scipy.integrate import solve_ivp
 
-from tasks.orbit.barrier import BarrierOptions, _subproblem, barrier_solve
+from tasks.orbit.barrier import BarrierOptions, BarrierResult, _subproblem, barrier_solve
 from tasks.orbit.dynamics import (
     G0,
     ReferenceOrbit,
@@ -102,6 +102,9 @@ class OrbitParams(Params):
                                          "RK4 map, or central finite differences")
     fd_step: float = P(1.0e-6, "1", "relative finite-difference step (gradient = fd)", gt=0.0,
                        le=1e-2)
+    nlp_solver: Literal["barrier", "ipopt_peer"] = P(
+        "barrier", "", "NLP solver: the paper's barrier method, or the CasADi+IPOPT peer of "
+        "the same transcription (optional package casadi)")
     sqp_engine: Literal["slsqp", "trust-constr"] = P("slsqp", "", "scipy SQP engine of the "
                                                      "equality-constrained subproblems")
     barrier_mu0: float = P(1.0e-2, "1", "initial barrier weight (scaled cost units; chosen)",
@@ -307,6 +310,29 @@ def build_problem(p: OrbitParams, ctx: RunContext = RunContext()) -> dict:
             "z_blend": z_blend, "note": note}
 
 
+def _solve_peer(nlp: ShootingNLP, z0: np.ndarray, opt: BarrierOptions) -> BarrierResult | None:
+    """CasADi + IPOPT on the same NLP, reported in the barrier result's shape."""
+    try:
+        from tasks.orbit.peer import solve_ipopt
+    except ImportError:
+        return None
+    try:
+        r = solve_ipopt(nlp, z0, tol=opt.sub_tol)
+    except ImportError:
+        return None
+    z = r["z"]
+    c = nlp.ineq(z)
+    viol = float(np.max(np.maximum(-c, 0.0)))
+    defect = nlp.max_defect(z)
+    st = str(r["status"])
+    status = ("ok" if st == "Solve_Succeeded" and defect <= opt.eq_tol else
+              "infeasible" if "Infeasible" in st else "not_converged")
+    hist = [{"mu": 0.0, "cost": nlp.J_of(z), "max_defect": defect, "max_violation": viol,
+             "sqp_iterations": r["iterations"], "log_barrier": 0.0, "sub_success": 1.0}]
+    return BarrierResult(z=z, status=status, message=f"IPOPT: {st}", history=hist, n_outer=1,
+                         n_inner=int(r["iterations"]), best_violation=viol)
+
+
 def _run(p: OrbitParams, ctx: RunContext) -> CaseResult:
     B = build_problem(p, ctx)
     S, grid, nlp, opt, Phi = B["S"], B["grid"], B["nlp"], B["opt"], B["Phi"]
@@ -317,7 +343,13 @@ def _run(p: OrbitParams, ctx: RunContext) -> CaseResult:
     J_unc = nlp.J_of(z_unc)
     z0 = {"unconstrained": z_unc, "blend": z_blend}.get(
         p.initial_guess, _guess("drift", nlp, grid, S, Phi, p))
-    br = barrier_solve(nlp, z0, opt, cost_scale=cost_scale)
+    if p.nlp_solver == "ipopt_peer":
+        br = _solve_peer(nlp, z0, opt)
+        if br is None:
+            return CaseResult.failure("nlp_solver='ipopt_peer' needs the casadi package "
+                                      "(pip install casadi)")
+    else:
+        br = barrier_solve(nlp, z0, opt, cost_scale=cost_scale)
     X, U = nlp.unpack(br.z)
     umag = np.linalg.norm(U, axis=2)
     J = nlp.J_of(br.z)

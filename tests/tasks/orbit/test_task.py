@@ -147,3 +147,11 @@ def test_paper_claim_hundreds_of_variables() -> None:
     p = OrbitParams()
     n = p.n_phases * p.n_elements * (7 + 3 * p.control_nodes)
     assert 100 <= n < 1000
+
+
+def test_ipopt_peer_gives_the_same_optimum(active) -> None:  # noqa: ANN001
+    pytest.importorskip("casadi")
+    r = run(OrbitParams(**FAST, incl1_deg=35.0, nlp_solver="ipopt_peer"))
+    assert r.status == "ok", r.message
+    assert r.scalars["J_N2s"] == pytest.approx(active.scalars["J_N2s"], rel=1e-4)
+    assert r.scalars["thrust_peak_N"] <= 2e-3 * (1 + 1e-6)
