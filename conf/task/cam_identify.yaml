@@ -12,15 +12,15 @@
 # parameters: k_c (start: Table II value), c_c (start: eq. 2 with the eq. 9-10 viscosity),
 # mu_guide (start: handbook 0.05). Step 8 tunes the first n_tuned of
 # (k_c, c_c, mu_guide, c_rfs, k_s, k_T) with scipy least_squares on log-parameters.
-# epsilon: the paper accepted 0.2 m/s^2 for its measured signal; our default 0.5 m/s^2, and
-# never below 1.2 x the accelerometer noise rms estimated on the dwell part of the record.
+# epsilon: the paper's 0.2 m/s^2 (sec. 6.2), but never below 1.2 x the accelerometer noise
+# rms that the procedure estimates on the dwell part of the record (the noise floor).
 seed: 1                      # 1, hidden truth and noise seed
 spread: 0.2                  # 1, hidden truth spread about nominal
 noise_level: 0.01            # 1, relative instrument noise
 n_tuned: 2                   # 1, parameters tuned in step 8
 test_speed_rpm: 176.0        # rpm, identification record (paper fig. 8)
 validation_speed_rpm: 150.0  # rpm, validation record; chosen
-epsilon: 0.5                 # m/s^2, acceptable rms calibration error; chosen (paper 0.2)
+epsilon: 0.2                 # m/s^2, acceptable rms calibration error, paper sec. 6.2
 noise_margin: 1.2            # 1, epsilon_eff >= noise_margin * noise rms
 k_c_start: 1.0e+7            # N/m, starting contact stiffness (literature / Table II)
 film_thickness: 6.0e-6       # m, oil film thickness in eq. 2; chosen

@@ -30,8 +30,8 @@ class CamIdentifyParams(Params):
                               ge=60.0, le=400.0)
     validation_speed_rpm: float = P(150.0, "rpm", "validation record speed (chosen)",
                                     ge=60.0, le=400.0)
-    epsilon: float = P(0.5, "m/s^2", "acceptable rms calibration error (paper: 0.2 m/s^2 "
-                       "for its measured signal); raised to noise_margin*noise rms",
+    epsilon: float = P(0.2, "m/s^2", "acceptable rms calibration error (paper sec. 6.2: "
+                       "0.2 m/s^2); raised to noise_margin * noise rms if that is larger",
                        gt=0.0, le=100.0)
     noise_margin: float = P(1.2, "1", "epsilon_eff = max(epsilon, noise_margin * accel. "
                             "noise rms estimated on the dwell)", ge=1.0, le=10.0)
@@ -141,5 +141,5 @@ _EST_UNITS = {"c_T_logdec": "N*m*s/rad", "c_T_half_power": "N*m*s/rad",
               "oil_viscosity": "Pa*s", "c_c_eq2": "N*s/m", "c_c_eq3": "N*s/m",
               "k_c_frequency_match": "N/m", "frequency_match_runs": "1"}
 
-TASK = TaskSpec(name="cam_identify", version="1", params=CamIdentifyParams, run=run,
+TASK = TaskSpec(name="cam_identify", version="2", params=CamIdentifyParams, run=run,
                 doc="8-step lumped-parameter identification on virtual experiments")

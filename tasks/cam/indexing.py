@@ -112,6 +112,9 @@ def run(p: CamIndexingParams, ctx: RunContext = RunContext()) -> CaseResult:
     res.add("max_platform_speed", float(sim.z[5][m].max()), "rad/s")
     res.add("min_motor_speed", float(sim.z[1][m].min()), "rad/s")
     res.add("max_motor_speed", float(sim.z[1][m].max()), "rad/s")
+    slip = np.abs(ph.omega_sync - sim.z[1][m]) / ph.slip_break
+    res.add("max_slip_ratio", float(slip.max()) if p.motor == "induction" else 0.0, "1")
+    res.add("motor_pull_out", bool(p.motor == "induction" and slip.max() > 1.0), "")
     res.add("max_motor_torque", float(d["T_m"][m].max()), "N*m")
     res.add("min_motor_torque", float(d["T_m"][m].min()), "N*m")
     res.add("max_M1", float(np.abs(d["M1"][m]).max()), "N*m")
@@ -133,5 +136,5 @@ def run(p: CamIndexingParams, ctx: RunContext = RunContext()) -> CaseResult:
     return res
 
 
-TASK = TaskSpec(name="cam_indexing", version="1", params=CamIndexingParams, run=run,
+TASK = TaskSpec(name="cam_indexing", version="2", params=CamIndexingParams, run=run,
                 doc="Brescia indexing cam with backlash and motor (fig. 4, eq. 14-15)")

@@ -39,7 +39,7 @@ class Settings:
     """Engineer's choices for the procedure (SI)."""
 
     n_tuned: int = 2
-    epsilon: float = 0.5           # m/s^2, acceptable rms calibration error
+    epsilon: float = 0.2           # m/s^2, acceptable rms calibration error (paper)
     noise_margin: float = 1.2      # epsilon_eff = max(epsilon, margin * noise rms)
     k_c_literature: float = 1.0e7  # N/m, starting value for the contact stiffness
     mu_handbook: float = 0.05      # 1, starting value for the guide friction
@@ -109,8 +109,12 @@ def measure_parameters(ms: Measurements) -> tuple[dict[str, float], dict[str, fl
                torsion_zeta=zeta_T)
     # follower on its spring (heavily damped): exact log-decrement relations; eq. 5 kept
     floor_s = float(np.std(ms.spring_decay_x[-len(ms.spring_decay_x) // 10:]))
-    lam_s, wd_s, n_ext = dmp.log_decrement_fit(ms.spring_decay_t, ms.spring_decay_x, floor_s,
-                                               min_snr=4.0)  # 2-3 extremes only
+    try:   # heavily damped: only 2-3 extremes; accept a lower SNR if need be
+        lam_s, wd_s, n_ext = dmp.log_decrement_fit(ms.spring_decay_t, ms.spring_decay_x,
+                                                   floor_s, min_snr=4.0)
+    except ValueError:
+        lam_s, wd_s, n_ext = dmp.log_decrement_fit(ms.spring_decay_t, ms.spring_decay_x,
+                                                   floor_s, min_snr=2.0)
     _, zeta_s, _ = dmp.log_decrement_exact(lam_s, m, wd_s)
     c_rfs = 2.0 * zeta_s * math.sqrt(k_s * m)   # zeta from lambda, omega_n from k_s and m
     est.update(c_rfs_eq5=dmp.log_decrement_c(lam_s, m, math.sqrt(k_s / m)),
