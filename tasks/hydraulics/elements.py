@@ -58,3 +58,26 @@ def relief_valve(p_up: np.ndarray, p_R: np.ndarray, A_vlp: np.ndarray, FRV0: np.
     k = Cd * np.pi * Phi
     q, dq_ddp, dq_da = turbulent(dp, k * xrv, rho)
     return q, dq_ddp + dq_da * k * dx_dp, xrv
+
+
+def laminar_turbulent_area(dp: np.ndarray, RL: np.ndarray, a: np.ndarray, rho: np.ndarray
+                           ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Eq. 7 orifice with RQ = rho / (2 a^2), a = C_d x area (m^2): Q, dQ/d(dp), dQ/da.
+
+    Q = SIGN[(sqrt(RL^2 + 4 RQ |dp|) - RL) / (2 RQ), dp] rewritten as
+    2 |dp| a / (sqrt((RL a)^2 + 2 rho |dp|) + RL a), finite as the area closes (a -> 0).
+    """
+    ad = np.abs(dp)
+    ra = RL * a
+    s = np.sqrt(ra * ra + 2.0 * rho * ad)
+    den = s + ra
+    safe = den > 0.0
+    den_s = np.where(safe, den, 1.0)
+    s_s = np.where(s > 0.0, s, 1.0)
+    q = np.where(safe, np.sign(dp) * 2.0 * ad * a / den_s, 0.0)
+    # dQ/d(dp) = a / s, -> 1/RL at dp = 0 with a > 0; 0 when closed
+    dq_ddp = np.where(s > 0.0, a / s_s, np.where((a > 0) & (RL > 0),
+                                                 1.0 / np.where(RL > 0, RL, 1.0), 0.0))
+    dq_da = np.where(safe & (s > 0.0),
+                     np.sign(dp) * 4.0 * rho * dp * dp / (s_s * den_s * den_s), 0.0)
+    return q, dq_ddp, dq_da

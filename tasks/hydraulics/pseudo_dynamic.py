@@ -62,6 +62,8 @@ class BatchHistory:
 class PseudoDynamicResult:
     """Outcome of a batch solve. Arrays have one row per case.
 
+    ``history`` keeps every step of short runs and about HIST_POINTS_PER_OCTAVE points per
+    doubling of the step count of long ones (always the first and last evaluation).
     ``status`` per case: "converged", "max_steps" (not converged in the step budget) or
     "diverged" (non-finite value or left the admissible box ``x_limit``). ``residual`` is the
     largest |f_i| / ftol_i at the last evaluation (projected on the bounds), so <= 1 when
@@ -76,6 +78,18 @@ class PseudoDynamicResult:
     nfev: np.ndarray
     residual: np.ndarray
     history: BatchHistory | None
+
+
+HIST_POINTS_PER_OCTAVE = 64
+
+
+def record_mask(steps: np.ndarray, per_octave: int) -> np.ndarray:
+    """Which steps to keep in a history: all of the first 2 per_octave, then every
+    2^k-th step in [2^k per_octave, 2^(k+1) per_octave) (about per_octave points per
+    doubling of the step count, so long runs stay small)."""
+    ratio = np.maximum(steps, 1) / per_octave
+    stride = np.where(steps < 2 * per_octave, 1, 2 ** np.floor(np.log2(ratio))).astype(np.int64)
+    return steps % stride == 0
 
 
 def projected(f: np.ndarray, x: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
@@ -133,8 +147,6 @@ def solve_pseudo_dynamic(
         if y_last is None:
             y_last = np.full((m, ya.shape[1]), np.nan)
         nfev[active] += 1
-        if history is not None:
-            history.append(active, steps[active] * dt[active], xa, ya)
         fp = projected(fa, xa, lower[active], upper[active])
         f_last[active] = fa
         y_last[active] = ya
@@ -147,7 +159,11 @@ def solve_pseudo_dynamic(
         status[active[done & ~bad]] = "converged"
         status[active[out & ~done & ~bad]] = "max_steps"
         keep = ~(bad | done | out)
-        active, xa, fp = active[keep], xa[keep], fp[keep]
+        if history is not None:
+            rec = ~keep | record_mask(steps[active], HIST_POINTS_PER_OCTAVE)
+            history.append(active[rec], steps[active[rec]] * dt[active[rec]], xa[rec], ya[rec])
+        if not keep.all():  # same array object while the active set is unchanged
+            active, xa, fp = active[keep], xa[keep], fp[keep]
         if not active.size:
             break
         # eq. 3 integrated by one explicit Euler step, then clipped to the hard bounds

@@ -107,7 +107,9 @@ def solve_pseudo_transient(
         status[active[done]] = "converged"
         status[active[bad & ~done]] = "diverged"
         status[active[out & ~done & ~bad]] = "max_steps"
-        active = active[~(done | bad | out)]
+        stop = done | bad | out
+        if stop.any():  # same array object while the active set is unchanged
+            active = active[~stop]
         if not active.size:
             break
         xa = x[active]
