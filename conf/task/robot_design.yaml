@@ -12,7 +12,7 @@
 #    exactly those of solid 80 mm and 40 mm rods (50.27 and 12.57 cm^2).
 #  * f3..f7: we minimise the ratios dS/dS_d, t_path/t_straight, HIC/HIC_sd, i.e. maximise
 #    the paper's printed 1 - ratio (minimising that literally would reward bad designs).
-#  * f6: joint travels of a 0.3 m Cartesian move about q_ref by the minimum-norm linearised
+#  * f6: joint travels of a 0.2 m Cartesian move about q_ref by the minimum-norm linearised
 #    inverse kinematics; quintic rest-to-rest profiles; common duration under eq. 14.
 #  * f7 / eq. 22: K_cov from the last link's beam (bending) springs, 3 E I4/L4^3; the HIC of
 #    eq. 15 is evaluated at the end-effector standard speed v_ee = omega_std * R_robot and
@@ -31,8 +31,9 @@
 #    0.228 / 0.223 / 0.164 mm for the 10 N per-axis force (paper 0.189 / 0.398 / 0.190): same
 #    order; our x-y workspace is symmetric (joint 1 spans -90..90 deg), so we cannot produce
 #    the paper's dS_y ~ 2 dS_x without an unpublished asymmetry.
-#  * t_path = 0.91 s: quintic profiles, velocity-limited: w_max = 3.05 rad/s (29 rpm output)
-#    gives 0.910 s (a_max = 12 rad/s^2 and j_max = 150 rad/s^3 are not limiting there).
+#  * t_path = 0.91 s: quintic profiles, velocity-limited: w_max = 2.034 rad/s (19.4 rpm
+#    output) gives 0.910 s (a_max = 12 rad/s^2 and j_max = 150 rad/s^3 are not limiting
+#    there). The 0.2 m move keeps both end postures inside the joint box (eq. 13, g_joint).
 #  * HIC = 7246: head effective mass 4.4 kg (ISO/TS 15066 skull/forehead),
 #    K_cov = 3.16e6 N/m at the start; omega_std = 1.266 rad/s gives v_ee = 0.758 m/s and
 #    HIC = 7242.
@@ -64,8 +65,8 @@ dS_design: 0.5e-3           # m, design displacement per axis (eq. 8)
 t_straight: 1.3e-2          # s, paper sec. 4
 HIC_design: 100.0           # 1, eq. 16 design value
 q_ref_deg: [0.0, 90.0, 90.0, 90.0]   # deg, reference posture of the task move
-dx_task: [0.0, 0.3, 0.0]    # m, Cartesian task move
-w_max: 3.05                 # rad/s, calibrated: t_path(start) = 0.91 s
+dx_task: [0.0, 0.2, 0.0]    # m, Cartesian task move
+w_max: 2.034                # rad/s, calibrated: t_path(start) = 0.91 s
 a_max: 12.0                 # rad/s^2, chosen
 j_max: 150.0                # rad/s^3, chosen
 poly_degree: 5              # 1, quintic (eq. 12)
@@ -79,6 +80,7 @@ eps_abs: 1.0e-3             # 1, smoothing of |.| in f1, f2
 scalarization: weighted_sum # weighted_sum | min_max
 weights: [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]   # 1, w1..w7 (paper does not publish them)
 solver: SLSQP               # SLSQP | trust-constr (scipy)
+restarts: 3                 # 1, warm restarts when the solver stops short of KKT
 max_iter: 300               # 1, SLSQP iterations (paper: < 100)
 ftol: 1.0e-14               # 1, SLSQP tolerance (trust-constr: xtol, gtol = sqrt)
 kkt_tol: 1.0e-3             # 1, relative KKT residual accepted

@@ -18,6 +18,8 @@ Constraints, feasible when >= 0 (scipy convention):
   g_v   = 1 - v_ee/v_max           (end-effector standard speed <= 2 m/s, sec. 3.5)
   g_det = log10(kappa_min/kappa_floor), kappa = det C / (tr C / 3)^3 the normalised
           determinant of the compliance C = K^-1 over the workspace (eq. 10: K regular)
+  g_joint = smallest distance (rad) of the task move's end postures from the joint box
+          (eq. 13; the polynomial is monotone, so the ends decide)
 Bounds (eqs. 3, 4, 7) are passed to the optimiser as box bounds.
 """
 
@@ -33,7 +35,8 @@ from tasks.robot.reach import max_reach
 from tasks.robot.trajectory import joint_travel, min_time, peak_factors
 
 OBJ_NAMES = ("f1_reach", "f2_mass", "f3_dx", "f4_dy", "f5_dz", "f6_time", "f7_hic")
-CON_NAMES = ("g_hic", "g_speed", "g_det")
+CON_NAMES = ("g_hic", "g_speed", "g_det", "g_joint")
+N_CON = len(CON_NAMES)
 TIE_RTOL = 1e-5
 
 
@@ -82,7 +85,7 @@ class Evaluation:
     f: np.ndarray                  # (7,)
     g: np.ndarray                  # (3,)
     df: np.ndarray | None          # (7, 8)
-    dg: np.ndarray | None          # (3, 8)
+    dg: np.ndarray | None          # (4, 8)
     info: dict[str, float]         # physical values: reach, mass, displacements, ...
     # objectives that are a max of smooth pieces (f3..f6) and sit on a tie: gradients of
     # every piece within TIE_RTOL of the max, (k, 8); used for the Clarke KKT check
@@ -101,7 +104,7 @@ def evaluate(x: np.ndarray, m: Model, grad: bool = True) -> Evaluation:
     info: dict[str, float] = {}
     pieces: dict[int, np.ndarray] = {}
     df = np.zeros((7, 8))
-    dg = np.zeros((3, 8))
+    dg = np.zeros((N_CON, 8))
 
     # f1 reach (eqs. 1-2)
     R, dR, _ = max_reach(L, m.q_min, m.q_max)
@@ -167,6 +170,15 @@ def evaluate(x: np.ndarray, m: Model, grad: bool = True) -> Evaluation:
     if len(tie_grads) > 1:
         pieces[5] = np.array([np.r_[gq @ ddq, np.zeros(4)] for gq in tie_grads]) / m.t_straight
     info["t_path"] = t_path
+    # eq. 13: the move runs from q_ref - dq/2 to q_ref + dq/2 (monotone polynomial)
+    half = np.array([-0.5, 0.5])
+    ends = m.q_ref[None, :] + np.outer(half, dq)
+    margins = np.r_[ends - m.q_min, m.q_max - ends]  # (4, 4): rows lo(-), lo(+), hi(-), hi(+)
+    r_min, i_min = np.unravel_index(int(np.argmin(margins)), margins.shape)
+    g_joint = float(margins[r_min, i_min])
+    sgn = half[r_min % 2] * (1.0 if r_min < 2 else -1.0)
+    dg[3, :4] = sgn * ddq[i_min, :]
+    info["q_path_margin"] = g_joint
     info["t_path_joint"] = float(i_lim + 1)
     info["t_path_limit"] = float(("velocity", "acceleration", "jerk").index(what))
 
@@ -185,7 +197,7 @@ def evaluate(x: np.ndarray, m: Model, grad: bool = True) -> Evaluation:
     info["v_ee"] = v
     info["hic"] = H
 
-    g = np.array([1.0 - H / m.HIC_max, 1.0 - v / m.v_max, g_det])
+    g = np.array([1.0 - H / m.HIC_max, 1.0 - v / m.v_max, g_det, g_joint])
     dg[0] = -H / m.HIC_max * dlnH
     dg[1, :4] = -m.omega_std * dR / m.v_max
     info["hic_at_vmax"] = hicm.hic(kc, M, m.m_oper, m.v_max)

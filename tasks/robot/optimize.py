@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import NonlinearConstraint, minimize, nnls
 
-from tasks.robot.objectives import Evaluation, Model, evaluate
+from tasks.robot.objectives import N_CON, Evaluation, Model, evaluate
 
 
 @dataclass
@@ -70,7 +70,7 @@ class ScalarProblem:
         J = e.dg * self.x_scale[None, :]
         if self.kind == "min_max":
             _, Jf = self.fhat(z)
-            J = np.c_[J, np.zeros(3)]
+            J = np.c_[J, np.zeros(N_CON)]
             J = np.r_[J, np.c_[-Jf, np.ones(7)]]
         return J
 
@@ -95,12 +95,36 @@ class ScalarResult:
     kkt_residual: float
     multipliers: dict[str, float]
     max_violation: float
+    restarts: int = 0
+
+
+def _run_solver(prob: ScalarProblem, z0: np.ndarray, solver: str, max_iter: int,
+                ftol: float, hist: list[np.ndarray]) -> object:
+    """One scipy solve from z0, appending every iterate to ``hist``."""
+    if solver == "SLSQP":
+        return minimize(prob.objective, z0, jac=True, method="SLSQP", bounds=prob.bounds(),
+                        constraints=[{"type": "ineq", "fun": prob.cons,
+                                      "jac": prob.cons_jac}],
+                        callback=lambda zk: hist.append(np.array(zk, dtype=float)),
+                        options={"maxiter": max_iter, "ftol": ftol})
+    bnds = [(-np.inf if lo is None else lo, np.inf if hi is None else hi)
+            for lo, hi in prob.bounds()]
+    return minimize(prob.objective, z0, jac=True, method="trust-constr", bounds=bnds,
+                    constraints=[NonlinearConstraint(prob.cons, 0.0, np.inf,
+                                                     jac=prob.cons_jac)],
+                    callback=lambda zk, *_: hist.append(np.array(zk, dtype=float)),
+                    options={"maxiter": max_iter, "gtol": ftol ** 0.5, "xtol": ftol})
 
 
 def solve_scalarized(model: Model, x0: np.ndarray, lb: np.ndarray, ub: np.ndarray,
                      weights: np.ndarray, kind: str, max_iter: int, ftol: float,
-                     solver: str = "SLSQP") -> ScalarResult:
-    """Solve the scalarised problem from x0 (scipy SLSQP or trust-constr), check KKT."""
+                     solver: str = "SLSQP", restarts: int = 3,
+                     kkt_tol: float = 1e-3) -> ScalarResult:
+    """Solve the scalarised problem from x0 (scipy SLSQP or trust-constr), check KKT.
+
+    If the solver stops at a point that is neither KKT (within kkt_tol) nor feasible, it
+    is warm-restarted from there, at most ``restarts`` times, within ``max_iter`` in all.
+    """
     f0 = evaluate(x0, model, grad=False).f
     f_scale = np.maximum(np.abs(f0), 1e-6)
     prob = ScalarProblem(model, x0.copy(), f_scale, weights, kind, lb, ub)
@@ -108,32 +132,30 @@ def solve_scalarized(model: Model, x0: np.ndarray, lb: np.ndarray, ub: np.ndarra
     if kind == "min_max":
         z0 = np.r_[z0, float(np.max(prob.fhat(z0)[0]))]
     hist = [z0.copy()]
-    if solver == "SLSQP":
-        sol = minimize(prob.objective, z0, jac=True, method="SLSQP", bounds=prob.bounds(),
-                       constraints=[{"type": "ineq", "fun": prob.cons,
-                                     "jac": prob.cons_jac}],
-                       callback=lambda zk: hist.append(np.array(zk, dtype=float)),
-                       options={"maxiter": max_iter, "ftol": ftol})
-        nit = int(sol.nit)
-    else:
-        bnds = [(-np.inf if lo is None else lo, np.inf if hi is None else hi)
-                for lo, hi in prob.bounds()]
-        sol = minimize(prob.objective, z0, jac=True, method="trust-constr",
-                       bounds=list(bnds),
-                       constraints=[NonlinearConstraint(prob.cons, 0.0, np.inf,
-                                                        jac=prob.cons_jac)],
-                       callback=lambda zk, *_: hist.append(np.array(zk, dtype=float)),
-                       options={"maxiter": max_iter, "gtol": ftol ** 0.5, "xtol": ftol})
-        nit = int(sol.nit)
+    nit = nfev = 0
+    z = z0
+    attempt = 0
+    for attempt in range(1 + restarts):  # noqa: B007
+
+        sol = _run_solver(prob, z, solver, max_iter - nit, ftol, hist)
+        nit += int(sol.nit)
+        nfev += int(sol.nfev)
+        z = np.asarray(sol.x, dtype=float)
+        res, _ = kkt_residual(prob, z)
+        viol = max(0.0, -float(np.min(prob.cons(z))))
+        # SLSQP can stall in its line search next to a kink of a max-type objective;
+        # a warm restart from where it stopped rebuilds its quasi-Newton model
+        if (res <= kkt_tol and viol <= 1e-6) or nit >= max_iter:
+            break
     z = np.asarray(sol.x, dtype=float)
     if not np.array_equal(hist[-1], z):
         hist.append(z.copy())
     res, mult = kkt_residual(prob, z)
     return ScalarResult(
         x=z[:8] * x0, success=bool(sol.success), message=str(sol.message), nit=nit,
-        nfev=int(sol.nfev), history=[h[:8] * x0 for h in hist],
+        nfev=nfev, history=[h[:8] * x0 for h in hist],
         F_history=[prob.objective(h)[0] for h in hist], kkt_residual=res, multipliers=mult,
-        max_violation=float(max(0.0, -np.min(prob.cons(z)))))
+        max_violation=float(max(0.0, -np.min(prob.cons(z)))), restarts=attempt)
 
 
 def kkt_residual(prob: ScalarProblem, z: np.ndarray, tol: float = 1e-6,
@@ -176,12 +198,12 @@ def kkt_residual(prob: ScalarProblem, z: np.ndarray, tol: float = 1e-6,
         gF[8] = 1.0
         b = -gF  # the columns below carry the minus sign of -sum lambda a
         for i in range(7):
-            if i in e.df_pieces and c[3 + i] <= tol_c:
+            if i in e.df_pieces and c[N_CON + i] <= tol_c:
                 for j, gk in enumerate(e.df_pieces[i]):
                     A_cols.append(-np.r_[-s[i] * gk * xs, 1.0])
-                    names.append(f"c{3 + i}_{j}")
+                    names.append(f"c{N_CON + i}_{j}")
                 c = c.copy()
-                c[3 + i] = np.inf  # replaced by its pieces
+                c[N_CON + i] = np.inf  # replaced by its pieces
     for k in np.flatnonzero(c <= tol_c):
         A_cols.append(-Jc[k])
         names.append(f"c{k}")
@@ -236,7 +258,7 @@ def pareto_front(model: Model, x0: np.ndarray, lb: np.ndarray, ub: np.ndarray,
 
     class Design(ElementwiseProblem):
         def __init__(self) -> None:
-            super().__init__(n_var=8, n_obj=7, n_ieq_constr=3, xl=lb / scale, xu=ub / scale)
+            super().__init__(n_var=8, n_obj=7, n_ieq_constr=N_CON, xl=lb / scale, xu=ub / scale)
 
         def _evaluate(self, u, out, *args, **kwargs):  # noqa: ANN001, ANN002, ANN003
             count[0] += 1

@@ -86,9 +86,9 @@ class RobotParams(Params):
     # trajectory (eqs. 11-14)
     q_ref_deg: ANGLE4 = P((0.0, 90.0, 90.0, 90.0), "deg", "reference posture of the task move, "
                           "inside the joint box (chosen: its middle)")
-    dx_task: MOVE3 = P((0.0, 0.3, 0.0), "m", "Cartesian task move of H, each "
-                       "component in [-3, 3] (chosen: 0.3 m sideways)")
-    w_max: float = P(3.05, "rad/s", "joint velocity limit (eq. 14; calibrated: t_path(start) "
+    dx_task: MOVE3 = P((0.0, 0.2, 0.0), "m", "Cartesian task move of H, each "
+                       "component in [-3, 3] (chosen: 0.2 m sideways)")
+    w_max: float = P(2.034, "rad/s", "joint velocity limit (eq. 14; calibrated: t_path(start) "
                      "= 0.91 s, Table II)", gt=0.0, le=100.0)
     a_max: float = P(12.0, "rad/s^2", "joint acceleration limit (eq. 14, chosen)",
                      gt=0.0, le=1e4)
@@ -115,6 +115,8 @@ class RobotParams(Params):
                          "each in [0, 1000], not all 0 (paper: unpublished)")
     solver: Literal["SLSQP", "trust-constr"] = P(
         "SLSQP", "", "scipy gradient-based constrained solver of the scalarised problem")
+    restarts: int = P(3, "1", "warm restarts of the solver when it stops short of a KKT "
+                      "point", ge=0, le=20)
     max_iter: int = P(300, "1", "SLSQP iteration limit (paper: < 100 iterations)",
                       ge=1, le=10000)
     ftol: float = P(1e-14, "1", "SLSQP tolerance on the scalarised objective (trust-constr: "

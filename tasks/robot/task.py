@@ -26,7 +26,7 @@ VIOLATION_TOL = 1e-6
 
 _PHYS = (("reach", "m"), ("mass", "kg"), ("mass_links", "kg"), ("dS_x", "m"), ("dS_y", "m"),
          ("dS_z", "m"), ("t_path", "s"), ("hic", "1"), ("hic_at_vmax", "1"),
-         ("k_cov", "N/m"), ("v_ee", "m/s"), ("kappa_min", "1"))
+         ("k_cov", "N/m"), ("v_ee", "m/s"), ("kappa_min", "1"), ("q_path_margin", "rad"))
 
 
 def _add_design(res: CaseResult, x: np.ndarray, e: Evaluation, suffix: str = "") -> None:
@@ -87,7 +87,7 @@ def _scalarized(p: RobotParams, res_init: Evaluation) -> tuple[CaseResult, np.nd
     x0 = p.x_init()
     lb, ub = p.bounds()
     sol = solve_scalarized(m, x0, lb, ub, np.array(p.weights), p.scalarization, p.max_iter,
-                           p.ftol, p.solver)
+                           p.ftol, p.solver, p.restarts, p.kkt_tol)
     e = evaluate(sol.x, m)
     # convergence is certified by the KKT check, not by SLSQP's own stopping test (which
     # may stop on its iteration limit while creeping along a kink of a max-type objective)
@@ -98,14 +98,16 @@ def _scalarized(p: RobotParams, res_init: Evaluation) -> tuple[CaseResult, np.nd
                                         f"({sol.message}); KKT residual "
                                         f"{sol.kkt_residual:.3g} exceeds {p.kkt_tol:g}")
     else:
-        status, msg = "ok", (f"{p.solver}: {sol.message} after {sol.nit} iterations; KKT "
-                             f"residual {sol.kkt_residual:.2g}")
+        status, msg = "ok", (f"{p.solver}: {sol.message} after {sol.nit} iterations "
+                             f"({sol.restarts} warm restarts); KKT residual "
+                             f"{sol.kkt_residual:.2g}")
     res = CaseResult(status=status, message=msg, iterations=sol.nit, nfev=sol.nfev,
                      residual=sol.kkt_residual)
     _add_design(res, sol.x, e)
     _add_design(res, x0, res_init, "_init")
     res.add("scalarised_opt", float(sol.F_history[-1]), "1")
     res.add("kkt_residual", float(sol.kkt_residual), "1")
+    res.add("restarts", int(sol.restarts), "1")
     res.add("max_violation", float(sol.max_violation), "1")
     res.add("n_active", int(sum(v > 0 for v in sol.multipliers.values())), "1")
     res.add("hic_active", bool(sol.multipliers.get("c0", 0.0) > 0.0), "")

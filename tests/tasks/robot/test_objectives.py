@@ -17,7 +17,7 @@ X_PAPER = np.r_[0.500, 0.100, 0.220, 0.227, 0.71e-4, 0.24e-4, 0.14e-4, 8.42e-4]
 
 
 def _fd(x: np.ndarray, m, h_rel: float = 1e-6) -> tuple[np.ndarray, np.ndarray]:
-    df, dg = np.zeros((7, 8)), np.zeros((3, 8))
+    df, dg = np.zeros((7, 8)), np.zeros((4, 8))
     for j in range(8):
         h = h_rel * x[j]
         xp, xm = x.copy(), x.copy()
@@ -37,7 +37,7 @@ def test_gradients_match_finite_differences(x: np.ndarray) -> None:
     for i in range(7):
         scale = np.abs(df[i]).max()
         assert np.allclose(e.df[i], df[i], rtol=1e-5, atol=1e-6 * scale), f"f{i + 1}"
-    for i in range(3):
+    for i in range(4):
         scale = np.abs(dg[i]).max()
         assert np.allclose(e.dg[i], dg[i], rtol=1e-5, atol=1e-6 * scale), f"g{i}"
 

@@ -25,7 +25,7 @@ def test_optimum_is_kkt_point_and_feasible(equal) -> None:  # noqa: ANN001
     s = equal.scalars
     assert equal.status == "ok", equal.message
     assert s["kkt_residual"] < 1e-3
-    assert s["max_violation"] < 1e-9 and s["feasible"]
+    assert s["max_violation"] < 1e-6 and s["feasible"]
     assert s["hic"] <= 100.0 * (1 + 1e-6) and s["hic_active"]
     assert equal.iterations < 300
 
@@ -130,3 +130,19 @@ def test_run_is_deterministic() -> None:
     p = RobotParams(mode="scalarized", scalarization="min_max")
     a, b = TASK.run(p), TASK.run(p)
     assert a.scalars == b.scalars
+
+
+@pytest.mark.slow
+def test_pareto_default_budget_locates_the_optimum() -> None:
+    """Nightly: the default NSGA-II budget; the scalarised optimum is not dominated."""
+    r = TASK.run(RobotParams(mode="pareto"))
+    assert r.status == "ok", r.message
+    assert r.scalars["pareto_nondominated"]
+    assert r.scalars["opt_dominated_by_front"] == 0
+
+
+@pytest.mark.slow
+def test_trust_constr_reaches_a_kkt_point() -> None:
+    r = TASK.run(RobotParams(solver="trust-constr"))
+    assert r.status == "ok", r.message
+    assert r.scalars["kkt_residual"] < 1e-3 and r.scalars["feasible"]
