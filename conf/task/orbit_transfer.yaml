@@ -22,7 +22,16 @@
 #  * barrier settings (scaled problem: cost J / (U_MAX^2 T), c = kappa (1 - |u|^2/U_MAX^2)):
 #    mu0 = 1e-2, b = 0.3, mu_final = 1e-7 (duality gap mu * nodes ~ 5e-6 of the scaled cost),
 #    kappa = 10 so that the tanh branch of eq. 32 saturates inside the feasible set;
-#    mu_max = 1e3 is where an infeasible request is given up.
+#    mu_max = 1e3 is where an infeasible request is given up. While the modified barrier
+#    (eq. 32, added to the cost: as printed its sign would reward violation) leaves a violation,
+#    mu is raised by 1/b (our addition: the paper does not say how mu moves before feasibility).
+#    Variable scaling: node-wise thrust scale so that the cost Hessian is the identity, state
+#    variables divided by 100 x their scale (state_var_scale): cuts SLSQP iterations ~10x on the
+#    eccentric cases. Intermediate subproblems to max(sqp_tol, 0.01 mu); the last to 1e-12.
+#  * Consequence for the cases: with 2 mN a 0 -> 45 deg tilt of a 100 m orbit in one period is
+#    infeasible (bang-bang z thrust grows the z amplitude by at most (2/pi) a T / n = 80.6 m <
+#    100 m), so the "limit binds" case of the headline study is 0 -> 35 deg (needs 2.21 mN
+#    unconstrained, feasible with 2 mN).
 model: cw                    # "", cw (eq. 5, circular, time) or ltv (eq. 10, eccentric, true anomaly)
 ref_a_m: 7378000.0           # m, reference semi-major axis (Table I, circular)
 ref_e: 0.0                   # 1, reference eccentricity (Table I, circular)

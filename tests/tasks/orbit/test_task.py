@@ -155,3 +155,26 @@ def test_ipopt_peer_gives_the_same_optimum(active) -> None:  # noqa: ANN001
     assert r.status == "ok", r.message
     assert r.scalars["J_N2s"] == pytest.approx(active.scalars["J_N2s"], rel=1e-4)
     assert r.scalars["thrust_peak_N"] <= 2e-3 * (1 + 1e-6)
+
+
+@pytest.mark.parametrize("name", ["orbit_transfer_paper", "orbit_paper_full", "orbit_nodes",
+                                  "orbit_order"])
+def test_study_cases_validate(name: str) -> None:
+    """Every case of the orbit studies is a valid OrbitParams; paper rows name real cases."""
+    study = yaml.safe_load((ROOT / f"conf/study/{name}.yaml").read_text())
+    assert study["task"] == "orbit_transfer"
+    base = study.get("params") or {}
+    labels = set()
+    for case in study.get("cases", []):
+        c = dict(case)
+        labels.add(c.pop("label"))
+        sub = c.pop("grid", {})
+        for key, values in (sub or {"_": [None]}).items():
+            for v in values:
+                over = {**base, **c, **({} if key == "_" else {key: v})}
+                OrbitParams.from_mapping(over)
+    for key, values in (study.get("grid") or {}).items():
+        for v in values:
+            OrbitParams.from_mapping({**base, key: v})
+    for row in study.get("paper", []):
+        assert row["case"] in labels
