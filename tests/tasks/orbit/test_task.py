@@ -178,3 +178,19 @@ def test_study_cases_validate(name: str) -> None:
             OrbitParams.from_mapping({**base, key: v})
     for row in study.get("paper", []):
         assert row["case"] in labels
+
+
+def test_fd_gradients_and_parallel_segments_reach_the_same_optimum(inactive) -> None:  # noqa: ANN001
+    from tasks.result import RunContext
+
+    J = inactive.scalars["J_N2s"]
+    fd = run(OrbitParams(**FAST, gradient="fd"))
+    assert fd.status == "ok", fd.message
+    assert fd.scalars["J_N2s"] == pytest.approx(J, rel=1e-6)
+    th = run(OrbitParams(**FAST, segment_mode="threads"), RunContext(inner_n_jobs=2))
+    assert th.scalars["J_N2s"] == pytest.approx(J, rel=1e-12)
+    # processes requested inside a thread-only context fall back to threads, and say so
+    pr = run(OrbitParams(**FAST, segment_mode="processes"),
+             RunContext(inner_n_jobs=2, inner_prefer="threads"))
+    assert "ran as threads" in pr.message
+    assert pr.scalars["J_N2s"] == pytest.approx(J, rel=1e-12)
