@@ -202,7 +202,7 @@ def barrier_solve(prob: BarrierProblem, z0: np.ndarray, opt: BarrierOptions,
                 if at_cap >= 2:
                     status = "infeasible"
                     message = (f"no feasible point: best max violation {best_viol:.3e} "
-                               f"(relative to the thrust limit squared) at mu={mu:.3g}")
+                               f"(in units of the scaled constraint c) at mu={mu:.3g}")
                     z = best_z
                     break
             mu = min(mu / opt.b, opt.mu_max)

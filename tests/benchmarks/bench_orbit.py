@@ -6,6 +6,8 @@ Prints ``name: ratio`` lines, all relative to a baseline measured in the same pr
 * ``orbit/<case>/N=<n>/wall_ours_over_ipopt``: our barrier method (SLSQP subproblems) wall
   time over CasADi+IPOPT's solve time on the same transcription (``..._incl_build`` adds
   CasADi's graph construction); ``J_ours_over_ipopt``: cost ratio (goal: 1 to 1e-3);
+* ``wall_trustconstr_over_slsqp``: the same barrier method with trust-constr (exact
+  Hessian of cost + barrier) as the SQP engine instead of SLSQP;
 * ``segments/K=<k>/<mode>_speedup``: one evaluation of all element maps with exact
   sensitivities, sequential loop time over the mode's time (threads/processes: 2 workers).
 Needs casadi for the peer lines (pip install casadi); they are skipped without it.
@@ -91,6 +93,9 @@ def main() -> None:
                 print(f"{tag}/wall_ours_over_ipopt: {w / ws:.3g}")
                 print(f"{tag}/wall_ours_over_ipopt_incl_build: {w / (ws + wb):.3g}")
                 print(f"{tag}/J_ours_over_ipopt: {J / Jp:.8f}")
+            wt, Jt, stt = ours(p.model_copy(update={"sqp_engine": "trust-constr"}))
+            print(f"# {tag}: ours with trust-constr {wt:.3f} s J={Jt:.8g} ({stt})")
+            print(f"{tag}/wall_trustconstr_over_slsqp: {wt / w:.3g}")
 
 
 if __name__ == "__main__":
