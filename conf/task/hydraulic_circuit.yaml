@@ -8,9 +8,10 @@
 #  * SV: zero-lapped, XSVM = 0.5 mm. W_sv and R_ab are calibrated so that the fully open
 #    valve (XSV = XSVM) passes 0.6 l/s at p_n1 = 20 MPa with half of the drop on the A-B
 #    line and a quarter on each metering edge: below the 1 l/s of the pump, so with St shut
-#    the VLP stays open (figs 16-17). Each edge also leaks laminarly (G_leak = 5e-14
-#    m^3/s/Pa, about 1 ml/s at 20 MPa, 0.1 % of 1 l/s): a real critical-centre valve leaks,
-#    and without it p_A, p_B are undetermined at XSV = 0.
+#    the VLP stays open (figs 16-17). Each edge also leaks laminarly (G_leak = 3e-13
+#    m^3/s/Pa: null leakage ~6.6 ml/s at 22 MPa, ~1 % of the valve's 0.6 l/s, a typical
+#    catalogue figure): a real critical-centre valve leaks, and without it p_A, p_B are
+#    undetermined at XSV = 0. So "all flow through the VLP" (figs 14-15) holds to 0.7 %.
 #  * RQ2: the compensator holds dp_SM = p_svp = 1 MPa; RQ_sm is calibrated so that this
 #    corresponds to a setting of 1.1 l/s. 1 l/s is then below the setting (RQ2 idle in
 #    figs 18-21), 2 l/s above it (RQ2 regulating in figs 22-23). The SVP closes over a
@@ -22,7 +23,7 @@
 # Solver coefficients: c_i = dt x (largest |d balance_i / d p_i| over the 20 x 21 x 11 valve
 # map) / 0.9, which by Gershgorin keeps the explicit update stable at every map solution
 # with dt = 1 ms. The slow mode is the leak-only A-B pair at XSV = 0 (rate 2 G_leak dt / c_A
-# = 6e-5 per step): those cases need ~1e5 explicit steps; hence max_steps = 400000.
+# = 3.5e-4 per step): those cases need ~3e4 explicit steps; max_steps = 400000.
 # pseudo_transient starts at dt0_ptc = 10 ms (converges on the whole map; 0.1 s does not).
 
 Q_n1: 1.0e-3         # m^3/s, pump flow (paper figs 14-23)
@@ -40,7 +41,7 @@ Phi_vlp: 0.01        # m, VLP orifice diameter (as hydraulic_relief)
 XSVM: 5.0e-4         # m, SV end of travel (chosen)
 W_sv: 1.81e-2        # m, SV edge width (calibrated: 0.6 l/s at 20 MPa, see above)
 R_ab: 1.667e+10      # Pa s/m^3, A-B laminar line (calibrated with W_sv)
-G_leak: 5.0e-14      # m^3/s/Pa, SV edge leakage (chosen, 0.1 % of 1 l/s)
+G_leak: 3.0e-13      # m^3/s/Pa, SV edge leakage (chosen, ~1 % of rated SV flow)
 RL_sm: 5.0e+8        # kg/s/m^4, SM linear resistance (chosen)
 RQ_sm: 3.71901e+11   # kg/m^7, SM quadratic resistance (calibrated: RQ2 setting 1.1 l/s)
 p_svp: 1.0e+6        # Pa, SVP regulated pressure drop p* of eq. 7 (chosen)

@@ -74,8 +74,9 @@ class CircuitParams(Params):
                     "0.6 l/s through S-A-B-R at 20 MPa with XSV = XSVM", gt=0, le=1)
     R_ab: float = P(1.667e10, "Pa s/m^3", "laminar resistance of the A-B line; calibrated "
                     "with W_sv (10 MPa of the 20 MPa at 0.6 l/s)", gt=0, le=1e15)
-    G_leak: float = P(5.0e-14, "m^3/s/Pa", "laminar leakage conductance of each SV edge "
-                      "(chosen: 1 ml/s at 20 MPa, 0.1 % of 1 l/s; makes the centred "
+    G_leak: float = P(3.0e-13, "m^3/s/Pa", "laminar leakage conductance of each SV edge "
+                      "(chosen: null leakage 6 ml/s at 20 MPa, ~1 % of the rated 0.6 l/s as "
+                      "in servo-valve catalogues; makes the centred "
                       "valve regular)", ge=0, le=1e-9)
     # RQ2: metering orifice SM + pressure compensator SVP (eq. 7)
     RL_sm: float = P(5.0e8, "kg/s/m^4", "SM linear resistance (chosen)", gt=0, le=1e13)
@@ -244,6 +245,11 @@ def _results(ps: Sequence[CircuitParams], a: _Arrays, status_raw: Sequence[str],
     """CaseResults of a batch from stationary pressures x (m, 5) and per-case histories."""
     e = a.elements(x)
     bal = a.balances(e)
+    # Gershgorin bound of the spectral radius of dt C^-1 J at the final state: the explicit
+    # update is stable there if it is below 2 (sufficient condition)
+    with np.errstate(invalid="ignore", over="ignore"):
+        J = a.jac(np.where(np.isfinite(x), x, 0.0), np.arange(len(ps)))
+        gersh = np.max(a.dt[:, None] * np.abs(J).sum(axis=2) / a.c, axis=1)
     out = []
     for j, p in enumerate(ps):
         imb = np.abs(bal[j])
@@ -255,6 +261,9 @@ def _results(ps: Sequence[CircuitParams], a: _Arrays, status_raw: Sequence[str],
             status = "not_converged"
             msg = f"{p.solver}: {status_raw[j]} after {int(steps[j])} steps, " \
                   f"{int(nfev[j])} evaluations"
+        if status != "ok" and p.solver == "pseudo_dynamic":
+            msg += (f"; Gershgorin bound of dt C^-1 J at the last state = {gersh[j]:.3g} "
+                    f"(explicit step stable below 2)")
         if extra and extra[j]:
             msg += f"; {extra[j]}"
         r = CaseResult(status=status, message=msg, iterations=int(steps[j]),
@@ -268,6 +277,7 @@ def _results(ps: Sequence[CircuitParams], a: _Arrays, status_raw: Sequence[str],
         r.add("vlp_open", bool(e["X_rv"][j] > 0.0), "")
         r.add("rq2_regulating", bool(e["X_svp"][j] > 0.0), "")
         r.add("njev", int(njev[j]), "1")
+        r.add("gershgorin_ratio", float(gersh[j]), "1")
         for i, name in enumerate(("n1", "2", "n2", "A", "B")):
             r.add(f"imbalance_{name}", float(bal[j, i]), "m^3/s")
         t, xh, yh = hist[j]
@@ -309,10 +319,11 @@ def _solve_newton(p: CircuitParams) -> CaseResult:
     sol = solve_root(fun, jac, np.full(5, p.p_0), np.full(5, p.p_set), np.full(5, 1e-3),
                      p.solver.removeprefix("newton_"), maxfev=p.max_steps)
     x = sol.x[None, :]
-    ok = sol.success and bool(np.all(np.abs(sol.f) <= p.ftol)) and bool(np.all(x >= p.p_vap))
+    # same acceptance as the other solvers: every flow balance, not MINPACK's own flag
+    ok = bool(np.all(np.abs(sol.f) <= p.ftol)) and bool(np.all(x >= p.p_vap))
     xs = sol.xs
     ys = a.model(xs, np.zeros(len(xs), dtype=int))[1] if len(xs) else np.zeros((0, 9))
-    extra = "" if ok else f"scipy: {sol.message}"
+    extra = "" if ok and sol.success else f"scipy: {' '.join(sol.message.split())}"
     return _results([p], a, ["converged" if ok else "failed_root"], x,
                     np.array([sol.iterations]), np.array([sol.nfev]), np.array([sol.njev]),
                     [(np.arange(len(xs), dtype=float), xs, ys)], "iteration", [extra])[0]

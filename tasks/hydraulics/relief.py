@@ -163,24 +163,32 @@ def stability_ratio(p: ReliefParams) -> float:
     return float(p.dt * a.lipschitz()[0] / p.C_C1)
 
 
-def reference_brentq(p: ReliefParams, xtol: float = 1e-6) -> float:
-    """Independent stationary p_C1 (Pa): brentq on the reduced scalar equation of eq. 5.
+def brentq_solve(p: ReliefParams, xtol: float = 1e-6) -> tuple[float, int]:
+    """Independent stationary p_C1 (Pa) and residual evaluations: brentq on eq. 5 reduced.
 
     r(p) = Q_st(p) - Q_u - Q_vlp(p) is strictly decreasing; if r(p_vap) < 0 the node
     cavitates and the answer is p_vap.
     """
     a = _Arrays([p])
+    count = [0]
 
     def r(x: float) -> float:
+        count[0] += 1
         q_st, _, q_v, _, _ = a.flows(np.array([x]))
         return float(q_st[0] - p.Q_u - q_v[0])
 
     if r(p.p_vap) <= 0.0:
-        return p.p_vap
+        return p.p_vap, count[0]
     hi = max(p.p_S, p.p_set) * 2.0
     while r(hi) > 0.0:
         hi *= 2.0
-    return float(brentq(r, p.p_vap, hi, xtol=xtol, rtol=4 * np.finfo(float).eps, maxiter=500))
+    root = brentq(r, p.p_vap, hi, xtol=xtol, rtol=4 * np.finfo(float).eps, maxiter=500)
+    return float(root), count[0]
+
+
+def reference_brentq(p: ReliefParams, xtol: float = 1e-6) -> float:
+    """Stationary p_C1 (Pa) from :func:`brentq_solve` (the independent reference)."""
+    return brentq_solve(p, xtol)[0]
 
 
 # ----------------------------------------------------------------------------- results
@@ -282,13 +290,14 @@ def _solve_newton(p: ReliefParams) -> CaseResult:
         extra = f"unconstrained root {p_C1:.6g} Pa < p_vap, clamped"
         p_C1 = p.p_vap
     imb = float(fun(np.array([p_C1]))[0])
-    good = sol.success and (abs(imb) <= p.ftol or (p_C1 <= p.p_vap and imb < 0))
+    # same acceptance as the other solvers: the flow balance, not MINPACK's own flag
+    good = abs(imb) <= p.ftol or (p_C1 <= p.p_vap and imb < 0)
     xs = sol.xs[:, 0]
     ys = np.stack(a.flows(xs, np.zeros(xs.size, dtype=int))[::2][:2], axis=1) if xs.size \
         else np.zeros((0, 2))
     t = np.arange(xs.size, dtype=float)
-    if not good:
-        extra = (extra + "; " if extra else "") + f"scipy: {sol.message}"
+    if not good or not sol.success:
+        extra = (extra + "; " if extra else "") + f"scipy: {' '.join(sol.message.split())}"
     return _case_results([p], a, ["converged" if good else "failed_root"], np.array([p_C1]),
                          np.array([sol.iterations]), np.array([sol.nfev]),
                          [(t, xs[:, None], ys)], "iteration", [extra])[0]

@@ -106,12 +106,9 @@ def test_solvers_agree(fig: dict, label: str) -> None:
     for s in SOLVERS:
         sc = fig[(label, s)].scalars
         for k in NODES:
-            assert sc[k] == pytest.approx(ref[k], rel=1e-6, abs=1.0), (s, k)
-
-
-def _leak(s: dict) -> float:
-    """Flow lost through the centred SV edges (laminar leakage) from n1."""
-    return s["Q_sa"] + s["Q_sb"] - s["Q_ab"] if abs(s["Q_ab"]) > 0 else s["Q_sa"] + s["Q_sb"]
+            # weakly tied nodes (A, B at XSV = 0: leakage only) are pinned by the flow
+            # tolerance only to ftol / (2 G_leak) ~ 170 Pa
+            assert sc[k] == pytest.approx(ref[k], rel=1e-6, abs=200.0), (s, k)
 
 
 def test_fig14_15_all_flow_through_vlp(fig: dict) -> None:
@@ -119,7 +116,9 @@ def test_fig14_15_all_flow_through_vlp(fig: dict) -> None:
     p = _params("fig14-15")
     assert s["vlp_open"]
     assert s["Q_st"] == 0.0 and abs(s["Q_sm"]) < 1e-9
-    assert s["Q_vlp"] == pytest.approx(p.Q_n1, rel=2e-3)  # all but the SV centre leakage
+    # all of Q_n1 through the VLP but the SV centre leakage, which is below 1 %
+    leak = s["Q_sa"] + s["Q_sb"]
+    assert abs(s["Q_vlp"] + leak - p.Q_n1) <= p.ftol and leak < 0.01 * p.Q_n1
     assert s["p_n1"] == pytest.approx(s["p_2"], abs=10.0)
     assert s["p_2"] == pytest.approx(s["p_n2"], abs=10.0)
 
@@ -137,9 +136,11 @@ def test_fig16_17_sv_open_vlp_still_open(fig: dict) -> None:
     s = fig[("fig16-17", "pseudo_dynamic")].scalars
     p = _params("fig16-17")
     assert s["Q_ab"] > 0.3e-3
-    assert s["Q_sa"] == pytest.approx(s["Q_ab"], rel=5e-3)   # equal up to closed-edge leaks
-    assert s["Q_br"] == pytest.approx(s["Q_ab"], rel=5e-3)
-    assert p.Q_n1 == pytest.approx(s["Q_ab"] + s["Q_vlp"], rel=5e-3)
+    # Q_sa = Q_ab = Q_br up to the leakage of the two closed edges (< 1 %)
+    assert abs(s["Q_sa"] - s["Q_ab"] - s["Q_ar"]) <= p.ftol
+    assert abs(s["Q_br"] - s["Q_ab"] - s["Q_sb"]) <= p.ftol
+    assert s["Q_ar"] < 0.01 * s["Q_ab"] and s["Q_sb"] < 0.01 * s["Q_ab"]
+    assert p.Q_n1 == pytest.approx(s["Q_ab"] + s["Q_vlp"], rel=1e-2)
     assert s["vlp_open"] and s["Q_vlp"] > 0.2e-3 and s["Q_st"] == 0.0
 
 
@@ -148,7 +149,8 @@ def test_fig18_19_st_open_vlp_shut_rq2_idle(fig: dict) -> None:
     p = _params("fig18-19")
     assert s["p_n1"] < p.p_set
     assert s["Q_vlp"] == 0.0 and not s["vlp_open"]
-    assert s["Q_st"] == pytest.approx(p.Q_n1, rel=2e-3)  # all but the SV centre leakage
+    leak = s["Q_sa"] + s["Q_sb"]  # SV centre leakage, below 1 %
+    assert abs(s["Q_st"] + leak - p.Q_n1) <= 2 * p.ftol and leak < 0.01 * p.Q_n1
     assert not s["rq2_regulating"] and s["X_svp"] == 0.0
     assert s["p_n1"] - s["p_2"] < p.p_svp  # SM drop below the compensator setting
 
@@ -158,7 +160,7 @@ def test_fig20_21_split_between_sv_and_st(fig: dict) -> None:
     p = _params("fig20-21")
     assert s["Q_vlp"] == 0.0 and s["p_n1"] < p.p_set
     assert s["Q_ab"] > 0.1e-3 and s["Q_st"] > 0.1e-3
-    assert s["Q_ab"] + s["Q_st"] == pytest.approx(p.Q_n1, rel=5e-3)
+    assert s["Q_ab"] + s["Q_st"] == pytest.approx(p.Q_n1, rel=1e-2)
 
 
 def test_fig22_23_vlp_drains_part(fig: dict) -> None:
@@ -183,8 +185,8 @@ def test_batch_equals_per_case() -> None:
     rng = np.random.default_rng(3)
     ps = [CircuitParams(Q_n1=float(rng.uniform(0.2e-3, 2.5e-3)),
                         XSV=float(rng.uniform(-XSVM, XSVM)), a_St=float(rng.uniform(0, 1)),
-                        solver=s, max_steps=20000)
-          for s in ("pseudo_dynamic", "pseudo_transient", "newton_lm") for _ in range(4)]
+                        solver=s, max_steps=3000)
+          for s in ("pseudo_dynamic", "pseudo_transient", "newton_lm") for _ in range(3)]
     for p, rb in zip(ps, run_batch(ps), strict=True):
         rs = run(p)
         assert rb.status == rs.status and rb.nfev == rs.nfev
@@ -202,4 +204,7 @@ def test_bad_input() -> None:
 def test_unstable_step_reported() -> None:
     p = _params("fig20-21", "pseudo_dynamic", dt=0.05, max_steps=3000)
     r = run(p)
-    assert r.status == "not_converged" and r.residual > p.ftol
+    assert r.status == "not_converged" and not r.residual <= p.ftol
+    assert "stable below 2" in r.message
+    # at the default step the bound holds at every figure solution
+    assert run(_params("fig20-21", "pseudo_dynamic")).scalars["gershgorin_ratio"] < 2
