@@ -119,8 +119,9 @@ def run_speed(p: CamFollowerParams, speed_rpm: float, active_only: bool = False)
 
 def last_rev(sim: Simulation, speed_rpm: float) -> np.ndarray:
     """Mask of the samples in the last revolution."""
-    T = 60.0 / speed_rpm
-    return sim.t >= sim.t[-1] - T + 0.5 / 1e9 if sim.t.size else np.zeros(0, bool)
+    if not sim.t.size:
+        return np.zeros(0, bool)
+    return sim.t > sim.t[-1] - 60.0 / speed_rpm
 
 
 def contact_margin(sim: Simulation, speed_rpm: float, k_c: float) -> float:

@@ -271,7 +271,7 @@ def identify(ms: Measurements, st: Settings) -> Report:
         rep.nfev = len(hist_d) - 1          # model runs of step 8 (residuals + Jacobians)
         rep.optimizer_status, rep.optimizer_message = sol.status, sol.message
         _identifiability(rep, sol.jac, sol.fun, names, st)
-        rep.a_final = _simulate(rep.final, ms, rec, st)[0]
+        rep.a_final = (sol.fun * math.sqrt(rec.accel.size) + rec.accel)[:n0]  # no re-run
     rep.history_delta, rep.history_params = hist_d, hist_p
     av, nv, _ = _simulate(rep.final, ms, ms.validation, st)
     rep.delta_validation = math.sqrt(dmp.calibration_error(ms.validation.accel[:nv], av))
