@@ -10,7 +10,7 @@
 #  * "optimum, reach weight 20": the same with w1 = 20. The paper does not publish its
 #    weights; 20 is the first of w1 = 1, 5, 10, 20 whose optimum reaches the human reach,
 #    and then every direction of the paper holds (L1 longer, areas smaller, mass halved,
-#    HIC down ~72x, reach up 23.5 %, t_path down).
+#    HIC down ~72x, reach up 23 %, t_path down).
 # Tolerances state the agreement we actually get; the notes say why it is not closer.
 defaults:
   - /task@params: robot_design
@@ -66,7 +66,7 @@ paper:
   - {case: "optimum, equal weights", column: t_path, paper: 0.40, unit: s, rtol: 1.0,
      source: "Table II", note: "fails: ours 1.16 s, the small arm needs larger joint travel"}
   - {case: "optimum, reach weight 20", column: reach, paper: 0.7392, unit: m, rtol: 0.01,
-     source: "Table II", note: "reach up 23.5 % (paper 23.4 %)"}
+     source: "Table II", note: "reach up 23.3 % (paper 23.4 %)"}
   - {case: "optimum, reach weight 20", column: mass, paper: 5.48, unit: kg, rtol: 0.05,
      source: "Table II", note: "ours 5.61 kg, ratio 0.47 (paper 0.46)"}
   - {case: "optimum, reach weight 20", column: hic, paper: 12.67, unit: "1", atol: 100.0,
@@ -74,12 +74,12 @@ paper:
   - {case: "optimum, reach weight 20", column: t_path, paper: 0.40, unit: s, rtol: 1.0,
      source: "Table II", note: "ours 0.78 s (ratio 0.86, paper 0.44)"}
   - {case: "optimum, reach weight 20", column: L1, paper: 0.500, unit: m, rtol: 0.45,
-     source: "Table I", note: "first link longer than the start, 297 mm"}
+     source: "Table I", note: "first link longer than the start, 296 mm"}
   - {case: "optimum, reach weight 20", column: L2, paper: 0.100, unit: m, rtol: 0.01,
      source: "Table I", note: "on the lower bound, as the paper's"}
   - {case: "optimum, reach weight 20", column: L3, paper: 0.220, unit: m, rtol: 0.5,
      source: "Table I", note: "fails: ours 404 mm; the paper shortens link 3, we link 1"}
   - {case: "optimum, reach weight 20", column: L4, paper: 0.227, unit: m, rtol: 0.05,
-     source: "Table I", note: "ours 235 mm"}
+     source: "Table I", note: "ours 234 mm"}
   - {case: "optimum, reach weight 20", column: dS_x, paper: 0.093e-3, unit: m, rtol: 1.0,
      source: "Table II", note: "fails: ours 1.5 mm, thin links (0.9-6 cm^2) bend"}

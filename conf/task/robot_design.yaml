@@ -40,6 +40,8 @@
 #  * R_human = 0.74 m (adult shoulder-to-grip reach; also the reach of the paper's optimum),
 #    M_desired = 5.5 kg (about half the start, as the paper's optimum), dS_design = 0.5 mm,
 #    HIC_design = 100 (the safety limit), t_straight = 1.3e-2 s (paper sec. 4).
+#  * eps_abs = 3e-3 smooths |1 - r| in f1, f2: with 1e-3 the w1 = 20 problem was so stiff at
+#    R = R_human that SLSQP's path (and its end) changed with the BLAS thread count.
 #  * Bounds: L in [100, 500] mm and A >= 0.14 cm^2 are the values at which the paper's
 #    optimum sits (L1 = 500, L2 = 100 mm, A3 = 0.14 cm^2); A <= 60 cm^2 (chosen).
 
@@ -76,7 +78,7 @@ kcov_model: bending         # eq. 22 reading: bending (beam springs) | axial
 HIC_max: 100.0              # 1, sec. 3.5
 v_max: 2.0                  # m/s, sec. 3.5
 kappa_floor: 1.0e-9         # 1, eq. 10 floor on det(C)/(tr C/3)^3
-eps_abs: 1.0e-3             # 1, smoothing of |.| in f1, f2
+eps_abs: 3.0e-3             # 1, smoothing of |.| in f1, f2 (see header)
 scalarization: weighted_sum # weighted_sum | min_max
 weights: [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]   # 1, w1..w7 (paper does not publish them)
 solver: SLSQP               # SLSQP | trust-constr (scipy)

@@ -107,7 +107,7 @@ class RobotParams(Params):
                      "(sec. 3.5)", gt=0.0, le=100.0)
     kappa_floor: float = P(1e-9, "1", "floor of the normalised det of K^-1 (eq. 10)",
                            gt=0.0, le=1.0)
-    eps_abs: float = P(1e-3, "1", "smoothing of |.| in f1, f2", gt=0.0, le=0.1)
+    eps_abs: float = P(3e-3, "1", "smoothing of |.| in f1, f2", gt=0.0, le=0.1)
     # scalarised problem
     scalarization: Literal["weighted_sum", "min_max"] = P(
         "weighted_sum", "", "sum of w_i f_i/f_i(start), or max of w_i f_i/f_i(start)")

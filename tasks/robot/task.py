@@ -107,7 +107,7 @@ def _scalarized(p: RobotParams, res_init: Evaluation) -> tuple[CaseResult, np.nd
     _add_design(res, x0, res_init, "_init")
     res.add("scalarised_opt", float(sol.F_history[-1]), "1")
     res.add("kkt_residual", float(sol.kkt_residual), "1")
-    res.add("restarts", int(sol.restarts), "1")
+    res.add("solver_restarts", int(sol.restarts), "1")
     res.add("max_violation", float(sol.max_violation), "1")
     res.add("n_active", int(sum(v > 0 for v in sol.multipliers.values())), "1")
     res.add("hic_active", bool(sol.multipliers.get("c0", 0.0) > 0.0), "")

@@ -47,3 +47,9 @@ def test_paper_rows_name_outputs_of_their_mode() -> None:
                 assert row["column"] in res.scalars
                 assert res.units[row["column"]] == row["unit"]
                 assert np.isfinite(res.scalars[row["column"]])
+
+
+def test_output_names_do_not_clash_with_params() -> None:
+    """The store puts params and outputs in one row: names must differ."""
+    res = TASK.run(RobotParams(mode="pareto", pop_size=4, n_gen=1, max_iter=3))
+    assert not set(res.scalars) & set(RobotParams.model_fields)

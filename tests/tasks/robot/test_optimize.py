@@ -127,7 +127,7 @@ def test_expected_failures_are_results() -> None:
 
 
 def test_run_is_deterministic() -> None:
-    p = RobotParams(mode="scalarized", scalarization="min_max")
+    p = RobotParams(mode="scalarized", scalarization="min_max", max_iter=40)
     a, b = TASK.run(p), TASK.run(p)
     assert a.scalars == b.scalars
 
