@@ -77,7 +77,7 @@ class OrbitParams(Params):
                          "axis, in degrees", ge=-80.0, le=80.0)
     start_point_m: tuple[float, float, float] = P(
         (0.0, -100.0, 0.0), "m", "fixed start position (x, y, z), zero relative velocity "
-        "(chosen: 100 m behind the reference, a CW equilibrium)")
+        "(chosen: 100 m behind the reference, a CW equilibrium); each in [-1e4, 1e4] m")
     rho1_m: float = P(100.0, "m", "radial amplitude of the target relative orbit", ge=0.0,
                       le=1.0e4)
     incl1_deg: float = P(30.0, "deg", "tilt of the target orbit plane, in degrees (fig. 6: "
@@ -142,6 +142,9 @@ class OrbitParams(Params):
         if self.model == "cw" and self.ref_e != 0.0:
             raise ValueError(f"model='cw' needs ref_e = 0 (circular reference, eq. 5), got "
                              f"ref_e={self.ref_e}; use model='ltv'")
+        if max(abs(c) for c in self.start_point_m) > 1.0e4:
+            raise ValueError(f"start_point_m={self.start_point_m} m: each coordinate must lie "
+                             "in [-1e4, 1e4] m (linearised relative dynamics)")
         if self.ref_a_m * (1.0 - self.ref_e) < 6.5e6:
             raise ValueError(f"ref_a_m={self.ref_a_m} and ref_e={self.ref_e} put the pericentre "
                              "below 6500 km")

@@ -42,6 +42,8 @@ def test_bad_input_is_rejected_with_field_names() -> None:
         OrbitParams.from_mapping({"barrier_b": 0.2})  # eq. 33: 0.25 < b < 1
     with pytest.raises(ParamError, match="ref_e"):
         OrbitParams.from_mapping({"model": "cw", "ref_e": 0.1})
+    with pytest.raises(ParamError, match="start_point_m"):
+        OrbitParams.from_mapping({"start_point_m": [0.0, 2e4, 0.0]})
     with pytest.raises(ParamError, match="thrust_max_N"):
         OrbitParams.from_mapping({"thrust_max_N": -1.0})
 
