@@ -29,6 +29,7 @@ bound_factor: 5.0            # 1, tuning bounds [x0/f, x0*f]
 sample_rate: 10000.0         # Hz, accelerometer sampling
 rtol: 1.0e-6                 # 1, solve_ivp rtol of the procedure's model runs
 testbed_rtol: 1.0e-8         # 1, solve_ivp rtol of the virtual test-bed ('real' system)
-max_nfev: 60                 # 1, least-squares evaluations at most
+max_nfev: 60                 # 1, least-squares evaluations at most (per start)
+restarts: 2                  # 1, extra least-squares starts if Delta stays above epsilon
 cond_max: 1.0e+4             # 1, identifiability: Jacobian condition number limit
 rel_change_max: 0.05         # 1, identifiability: a 5 % change must raise Delta_rms by >= 10 %

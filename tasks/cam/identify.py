@@ -48,7 +48,10 @@ class CamIdentifyParams(Params):
                     ge=1e-11, le=1e-4)
     testbed_rtol: float = P(1e-8, "1", "solve_ivp relative tolerance of the virtual "
                             "test-bed (the 'real' system)", ge=1e-11, le=1e-4)
-    max_nfev: int = P(60, "1", "least-squares residual evaluations at most", ge=1, le=1000)
+    max_nfev: int = P(60, "1", "least-squares residual evaluations at most (per start)",
+                      ge=1, le=1000)
+    restarts: int = P(2, "1", "extra least-squares starts when Delta stays above epsilon "
+                      "(local minima of the ringing misfit)", ge=0, le=20)
     cond_max: float = P(1e4, "1", "identifiable only if cond(J) <= cond_max", gt=1.0,
                         le=1e16)
     rel_change_max: float = P(0.05, "1", "identifiable only if, for each tuned parameter, "
@@ -72,6 +75,7 @@ def run(p: CamIdentifyParams, ctx: RunContext = RunContext()) -> CaseResult:
                   k_c_literature=p.k_c_start,
                   film_thickness=p.film_thickness, oil_pressure_MPa=p.oil_pressure_MPa,
                   bound_factor=p.bound_factor, rtol=p.rtol, max_nfev=p.max_nfev,
+                  restarts=p.restarts,
                   cond_max=p.cond_max, rel_change_max=p.rel_change_max)
     try:
         rep = identify(ms, st)          # sees the measurements only
@@ -141,5 +145,5 @@ _EST_UNITS = {"c_T_logdec": "N*m*s/rad", "c_T_half_power": "N*m*s/rad",
               "oil_viscosity": "Pa*s", "c_c_eq2": "N*s/m", "c_c_eq3": "N*s/m",
               "k_c_frequency_match": "N/m", "frequency_match_runs": "1"}
 
-TASK = TaskSpec(name="cam_identify", version="2", params=CamIdentifyParams, run=run,
+TASK = TaskSpec(name="cam_identify", version="3", params=CamIdentifyParams, run=run,
                 doc="8-step lumped-parameter identification on virtual experiments")

@@ -50,6 +50,8 @@ class Settings:
     max_nfev: int = 60
     xtol: float = 1e-6             # least_squares step tolerance (log-parameters)
     fd_step: float = 1e-3          # forward-difference step of the Jacobian (log-parameters)
+    restarts: int = 2              # extra least-squares starts if Delta stays above epsilon
+    restart_step: float = 0.25     # their offset in log-parameters (about +-28 %)
     ftol: float = 1e-6             # least_squares relative cost-reduction tolerance
     cond_max: float = 1e4          # identifiable if cond(J) <= cond_max ...
     rel_change_max: float = 0.05   # ... and a 5 % change of each raises Delta_rms by >= 10 %
@@ -261,9 +263,25 @@ def identify(ms: Measurements, st: Settings) -> Report:
                  t=rec.t[:n0], a_measured=rec.accel[:n0], a_initial=a0, a_final=a0)
     if not rep.accepted and names:
         lb = np.full(len(names), -math.log(st.bound_factor))
-        sol = least_squares(residual, np.zeros(len(names)), jac=jacobian, bounds=(lb, -lb),
-                            x_scale=1.0, xtol=st.xtol, ftol=st.ftol, gtol=1e-10,
-                            max_nfev=st.max_nfev)
+
+        def solve(theta0: np.ndarray):
+            return least_squares(residual, theta0, jac=jacobian, bounds=(lb, -lb),
+                                 x_scale=1.0, xtol=st.xtol, ftol=st.ftol, gtol=1e-10,
+                                 max_nfev=st.max_nfev)
+
+        sol = solve(np.zeros(len(names)))
+        # Delta still above epsilon: the fit may sit in a local minimum (the misfit of a
+        # ringing signal is not convex); restart from the optimum with each parameter but
+        # k_c moved by +-restart_step (k_c is pinned by the frequency match)
+        starts = [(j, s) for j, k in enumerate(names) if k != "k_c"
+                  for s in (st.restart_step, -st.restart_step)][: st.restarts]
+        for j, s in starts:
+            if math.sqrt(2.0 * sol.cost) <= eps:
+                break
+            th = np.clip(sol.x + s * np.eye(len(names))[j], lb, -lb)
+            alt = solve(th)
+            if alt.cost < sol.cost:
+                sol = alt
         rep.tuned = True
         rep.final = values_of(sol.x)
         rep.delta_final = float(math.sqrt(2.0 * sol.cost))
