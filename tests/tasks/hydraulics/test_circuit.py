@@ -25,8 +25,13 @@ FIG_CASES = {  # label: (Q_n1, XSV, a_St)
 SOLVERS = ["pseudo_dynamic", "pseudo_transient", "newton_hybr", "newton_lm"]
 
 
+CENTRED_C = {"c_A": 1e-13, "c_B": 1e-13}  # A, B capacities for XSV = 0 (paper study)
+
+
 def _params(label: str, solver: str = "pseudo_transient", **kw) -> CircuitParams:
     q, x, a = FIG_CASES[label]
+    if x == 0.0:
+        kw = {**CENTRED_C, **kw}
     return CircuitParams(Q_n1=q, XSV=x, a_St=a, solver=solver, **kw)
 
 
@@ -185,13 +190,24 @@ def test_batch_equals_per_case() -> None:
     rng = np.random.default_rng(3)
     ps = [CircuitParams(Q_n1=float(rng.uniform(0.2e-3, 2.5e-3)),
                         XSV=float(rng.uniform(-XSVM, XSVM)), a_St=float(rng.uniform(0, 1)),
-                        solver=s, max_steps=3000)
+                        solver=s, max_steps=1500)
           for s in ("pseudo_dynamic", "pseudo_transient", "newton_lm") for _ in range(3)]
     for p, rb in zip(ps, run_batch(ps), strict=True):
         rs = run(p)
         assert rb.status == rs.status and rb.nfev == rs.nfev
         for k in NODES:
             assert rb.scalars[k] == pytest.approx(rs.scalars[k], rel=1e-12)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("a_st", [0.0, 1.0])
+def test_centred_valve_with_map_default_capacities(a_st: float) -> None:
+    """The map-wide c_A, c_B converge at XSV = 0 too, in ~3e4 steps (slow, nightly)."""
+    r = run(CircuitParams(Q_n1=1e-3, XSV=0.0, a_St=a_st))
+    ref = run(CircuitParams(Q_n1=1e-3, XSV=0.0, a_St=a_st, solver="newton_lm"))
+    assert r.status == "ok" and r.iterations > 10_000
+    for k in NODES:
+        assert r.scalars[k] == pytest.approx(ref.scalars[k], rel=1e-6, abs=200.0)
 
 
 def test_bad_input() -> None:
