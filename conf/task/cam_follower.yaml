@@ -16,7 +16,9 @@
 # - Spring preload: calibrated to the paper's statement that contact is continuous from
 #   ~100 to ~200 rpm and jumps above ~200 rpm. With F0 = 22 N the computed first
 #   contact-loss speed (scan + brentq on speed, find_onset) is 203.9 rpm; F0 = 20 N gives
-#   loss below 200 rpm, F0 = 30 N pushes it to ~245 rpm.
+#   196.7 rpm, F0 = 30 N gives 229.4 rpm (same search). Below ~200 rpm the ringing of the
+#   contact mode after the flank/nose curvature jump, not the mean inertia force, sets the
+#   minimum contact force.
 speed_rpm: 176.0            # rpm, camshaft speed; paper sec. 6.2 (176 rpm, 0.34 s/rev)
 m_f: 0.325                  # kg, follower mass, Table II
 m_r: 0.040                  # kg, roller mass, Table II
