@@ -16,9 +16,9 @@
 # - Spring preload: calibrated to the paper's statement that contact is continuous from
 #   ~100 to ~200 rpm and jumps above ~200 rpm. With F0 = 22 N the computed first
 #   contact-loss speed (scan + brentq on speed, find_onset) is 203.9 rpm; F0 = 20 N gives
-#   196.7 rpm, F0 = 30 N gives 229.4 rpm (same search). Below ~200 rpm the ringing of the
-#   contact mode after the flank/nose curvature jump, not the mean inertia force, sets the
-#   minimum contact force.
+#   196.7 rpm, F0 = 30 N gives 229.4 rpm (same search). A rigid follower would need only
+#   ~8.5 N at 200 rpm (m w^2 |s''|min - k_s s - m g); the ringing of the contact mode after
+#   the flank/nose curvature jump more than doubles the required preload.
 speed_rpm: 176.0            # rpm, camshaft speed; paper sec. 6.2 (176 rpm, 0.34 s/rev)
 m_f: 0.325                  # kg, follower mass, Table II
 m_r: 0.040                  # kg, roller mass, Table II
