@@ -42,7 +42,7 @@ Phi_vlp: 0.01        # m, VLP orifice diameter (chosen)
 rho: 850.0           # kg/m^3, oil density (chosen: mineral oil)
 solver: pseudo_dynamic   # pseudo_dynamic | pseudo_transient | newton_hybr | newton_lm
 C_C1: 1.0e-12        # m^3/Pa, fictitious capacity C of eq. 6 (chosen, see above)
-dt: 1.0e-3           # s, explicit pseudo-time step (stable below 2.73 ms)
+dt: 1.0e-3           # s, explicit pseudo-time step (stable below 2.73 ms); first SER step
 dt_max: 1.0e+3        # s, largest SER step (pseudo_transient)
 p_C1_0: 1.0e+5        # Pa, initial p_C1 = p_R (paper sec. 4)
 ftol: 1.0e-11        # m^3/s, convergence tolerance on the flow balance of node C1

@@ -71,8 +71,8 @@ class ReliefParams(Params):
                        "pseudo-transient, or scipy.optimize.root hybr/lm")
     C_C1: float = P(1.0e-12, "m^3/Pa", "fictitious capacity C of eq. 6 (chosen: V/beta = "
                     "1.5 l / 1.5 GPa); explicit step stable iff dt L / C < 2", gt=0, le=1e-6)
-    dt: float = P(1.0e-3, "s", "pseudo-time step of the explicit method (chosen: dt L/C ~ 0.74,"
-                  " monotone)", gt=0, le=10)
+    dt: float = P(1.0e-3, "s", "pseudo-time step of the explicit method (chosen: dt L/C ~ 0.73,"
+                  " monotone); also the first SER step of pseudo_transient", gt=0, le=10)
     dt_max: float = P(1.0e3, "s", "largest SER pseudo-time step (pseudo_transient)", gt=0,
                       le=1e12)
     p_C1_0: float = P(1.0e5, "Pa", "initial p_C1 (paper: the return pressure)", ge=0, le=1e8)
@@ -328,6 +328,6 @@ def run_batch(ps: Sequence[ReliefParams], ctx: RunContext = RunContext()) -> lis
     return out  # type: ignore[return-value]
 
 
-TASK = TaskSpec(name="hydraulic_relief", version="1", params=ReliefParams, run=run,
+TASK = TaskSpec(name="hydraulic_relief", version="2", params=ReliefParams, run=run,
                 run_batch=run_batch,
                 doc="Simplified hydraulic system (seed paper sec. 4): St orifice, VLP, user")
