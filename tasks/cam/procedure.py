@@ -26,7 +26,7 @@ from scipy.stats import linregress
 from tasks.cam import damping as dmp
 from tasks.cam.measurements import Measurements, Record
 from tasks.cam.profiles import CircularArcCam
-from tasks.cam.testbed import simulate_record
+from tasks.cam.record_model import simulate_record
 
 # order in which non-measurable (then measured) parameters are freed for tuning
 TUNABLE = ("k_c", "c_c", "mu_guide", "c_rfs", "k_s", "k_T")

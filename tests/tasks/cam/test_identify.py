@@ -38,6 +38,7 @@ def bench():
 def test_procedure_cannot_read_the_truth():
     src = inspect.getsource(procedure)
     assert "hidden_truth" not in src and "Truth" not in src and ".values[" not in src
+    assert "testbed" not in src          # not even imported: no path to the hidden values
     sig = inspect.signature(identify)
     assert list(sig.parameters) == ["ms", "st"]
     for f in fields(Measurements):
