@@ -110,3 +110,12 @@ def test_noise_is_seeded_and_deterministic(bench):
                   validation_speed_rpm=150.0, sample_rate=10000.0, rtol=1e-8)
     assert np.array_equal(ms.test.accel, ms2.test.accel)
     assert hidden_truth(3, 0.2) == truth and hidden_truth(4, 0.2) != truth
+
+
+def test_bad_input_named():
+    from tasks.params import ParamError
+
+    with pytest.raises(ParamError, match="noise_level"):
+        CamIdentifyParams.from_mapping({"noise_level": -0.1})
+    with pytest.raises(ParamError, match="n_tuned"):
+        CamIdentifyParams.from_mapping({"n_tuned": 9})
