@@ -34,7 +34,7 @@ from typing import Literal, Protocol
 
 import numpy as np
 from scipy.optimize import NonlinearConstraint, minimize
-from scipy.sparse import csr_matrix
+from scipy.sparse import csr_matrix, diags
 
 Engine = Literal["slsqp", "trust-constr"]
 
@@ -95,6 +95,7 @@ class BarrierOptions:
     sub_tol_mu: float = 0.0  # intermediate subproblems: tol = max(sub_tol, sub_tol_mu * mu)
     eq_tol: float = 1e-8
     log_switch_tol: float = 1e-6
+    sparse: bool = True  # trust-constr: pass sparse Jacobian/Hessian (the NLP is block-sparse)
     time_limit: float = 600.0
 
 
@@ -149,9 +150,23 @@ def _subproblem(prob: BarrierProblem, z: np.ndarray, mu: float, kind: str,
         return res.x, int(res.nit), bool(res.success), str(res.message)
     n = prob.n
     zero_h = csr_matrix((n, n))
-    con = NonlinearConstraint(prob.eq, 0.0, 0.0, jac=prob.eq_jac,
-                              hess=lambda x, v: zero_h)
-    res = minimize(fun, z, jac=True, hess=hess, method="trust-constr", constraints=[con],
+    eq_jac = prob.eq_jac
+    hess_fn = hess
+    if opt.sparse:
+        def eq_jac(x: np.ndarray) -> csr_matrix:
+            return csr_matrix(prob.eq_jac(x))
+
+        def hess_fn(x: np.ndarray) -> csr_matrix:
+            H = diags(prob.cost_hess_diag())
+            if kind == "none":
+                return csr_matrix(H)
+            c = prob.ineq(x)
+            _, p1, p2 = phi(c)
+            Jc = csr_matrix(prob.ineq_jac(x))
+            Hc = diags(np.diag(prob.ineq_hess(x, p1)))
+            return csr_matrix(H + mu * ((Jc.T @ diags(p2) @ Jc) + Hc))
+    con = NonlinearConstraint(prob.eq, 0.0, 0.0, jac=eq_jac, hess=lambda x, v: zero_h)
+    res = minimize(fun, z, jac=True, hess=hess_fn, method="trust-constr", constraints=[con],
                    options={"maxiter": opt.sub_maxiter, "gtol": tol,
                             "xtol": 1e-14, "verbose": 0})
     ok = res.status in (1, 2)
