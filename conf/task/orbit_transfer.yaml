@@ -65,5 +65,6 @@ sqp_maxiter: 400             # 1, maximum SQP iterations per subproblem
 sqp_tol: 1.0e-12             # 1, SLSQP ftol / trust-constr gtol
 sqp_tol_mu: 0.01             # 1, intermediate subproblem tolerance max(sqp_tol, sqp_tol_mu mu) (chosen)
 defect_tol: 1.0e-8           # 1, defects below this fraction of the state scale (issue 4)
+time_limit_s: 600.0          # s, wall-time safeguard of the barrier loop (-> not_converged)
 initial_guess: blend         # "", blend | drift | unconstrained
 nonlinear_check: true        # "", replay the control through eq. 4

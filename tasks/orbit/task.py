@@ -132,6 +132,9 @@ class OrbitParams(Params):
                           "halves SQP iterations, same J to 1e-10)", ge=0.0, le=1.0)
     defect_tol: float = P(1.0e-8, "1", "converged when every continuity/boundary defect is "
                           "below this fraction of the state scale (issue 4)", gt=0.0, le=1e-2)
+    time_limit_s: float = P(600.0, "s", "wall-time safeguard of the barrier loop: beyond it the "
+                            "case ends not_converged (the only non-deterministic exit)",
+                            gt=0.0, le=1e6)
     initial_guess: Literal["blend", "drift", "unconstrained"] = P(
         "blend", "", "element start states: blend of start and target orbits (zero thrust), "
         "coast on the start orbit, or the unconstrained optimum (may violate the limit)")
@@ -307,7 +310,7 @@ def build_problem(p: OrbitParams, ctx: RunContext = RunContext()) -> dict:
     opt = BarrierOptions(mu0=p.barrier_mu0, b=p.barrier_b, mu_final=p.barrier_mu_final,
                          mu_max=p.barrier_mu_max, max_outer=p.max_outer, engine=p.sqp_engine,
                          sub_maxiter=p.sqp_maxiter, sub_tol=p.sqp_tol, sub_tol_mu=p.sqp_tol_mu,
-                         eq_tol=p.defect_tol)
+                         eq_tol=p.defect_tol, time_limit=p.time_limit_s)
     z_blend = _guess("blend", nlp, grid, S, Phi, p)
     return {"S": S, "grid": grid, "nlp": nlp, "opt": opt, "Phi": Phi, "x_final": x_final,
             "z_blend": z_blend, "note": note}
