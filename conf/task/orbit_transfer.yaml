@@ -53,7 +53,7 @@ segment_mode: vectorized     # "", vectorized | threads | processes | sequential
 gradient: exact              # "", exact (RK4 map derivative) | fd (central differences)
 fd_step: 1.0e-6              # 1, relative finite-difference step (gradient = fd)
 nlp_solver: barrier          # "", barrier (paper, eq. 31-33) | ipopt_peer (CasADi + IPOPT, optional casadi)
-sqp_engine: slsqp            # "", scipy SQP engine: slsqp | trust-constr
+sqp_engine: auto             # "", scipy SQP engine: auto (slsqp <= 400 variables, else trust-constr) | slsqp | trust-constr
 barrier_mu0: 0.01            # 1, initial barrier weight (chosen)
 barrier_b: 0.3               # 1, mu_{k+1} = b mu_k (eq. 33, 0.25 < b < 1; chosen)
 barrier_mu_final: 1.0e-7     # 1, last barrier weight (chosen)

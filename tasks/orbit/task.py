@@ -58,6 +58,9 @@ except ImportError:  # pragma: no cover
     threadpool_limits = None
 
 
+AUTO_SLSQP_MAX_VARIABLES = 400  # sqp_engine="auto": dense SLSQP up to this NLP size
+
+
 class OrbitParams(Params):
     """Relative orbit transfer with low thrust (seed paper sections 2-4)."""
 
@@ -105,8 +108,10 @@ class OrbitParams(Params):
     nlp_solver: Literal["barrier", "ipopt_peer"] = P(
         "barrier", "", "NLP solver: the paper's barrier method, or the CasADi+IPOPT peer of "
         "the same transcription (optional package casadi)")
-    sqp_engine: Literal["slsqp", "trust-constr"] = P("slsqp", "", "scipy SQP engine of the "
-                                                     "equality-constrained subproblems")
+    sqp_engine: Literal["auto", "slsqp", "trust-constr"] = P(
+        "auto", "", "scipy SQP engine of the equality-constrained subproblems: SLSQP (dense, "
+        "like the paper's Harwell SQP), trust-constr (exact Hessian, sparse), or auto: SLSQP up "
+        "to 400 NLP variables, trust-constr above (calibrated: 50x faster at 1024 variables)")
     barrier_mu0: float = P(1.0e-2, "1", "initial barrier weight (scaled cost units; chosen)",
                            gt=0.0, le=1e3)
     barrier_b: float = P(0.3, "1", "barrier reduction mu_{k+1} = b mu_k (eq. 33, 0.25 < b < 1)",
@@ -307,8 +312,11 @@ def build_problem(p: OrbitParams, ctx: RunContext = RunContext()) -> dict:
     x_final = Phi[-1] @ S["x1"]
     nlp = ShootingNLP(grid, integ, x_init, x_final, p.thrust_max_N, S["xs"],
                       ineq_scale=p.ineq_scale, state_var_scale=p.state_var_scale)
+    engine = p.sqp_engine
+    if engine == "auto":
+        engine = "slsqp" if nlp.n <= AUTO_SLSQP_MAX_VARIABLES else "trust-constr"
     opt = BarrierOptions(mu0=p.barrier_mu0, b=p.barrier_b, mu_final=p.barrier_mu_final,
-                         mu_max=p.barrier_mu_max, max_outer=p.max_outer, engine=p.sqp_engine,
+                         mu_max=p.barrier_mu_max, max_outer=p.max_outer, engine=engine,
                          sub_maxiter=p.sqp_maxiter, sub_tol=p.sqp_tol, sub_tol_mu=p.sqp_tol_mu,
                          eq_tol=p.defect_tol, time_limit=p.time_limit_s)
     z_blend = _guess("blend", nlp, grid, S, Phi, p)
@@ -395,6 +403,7 @@ def _run(p: OrbitParams, ctx: RunContext) -> CaseResult:
     res.add("delta_v_mps", p.isp_s * G0 * math.log(p.mass0_kg / m_f), "m/s")
     res.add("duration_s", float(S["model"].time(np.array(S["sf"]))), "s")
     res.add("n_nlp_variables", nlp.n, "1")
+    res.add("sqp_engine_used", "ipopt" if p.nlp_solver == "ipopt_peer" else opt.engine, "")
     res.add("n_eq_constraints", nlp.n_eq, "1")
     res.add("n_ineq_constraints", nlp.n_ineq, "1")
     res.add("n_elements_total", grid.K, "1")

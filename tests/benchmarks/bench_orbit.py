@@ -3,9 +3,10 @@
     python tests/benchmarks/bench_orbit.py [--quick]
 
 Prints ``name: ratio`` lines, all relative to a baseline measured in the same process:
-* ``orbit/<case>/N=<n>/wall_ours_over_ipopt``: our barrier method (SLSQP subproblems) wall
-  time over CasADi+IPOPT's solve time on the same transcription (``..._incl_build`` adds
-  CasADi's graph construction); ``J_ours_over_ipopt``: cost ratio (goal: 1 to 1e-3);
+* ``orbit/<case>/N=<n>/wall_ours_over_ipopt``: our barrier method (engine as chosen by
+  sqp_engine="auto") wall time over CasADi+IPOPT's solve time on the same transcription
+  (``..._incl_build`` adds CasADi's graph construction); ``J_ours_over_ipopt``: cost
+  ratio (goal: 1 to 1e-3);
 * ``wall_trustconstr_over_slsqp``: the same barrier method with trust-constr (exact
   Hessian of cost + barrier) as the SQP engine instead of SLSQP;
 * ``segments/K=<k>/<mode>_speedup``: one evaluation of all element maps with exact
@@ -22,7 +23,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
 from tasks.orbit.barrier import _subproblem, barrier_solve  # noqa: E402
-from tasks.orbit.task import OrbitParams, build_problem  # noqa: E402
+from tasks.orbit.task import AUTO_SLSQP_MAX_VARIABLES, OrbitParams, build_problem  # noqa: E402
 from tasks.orbit.transcription import ElementIntegrator  # noqa: E402
 from tasks.result import RunContext  # noqa: E402
 
@@ -82,20 +83,29 @@ def main() -> None:
     for K, reps in ((64, 5), (256, 2)):
         segments(K, reps)
     for name, kw in CASES.items():
-        for N in ((4, 8) if quick else (4, 8, 16)):
+        for N in ((4, 8) if quick else (4, 8, 16, 32)):
             p = OrbitParams(**kw, n_phases=N, n_elements=2, nonlinear_check=False)
-            w, J, st = ours(p)
             tag = f"orbit/{name}/N={N}"
-            print(f"# {tag}: ours {w:.3f} s J={J:.8g} N^2 s ({st})")
+            n_var = N * 2 * (7 + 3 * p.control_nodes)
+            res = {}
+            for eng in ("slsqp", "trust-constr"):
+                if eng == "slsqp" and n_var > 600:
+                    print(f"# {tag}: slsqp skipped ({n_var} variables: minutes per case)")
+                    continue
+                res[eng] = ours(p.model_copy(update={"sqp_engine": eng}))
+                w, J, st = res[eng]
+                print(f"# {tag}: ours[{eng}] {w:.3f} s J={J:.8g} N^2 s ({st})")
+            auto = "slsqp" if n_var <= AUTO_SLSQP_MAX_VARIABLES else "trust-constr"
+            w, J, _ = res[auto]
+            if "slsqp" in res:
+                print(f"{tag}/wall_trustconstr_over_slsqp: "
+                      f"{res['trust-constr'][0] / res['slsqp'][0]:.3g}")
             if have_peer:
                 ws, wb, Jp, sp = peer(p)
                 print(f"# {tag}: ipopt solve {ws:.3f} s + build {wb:.3f} s J={Jp:.8g} ({sp})")
                 print(f"{tag}/wall_ours_over_ipopt: {w / ws:.3g}")
                 print(f"{tag}/wall_ours_over_ipopt_incl_build: {w / (ws + wb):.3g}")
                 print(f"{tag}/J_ours_over_ipopt: {J / Jp:.8f}")
-            wt, Jt, stt = ours(p.model_copy(update={"sqp_engine": "trust-constr"}))
-            print(f"# {tag}: ours with trust-constr {wt:.3f} s J={Jt:.8g} ({stt})")
-            print(f"{tag}/wall_trustconstr_over_slsqp: {wt / w:.3g}")
 
 
 if __name__ == "__main__":
