@@ -28,6 +28,9 @@
 #    Variable scaling: node-wise thrust scale so that the cost Hessian is the identity, state
 #    variables divided by 100 x their scale (state_var_scale): cuts SLSQP iterations ~10x on the
 #    eccentric cases. Intermediate subproblems to max(sqp_tol, 0.01 mu); the last to 1e-12.
+#    SQP engine "auto": SLSQP (dense, the paper's choice of a dense SQP) up to 400 variables,
+#    scipy trust-constr with exact sparse Hessian above (measured: 1024 variables, limit
+#    active: 15 s against > 600 s for SLSQP).
 #  * Consequence for the cases: with 2 mN a 0 -> 45 deg tilt of a 100 m orbit in one period is
 #    infeasible (bang-bang z thrust grows the z amplitude by at most (2/pi) a T / n = 80.6 m <
 #    100 m), so the "limit binds" case of the headline study is 0 -> 35 deg (needs 2.21 mN
