@@ -140,6 +140,17 @@ def _finish(case: Case, res: CaseResult, started: float, wall: float,
     return _row(case, res, started, wall), _units(case, res)
 
 
+def _where(exc: BaseException) -> str:
+    """file:line of the innermost traceback frame in this project (else the innermost)."""
+    frames = traceback.extract_tb(exc.__traceback__)
+    ours = [f for f in frames if Path(f.filename).resolve().is_relative_to(_ROOT)]
+    f = (ours or frames)[-1]
+    return f"{Path(f.filename).resolve().relative_to(_ROOT) if ours else f.filename}:{f.lineno}"
+
+
+_ROOT = Path(__file__).resolve().parent.parent
+
+
 def run_case(case: Case, opts: ExecOptions, ctx: RunContext) -> tuple[dict, dict]:
     """Run one case in the current process; never raises for a failing task."""
     spec = registry.get(case.task)
@@ -149,9 +160,7 @@ def run_case(case: Case, opts: ExecOptions, ctx: RunContext) -> tuple[dict, dict
         if not isinstance(res, CaseResult):
             res = CaseResult.failure(f"task returned {type(res).__name__}, not CaseResult")
     except Exception as exc:
-        tb = traceback.extract_tb(exc.__traceback__)[-1]
-        res = CaseResult.failure(f"{type(exc).__name__}: {exc} "
-                                 f"(at {Path(tb.filename).name}:{tb.lineno})")
+        res = CaseResult.failure(f"{type(exc).__name__}: {exc} (at {_where(exc)})")
     return _finish(case, res, started, time.perf_counter() - t0, opts)
 
 
