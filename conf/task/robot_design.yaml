@@ -82,10 +82,11 @@ eps_abs: 3.0e-3             # 1, smoothing of |.| in f1, f2 (see header)
 scalarization: weighted_sum # weighted_sum | min_max
 weights: [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]   # 1, w1..w7 (paper does not publish them)
 solver: SLSQP               # SLSQP | trust-constr (scipy)
+n_starts: 1                 # 1, solver starts (1 = Table I start only, as the paper)
 restarts: 3                 # 1, warm restarts when the solver stops short of KKT
 max_iter: 300               # 1, SLSQP iterations (paper: < 100)
 ftol: 1.0e-14               # 1, SLSQP tolerance (trust-constr: xtol, gtol = sqrt)
 kkt_tol: 1.0e-3             # 1, relative KKT residual accepted
-seed: 1                     # 1, NSGA-II RNG seed
+seed: 1                     # 1, RNG seed (NSGA-II, extra starts)
 pop_size: 40                # 1, NSGA-II population
 n_gen: 30                   # 1, NSGA-II generations

@@ -119,16 +119,19 @@ def _run_solver(prob: ScalarProblem, z0: np.ndarray, solver: str, max_iter: int,
 def solve_scalarized(model: Model, x0: np.ndarray, lb: np.ndarray, ub: np.ndarray,
                      weights: np.ndarray, kind: str, max_iter: int, ftol: float,
                      solver: str = "SLSQP", restarts: int = 3,
-                     kkt_tol: float = 1e-3) -> ScalarResult:
+                     kkt_tol: float = 1e-3, x_start: np.ndarray | None = None
+                     ) -> ScalarResult:
     """Solve the scalarised problem from x0 (scipy SLSQP or trust-constr), check KKT.
 
-    If the solver stops at a point that is neither KKT (within kkt_tol) nor feasible, it
-    is warm-restarted from there, at most ``restarts`` times, within ``max_iter`` in all.
+    x0 (the paper's start design) fixes the normalisation f_i(x0) and the variable scaling;
+    the solve starts from ``x_start`` (default x0). If the solver stops at a point that is
+    neither KKT (within kkt_tol) nor feasible, it is warm-restarted from there, at most
+    ``restarts`` times, within ``max_iter`` iterations in all.
     """
     f0 = evaluate(x0, model, grad=False).f
     f_scale = np.maximum(np.abs(f0), 1e-6)
     prob = ScalarProblem(model, x0.copy(), f_scale, weights, kind, lb, ub)
-    z0 = np.ones(8)
+    z0 = np.ones(8) if x_start is None else np.asarray(x_start, dtype=float) / x0
     if kind == "min_max":
         z0 = np.r_[z0, float(np.max(prob.fhat(z0)[0]))]
     hist = [z0.copy()]

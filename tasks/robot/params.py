@@ -115,6 +115,9 @@ class RobotParams(Params):
                          "each in [0, 1000], not all 0 (paper: unpublished)")
     solver: Literal["SLSQP", "trust-constr"] = P(
         "SLSQP", "", "scipy gradient-based constrained solver of the scalarised problem")
+    n_starts: int = P(1, "1", "solver starts: 1 = the Table I start only (paper); more add "
+                      "seeded uniform starts within the bounds, best KKT point kept",
+                      ge=1, le=100)
     restarts: int = P(3, "1", "warm restarts of the solver when it stops short of a KKT "
                       "point", ge=0, le=20)
     max_iter: int = P(300, "1", "SLSQP iteration limit (paper: < 100 iterations)",
@@ -124,7 +127,7 @@ class RobotParams(Params):
     kkt_tol: float = P(1e-3, "1", "relative KKT residual accepted at the optimum",
                        gt=0.0, le=1.0)
     # Pareto front
-    seed: int = P(1, "1", "RNG seed of NSGA-II", ge=0, le=2**31 - 1)
+    seed: int = P(1, "1", "RNG seed of NSGA-II and of the extra starts", ge=0, le=2**31 - 1)
     pop_size: int = P(40, "1", "NSGA-II population", ge=4, le=2000)
     n_gen: int = P(30, "1", "NSGA-II generations", ge=1, le=10000)
 

@@ -86,8 +86,21 @@ def _scalarized(p: RobotParams, res_init: Evaluation) -> tuple[CaseResult, np.nd
     m = p.model()
     x0 = p.x_init()
     lb, ub = p.bounds()
-    sol = solve_scalarized(m, x0, lb, ub, np.array(p.weights), p.scalarization, p.max_iter,
-                           p.ftol, p.solver, p.restarts, p.kkt_tol)
+    w = np.array(p.weights)
+    sol = solve_scalarized(m, x0, lb, ub, w, p.scalarization, p.max_iter, p.ftol, p.solver,
+                           p.restarts, p.kkt_tol)
+    # optional extra starts (beyond the paper): seeded uniform designs within the bounds;
+    # the best feasible KKT point wins, its history is the one recorded
+    rng = np.random.default_rng(p.seed)
+    n_better = 0
+    for _ in range(p.n_starts - 1):
+        xs = lb + rng.random(8) * (ub - lb)
+        other = solve_scalarized(m, x0, lb, ub, w, p.scalarization, p.max_iter, p.ftol,
+                                 p.solver, p.restarts, p.kkt_tol, x_start=xs)
+        good = other.max_violation <= VIOLATION_TOL and other.kkt_residual <= p.kkt_tol
+        if good and other.F_history[-1] < sol.F_history[-1] - 1e-9:
+            sol = other
+            n_better += 1
     e = evaluate(sol.x, m)
     # convergence is certified by the KKT check, not by SLSQP's own stopping test (which
     # may stop on its iteration limit while creeping along a kink of a max-type objective)
@@ -108,6 +121,7 @@ def _scalarized(p: RobotParams, res_init: Evaluation) -> tuple[CaseResult, np.nd
     res.add("scalarised_opt", float(sol.F_history[-1]), "1")
     res.add("kkt_residual", float(sol.kkt_residual), "1")
     res.add("solver_restarts", int(sol.restarts), "1")
+    res.add("start_improvements", n_better, "1")
     res.add("max_violation", float(sol.max_violation), "1")
     res.add("n_active", int(sum(v > 0 for v in sol.multipliers.values())), "1")
     res.add("hic_active", bool(sol.multipliers.get("c0", 0.0) > 0.0), "")

@@ -146,3 +146,10 @@ def test_trust_constr_reaches_a_kkt_point() -> None:
     r = TASK.run(RobotParams(solver="trust-constr"))
     assert r.status == "ok", r.message
     assert r.scalars["kkt_residual"] < 1e-3 and r.scalars["feasible"]
+
+
+@pytest.mark.slow
+def test_extra_starts_never_worse_than_the_paper_start(equal) -> None:  # noqa: ANN001
+    r = TASK.run(RobotParams(n_starts=4))
+    assert r.status == "ok", r.message
+    assert r.scalars["scalarised_opt"] <= equal.scalars["scalarised_opt"] + 1e-12
