@@ -171,3 +171,69 @@ pages:
         xlabel: "v [km/h]"
         y: Fz_amp_ratio_right_left
         hue: bar_stiffness
+  cam:
+    title: "A characterization of cam transmissions through identification of lumped parameters"
+    studies: [cam_follower_paper, cam_indexing_paper, cam_identify_paper]
+    intro: >-
+      LARM cam-follower test-bed model (figure 7, eqs. 17-18, Table II) with unilateral
+      contact, Brescia indexing cam (figure 4, eqs. 14-15, Table I) with backlash, and the
+      8-step identification procedure on virtual experiments. Run
+      `python -m pipeline experiment=cam_speeds` and `experiment=cam_identify_sweep` for the
+      sweep figures.
+    figures:
+      - name: follower_histories
+        title: "Follower acceleration and contact force, 120 / 176 / 250 rpm (figure 8)"
+        kind: series
+        task: cam_follower
+        labels: ["120 rpm", "176 rpm + onset", "250 rpm"]
+        series: ["follower/acceleration", "contact/force", "follower/lift"]
+        size: [8, 7]
+      - name: speed_sweep_acc
+        title: "Peak follower acceleration against camshaft speed"
+        kind: lines
+        task: cam_follower
+        study: cam_follower_speeds
+        x: speed_rpm
+        y: [peak_follower_acc, max_kinematic_acc]
+        ylabel: "acceleration [m/s^2]"
+        marker: "o"
+      - name: speed_sweep_contact
+        title: "Minimum contact force against camshaft speed (jump where it reaches 0)"
+        kind: lines
+        task: cam_follower
+        study: cam_follower_speeds
+        x: speed_rpm
+        y: min_contact_force
+        marker: "o"
+      - name: indexing_histories
+        title: "Indexing cam: platform acceleration and motor speed, with and without backlash"
+        kind: series
+        task: cam_indexing
+        labels: ["Table I, g1=0.8deg", "Table I, no backlash"]
+        series: ["platform/acceleration", "motor/speed"]
+        size: [8, 5]
+      - name: indexing_peaks
+        title: "Indexing cam: platform acceleration peak against motor speed"
+        kind: lines
+        task: cam_indexing
+        study: cam_indexing_loads
+        x: motor_speed_rpm
+        y: peak_platform_acc
+        hue: added_inertia
+        marker: "o"
+      - name: identify_errors
+        title: "Identification: largest tuned-parameter error against noise level"
+        kind: lines
+        task: cam_identify
+        study: cam_identify_sweep
+        status: [ok, not_converged]
+        x: noise_level
+        y: max_tuned_rel_error
+        hue: n_tuned
+        marker: "o"
+      - name: identify_history
+        title: "Identification: calibration error Delta per iteration"
+        kind: series
+        task: cam_identify
+        labels: ["Table II truth, 1% noise"]
+        series: ["identification/delta_rms"]
