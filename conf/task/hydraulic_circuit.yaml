@@ -19,7 +19,7 @@
 #  * St: fully open (a_St = 1) the RQ2-St branch passes 1 l/s at about 11 MPa < p*
 #    (figs 18-19: VLP shut); Q_st = a_St Q_1(dp) (area proportional to a_St).
 #  * With 2 l/s and SV, St open the branches pass about 1.9 l/s at 20 MPa: the VLP opens and
-#    drains 0.13 l/s (figs 22-23).
+#    drains 0.12 l/s (figs 22-23).
 # Solver coefficients: c_i = dt x (largest |d balance_i / d p_i| over the 20 x 21 x 11 valve
 # map) / 0.9, which by Gershgorin keeps the explicit update stable at every map solution
 # with dt = 1 ms. The slow mode is the leak-only A-B pair at XSV = 0 (rate 2 G_leak dt / c_A
