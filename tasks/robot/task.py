@@ -13,6 +13,7 @@ Seed paper: "A multi-objective optimization design for a 4R service robot" (IJMC
 from __future__ import annotations
 
 import numpy as np
+from joblib import Parallel, delayed
 
 from tasks.registry import TaskSpec
 from tasks.result import CaseResult, RunContext, Series
@@ -81,24 +82,30 @@ def _history_series(res: CaseResult, hist: list[np.ndarray], F: list[float],
         labels=("dS_x", "dS_y", "dS_z"))
 
 
-def _scalarized(p: RobotParams, res_init: Evaluation) -> tuple[CaseResult, np.ndarray,
-                                                              np.ndarray]:
+def _scalarized(p: RobotParams, res_init: Evaluation, ctx: RunContext
+                ) -> tuple[CaseResult, np.ndarray, np.ndarray]:
     m = p.model()
     x0 = p.x_init()
     lb, ub = p.bounds()
     w = np.array(p.weights)
     sol = solve_scalarized(m, x0, lb, ub, w, p.scalarization, p.max_iter, p.ftol, p.solver,
                            p.restarts, p.kkt_tol)
-    # optional extra starts (beyond the paper): seeded uniform designs within the bounds;
-    # the best feasible KKT point wins, its history is the one recorded
+    # optional extra starts (beyond the paper): seeded uniform designs within the bounds,
+    # solved in parallel (ctx.inner_n_jobs); the best feasible KKT point wins and its
+    # history is the one recorded
     rng = np.random.default_rng(p.seed)
+    starts = [lb + rng.random(8) * (ub - lb) for _ in range(p.n_starts - 1)]
+    others = Parallel(n_jobs=ctx.inner_n_jobs, prefer=ctx.inner_prefer)(
+        delayed(solve_scalarized)(m, x0, lb, ub, w, p.scalarization, p.max_iter, p.ftol,
+                                  p.solver, p.restarts, p.kkt_tol, x_start=xs)
+        for xs in starts) if starts else []
+
+    def good(s: object) -> bool:
+        return s.max_violation <= VIOLATION_TOL and s.kkt_residual <= p.kkt_tol
+
     n_better = 0
-    for _ in range(p.n_starts - 1):
-        xs = lb + rng.random(8) * (ub - lb)
-        other = solve_scalarized(m, x0, lb, ub, w, p.scalarization, p.max_iter, p.ftol,
-                                 p.solver, p.restarts, p.kkt_tol, x_start=xs)
-        good = other.max_violation <= VIOLATION_TOL and other.kkt_residual <= p.kkt_tol
-        if good and other.F_history[-1] < sol.F_history[-1] - 1e-9:
+    for other in others:
+        if good(other) and (not good(sol) or other.F_history[-1] < sol.F_history[-1] - 1e-9):
             sol = other
             n_better += 1
     e = evaluate(sol.x, m)
@@ -148,7 +155,7 @@ def run(p: RobotParams, ctx: RunContext = RunContext()) -> CaseResult:  # noqa: 
             _add_design(res, x0, e0)
             _trajectory_series(res, p, x0)
             return res
-        res, x_opt, f_opt = _scalarized(p, e0)
+        res, x_opt, f_opt = _scalarized(p, e0, ctx)
         if p.mode == "scalarized":
             return res
         lb, ub = p.bounds()
