@@ -45,7 +45,7 @@ paper:
   - {case: "paper optimum design", column: mass, paper: 5.48, unit: kg, rtol: 0.06,
      source: "Tables I-II", note: "prediction: Al links + calibrated motors (-4.6 %)"}
   - {case: "paper optimum design", column: t_path, paper: 0.40, unit: s, rtol: 1.0,
-     source: "Tables I-II", note: "ours 0.78 s: linearised IK of our task move"}
+     source: "Tables I-II", note: "ours 0.72 s: linearised IK of our task move"}
   - {case: "paper optimum design", column: dS_x, paper: 0.093e-3, unit: m, rtol: 1.0,
      source: "Tables I-II", note: "fails: 4-10 mm rods bend ~0.14 m under 10 N"}
   - {case: "paper optimum design", column: hic, paper: 12.67, unit: "1", rtol: 1.0,
@@ -78,7 +78,7 @@ paper:
   - {case: "optimum, reach weight 20", column: L2, paper: 0.100, unit: m, rtol: 0.01,
      source: "Table I", note: "on the lower bound, as the paper's"}
   - {case: "optimum, reach weight 20", column: L3, paper: 0.220, unit: m, rtol: 0.5,
-     source: "Table I", note: "fails: ours 404 mm; the paper shortens link 3, we link 1"}
+     source: "Table I", note: "fails: ours 403 mm; the paper keeps L3 and puts the length in L1"}
   - {case: "optimum, reach weight 20", column: L4, paper: 0.227, unit: m, rtol: 0.05,
      source: "Table I", note: "ours 234 mm"}
   - {case: "optimum, reach weight 20", column: dS_x, paper: 0.093e-3, unit: m, rtol: 1.0,
