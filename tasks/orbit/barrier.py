@@ -112,7 +112,7 @@ class BarrierResult:
     best_violation: float = math.inf
 
 
-def _subproblem(prob: BarrierProblem, z: np.ndarray, mu: float, kind: str,
+def solve_subproblem(prob: BarrierProblem, z: np.ndarray, mu: float, kind: str,
                 opt: BarrierOptions, tol: float | None = None) -> tuple[np.ndarray, int, bool, str]:
     """Solve one equality-constrained barrier subproblem; returns (z, nit, success, msg)."""
     delta = 1e-2 * mu
@@ -191,7 +191,7 @@ def barrier_solve(prob: BarrierProblem, z0: np.ndarray, opt: BarrierOptions,
         kind = "log" if inside else "modified"
         last = mu <= opt.mu_final * (1 + 1e-12)
         tol = opt.sub_tol if last else max(opt.sub_tol, opt.sub_tol_mu * mu)
-        z, nit, success, sub_msg = _subproblem(prob, z, mu, kind, opt, tol)
+        z, nit, success, sub_msg = solve_subproblem(prob, z, mu, kind, opt, tol)
         n_inner += nit
         c = prob.ineq(z)
         viol = float(np.max(np.maximum(-c, 0.0))) if c.size else 0.0

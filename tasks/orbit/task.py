@@ -26,7 +26,7 @@ import numpy as np
 from pydantic import model_validator
 from scipy.integrate import solve_ivp
 
-from tasks.orbit.barrier import BarrierOptions, BarrierResult, _subproblem, barrier_solve
+from tasks.orbit.barrier import BarrierOptions, BarrierResult, barrier_solve, solve_subproblem
 from tasks.orbit.dynamics import (
     G0,
     ReferenceOrbit,
@@ -353,7 +353,7 @@ def _run(p: OrbitParams, ctx: RunContext) -> CaseResult:
     x_final, z_blend, note = B["x_final"], B["z_blend"], B["note"]
     cost_scale = p.thrust_max_N**2 * nlp.t_total
     # unconstrained optimum of the transcription (no thrust limit): reference and guess
-    z_unc, nit_unc, ok_unc, _ = _subproblem(nlp, z_blend, 0.0, "none", opt)
+    z_unc, nit_unc, ok_unc, _ = solve_subproblem(nlp, z_blend, 0.0, "none", opt)
     J_unc = nlp.J_of(z_unc)
     z0 = {"unconstrained": z_unc, "blend": z_blend}.get(
         p.initial_guess, _guess("drift", nlp, grid, S, Phi, p))

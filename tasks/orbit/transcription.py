@@ -218,7 +218,9 @@ def _fd_sens(X0: np.ndarray, U: np.ndarray, A: np.ndarray, g: np.ndarray, cm: np
     return np.transpose(S, (1, 2, 0))
 
 
-def _integrate_chunk(X0, U, data, L, sens, gradient, dX, dU):  # noqa: ANN001, ANN202
+def _integrate_chunk(X0: np.ndarray, U: np.ndarray, data: dict[str, np.ndarray], L: np.ndarray,
+                     sens: bool, gradient: str, dX: np.ndarray,
+                     dU: float) -> tuple[np.ndarray, np.ndarray | None]:
     """Worker body: one chunk of elements (module-level so processes can pickle it)."""
     if not sens or gradient == "exact":
         return rk4_elements(X0, U, data["A"], data["g"], data["cm"], data["hs"], L, sens)
@@ -427,8 +429,3 @@ class ShootingNLP:
         """Largest scaled continuity defect between elements only (eq. 17)."""
         e = self.eq(z)
         return float(np.max(np.abs(e[7:7 + 7 * (self.K - 1)]))) if self.K > 1 else 0.0
-
-    def guess(self, kind: str, drift_states: np.ndarray, blend_states: np.ndarray) -> np.ndarray:
-        """Initial vector: element start states given, zero thrust."""
-        X = drift_states if kind == "drift" else blend_states
-        return self.pack(X, np.zeros((self.K, self.p, 3)))

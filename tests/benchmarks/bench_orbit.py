@@ -22,7 +22,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
-from tasks.orbit.barrier import _subproblem, barrier_solve  # noqa: E402
+from tasks.orbit.barrier import barrier_solve, solve_subproblem  # noqa: E402
 from tasks.orbit.task import AUTO_SLSQP_MAX_VARIABLES, OrbitParams, build_problem  # noqa: E402
 from tasks.orbit.transcription import ElementIntegrator  # noqa: E402
 from tasks.result import RunContext  # noqa: E402
@@ -42,7 +42,7 @@ def ours(p: OrbitParams) -> tuple[float, float, str]:
     t0 = time.perf_counter()
     B = build_problem(p)
     nlp, opt = B["nlp"], B["opt"]
-    _subproblem(nlp, B["z_blend"], 0.0, "none", opt)  # task.run's unconstrained reference
+    solve_subproblem(nlp, B["z_blend"], 0.0, "none", opt)  # task.run's unconstrained reference
     br = barrier_solve(nlp, B["z_blend"], opt)
     return time.perf_counter() - t0, nlp.J_of(br.z), br.status
 
