@@ -127,17 +127,32 @@ def _units(case: Case, res: CaseResult) -> dict[str, str]:
     return {**store.META_UNITS, **spec.params.units(), **res.units}
 
 
+Finished = tuple[dict[str, Any], dict[str, str], dict[str, Any]]
+
+
+def _tables(case: Case, res: CaseResult, started: float) -> dict[str, Any]:
+    """A case's tables as plain column dicts keyed by case_id and row, with units."""
+    out = {}
+    stamp = datetime.fromtimestamp(started, UTC)
+    for name, t in res.tables.items():
+        cols: dict[str, Any] = {"case_id": [case.case_id] * len(t), "row": list(range(len(t))),
+                                "started_at": [stamp] * len(t)}
+        cols.update({k: v.tolist() for k, v in t.columns.items()})
+        out[name] = (cols, {"case_id": "", "row": "1", "started_at": "UTC", **t.units})
+    return out
+
+
 def _finish(case: Case, res: CaseResult, started: float, wall: float,
-            opts: ExecOptions) -> tuple[dict[str, Any], dict[str, str]]:
+            opts: ExecOptions) -> Finished:
     if opts.record and res.series:
         try:
             recorder.write_recording(case.task, case.case_id, res.series,
-                                   {"task": case.task, "label": case.label,
-                                    "status": res.status, "message": res.message},
-                                   root=opts.recordings_root)
+                                     {"task": case.task, "label": case.label,
+                                      "status": res.status, "message": res.message},
+                                     root=opts.recordings_root)
         except Exception as exc:  # a broken recording must not lose the row
             res.message = f"{res.message} [recording failed: {exc}]".strip()
-    return _row(case, res, started, wall), _units(case, res)
+    return _row(case, res, started, wall), _units(case, res), _tables(case, res, started)
 
 
 def _where(exc: BaseException) -> str:
@@ -233,12 +248,19 @@ class _Writer:
     def __init__(self, opts: ExecOptions, summary: RunSummary):
         self.opts, self.summary = opts, summary
         self.buf: dict[str, list[dict]] = {}
+        self.tbuf: dict[str, list[dict]] = {}
         self.units: dict[str, dict[str, str]] = {}
         self.last = time.monotonic()
 
-    def add(self, row: dict, units: dict[str, str]) -> None:
+    def add(self, row: dict, units: dict[str, str], tables: dict[str, Any]) -> None:
         self.buf.setdefault(row["task"], []).append(row)
         self.units.setdefault(row["task"], {}).update(units)
+        for name, (cols, tunits) in tables.items():
+            key = f"{row['task']}/{name}"
+            n = len(cols["case_id"])
+            self.tbuf.setdefault(key, []).extend(
+                {k: v[i] for k, v in cols.items()} for i in range(n))
+            self.units.setdefault(key, {}).update(tunits)
         self.summary.rows[row["case_id"]] = row
         self.summary.counts[row["status"]] = self.summary.counts.get(row["status"], 0) + 1
         n = sum(len(b) for b in self.buf.values())
@@ -257,6 +279,15 @@ class _Writer:
                                  root=self.opts.results_root)
             if p:
                 self.summary.parts.append(p)
+        for key, rows in self.tbuf.items():
+            units = self.units[key]
+            roles = {c: "meta" if c in ("case_id", "row", "started_at") else "output"
+                     for c in units}
+            p = store.write_part(key, rows, units, roles, provenance(),
+                                 root=self.opts.results_root)
+            if p:
+                self.summary.parts.append(p)
+        self.tbuf.clear()
         self.buf.clear()
         self.last = time.monotonic()
 
@@ -305,6 +336,6 @@ def execute(cases: Sequence[Case], opts: ExecOptions) -> RunSummary:
 
 def _drain(results: Any, writer: _Writer, bar: tqdm) -> None:
     for batch in results:
-        for row, units in batch:
-            writer.add(row, units)
+        for row, units, tables in batch:
+            writer.add(row, units, tables)
             bar.update(1)

@@ -119,6 +119,17 @@ def load_results(task: str, root: str | Path = DEFAULT_ROOT, latest: bool = True
     return df
 
 
+def load_table(task: str, table: str, root: str | Path = DEFAULT_ROOT) -> pd.DataFrame:
+    """A task's per-case table (e.g. a Pareto front): one row per entry, with ``case_id`` and
+    ``row``; for each case only the rows of its latest run."""
+    df = load_results(f"{task}/{table}", root, latest=False)
+    if len(df):
+        newest = df.groupby("case_id")["started_at"].transform("max")
+        df = (df[df["started_at"] == newest].drop_duplicates(["case_id", "row"], keep="last")
+              .sort_values(["case_id", "row"]).reset_index(drop=True))
+    return df
+
+
 def tasks_in(root: str | Path = DEFAULT_ROOT) -> list[str]:
     """Tasks that have a dataset under root."""
     r = Path(root)

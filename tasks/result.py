@@ -53,6 +53,35 @@ class Series:
             raise ValueError("labels must name each column of a (n, k) series")
 
 
+@dataclass
+class Table:
+    """Many rows produced by one case (a Pareto front, a spectrum...): equal-length columns.
+
+    Stored by the pipeline as its own Parquet dataset, one row per entry, keyed by the
+    case's ``case_id`` and the ``row`` index. ``units`` gives each column's SI unit.
+    """
+
+    columns: dict[str, np.ndarray]
+    units: dict[str, str] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        self.columns = {k: np.asarray(v) for k, v in self.columns.items()}
+        lengths = {len(v) for v in self.columns.values()}
+        if len(lengths) > 1:
+            raise ValueError(f"Table columns differ in length: {sorted(lengths)}")
+        if any(v.ndim != 1 for v in self.columns.values()):
+            raise ValueError("Table columns must be 1-D")
+        missing = [k for k in self.columns if k not in self.units]
+        if missing:
+            raise ValueError(f"table columns without a unit: {missing}")
+        clash = {"case_id", "row", "started_at"} & set(self.columns)
+        if clash:
+            raise ValueError(f"table columns may not be named {sorted(clash)}")
+
+    def __len__(self) -> int:
+        return len(next(iter(self.columns.values()))) if self.columns else 0
+
+
 @dataclass(frozen=True)
 class RunContext:
     """How a task may parallelise inside one case (set by the pipeline's nesting rules).
@@ -70,7 +99,8 @@ class RunContext:
 class CaseResult:
     """Outcome of one case.
 
-    ``scalars`` become Parquet columns; ``units`` gives the SI unit of each scalar
+    ``scalars`` become Parquet columns; ``tables`` (optional) become rows of their own
+    datasets; ``units`` gives the SI unit of each scalar
     (``"1"`` for dimensionless, ``""`` for text/flags). ``iterations``, ``nfev`` and
     ``residual`` are the solver figures (iterations or steps, residual-function
     evaluations, final residual or constraint violation in the task's stated unit).
@@ -81,6 +111,7 @@ class CaseResult:
     scalars: dict[str, Scalar] = field(default_factory=dict)
     units: dict[str, str] = field(default_factory=dict)
     series: dict[str, Series] = field(default_factory=dict)
+    tables: dict[str, Table] = field(default_factory=dict)
     iterations: int | None = None
     nfev: int | None = None
     residual: float | None = None

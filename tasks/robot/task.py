@@ -16,7 +16,7 @@ import numpy as np
 from joblib import Parallel, delayed
 
 from tasks.registry import TaskSpec
-from tasks.result import CaseResult, RunContext, Series
+from tasks.result import CaseResult, RunContext, Series, Table
 from tasks.robot.kinematics import forward
 from tasks.robot.objectives import CON_NAMES, OBJ_NAMES, Evaluation, evaluate
 from tasks.robot.optimize import non_dominated, pareto_front, solve_scalarized
@@ -185,6 +185,13 @@ def run(p: RobotParams, ctx: RunContext = RunContext()) -> CaseResult:  # noqa: 
                                           axis="iteration", labels=("L1", "L2", "L3", "L4"))
     res.series["pareto/areas"] = Series(x=idx, values=X[:, 4:], unit="m^2",
                                         axis="iteration", labels=("A1", "A2", "A3", "A4"))
+    cols = {name: F[:, i] for i, name in enumerate(OBJ_NAMES)}
+    cols.update({f"L{i + 1}": X[:, i] for i in range(4)})
+    cols.update({f"A{i + 1}": X[:, 4 + i] for i in range(4)})
+    cols["nondominated"] = nd
+    units = {**dict.fromkeys(OBJ_NAMES, "1"), **{f"L{i}": "m" for i in range(1, 5)},
+             **{f"A{i}": "m^2" for i in range(1, 5)}, "nondominated": ""}
+    res.tables["pareto"] = Table(cols, units)
     res.nfev = (res.nfev or 0) + n_eval
     res.message += f"; Pareto front of {len(F)} designs from {n_eval} evaluations"
     return res

@@ -9,7 +9,7 @@ import numpy as np
 
 from tasks.params import P, Params
 from tasks.registry import TaskSpec
-from tasks.result import CaseResult, RunContext, Series
+from tasks.result import CaseResult, RunContext, Series, Table
 
 
 class DemoParams(Params):
@@ -42,6 +42,8 @@ def run(p: DemoParams, ctx: RunContext = RunContext()) -> CaseResult:
     res.series["path"] = Series(x=t, values=np.c_[t, hist, t], unit="m", kind="points3d")
     res.series["solver/res"] = Series(x=np.arange(p.n), values=np.abs(hist - y), unit="m",
                                       axis="iteration")
+    k = np.arange(3.0)
+    res.tables["front"] = Table({"k": k, "yk": y * k}, units={"k": "1", "yk": "m"})
     return res
 
 

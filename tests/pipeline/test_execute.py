@@ -123,3 +123,19 @@ def test_dask_backend_equals_sequential(out):
     a = load_results("demo", out / "seq" / "results")[cols].sort_values("case_id")
     b = load_results("demo", out / "dask" / "results")[cols].sort_values("case_id")
     pd.testing.assert_frame_equal(a.reset_index(drop=True), b.reset_index(drop=True))
+
+
+def test_tables_stored_as_rows_latest_run_only(out):
+    from pipeline.store import load_table
+
+    cases = _cases(x=[1.0, 2.0])
+    execute(cases, _opts(out, backend="loky", n_jobs=2))
+    execute(cases, _opts(out, backend="sequential", force=True))
+    t = load_table("demo", "front", out / "results")
+    ok = [c for c in cases if c.params.mode == "ok" or c.label.startswith("slow")]
+    assert len(t) == 3 * len(ok)
+    assert list(t.columns[:2]) == ["case_id", "row"]
+    row = t[(t.case_id == cases[-1].case_id) & (t.row == 2)].iloc[0]
+    assert row.yk == 2.0 * cases[-1].params.a * cases[-1].params.x ** 2
+    assert t.attrs["units"]["yk"] == "m"
+    assert set(load_results("demo", out / "results").case_id) >= set(t.case_id)

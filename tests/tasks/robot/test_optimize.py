@@ -117,6 +117,9 @@ def test_pareto_front_small_and_deterministic() -> None:
     assert np.array_equal(F, r2.series["pareto/objectives"].values)
     assert r1.scalars["opt_dominated_by_front"] == 0
     assert r1.scalars["opt_distance_to_front"] >= 0.0
+    table = r1.tables["pareto"]  # one Parquet row per front member
+    assert len(table) == len(F) and table.columns["nondominated"].all()
+    np.testing.assert_array_equal(table.columns["f7_hic"], F[:, 6])
 
 
 def test_expected_failures_are_results() -> None:
