@@ -122,7 +122,7 @@ SHORT_COLUMNS = ["study", "case", "column", "unit", "paper", "ours", "rel_diff",
 # Figures and pages: generic plots of stored results, driven by conf/report/pages.yaml.
 # ---------------------------------------------------------------------------------------
 
-FIGURE_KINDS = ("lines", "bar", "heatmap", "series")
+FIGURE_KINDS = ("lines", "scatter", "bar", "heatmap", "series", "path3d")
 
 
 def _select(df: pd.DataFrame, spec: Mapping[str, Any]) -> pd.DataFrame:
@@ -174,6 +174,41 @@ def _draw_lines(ax: Any, df: pd.DataFrame, spec: Mapping[str, Any]) -> None:
                   else ", ".join(ys))
     if len(ys) > 1 or spec.get("hue"):
         ax.legend(fontsize="small")
+
+
+def _draw_scatter(ax: Any, df: pd.DataFrame, spec: Mapping[str, Any]) -> None:
+    x, y = spec["x"], spec["y"]
+    xs, ys = float(spec.get("xscale", 1.0)), float(spec.get("yscale", 1.0))
+    c = df[spec["hue"]] if spec.get("hue") else None
+    sc = ax.scatter(df[x] * xs, df[y] * ys, c=c, s=18)
+    if c is not None:
+        ax.figure.colorbar(sc, ax=ax).set_label(spec["hue"])
+    ax.set_xlabel(_label(df, x, spec, "x"))
+    ax.set_ylabel(_label(df, y, spec, "y"))
+
+
+def _draw_path3d(fig: Any, df: pd.DataFrame, spec: Mapping[str, Any],
+                 recordings_root: Path) -> None:
+    from pipeline.record import read_recording, recording_path
+
+    ax = fig.add_subplot(projection="3d")
+    labels = spec.get("labels")
+    rows = df if labels is None else df[df["label"].isin(labels)]
+    for _, r in rows.iterrows():
+        path = recording_path(r["task"], r["case_id"], recordings_root)
+        rec = read_recording(path) if path.exists() else {}
+        if spec["series"] not in rec:
+            continue
+        d = rec[spec["series"]]
+        tl = next(k for k in d if k != "values")
+        xyz = d["values"][d[tl].argsort()] * float(spec.get("scale", 1.0))
+        ax.plot(xyz[:, 0], xyz[:, 1], xyz[:, 2], label=str(r["label"]))
+        ax.scatter(*xyz[0], marker="o", s=12)
+    names = spec.get("axes", ["x", "y", "z"])
+    ax.set_xlabel(names[0])
+    ax.set_ylabel(names[1])
+    ax.set_zlabel(names[2])
+    ax.legend(fontsize="x-small")
 
 
 def _aggregate(g: pd.DataFrame, y: str, agg: str) -> float:
@@ -250,7 +285,16 @@ def draw_figure(spec: Mapping[str, Any], results_root: str | Path,
     kind = spec.get("kind", "lines")
     if kind not in FIGURE_KINDS:
         raise ValueError(f"figure {spec.get('name')}: kind {kind!r} not in {FIGURE_KINDS}")
-    df = _select(store.load_results(spec["task"], results_root), spec)
+    raw = (store.load_table(spec["task"], spec["table"], results_root) if spec.get("table")
+           else store.load_results(spec["task"], results_root))
+    if spec.get("table") and len(raw):  # each table row with its case's params and status
+        parent = store.load_results(spec["task"], results_root)
+        units = {**parent.attrs.get("units", {}), **raw.attrs.get("units", {})}
+        raw = raw.merge(parent.drop(columns=[c for c in parent.columns
+                                             if c in raw.columns and c != "case_id"]),
+                        on="case_id", how="left")
+        raw.attrs = {"units": units}
+    df = _select(raw, spec)
     if df.empty:
         return None
     size = spec.get("size", [7.0, 4.5 if kind != "series" else 2.2 * (
@@ -258,9 +302,12 @@ def draw_figure(spec: Mapping[str, Any], results_root: str | Path,
     fig = plt.figure(figsize=tuple(size), dpi=110)
     if kind == "series":
         _draw_series(fig, df, spec, Path(recordings_root))
+    elif kind == "path3d":
+        _draw_path3d(fig, df, spec, Path(recordings_root))
     else:
         ax = fig.add_subplot()
-        {"lines": _draw_lines, "bar": _draw_bar, "heatmap": _draw_heatmap}[kind](ax, df, spec)
+        {"lines": _draw_lines, "scatter": _draw_scatter, "bar": _draw_bar,
+         "heatmap": _draw_heatmap}[kind](ax, df, spec)
         ax.grid(True, alpha=0.3)
     fig.suptitle(spec.get("title", spec.get("name", "")), fontsize="medium")
     fig.tight_layout()

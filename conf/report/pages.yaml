@@ -237,3 +237,53 @@ pages:
         task: cam_identify
         labels: ["Table II truth, 1% noise"]
         series: ["identification/delta_rms"]
+  robot:
+    title: "A multi-objective optimization design for a 4R service robot"
+    studies: [robot_design_paper]
+    intro: >-
+      SIDEMAR 4R arm: reach, mass, compliant displacements, path time and head injury
+      criterion (eqs. 1-22), scalarised and solved by SLSQP from the Table I design, and a
+      NSGA-II Pareto front (pymoo). Run `python -m pipeline experiment=robot_weights` for the
+      weight and bound sweeps and the Pareto front.
+    figures:
+      - name: fig04_objectives
+        title: "Normalised objectives per SLSQP iteration, reach weight 20 (figure 4)"
+        kind: series
+        task: robot_design
+        status: [ok, infeasible, not_converged]
+        labels: ["optimum, reach weight 20", "optimum, equal weights"]
+        series: ["objectives", "scalarised"]
+        size: [8, 6]
+      - name: fig05_constraints
+        title: "Constraints per iteration (figure 5)"
+        kind: series
+        task: robot_design
+        status: [ok, infeasible, not_converged]
+        labels: ["optimum, reach weight 20", "optimum, equal weights"]
+        series: ["constraints"]
+      - name: fig06_design
+        title: "Design variables per iteration (figure 6)"
+        kind: series
+        task: robot_design
+        status: [ok, infeasible, not_converged]
+        labels: ["optimum, reach weight 20", "optimum, equal weights"]
+        series: ["design/lengths", "design/areas"]
+        size: [8, 6]
+      - name: pareto_mass_hic
+        title: "Pareto front (NSGA-II): mass against HIC objective, coloured by reach objective"
+        kind: scatter
+        task: robot_design
+        table: pareto
+        status: [ok, infeasible, not_converged]
+        x: f2_mass
+        y: f7_hic
+        hue: f1_reach
+      - name: pareto_reach_time
+        title: "Pareto front (NSGA-II): reach against path-time objective"
+        kind: scatter
+        task: robot_design
+        table: pareto
+        status: [ok, infeasible, not_converged]
+        x: f1_reach
+        y: f6_time
+        hue: f2_mass

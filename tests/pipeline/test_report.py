@@ -36,6 +36,9 @@ def test_pages_with_every_figure_kind(tmp_path):
         {"name": "h", "kind": "heatmap", "task": "demo", "x": "x", "y": "a", "value": "y"},
         {"name": "s", "kind": "series", "task": "demo", "labels": ["one"],
          "series": ["out/y", "out/both"]},
+        {"name": "t", "kind": "scatter", "task": "demo", "table": "front", "x": "k", "y": "yk",
+         "hue": "x"},
+        {"name": "p", "kind": "path3d", "task": "demo", "labels": ["one"], "series": "path"},
         {"name": "none", "kind": "lines", "task": "demo", "x": "x", "y": "y",
          "where": {"a": 99.0}},
     ]
@@ -45,7 +48,7 @@ def test_pages_with_every_figure_kind(tmp_path):
     build_pages({"demo": {"title": "Demo", "studies": ["s"], "figures": figs}},
                 out / "results", out / "recordings", out / "report", table)
     page = (out / "report" / "demo" / "index.md").read_text()
-    for n in "lbhs":
+    for n in "lbhstp":
         png = out / "report" / "demo" / f"{n}.png"
         assert png.exists() and png.stat().st_size > 5000
         assert f"({n}.png)" in page
