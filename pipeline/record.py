@@ -84,16 +84,23 @@ def read_recording(path: str | Path) -> dict[str, dict[str, np.ndarray]]:
     """Read back a recording with rerun's chunk API: entity -> {timeline: x, "values": v}.
 
     Scalar series come back as (n,) or (n, k) float arrays, point series as (n, 3);
-    duration timelines in seconds.
+    duration timelines in seconds. Scalar series also carry ``"names"``: their plotted
+    names with the unit, e.g. ``["Q_st [m^3/s]", "Q_vlp [m^3/s]"]``.
     """
     import rerun.chunk as rch
 
     out: dict[str, dict[str, list]] = {}
+    names: dict[str, list[str]] = {}
     for chunk in rch.RrdReader(str(path)).store().stream():
         batch = chunk.to_record_batch().to_pydict()
         ent = chunk.entity_path.lstrip("/")
+        if chunk.is_static:
+            for k, v in batch.items():
+                if k.endswith(":names") and v:
+                    names[ent] = list(v[0])
+            continue
         data_cols = [k for k in batch if k.endswith(":scalars") or k.endswith(":positions")]
-        if not data_cols or chunk.is_static:
+        if not data_cols:
             continue
         slot = out.setdefault(ent, {})
         for tl in chunk.timeline_names:
@@ -114,4 +121,6 @@ def read_recording(path: str | Path) -> dict[str, dict[str, np.ndarray]]:
             if k == "values" and arr.ndim == 2 and arr.shape[1] == 1:
                 arr = arr[:, 0]
             result[ent][k] = arr
+        if ent in names:
+            result[ent]["names"] = np.asarray(names[ent])
     return result

@@ -244,34 +244,55 @@ def _draw_heatmap(ax: Any, df: pd.DataFrame, spec: Mapping[str, Any]) -> None:
 
 def _draw_series(fig: Any, df: pd.DataFrame, spec: Mapping[str, Any],
                  recordings_root: Path) -> None:
+    """Time histories of labelled cases: one colour per case, one line style per component."""
+    import re
+
     from pipeline.record import read_recording, recording_path
 
     names = spec["series"] if isinstance(spec["series"], list) else [spec["series"]]
     labels = spec.get("labels")
     rows = df if labels is None else df[df["label"].isin(labels)]
     if labels is not None:
-        rows = rows.set_index("label").loc[[lb for lb in labels if lb in set(rows["label"])]]
-        rows = rows.reset_index()
+        order = {lb: i for i, lb in enumerate(labels)}
+        rows = rows.assign(_o=rows["label"].map(order)).sort_values("_o")
     axes = fig.subplots(len(names), 1, sharex=True, squeeze=False)[:, 0]
     scale = spec.get("scale", {})
-    for _, r in rows.iterrows():
+    styles = ["-", "--", ":", "-.", (0, (5, 1, 1, 1)), (0, (1, 3))]
+    comp: dict[str, list[str]] = {}
+    for ci, (_, r) in enumerate(rows.iterrows()):
         path = recording_path(r["task"], r["case_id"], recordings_root)
-        if not path.exists():
-            continue
-        rec = read_recording(path)
+        rec = read_recording(path) if path.exists() else {}
+        color = f"C{ci % 10}"
         for ax, name in zip(axes, names, strict=True):
             if name not in rec:
                 continue
             d = rec[name]
-            tl = next(k for k in d if k != "values")
-            order = d[tl].argsort()
-            vals = d["values"][order] * float(scale.get(name, 1.0))
-            ax.plot(d[tl][order], vals, label=str(r["label"]))
-            ax.set_title(name, fontsize="small")
+            tl = next(k for k in d if k not in ("values", "names"))
+            order_t = d[tl].argsort()
+            vals = d["values"][order_t] * float(scale.get(name, 1.0))
+            vals = vals.reshape(len(order_t), -1)
+            comp[name] = [str(n) for n in d.get("names", [name.split("/")[-1]])]
+            for j in range(vals.shape[1]):
+                ax.plot(d[tl][order_t], vals[:, j], color=color, lw=1.2,
+                        ls=styles[j % len(styles)],
+                        label=str(r["label"]) if j == 0 else None)
             ax.set_xlabel("t [s]" if tl == "t" else tl)
     for ax, name in zip(axes, names, strict=True):
-        ax.set_ylabel((spec.get("ylabels") or {}).get(name, name.split("/")[-1]))
-    axes[0].legend(fontsize="x-small", ncol=2)
+        parts = comp.get(name, [name])
+        units = {m.group(1) for p in parts if (m := re.search(r"\[(.*)\]$", p))}
+        bare = [re.sub(r" \[.*\]$", "", p) for p in parts]
+        default = ", ".join(bare) + (f" [{units.pop()}]" if len(units) == 1 else "")
+        ax.set_ylabel((spec.get("ylabels") or {}).get(name, default), fontsize="small")
+        if len(parts) > 1:
+            ax.set_title(name + ": " + ", ".join(
+                f"{b} {'solid' if j == 0 else ['dashed', 'dotted', 'dash-dot'][(j - 1) % 3]}"
+                for j, b in enumerate(bare)), fontsize="small")
+        else:
+            ax.set_title(name, fontsize="small")
+        ax.grid(True, alpha=0.3)
+    handles = [h for h in axes[0].get_legend_handles_labels()[0]]
+    if handles:
+        axes[0].legend(fontsize="x-small", ncol=2)
 
 
 def draw_figure(spec: Mapping[str, Any], results_root: str | Path,
