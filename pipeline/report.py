@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -125,10 +126,29 @@ SHORT_COLUMNS = ["study", "case", "column", "unit", "paper", "ours", "rel_diff",
 FIGURE_KINDS = ("lines", "scatter", "bar", "heatmap", "series", "path3d")
 
 
+@functools.cache
+def study_case_ids(study: str) -> frozenset[str]:
+    """Case ids a study defines (composed from conf/study/<study>.yaml and expanded).
+
+    A case shared by several studies is stored once, under whichever study ran it first, so
+    a figure selects "the rows of study X" by the cases X defines, not by the stored column.
+    """
+    from hydra import compose, initialize_config_dir
+    from omegaconf import OmegaConf
+
+    from pipeline.app import CONF_DIR, studies_from_config
+    from pipeline.sweep import expand_all
+
+    with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+        cfg = compose(config_name="config", overrides=[f"+study@studies.{study}={study}"])
+    plain = OmegaConf.to_container(cfg, resolve=True)
+    return frozenset(c.case_id for c in expand_all(studies_from_config(plain, None)))
+
+
 def _select(df: pd.DataFrame, spec: Mapping[str, Any]) -> pd.DataFrame:
     """Rows of a figure: optional study, status (default ok) and equality filters."""
-    if "study" in spec and "study" in df:
-        df = df[df["study"] == spec["study"]]
+    if "study" in spec:
+        df = df[df["case_id"].isin(study_case_ids(spec["study"]))]
     status = spec.get("status", "ok")
     if status != "any" and "status" in df:
         df = df[df["status"].isin([status] if isinstance(status, str) else status)]
@@ -236,6 +256,10 @@ def _draw_heatmap(ax: Any, df: pd.DataFrame, spec: Mapping[str, Any]) -> None:
     xs, ys = float(spec.get("xscale", 1.0)), float(spec.get("yscale", 1.0))
     im = ax.pcolormesh(pv.columns.astype(float) * xs, pv.index.astype(float) * ys,
                        pv.values * float(spec.get("vscale", 1.0)), shading="nearest")
+    if "contour" in spec:  # e.g. the zero-margin line of a regulation map
+        cs = ax.contour(pv.columns.astype(float) * xs, pv.index.astype(float) * ys,
+                        pv.values, levels=[float(spec["contour"])], colors="k")
+        ax.clabel(cs, fmt=lambda v: f"{v:g}", fontsize="small")
     cb = ax.figure.colorbar(im, ax=ax)
     cb.set_label(spec.get("vlabel") or _label(df, v, {}, "v"))
     ax.set_xlabel(_label(df, x, spec, "x"))

@@ -102,6 +102,7 @@ pages:
         value: power_margin
         vscale: 1.0e-3
         vlabel: "margin [kW]"
+        contour: 0.0
         status: [ok, infeasible]
       - name: fig10_flat_3deg
         title: "Wheel loads and side forces, flat road, 3 deg sideslip (figure 10)"
