@@ -251,8 +251,14 @@ def _draw_bar(ax: Any, df: pd.DataFrame, spec: Mapping[str, Any]) -> None:
 
 
 def _draw_heatmap(ax: Any, df: pd.DataFrame, spec: Mapping[str, Any]) -> None:
+    import numpy as np
+
     x, y, v = spec["x"], spec["y"], spec["value"]
+    if v == "ok_rate":  # fraction of cases with status ok in each cell
+        df = df.assign(ok_rate=(df["status"] == "ok").astype(float))
     pv = df.pivot_table(index=y, columns=x, values=v, aggfunc=spec.get("agg", "mean"))
+    if spec.get("vlog10"):
+        pv = np.log10(pv.astype(float))
     xs, ys = float(spec.get("xscale", 1.0)), float(spec.get("yscale", 1.0))
     im = ax.pcolormesh(pv.columns.astype(float) * xs, pv.index.astype(float) * ys,
                        pv.values * float(spec.get("vscale", 1.0)), shading="nearest")

@@ -48,6 +48,80 @@ pages:
         xlabel: "Q_u [l/s]"
         yscale: 1000.0
         ylabel: "flow [l/s]"
+      - name: valve_map_success
+        title: "Valve map: success rate of each solver over Q_n1 x XSV x a_St"
+        kind: bar
+        task: hydraulic_circuit
+        study: hydraulic_valve_map
+        status: any
+        x: solver
+        agg: ok_rate
+        ylabel: "fraction of cases converged"
+      - name: valve_map_cost
+        title: "Valve map: mean residual evaluations per solver (converged cases)"
+        kind: bar
+        task: hydraulic_circuit
+        study: hydraulic_valve_map
+        x: solver
+        y: nfev
+        agg: mean
+        ylabel: "mean nfev"
+      - name: valve_map_newton_hybr
+        title: "Valve map: Newton (hybr) success fraction over a_St, on (XSV, Q_n1)"
+        kind: heatmap
+        task: hydraulic_circuit
+        study: hydraulic_valve_map
+        status: any
+        where: {solver: newton_hybr}
+        x: XSV
+        y: Q_n1
+        value: ok_rate
+        xscale: 1000.0
+        xlabel: "XSV [mm]"
+        yscale: 1000.0
+        ylabel: "Q_n1 [l/s]"
+        vlabel: "fraction converged"
+      - name: valve_map_pd_cost
+        title: "Valve map: log10 steps of the explicit pseudo-dynamic method (a_St = 1)"
+        kind: heatmap
+        task: hydraulic_circuit
+        study: hydraulic_valve_map
+        where: {solver: pseudo_dynamic, a_St: 1.0}
+        x: XSV
+        y: Q_n1
+        value: nfev
+        vlog10: true
+        xscale: 1000.0
+        xlabel: "XSV [mm]"
+        yscale: 1000.0
+        ylabel: "Q_n1 [l/s]"
+        vlabel: "log10 nfev"
+      - name: valve_map_p_n1
+        title: "Valve map: stationary p_n1 (pseudo-transient, a_St = 1)"
+        kind: heatmap
+        task: hydraulic_circuit
+        study: hydraulic_valve_map
+        where: {solver: pseudo_transient, a_St: 1.0}
+        x: XSV
+        y: Q_n1
+        value: p_n1
+        vscale: 1.0e-6
+        vlabel: "p_n1 [MPa]"
+        contour: 20.0e+6
+        xscale: 1000.0
+        xlabel: "XSV [mm]"
+        yscale: 1000.0
+        ylabel: "Q_n1 [l/s]"
+      - name: fig14_23_circuit
+        title: "Circuit: pseudo-time histories of the five figure cases (figures 14-23)"
+        kind: series
+        task: hydraulic_circuit
+        where: {solver: pseudo_dynamic}
+        labels: ["fig14-15 SV shut, St shut", "fig16-17 SV open, St shut",
+                 "fig18-19 SV shut, St open", "fig20-21 SV open, St open",
+                 "fig22-23 Q_n1=2 l/s"]
+        series: ["pressure", "flow"]
+        size: [9, 7]
   apt:
     title: "Multi-body dynamic modelling of the expected performance of APT facilities"
     studies: [apt_static_paper, apt_trolley_paper]
