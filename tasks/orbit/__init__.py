@@ -1,0 +1,1 @@
+"""Task orbit_transfer: relative dynamics, multiple shooting, barrier NLP solver."""
