@@ -149,6 +149,9 @@ def _select(df: pd.DataFrame, spec: Mapping[str, Any]) -> pd.DataFrame:
     """Rows of a figure: optional study, status (default ok) and equality filters."""
     if "study" in spec:
         df = df[df["case_id"].isin(study_case_ids(spec["study"]))]
+    if "label" in df:  # the case's label without its sub-grid suffix: "c[x=1]" -> "c"
+        df = df.assign(label_base=df["label"].astype(str).str.replace(r"\[.*\]$", "",
+                                                                      regex=True))
     status = spec.get("status", "ok")
     if status != "any" and "status" in df:
         df = df[df["status"].isin([status] if isinstance(status, str) else status)]

@@ -20,3 +20,4 @@ defaults:
   - /study@studies.nightly_cam: nightly_cam
   - /study@studies.nightly_cam_indexing: nightly_cam_indexing
   - /study@studies.nightly_robot: nightly_robot
+  - /study@studies.nightly_orbit: nightly_orbit

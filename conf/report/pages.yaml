@@ -2,7 +2,8 @@
 # from the stored Parquet results and rerun recordings. Figure kinds: lines (x vs y, one line
 # per `hue` value), bar (aggregate y per x: mean, count, ok_rate), heatmap (pivot x, y, value),
 # series (time histories of labelled cases, read back from their .rrd recordings).
-# `where` filters rows by column values; `status` defaults to ok. Axis units come from the
+# `where` filters rows by column values; `status` defaults to ok; `label_base` is a case's
+# label without its sub-grid suffix (for hue). Axis units come from the
 # dataset; `xscale`/`yscale` with an explicit label only change the display unit.
 pages:
   hydraulics:
@@ -122,6 +123,72 @@ pages:
                  "fig22-23 Q_n1=2 l/s"]
         series: ["pressure", "flow"]
         size: [9, 7]
+  orbit:
+    title: "Optimization of relative orbit transfer with low thrust propulsion"
+    studies: [orbit_transfer_paper]
+    intro: >-
+      Clohessy-Wiltshire and eccentric (true-anomaly) relative dynamics, multiple shooting
+      with Lagrange-polynomial controls and RK4 elements, solved by the paper's barrier
+      method over SQP subproblems. 100 kg, Isp 4000 s, |u| <= 2 mN. Run
+      `python -m pipeline experiment=orbit_nodes` for the node-count sweep.
+    figures:
+      - name: fig06_trajectory
+        title: "Relative trajectories, circular reference (figures 6, 8, 9)"
+        kind: path3d
+        task: orbit_transfer
+        labels: ["fig6 circular tilt 0-30 deg", "fig6 circular tilt 0-35 deg (limit active)",
+                 "fig8 circular initialisation", "fig9 circular size x10"]
+        series: "trajectory/relative"
+        axes: ["x radial [m]", "y along-track [m]", "z cross-track [m]"]
+        size: [8, 7]
+      - name: fig07_trajectory
+        title: "Relative trajectories, eccentric reference (figures 7-9)"
+        kind: path3d
+        task: orbit_transfer
+        labels: ["fig7 eccentric tilt 0-30 deg", "fig8 eccentric initialisation",
+                 "fig9 eccentric size x10"]
+        series: "trajectory/relative"
+        axes: ["x radial [m]", "y along-track [m]", "z cross-track [m]"]
+        size: [8, 7]
+      - name: thrust_histories
+        title: "Thrust components and magnitude against the 2 mN limit"
+        kind: series
+        task: orbit_transfer
+        labels: ["fig6 circular tilt 0-30 deg", "fig6 circular tilt 0-35 deg (limit active)"]
+        series: ["thrust/u", "mass/m"]
+        size: [8, 6]
+      - name: fig10_multirev
+        title: "Size x10 in one and in four periods: thrust and mass (figures 9-10)"
+        kind: series
+        task: orbit_transfer
+        labels: ["fig9 circular size x10", "fig10 circular size x10 four periods"]
+        series: ["thrust/u", "mass/m"]
+        size: [8, 6]
+      - name: barrier_history
+        title: "Barrier method per outer iteration (limit active case)"
+        kind: series
+        task: orbit_transfer
+        labels: ["fig6 circular tilt 0-35 deg (limit active)"]
+        series: ["solver/mu", "solver/cost", "solver/max_violation", "solver/sqp_iterations"]
+        size: [8, 8]
+      - name: nodes_cost
+        title: "Node-count sweep: cost J against the number of phases N"
+        kind: lines
+        task: orbit_transfer
+        study: orbit_nodes
+        x: n_phases
+        y: J_N2s
+        hue: label_base
+        marker: "o"
+      - name: nodes_size
+        title: "Node-count sweep: NLP variables against N"
+        kind: lines
+        task: orbit_transfer
+        study: orbit_nodes
+        x: n_phases
+        y: n_nlp_variables
+        hue: label_base
+        marker: "o"
   apt:
     title: "Multi-body dynamic modelling of the expected performance of APT facilities"
     studies: [apt_static_paper, apt_trolley_paper]
