@@ -54,7 +54,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = ["--results", str(results), "--baselines", str(a.baselines),
                 "--report", str(a.output_dir / mode / "regress")]
         if mode != "loky":
-            args += ["--tasks", ",".join(store.tasks_in(results))]
+            args += ["--tasks", ",".join(store.tasks_in(results)), "--no-timing"]
         if a.bless:
             args.append("--bless")
         print(f"== regress[{mode}]", flush=True)

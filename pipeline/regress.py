@@ -131,9 +131,9 @@ def compare_task(task: str, base: pd.DataFrame, new: pd.DataFrame,
             elif exact or isinstance(bv, (str, bool, np.bool_)):
                 if bv != nv:
                     add(cid, col, "value", bv, nv, "exact")
-            else:
+            elif float(bv) != float(nv):  # equal values (infinities included) never drift
                 lim = t.limit(float(bv))
-                if not abs(float(nv) - float(bv)) <= lim:
+                if not (math.isfinite(bv) and abs(float(nv) - float(bv)) <= lim):
                     add(cid, col, "value", float(bv), float(nv), lim)
     return drifts
 
@@ -190,7 +190,7 @@ def write_baseline(task: str, df: pd.DataFrame, baselines: Path, norm_time: floa
 
 
 def regress(results: Path, baselines: Path, tol: Tolerances, tasks: Sequence[str] | None = None,
-            bless: bool = False, calib: float | None = None
+            bless: bool = False, calib: float | None = None, timing: bool = True
             ) -> tuple[pd.DataFrame, list[str]]:
     """Compare (or bless) every task; returns the drift table and timing warnings."""
     if tasks:
@@ -217,7 +217,7 @@ def regress(results: Path, baselines: Path, tol: Tolerances, tasks: Sequence[str
         if have_base:
             base, base_norm = read_baseline(task, baselines)
             drifts += compare_task(task, base, new, tol)
-            if base_norm and norm:
+            if timing and base_norm and norm:
                 ratio = norm / base_norm
                 if not 1 / tol.timing_band <= ratio <= tol.timing_band:
                     warnings.append(f"timing: {task} takes {ratio:.2f}x its baseline "
@@ -240,12 +240,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--tolerances", type=Path, default=DEFAULT_TOLERANCES)
     ap.add_argument("--report", type=Path, default=Path("outputs") / "regress")
     ap.add_argument("--tasks", default="", help="comma-separated task names (default: all)")
+    ap.add_argument("--no-timing", action="store_true",
+                    help="skip the timing comparison (runs in another parallel mode)")
     ap.add_argument("--bless", action="store_true",
                     help="rewrite the baselines from the results and say what changed")
     a = ap.parse_args(argv)
     tol = Tolerances.load(a.tolerances)
     tasks = [t for t in a.tasks.split(",") if t]
-    table, warnings = regress(a.results, a.baselines, tol, tasks, bless=a.bless)
+    table, warnings = regress(a.results, a.baselines, tol, tasks, bless=a.bless,
+                              timing=not a.no_timing)
     a.report.mkdir(parents=True, exist_ok=True)
     md = format_table(table, markdown=True) if len(table) else "no drift"
     (a.report / "drift.md").write_text(f"# Regression drift\n\n{md}\n\n" +

@@ -23,3 +23,17 @@ tasks:
       equilibrium_residual: {atol: 1.0e-6}       # N
       settle_error_rotation: {atol: 1.0e-6}      # rad
       settle_error_translation: {atol: 1.0e-6}   # m
+  orbit_transfer:
+    default: {rtol: 1.0e-7, atol: 1.0e-15}      # SQP iterates: only libm/BLAS differences
+  cam_follower:
+    default: {rtol: 1.0e-6, atol: 1.0e-9}       # DOP853 at rtol 1e-7
+  cam_indexing:
+    default: {rtol: 1.0e-6, atol: 1.0e-9}
+  cam_identify:
+    default: {rtol: 1.0e-6, atol: 1.0e-9}
+  robot_design:
+    default: {rtol: 1.0e-6, atol: 1.0e-12}      # SLSQP optimum; BLAS threads can move digits
+  hydraulic_circuit:
+    default: {rtol: 1.0e-8, atol: 1.0e-12}
+    columns:
+      residual: {rtol: 0.0, atol: 1.0e-10}       # m^3/s, final flow imbalance

@@ -113,3 +113,19 @@ def test_cli_exit_codes_and_report(blessed, tmp_path):
                  str(tmp_path / "none.yaml")]) == 0
     assert main(["--results", str(tmp_path / "new"), "--baselines", str(base),
                  "--report", str(rep), "--tolerances", str(tmp_path / "none.yaml")]) == 0
+
+
+def test_equal_infinities_are_not_drifts(blessed, tmp_path):
+    res, base = blessed
+    from pipeline.store import load_results, write_part
+
+    df = load_results("demo", res)
+    df["y"] = float("inf")
+    inf = tmp_path / "inf"
+    write_part("demo", df.to_dict("records"), df.attrs["units"], df.attrs["roles"], {}, inf)
+    regress(inf, base, Tolerances(), bless=True, calib=1.0)
+    assert regress(inf, base, Tolerances(), calib=1.0)[0].empty
+    df["y"] = -float("inf")
+    neg = tmp_path / "neg"
+    write_part("demo", df.to_dict("records"), df.attrs["units"], df.attrs["roles"], {}, neg)
+    assert set(regress(neg, base, Tolerances(), calib=1.0)[0].column) == {"y"}
