@@ -26,6 +26,7 @@ from typing import Literal
 import numpy as np
 from pydantic import model_validator
 
+from tasks.hydraulics.batch import dispatch
 from tasks.hydraulics.elements import (
     laminar_turbulent,
     laminar_turbulent_area,
@@ -340,18 +341,7 @@ def run_batch(ps: Sequence[CircuitParams], ctx: RunContext = RunContext()
 
     Per-case masks keep results equal to one-case runs; Newton cases run one by one.
     """
-    out: list[CaseResult | None] = [None] * len(ps)
-    for solver in ("pseudo_dynamic", "pseudo_transient"):
-        idx = [i for i, p in enumerate(ps) if p.solver == solver]
-        if idx:
-            group = [ps[i] for i in idx]
-            res = _solve_explicit(group, _Arrays(group), solver == "pseudo_transient")
-            for i, r in zip(idx, res, strict=True):
-                out[i] = r
-    for i, p in enumerate(ps):
-        if out[i] is None:
-            out[i] = _solve_newton(p)
-    return out  # type: ignore[return-value]
+    return dispatch(ps, _solve_explicit, _Arrays, _solve_newton)
 
 
 TASK = TaskSpec(name="hydraulic_circuit", version="1", params=CircuitParams, run=run,

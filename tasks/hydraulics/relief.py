@@ -23,6 +23,7 @@ import numpy as np
 from pydantic import model_validator
 from scipy.optimize import brentq
 
+from tasks.hydraulics.batch import dispatch
 from tasks.hydraulics.elements import laminar_turbulent, relief_valve
 from tasks.hydraulics.newton import solve_root
 from tasks.hydraulics.pseudo_dynamic import solve_pseudo_dynamic
@@ -314,18 +315,7 @@ def run_batch(ps: Sequence[ReliefParams], ctx: RunContext = RunContext()) -> lis
     Cases may differ in any field; per-case convergence masks keep the results identical to
     one-case runs. Newton cases are solved one by one (scipy.optimize.root is scalar).
     """
-    out: list[CaseResult | None] = [None] * len(ps)
-    for solver in ("pseudo_dynamic", "pseudo_transient"):
-        idx = [i for i, p in enumerate(ps) if p.solver == solver]
-        if idx:
-            group = [ps[i] for i in idx]
-            for i, r in zip(idx, _solve_explicit(group, _Arrays(group),
-                                                 solver == "pseudo_transient"), strict=True):
-                out[i] = r
-    for i, p in enumerate(ps):
-        if out[i] is None:
-            out[i] = _solve_newton(p)
-    return out  # type: ignore[return-value]
+    return dispatch(ps, _solve_explicit, _Arrays, _solve_newton)
 
 
 TASK = TaskSpec(name="hydraulic_relief", version="2", params=ReliefParams, run=run,

@@ -25,8 +25,8 @@ from tasks.robot.kinematics import Pose
 
 
 @lru_cache(maxsize=8)
-def peak_factors(degree: int) -> tuple[float, float, float]:
-    """(c_v, c_a, c_j) of the rest-to-rest polynomial of odd ``degree`` in {3, 5, 7}."""
+def _rest_to_rest(degree: int) -> np.polynomial.Polynomial:
+    """Polynomial s -> q(s) on [0, 1], from 0 to 1 with zero end derivatives (odd degree)."""
     m = (degree + 1) // 2  # conditions at each end: q, q', q'', q''' (as many as needed)
     rows, rhs = [], []
     for s_end, val in ((0.0, 0.0), (1.0, 1.0)):
@@ -36,8 +36,13 @@ def peak_factors(degree: int) -> tuple[float, float, float]:
                 row[k] = np.prod(np.arange(k - d + 1, k + 1)) * s_end ** (k - d)
             rows.append(row)
             rhs.append(val if d == 0 else 0.0)
-    b = np.linalg.solve(np.array(rows), np.array(rhs))
-    poly = np.polynomial.Polynomial(b)
+    return np.polynomial.Polynomial(np.linalg.solve(np.array(rows), np.array(rhs)))
+
+
+@lru_cache(maxsize=8)
+def peak_factors(degree: int) -> tuple[float, float, float]:
+    """(c_v, c_a, c_j) of the rest-to-rest polynomial of odd ``degree`` in {3, 5, 7}."""
+    poly = _rest_to_rest(degree)
     s = np.linspace(0.0, 1.0, 20001)
     return tuple(float(np.max(np.abs(poly.deriv(k)(s)))) for k in (1, 2, 3))
 
@@ -45,18 +50,8 @@ def peak_factors(degree: int) -> tuple[float, float, float]:
 def profile(dq: np.ndarray, T: float, degree: int, n: int = 101
             ) -> tuple[np.ndarray, np.ndarray]:
     """Time samples (s) and joint offsets (n, 4) rad of the rest-to-rest motion."""
-    m = (degree + 1) // 2
-    rows, rhs = [], []
-    for s_end, val in ((0.0, 0.0), (1.0, 1.0)):
-        for d in range(m):
-            row = np.zeros(degree + 1)
-            for k in range(d, degree + 1):
-                row[k] = np.prod(np.arange(k - d + 1, k + 1)) * s_end ** (k - d)
-            rows.append(row)
-            rhs.append(val if d == 0 else 0.0)
-    b = np.linalg.solve(np.array(rows), np.array(rhs))
     s = np.linspace(0.0, 1.0, n)
-    return s * T, np.polynomial.Polynomial(b)(s)[:, None] * dq[None, :]
+    return s * T, _rest_to_rest(degree)(s)[:, None] * dq[None, :]
 
 
 def min_time(dq: np.ndarray, w_max: np.ndarray, a_max: np.ndarray, j_max: np.ndarray,
