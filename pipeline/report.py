@@ -322,6 +322,9 @@ def _draw_series(fig: Any, df: pd.DataFrame, spec: Mapping[str, Any],
                 for j, b in enumerate(bare)), fontsize="small")
         else:
             ax.set_title(name, fontsize="small")
+        ylog = spec.get("ylog")
+        if ylog is True or (isinstance(ylog, list) and name in ylog):  # spans decades
+            ax.set_yscale("symlog", linthresh=float(spec.get("linthresh", 1e-3)))
         ax.grid(True, alpha=0.3)
     handles = [h for h in axes[0].get_legend_handles_labels()[0]]
     if handles:

@@ -3,7 +3,8 @@
 # per `hue` value), bar (aggregate y per x: mean, count, ok_rate), heatmap (pivot x, y, value),
 # series (time histories of labelled cases, read back from their .rrd recordings).
 # `where` filters rows by column values; `status` defaults to ok; `label_base` is a case's
-# label without its sub-grid suffix (for hue). Axis units come from the
+# label without its sub-grid suffix (for hue). Series figures: `ylog` (true, or a list of
+# series names) draws a symmetric-log axis, linear below `linthresh`. Axis units come from the
 # dataset; `xscale`/`yscale` with an explicit label only change the display unit.
 pages:
   hydraulics:
@@ -170,6 +171,8 @@ pages:
         task: orbit_transfer
         labels: ["fig6 circular tilt 0-35 deg (limit active)"]
         series: ["solver/mu", "solver/cost", "solver/max_violation", "solver/sqp_iterations"]
+        ylog: ["solver/mu"]
+        linthresh: 1.0e-12
         size: [8, 8]
       - name: nodes_cost
         title: "Node-count sweep: cost J against the number of phases N"
@@ -395,7 +398,9 @@ pages:
         status: [ok, infeasible, not_converged]
         labels: ["optimum, reach weight 20", "optimum, equal weights"]
         series: ["objectives", "scalarised"]
-        size: [8, 6]
+        ylog: true
+        linthresh: 0.01
+        size: [9, 7]
       - name: fig05_constraints
         title: "Constraints per iteration (figure 5)"
         kind: series

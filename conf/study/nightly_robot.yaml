@@ -7,4 +7,4 @@ task: robot_design
 params: {}
 cases:
   - {label: "min-max, equal weights", mode: scalarized, scalarization: min_max}
-  - {label: "small Pareto front", mode: pareto, pop_size: 16, n_gen: 4, seed: 3}
+  - {label: "small Pareto front", mode: pareto, pop_size: 40, n_gen: 10, seed: 5}
