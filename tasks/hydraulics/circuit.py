@@ -33,7 +33,7 @@ from tasks.hydraulics.elements import (
     relief_valve,
     turbulent,
 )
-from tasks.hydraulics.newton import solve_root
+from tasks.hydraulics.newton import single_case, solve_root
 from tasks.hydraulics.pseudo_dynamic import solve_pseudo_dynamic
 from tasks.hydraulics.pseudo_transient import solve_pseudo_transient
 from tasks.params import P, Params
@@ -309,13 +309,7 @@ def _solve_explicit(ps: Sequence[CircuitParams], a: _Arrays, pseudo_transient: b
 
 def _solve_newton(p: CircuitParams) -> CaseResult:
     a = _Arrays([p])
-    idx = np.array([0])
-
-    def fun(x: np.ndarray) -> np.ndarray:
-        return a.model(x[None, :], idx)[0][0]
-
-    def jac(x: np.ndarray) -> np.ndarray:
-        return a.jac(x[None, :], idx)[0]
+    fun, jac = single_case(a.model, a.jac)
 
     sol = solve_root(fun, jac, np.full(5, p.p_0), np.full(5, p.p_set), np.full(5, 1e-3),
                      p.solver.removeprefix("newton_"), maxfev=p.max_steps)

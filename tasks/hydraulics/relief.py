@@ -25,7 +25,7 @@ from scipy.optimize import brentq
 
 from tasks.hydraulics.batch import dispatch
 from tasks.hydraulics.elements import laminar_turbulent, relief_valve
-from tasks.hydraulics.newton import solve_root
+from tasks.hydraulics.newton import single_case, solve_root
 from tasks.hydraulics.pseudo_dynamic import solve_pseudo_dynamic
 from tasks.hydraulics.pseudo_transient import solve_pseudo_transient
 from tasks.params import P, Params
@@ -274,13 +274,7 @@ def _solve_explicit(ps: Sequence[ReliefParams], a: _Arrays, pseudo_transient: bo
 
 def _solve_newton(p: ReliefParams) -> CaseResult:
     a = _Arrays([p])
-    idx = np.array([0])
-
-    def fun(x: np.ndarray) -> np.ndarray:
-        return a.model(x[None, :], idx)[0][0]
-
-    def jac(x: np.ndarray) -> np.ndarray:
-        return a.jac(x[None, :], idx)[0]
+    fun, jac = single_case(a.model, a.jac)
 
     method = p.solver.removeprefix("newton_")
     sol = solve_root(fun, jac, np.array([p.p_C1_0]), np.array([p.p_S]), np.array([1e-3]),
