@@ -8,6 +8,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pandas as pd
 
 from pipeline import store
@@ -160,8 +161,6 @@ def _select(df: pd.DataFrame, spec: Mapping[str, Any]) -> pd.DataFrame:
             raise KeyError(f"figure {spec.get('name')}: no column {col!r}")
         vals = val if isinstance(val, list) else [val]
         if all(isinstance(v, float) for v in vals):
-            import numpy as np
-
             mask = np.zeros(len(df), dtype=bool)
             for v in vals:
                 mask |= np.isclose(df[col].astype(float), v, rtol=1e-9, atol=1e-15)
@@ -254,8 +253,6 @@ def _draw_bar(ax: Any, df: pd.DataFrame, spec: Mapping[str, Any]) -> None:
 
 
 def _draw_heatmap(ax: Any, df: pd.DataFrame, spec: Mapping[str, Any]) -> None:
-    import numpy as np
-
     x, y, v = spec["x"], spec["y"], spec["value"]
     if v == "ok_rate":  # fraction of cases with status ok in each cell
         df = df.assign(ok_rate=(df["status"] == "ok").astype(float))
@@ -326,8 +323,7 @@ def _draw_series(fig: Any, df: pd.DataFrame, spec: Mapping[str, Any],
         if ylog is True or (isinstance(ylog, list) and name in ylog):  # spans decades
             ax.set_yscale("symlog", linthresh=float(spec.get("linthresh", 1e-3)))
         ax.grid(True, alpha=0.3)
-    handles = [h for h in axes[0].get_legend_handles_labels()[0]]
-    if handles:
+    if axes[0].get_legend_handles_labels()[0]:
         axes[0].legend(fontsize="x-small", ncol=2)
 
 
