@@ -289,6 +289,7 @@ def _draw_series(fig: Any, df: pd.DataFrame, spec: Mapping[str, Any],
     scale = spec.get("scale", {})
     styles = ["-", "--", ":", "-.", (0, (5, 1, 1, 1)), (0, (1, 3))]
     comp: dict[str, list[str]] = {}
+    single = len(rows) == 1
     for ci, (_, r) in enumerate(rows.iterrows()):
         path = recording_path(r["task"], r["case_id"], recordings_root)
         rec = read_recording(path) if path.exists() else {}
@@ -303,9 +304,14 @@ def _draw_series(fig: Any, df: pd.DataFrame, spec: Mapping[str, Any],
             vals = vals.reshape(len(order_t), -1)
             comp[name] = [str(n) for n in d.get("names", [name.split("/")[-1]])]
             for j in range(vals.shape[1]):
-                ax.plot(d[tl][order_t], vals[:, j], color=color, lw=1.2,
-                        ls=styles[j % len(styles)],
-                        label=str(r["label"]) if j == 0 else None)
+                if single:  # one case: a colour per component, each named in the legend
+                    ax.plot(d[tl][order_t], vals[:, j], color=f"C{j % 10}", lw=1.2,
+                            label=re.sub(r" \[.*\]$", "", comp[name][j])
+                            if j < len(comp[name]) else None)
+                else:
+                    ax.plot(d[tl][order_t], vals[:, j], color=color, lw=1.2,
+                            ls=styles[j % len(styles)],
+                            label=str(r["label"]) if j == 0 else None)
             ax.set_xlabel("t [s]" if tl == "t" else tl)
     for ax, name in zip(axes, names, strict=True):
         parts = comp.get(name, [name])
@@ -313,7 +319,11 @@ def _draw_series(fig: Any, df: pd.DataFrame, spec: Mapping[str, Any],
         bare = [re.sub(r" \[.*\]$", "", p) for p in parts]
         default = ", ".join(bare) + (f" [{units.pop()}]" if len(units) == 1 else "")
         ax.set_ylabel((spec.get("ylabels") or {}).get(name, default), fontsize="small")
-        if len(parts) > 1:
+        if single:
+            ax.set_title(name, fontsize="small")
+            if len(parts) > 1:
+                ax.legend(fontsize="x-small", ncol=min(len(parts), 5))
+        elif len(parts) > 1:
             ax.set_title(name + ": " + ", ".join(
                 f"{b} {'solid' if j == 0 else ['dashed', 'dotted', 'dash-dot'][(j - 1) % 3]}"
                 for j, b in enumerate(bare)), fontsize="small")
@@ -323,7 +333,7 @@ def _draw_series(fig: Any, df: pd.DataFrame, spec: Mapping[str, Any],
         if ylog is True or (isinstance(ylog, list) and name in ylog):  # spans decades
             ax.set_yscale("symlog", linthresh=float(spec.get("linthresh", 1e-3)))
         ax.grid(True, alpha=0.3)
-    if axes[0].get_legend_handles_labels()[0]:
+    if not single and axes[0].get_legend_handles_labels()[0]:
         axes[0].legend(fontsize="x-small", ncol=2)
 
 

@@ -114,16 +114,56 @@ pages:
         xlabel: "XSV [mm]"
         yscale: 1000.0
         ylabel: "Q_n1 [l/s]"
-      - name: fig14_23_circuit
-        title: "Circuit: pseudo-time histories of the five figure cases (figures 14-23)"
+      - name: fig14_15_circuit
+        title: "Circuit, fig14-15 SV shut, St shut: pseudo-time histories (figures 14-15)"
         kind: series
         task: hydraulic_circuit
         where: {solver: pseudo_dynamic}
-        labels: ["fig14-15 SV shut, St shut", "fig16-17 SV open, St shut",
-                 "fig18-19 SV shut, St open", "fig20-21 SV open, St open",
-                 "fig22-23 Q_n1=2 l/s"]
+        labels: ["fig14-15 SV shut, St shut"]
         series: ["pressure", "flow"]
-        size: [9, 7]
+        scale: {"pressure": 1.0e-6, "flow": 1000.0}
+        ylabels: {"pressure": "pressure [MPa]", "flow": "flow [l/s]"}
+        size: [9, 6]
+      - name: fig16_17_circuit
+        title: "Circuit, fig16-17 SV open, St shut: pseudo-time histories (figures 16-17)"
+        kind: series
+        task: hydraulic_circuit
+        where: {solver: pseudo_dynamic}
+        labels: ["fig16-17 SV open, St shut"]
+        series: ["pressure", "flow"]
+        scale: {"pressure": 1.0e-6, "flow": 1000.0}
+        ylabels: {"pressure": "pressure [MPa]", "flow": "flow [l/s]"}
+        size: [9, 6]
+      - name: fig18_19_circuit
+        title: "Circuit, fig18-19 SV shut, St open: pseudo-time histories (figures 18-19)"
+        kind: series
+        task: hydraulic_circuit
+        where: {solver: pseudo_dynamic}
+        labels: ["fig18-19 SV shut, St open"]
+        series: ["pressure", "flow"]
+        scale: {"pressure": 1.0e-6, "flow": 1000.0}
+        ylabels: {"pressure": "pressure [MPa]", "flow": "flow [l/s]"}
+        size: [9, 6]
+      - name: fig20_21_circuit
+        title: "Circuit, fig20-21 SV open, St open: pseudo-time histories (figures 20-21)"
+        kind: series
+        task: hydraulic_circuit
+        where: {solver: pseudo_dynamic}
+        labels: ["fig20-21 SV open, St open"]
+        series: ["pressure", "flow"]
+        scale: {"pressure": 1.0e-6, "flow": 1000.0}
+        ylabels: {"pressure": "pressure [MPa]", "flow": "flow [l/s]"}
+        size: [9, 6]
+      - name: fig22_23_circuit
+        title: "Circuit, fig22-23 Q_n1=2 l/s: pseudo-time histories (figures 22-23)"
+        kind: series
+        task: hydraulic_circuit
+        where: {solver: pseudo_dynamic}
+        labels: ["fig22-23 Q_n1=2 l/s"]
+        series: ["pressure", "flow"]
+        scale: {"pressure": 1.0e-6, "flow": 1000.0}
+        ylabels: {"pressure": "pressure [MPa]", "flow": "flow [l/s]"}
+        size: [9, 6]
   orbit:
     title: "Optimization of relative orbit transfer with low thrust propulsion"
     studies: [orbit_transfer_paper]
