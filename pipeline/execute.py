@@ -30,6 +30,7 @@ from pipeline.sweep import Case
 from tasks import registry
 from tasks.result import STATUSES, CaseResult, RunContext
 
+_ROOT = Path(__file__).resolve().parent.parent
 BACKENDS = ("sequential", "threading", "loky", "multiprocessing", "dask")
 MODES = ("cases", "vectorized")
 
@@ -92,9 +93,8 @@ def provenance() -> dict[str, str]:
     """Code version (git describe + dirty flag), package versions, host."""
     import scipy
 
-    root = Path(__file__).resolve().parent.parent
     try:
-        ver = subprocess.run(["git", "describe", "--always", "--dirty", "--tags"], cwd=root,
+        ver = subprocess.run(["git", "describe", "--always", "--dirty", "--tags"], cwd=_ROOT,
                              capture_output=True, text=True, timeout=10).stdout.strip()
     except (OSError, subprocess.SubprocessError):
         ver = ""
@@ -113,12 +113,12 @@ def _row(case: Case, res: CaseResult, started: float, wall: float) -> dict[str, 
     }
     for k, v in case.params.to_dict().items():
         row[k] = tuple(v) if isinstance(v, list) else v
+    row.update(provenance())
     clash = [k for k in res.scalars if k in row]
     if clash:
         row["status"], row["message"] = "failed", f"output names clash with columns: {clash}"
         return row
     row.update(res.scalars)
-    row.update(provenance())
     return row
 
 
@@ -163,10 +163,7 @@ def _where(exc: BaseException) -> str:
     return f"{Path(f.filename).resolve().relative_to(_ROOT) if ours else f.filename}:{f.lineno}"
 
 
-_ROOT = Path(__file__).resolve().parent.parent
-
-
-def run_case(case: Case, opts: ExecOptions, ctx: RunContext) -> tuple[dict, dict]:
+def run_case(case: Case, opts: ExecOptions, ctx: RunContext) -> Finished:
     """Run one case in the current process; never raises for a failing task."""
     spec = registry.get(case.task)
     started, t0 = time.time(), time.perf_counter()
@@ -179,7 +176,7 @@ def run_case(case: Case, opts: ExecOptions, ctx: RunContext) -> tuple[dict, dict
     return _finish(case, res, started, time.perf_counter() - t0, opts)
 
 
-def run_batch(cases: Sequence[Case], opts: ExecOptions, ctx: RunContext) -> list[tuple]:
+def run_batch(cases: Sequence[Case], opts: ExecOptions, ctx: RunContext) -> list[Finished]:
     """Run cases of one task through its vectorised ``run_batch``; per-case on error."""
     spec = registry.get(cases[0].task)
     started, t0 = time.time(), time.perf_counter()
@@ -217,7 +214,7 @@ def _workers(opts: ExecOptions) -> int:
     return opts.n_jobs if opts.n_jobs > 0 else max(1, (os.cpu_count() or 1) + 1 + opts.n_jobs)
 
 
-def _work(unit: list[Case], opts: ExecOptions, ctx: RunContext) -> list[tuple]:
+def _work(unit: list[Case], opts: ExecOptions, ctx: RunContext) -> list[Finished]:
     if len(unit) > 1:
         return run_batch(unit, opts, ctx)
     return [run_case(unit[0], opts, ctx)]
