@@ -17,6 +17,7 @@ the tie-rod displacement and reports the resulting steer and sideslip angles (fi
 
 from __future__ import annotations
 
+import math
 from typing import Literal
 
 import numpy as np
@@ -24,6 +25,7 @@ from pydantic import model_validator
 from scipy.integrate import solve_ivp
 from scipy.optimize import root
 
+from tasks.apt import shaft as sh
 from tasks.apt.trolley_model import (
     DEL,
     N_DOF,
@@ -304,9 +306,14 @@ def _window_scalars(res: CaseResult, o: dict, w: np.ndarray, W_tot: float) -> No
     res.add("bearing_moment_roll_amp", _amp(o["bearing_Mx"][w]), "N m")
 
 
-def simulate(p: AptTrolleyParams) -> tuple[CaseResult, dict | None]:
-    """Equilibrium + time integration; returns the result and the raw output arrays."""
+def simulate(p: AptTrolleyParams, road_shift: float = 0.0
+             ) -> tuple[CaseResult, dict | None]:
+    """Equilibrium + time integration; returns the result and the raw output arrays
+    (``o["state"]`` is the dense solution y(t)). ``road_shift`` (s) advances the sine
+    profile (the trolley sees at time t the road of t + road_shift): the four-arm direct
+    check of the shaft composition runs one trolley per arm with it."""
     m = build_model(p)
+    m.road_shift = road_shift
     q_eq, u, info = equilibrium(m)
     q_start = q_eq
     if info["residual"] <= 1e-7 * p.W_tot and p.steer_ramp_time > 0.0:
@@ -328,7 +335,7 @@ def simulate(p: AptTrolleyParams) -> tuple[CaseResult, dict | None]:
     scale = np.concatenate([np.array([1e-2, 1e-2, 0.05, 1e-2, 1e-2, 1e-2, 0.05, 0.05, 1e-2]),
                             np.array([0.1, 0.1, 0.5, 0.1, 0.1, 0.1, 0.5, 0.5, 0.1]), [1e3]])
     sol = solve_ivp(m.rhs_fast, (0.0, t_end), y0, method=p.method, t_eval=t_eval,
-                    rtol=p.rtol, atol=p.rtol * scale)
+                    rtol=p.rtol, atol=p.rtol * scale, dense_output=True)
     if sol.status != 0 or sol.y.shape[1] != n_s:
         return CaseResult(status="failed", message=f"solve_ivp: {sol.message}",
                           nfev=int(sol.nfev)), None
@@ -357,7 +364,61 @@ def simulate(p: AptTrolleyParams) -> tuple[CaseResult, dict | None]:
     res.add("equilibrium_residual", info["residual"], "N")
     res.add("rhs_evals", int(sol.nfev), "1")
     _series(res, o)
+    o["shaft"] = _shaft(res, m, sol.sol, p)
+    o["state"] = sol.sol
     return res, o
+
+
+def _shaft(res: CaseResult, m: TrolleyModel, state, p: AptTrolleyParams) -> dict:
+    """Central-shaft loads of the four-trolley facility (fig. 14), see tasks.apt.shaft.
+
+    Evaluated on a uniform grid of the measuring window (n_periods whole periods, right end
+    excluded) so that window means of periodic signals are spectrally accurate.
+    """
+    period = p.wavelength / p.v
+    t0 = p.t_settle
+    omega = p.v / p.R
+    n_per = max(16, math.ceil(period / p.sample_dt))
+    t = t0 + period / n_per * np.arange(p.n_periods * n_per)
+    F, M = sh.compose(sh.shifted_loads(m, state, t0, period), t, t0, omega)
+    drive = -M[:, 2]                                       # motor torque on the shaft
+    y0 = state(t).T                                        # trolley 0, unshifted
+    q0, qd0 = y0[:, :N_DOF], y0[:, N_DOF:2 * N_DOF]
+    F0, M0 = sh.arm_loads(m, q0, qd0)
+    p_res = sh.resistance_power(m, t, q0, qd0)
+    ty = m.tyres(t, q0, qd0)
+    p_vert = (ty["Fz"] * ty["zrd"]).sum(-1)
+    if p.n_periods >= 2:
+        y1 = state(t[:n_per] + period).T
+        _, M1 = sh.arm_loads(m, y1[:, :N_DOF], y1[:, N_DOF:2 * N_DOF])
+        per_err = float(np.max(np.abs(M1 - M0[:n_per])))
+    else:
+        per_err = float("nan")
+    for i, ax in ((0, "x"), (1, "y")):
+        res.add(f"shaft_torque_bending_{ax}_mean", M[:, i].mean(), "N m")
+        res.add(f"shaft_torque_bending_{ax}_ptp", np.ptp(M[:, i]), "N m")
+    res.add("shaft_torque_bending_max", np.hypot(M[:, 0], M[:, 1]).max(), "N m")
+    res.add("shaft_torque_drive_mean", drive.mean(), "N m")
+    res.add("shaft_torque_drive_ptp", np.ptp(drive), "N m")
+    res.add("shaft_force_max", np.hypot(F[:, 0], F[:, 1]).max(), "N")
+    res.add("shaft_drive_power_mean", drive.mean() * omega, "W")
+    res.add("trolley_resistance_power_mean", p_res.mean(), "W")
+    res.add("shaft_power_balance_residual_rel",
+            abs(drive.mean() * omega - sh.N_ARMS * p_res.mean())
+            / max(sh.N_ARMS * abs(p_res.mean()), 1e-300), "1")
+    res.add("profile_vertical_power_mean", p_vert.mean(), "W")
+    res.add("shaft_periodicity_error", per_err, "N m")
+    res.add("track_wavelengths", 2.0 * math.pi * p.R / p.wavelength, "1")
+    res.series["shaft/torque"] = Series(t, np.c_[M[:, :2], drive], "N m",
+                                        labels=("bending_X", "bending_Y", "drive"))
+    res.series["shaft/force"] = Series(t, F[:, :2], "N", labels=("X", "Y"))
+    rot = sh.ground_to_arm(M, omega * (t - t0))
+    res.series["shaft/torque_rotating"] = Series(
+        t, np.c_[rot[:, :2], drive], "N m",
+        labels=("bending_tangential", "bending_radial", "drive"))
+    res.series["arm/moment_at_shaft"] = Series(t, M0, "N m", labels=("x", "y", "z"))
+    return {"t": t, "F": F, "M": M, "drive": drive, "F0": F0, "M0": M0, "p_res": p_res,
+            "p_vert": p_vert}
 
 
 def _series(res: CaseResult, o: dict) -> None:

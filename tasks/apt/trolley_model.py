@@ -111,6 +111,8 @@ class TrolleyModel:
     u_start: float = 0.0                    # tie-rod actuator travel at t = 0 (m)
     u_end: float = 0.0                      # ... after the ramp (m)
     t_ramp: float = 0.0                     # ramp duration (s); 0 = constant u_end
+    road_shift: float = 0.0                 # time advance of the sine profile (s): the
+                                            # trolley sees the road of time t + road_shift
     _c: tuple = field(init=False, repr=False)  # plain-float parameters for rhs_fast
     cor: float = field(init=False)          # 2 m_tot omega, Coriolis coefficient (kg/s)
 
@@ -141,7 +143,8 @@ class TrolleyModel:
             ramp = t < T_r
             env = np.where(ramp, 0.5 * (1.0 - np.cos(np.pi * t / T_r)), 1.0)
             envd = np.where(ramp, 0.5 * np.pi / T_r * np.sin(np.pi * t / T_r), 0.0)
-            s, c = np.sin(w * (t + p.x_a / p.v)), np.cos(w * (t + p.x_a / p.v))
+            ph = w * (t + self.road_shift + p.x_a / p.v)
+            s, c = np.sin(ph), np.cos(ph)
             z[..., 0] = p.amplitude * env * s
             zd[..., 0] = p.amplitude * (envd * s + env * w * c)
         return z, zd
@@ -262,7 +265,7 @@ class TrolleyModel:
                 envd = 0.5 * math.pi / T_r * math.sin(math.pi * t / T_r)
             else:
                 env, envd = 1.0, 0.0
-            ph = w * (t + x_a / v)
+            ph = w * (t + self.road_shift + x_a / v)
             sn, cs = math.sin(ph), math.cos(ph)
             zr0 = amp * env * sn
             zrd0 = amp * (envd * sn + env * w * cs)
