@@ -327,6 +327,14 @@ pages:
         x: tie_rod_travel_static
         y: steer_angle_deg
         marker: "o"
+      - name: fig14_shaft_torques
+        title: "Central-shaft torques of the four trolleys, ground frame, sine left track (figure 14)"
+        kind: series
+        task: apt_trolley
+        labels: ["fig15-16 sine left, independent arms", "fig17 sine left, stiff bar",
+                 "fig14 sine left, closed track 25 wavelengths"]
+        series: ["shaft/torque"]
+        size: [8, 6]
       - name: fig15_17_wheels
         title: "Left track sinusoidal, 10 km/h: independent arms vs stiff bar (figures 15-17)"
         kind: series

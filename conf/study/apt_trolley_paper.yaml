@@ -1,8 +1,12 @@
 # Headline cases of the APT trolley multibody model (paper section 5, figs. 10-17).
 # Flat-road cases start in their static equilibrium and stay there (cheap), except the
 # fig. 11 ones, which start unsteered and ramp the tie rod in 1 s (time history of the tie-rod
-# force); the two sine-road cases integrate 6 s of settling plus 3 profile periods.
-# About 10 s in all on one core.
+# force); the sine-road cases integrate 6 s of settling plus 3 profile periods.
+# Every case also reports the central-shaft torques of the four-trolley facility (fig. 14:
+# shaft_torque_* scalars, series shaft/torque); the paper shows fig. 14 without numbers, so
+# there are no paper rows for it. The closed-track case (25 whole wavelengths round the 20 m
+# circle, 2.513 m instead of 2.5 m) shows how the four arms' phases cancel the drive-torque
+# fluctuation. About 11 s in all on one core.
 defaults:
   - /task@params: apt_trolley
   - _self_
@@ -25,6 +29,8 @@ cases:
   - {label: "fig15-16 sine left, independent arms", profile: sine_left, sideslip_deg: 0.0}
   - {label: "fig17 sine left, stiff bar", profile: sine_left, sideslip_deg: 0.0,
      bar_stiffness: 5.0e+7}
+  - {label: "fig14 sine left, closed track 25 wavelengths", profile: sine_left,
+     sideslip_deg: 0.0, wavelength: 2.5132741228718345}          # m, 2 pi R / 25
 paper:
   - {case: "fig10 flat 3deg", column: Fz_sum_static, paper: 120000.0, unit: N, rtol: 1.0e-9,
      source: "sec. 3", note: "120 kN static load, carried by the tyres only"}
