@@ -27,10 +27,16 @@
 #    mu is raised by 1/b (our addition: the paper does not say how mu moves before feasibility).
 #    Variable scaling: node-wise thrust scale so that the cost Hessian is the identity, state
 #    variables divided by 100 x their scale (state_var_scale): cuts SLSQP iterations ~10x on the
-#    eccentric cases. Intermediate subproblems to max(sqp_tol, 0.01 mu); the last to 1e-12.
-#    SQP engine "auto": SLSQP (dense, the paper's choice of a dense SQP) up to 400 variables,
-#    scipy trust-constr with exact sparse Hessian above (measured: 1024 variables, limit
-#    active: 15 s against > 600 s for SLSQP).
+#    eccentric cases. Intermediate subproblems to max(sqp_tol, 0.25 mu) (Newton decrement, i.e.
+#    lambda <= 1/2 for the barrier function scaled by 1/mu); the last to 1e-12.
+#    SQP engine "newton" (ours): each subproblem step solves the sparse KKT system with the exact
+#    Hessian of cost + barrier (SuperLU, element-by-element banded order), l1-merit line search,
+#    fraction to the boundary; each log subproblem starts on the barrier path extrapolated from
+#    the two previous solutions. scipy's SLSQP (dense quasi-Newton, like the paper's SQP) and
+#    trust-constr remain selectable and reach the same J (tests); measured in
+#    tests/benchmarks/bench_orbit.py against them and against CasADi + IPOPT.
+#    Element maps: segment_mode rk4_matrices writes the RK4 map as matrices precomputed per grid
+#    (exact: the mass equation does not involve r, v, m), ~150x the sequential loop.
 #  * Consequence for the cases: with 2 mN a 0 -> 45 deg tilt of a 100 m orbit in one period is
 #    infeasible (bang-bang z thrust grows the z amplitude by at most (2/pi) a T / n = 80.6 m <
 #    100 m), so the "limit binds" case of the headline study is 0 -> 35 deg (needs 2.21 mN
@@ -52,11 +58,11 @@ n_phases: 8                  # 1, N phases (eq. 16; chosen)
 n_elements: 2                # 1, M elements per phase (eq. 16; chosen)
 control_nodes: 3             # 1, p Lagrange nodal values per element (eq. 25-27; chosen)
 rk4_steps: 4                 # 1, fixed RK4 steps per element (sec. 3.1.1; chosen)
-segment_mode: vectorized     # "", vectorized | threads | processes | sequential
+segment_mode: rk4_matrices   # "", rk4_matrices (RK4 map as precomputed matrices) | vectorized | threads | processes | sequential
 gradient: exact              # "", exact (RK4 map derivative) | fd (central differences)
 fd_step: 1.0e-6              # 1, relative finite-difference step (gradient = fd)
 nlp_solver: barrier          # "", barrier (paper, eq. 31-33) | ipopt_peer (CasADi + IPOPT, optional casadi)
-sqp_engine: auto             # "", scipy SQP engine: auto (slsqp <= 400 variables, else trust-constr) | slsqp | trust-constr
+sqp_engine: newton           # "", subproblem engine: newton (ours, sparse KKT Newton) | slsqp | trust-constr (scipy, for comparison)
 barrier_mu0: 0.01            # 1, initial barrier weight (chosen)
 barrier_b: 0.3               # 1, mu_{k+1} = b mu_k (eq. 33, 0.25 < b < 1; chosen)
 barrier_mu_final: 1.0e-7     # 1, last barrier weight (chosen)
@@ -66,7 +72,7 @@ state_var_scale: 100.0       # 1, beta: state variables X / (beta x_scale) (chos
 max_outer: 40                # 1, maximum barrier iterations
 sqp_maxiter: 400             # 1, maximum SQP iterations per subproblem
 sqp_tol: 1.0e-12             # 1, SLSQP ftol / trust-constr gtol
-sqp_tol_mu: 0.01             # 1, intermediate subproblem tolerance max(sqp_tol, sqp_tol_mu mu) (chosen)
+sqp_tol_mu: 0.25             # 1, intermediate subproblem tolerance max(sqp_tol, sqp_tol_mu mu) (chosen: Newton decrement <= mu/4)
 defect_tol: 1.0e-8           # 1, defects below this fraction of the state scale (issue 4)
 time_limit_s: 600.0          # s, wall-time safeguard of the barrier loop (-> not_converged)
 initial_guess: blend         # "", blend | drift | unconstrained

@@ -4,9 +4,12 @@ A sequence of equality-constrained subproblems
 
     min_z  F(z) + mu_k * sum_i phi(c_i(z))   s.t.  h(z) = 0
 
-is solved by an SQP engine from scipy (SLSQP, or trust-constr's equality-constrained
-SQP), each warm-started from the previous solution, with mu_{k+1} = b mu_k, 0.25 < b < 1
-(eq. 33). The barrier term phi is
+is solved by an SQP engine, each warm-started from the previous solution, with
+mu_{k+1} = b mu_k, 0.25 < b < 1 (eq. 33). Engines: ``newton`` (ours, the default: exact-
+Hessian Newton steps on the sparse KKT system with an l1-merit line search, see
+:func:`newton_subproblem`; each log subproblem starts on the barrier path extrapolated
+from the two previous solutions), or scipy's SLSQP / trust-constr for comparison. The
+barrier term phi is
 
 * the modified barrier of eq. 32 while any inequality is violated (c_i <= 0): phi = 1 - c
   for c <= 0 and 1 - tanh(c) for c > 0 (continuous with continuous slope at c = 0, defined
@@ -34,9 +37,10 @@ from typing import Literal, Protocol
 
 import numpy as np
 from scipy.optimize import NonlinearConstraint, minimize
-from scipy.sparse import csr_matrix, diags
+from scipy.sparse import csc_matrix, csr_matrix, diags
+from scipy.sparse.linalg import splu
 
-Engine = Literal["slsqp", "trust-constr"]
+Engine = Literal["newton", "slsqp", "trust-constr"]
 
 
 class BarrierProblem(Protocol):
@@ -51,6 +55,19 @@ class BarrierProblem(Protocol):
     def ineq(self, z: np.ndarray) -> np.ndarray: ...
     def ineq_jac(self, z: np.ndarray) -> np.ndarray: ...
     def ineq_hess(self, z: np.ndarray, w: np.ndarray) -> np.ndarray: ...
+
+
+class SparseBarrierProblem(BarrierProblem, Protocol):
+    """What the Newton engine needs in addition: sparse Jacobians, diagonal c Hessians."""
+
+    n_eq: int
+    eq_jac_pattern: tuple[np.ndarray, np.ndarray]  # (rows, cols) of dh/dz's nonzeros
+    ineq_cols: np.ndarray  # (n_ineq, b): the variables constraint i depends on
+    # optional: kkt_order, a permutation of [z; lam] that makes the KKT matrix banded
+
+    def eq_jac_values(self, z: np.ndarray) -> np.ndarray: ...
+    def ineq_grad_blocks(self, z: np.ndarray) -> np.ndarray: ...
+    def ineq_hess_diag(self, z: np.ndarray, w: np.ndarray) -> np.ndarray: ...
 
 
 # --------------------------------------------------------------------------------------
@@ -96,6 +113,7 @@ class BarrierOptions:
     eq_tol: float = 1e-8
     log_switch_tol: float = 1e-6
     sparse: bool = True  # trust-constr: pass sparse Jacobian/Hessian (the NLP is block-sparse)
+    extrapolate: bool = True  # start each log subproblem on the extrapolated barrier path
     time_limit: float = 600.0
 
 
@@ -143,6 +161,8 @@ def solve_subproblem(prob: BarrierProblem, z: np.ndarray, mu: float, kind: str,
         Jc = prob.ineq_jac(x)
         return H + mu * ((Jc.T * p2) @ Jc + prob.ineq_hess(x, p1))
 
+    if opt.engine == "newton":
+        return newton_subproblem(prob, z, mu, kind, opt, tol)  # type: ignore[arg-type]
     if opt.engine == "slsqp":
         res = minimize(fun, z, jac=True, method="SLSQP",
                        constraints=[{"type": "eq", "fun": prob.eq, "jac": prob.eq_jac}],
@@ -173,6 +193,183 @@ def solve_subproblem(prob: BarrierProblem, z: np.ndarray, mu: float, kind: str,
     return res.x, int(res.nit), ok, str(res.message)
 
 
+def _phi_fn(kind: str, mu: float):  # noqa: ANN202
+    """phi, phi', phi'' of the barrier kind ("log", "modified" or "none")."""
+    delta = 1e-2 * mu
+
+    def phi(c: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        if kind == "log":
+            return log_barrier(c, delta)
+        if kind == "modified":
+            return modified_barrier(c)
+        zero = np.zeros_like(c)
+        return zero, zero, zero
+    return phi
+
+
+class _KKTAssembler:
+    """Fixed CSC pattern of the KKT matrix [[H, A^T], [A, 0]] of a SparseBarrierProblem.
+
+    H = diag(d) + sum_i (3x3 or b x b block of constraint i on its own variables); A has the
+    problem's fixed Jacobian pattern. Values are scattered into the pattern with one
+    ``np.bincount`` per iteration (no sparse-matrix algebra in the loop).
+    """
+
+    def __init__(self, prob: SparseBarrierProblem) -> None:
+        n, m = prob.n, prob.n_eq
+        jr, jc = prob.eq_jac_pattern
+        ic = np.asarray(prob.ineq_cols)
+        b = ic.shape[1]
+        hr = np.broadcast_to(ic[:, :, None], ic.shape + (b,)).ravel()
+        hc = np.broadcast_to(ic[:, None, :], ic.shape + (b,)).ravel()
+        rows = np.concatenate([np.arange(n), hr, n + jr, jc])
+        cols = np.concatenate([np.arange(n), hc, jc, n + jr])
+        N = n + m
+        order = getattr(prob, "kkt_order", None)  # band-friendly order of [z; lam], if any
+        self.order = None if order is None else np.asarray(order)
+        if self.order is not None:
+            pos = np.empty(N, dtype=np.int64)
+            pos[self.order] = np.arange(N)
+            rows, cols = pos[rows], pos[cols]
+        lin = cols.astype(np.int64) * N + rows
+        uniq, inv = np.unique(lin, return_inverse=True)
+        self.map = inv
+        self.nnz = len(uniq)
+        self.N = N
+        self.indices = (uniq % N).astype(np.int32)
+        self.indptr = np.searchsorted(uniq // N, np.arange(N + 1)).astype(np.int32)
+
+    def matrix(self, hdiag: np.ndarray, hblocks: np.ndarray, jvals: np.ndarray) -> csc_matrix:
+        """KKT matrix from the diagonal, the constraint blocks (nc, b, b) and A's values."""
+        vals = np.concatenate([hdiag, hblocks.ravel(), jvals, jvals])
+        data = np.bincount(self.map, weights=vals, minlength=self.nnz)
+        return csc_matrix((data, self.indices, self.indptr), shape=(self.N, self.N))
+
+    def solve(self, M: csc_matrix, rhs: np.ndarray) -> np.ndarray:
+        """Solve M x = rhs (rhs, x in the problem's order) by SuperLU."""
+        if self.order is None:
+            return splu(M).solve(rhs)
+        x = np.empty_like(rhs)
+        x[self.order] = splu(M, permc_spec="NATURAL").solve(rhs[self.order])
+        return x
+
+
+def _assembler(prob: SparseBarrierProblem) -> _KKTAssembler:
+    """The KKT pattern of ``prob``, built once and kept on the problem object."""
+    kkt = getattr(prob, "_kkt_assembler", None)
+    if kkt is None:
+        kkt = _KKTAssembler(prob)
+        prob._kkt_assembler = kkt  # type: ignore[attr-defined]
+    return kkt
+
+
+def newton_subproblem(prob: SparseBarrierProblem, z: np.ndarray, mu: float, kind: str,
+                      opt: BarrierOptions,
+                      tol: float | None = None) -> tuple[np.ndarray, int, bool, str]:
+    """Equality-constrained SQP with the exact Hessian of cost + barrier (our engine).
+
+    Each iteration solves the sparse KKT system
+
+        [ H   A^T ] [ dz ]     [ grad f_mu ]
+        [ A    0  ] [ lam] = - [    h      ]
+
+    (H = Hessian of F + mu sum phi(c); A = dh/dz, exact; the curvature of h, which only
+    the mass coupling u/m and |u| give, is left out), by SuperLU (scipy.sparse.linalg.splu;
+    in the problem's ``kkt_order`` if it has one, else with COLAMD),
+    then backtracks on the l1 merit f_mu + rho |h|_1 (rho >= 1.1 max |lam|) with a
+    fraction-to-boundary rule (c >= 0.005 c_now) under the log barrier. Stops when the
+    Newton decrement dz^T H dz <= tol and max |h| <= eq_tol / 10. Returns (z, nit, ok, msg).
+    """
+    tol = opt.sub_tol if tol is None else tol
+    phi = _phi_fn(kind, mu)
+    kkt = _assembler(prob)
+    hdiag_cost = prob.cost_hess_diag()
+    icols = np.asarray(prob.ineq_cols)
+    n = prob.n
+    h_tol = 0.1 * opt.eq_tol
+    tau = 0.995
+    rho = 0.0
+    barrier = kind != "none"
+
+    def evaluate(x: np.ndarray) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
+        """f_mu, c, h and A's values at x (one propagation with sensitivities)."""
+        jv = prob.eq_jac_values(x)
+        F, _ = prob.cost(x)
+        c = prob.ineq(x)
+        fb = F + (mu * float(np.sum(phi(c)[0])) if barrier else 0.0)
+        return fb, c, prob.eq(x), jv
+
+    f_mu, c, h, jvals = evaluate(z)
+    nit = 0
+    for nit in range(1, opt.sub_maxiter + 1):
+        _, g = prob.cost(z)
+        Hd = hdiag_cost.copy()
+        if barrier:
+            _, p1, p2 = phi(c)
+            G = prob.ineq_grad_blocks(z)  # (nc, b)
+            np.add.at(g, icols, mu * p1[:, None] * G)
+            Hd += mu * prob.ineq_hess_diag(z, p1)
+            Hb = (mu * p2)[:, None, None] * G[:, :, None] * G[:, None, :]
+        else:
+            G = np.zeros(icols.shape)
+            p2 = np.zeros(icols.shape[0])
+            Hb = np.zeros(icols.shape + (icols.shape[1],))
+        try:
+            sol = kkt.solve(kkt.matrix(Hd, Hb, jvals), -np.r_[g, h])
+        except RuntimeError as exc:  # singular KKT matrix
+            return z, nit, False, f"KKT factorisation failed: {exc}"
+        dz, lam = sol[:n], sol[n:]
+        dec = float(Hd @ dz**2 + mu * p2 @ np.einsum("ib,ib->i", G, dz[icols]) ** 2) \
+            if barrier else float(Hd @ dz**2)
+        rho = max(rho, 1.1 * float(np.max(np.abs(lam), initial=0.0)))
+        alpha = 1.0
+        if kind == "log":  # fraction to the boundary: stay strictly inside
+            for _ in range(60):
+                if np.all(prob.ineq(z + alpha * dz) >= (1.0 - tau) * c):
+                    break
+                alpha *= 0.5
+        h1 = float(np.sum(np.abs(h)))
+        merit0 = f_mu + rho * h1
+        slope = min(float(g @ dz) - rho * h1, 0.0)
+        for _ in range(40):
+            zt = z + alpha * dz
+            ft, ct, ht, jt = evaluate(zt)
+            mt = ft + rho * float(np.sum(np.abs(ht)))
+            if np.isfinite(mt) and mt <= merit0 + 1e-4 * alpha * slope:
+                break
+            alpha *= 0.5
+        else:
+            hmax = float(np.max(np.abs(h), initial=0.0))
+            return z, nit, dec <= 1e3 * tol and hmax <= h_tol, (
+                f"line search stalled (decrement {dec:.2e}, max |h| {hmax:.2e})")
+        z, f_mu, c, h, jvals = zt, ft, ct, ht, jt
+        if dec <= tol and float(np.max(np.abs(h), initial=0.0)) <= h_tol:
+            return z, nit, True, f"converged: decrement {dec:.2e} in {nit} Newton steps"
+    return z, nit, False, "Newton iteration limit"
+
+
+def _extrapolate(prob: BarrierProblem, z: np.ndarray, mu: float,
+                 prev: tuple[float, np.ndarray], mu_now: float | None) -> np.ndarray:
+    """Start of the next log subproblem by linear extrapolation along the barrier path.
+
+    z(mu) is smooth in mu (the central path); from the solutions z_k at mu_k and z_{k-1}
+    at mu_{k-1}, z(mu) ~ z_k + (mu - mu_k) / (mu_k - mu_{k-1}) (z_k - z_{k-1}) (for
+    mu = b mu_k the factor is b). The step is halved until the start is strictly feasible
+    (c > 0); if it never is, z_k itself is used. Our addition to the paper's scheme: it
+    saves Newton steps where constraints are active (c ~ mu / lambda falls with mu).
+    """
+    mu_prev, z_prev = prev
+    if mu_now is None or mu_now == mu_prev:
+        return z
+    step = (mu - mu_now) / (mu_now - mu_prev) * (z - z_prev)
+    for _ in range(8):
+        zt = z + step
+        if np.all(prob.ineq(zt) > 0.0):
+            return zt
+        step = 0.5 * step
+    return z
+
+
 def barrier_solve(prob: BarrierProblem, z0: np.ndarray, opt: BarrierOptions,
                   cost_scale: float = 1.0) -> BarrierResult:
     """Run the barrier method from z0 (feasible or not). ``cost_scale`` converts F to J."""
@@ -186,13 +383,20 @@ def barrier_solve(prob: BarrierProblem, z0: np.ndarray, opt: BarrierOptions,
     at_cap = 0
     status: Literal["ok", "not_converged", "infeasible"] = "not_converged"
     message = f"barrier method stopped after {opt.max_outer} outer iterations"
+    prev: tuple[float, np.ndarray] | None = None  # (mu, z) of the log subproblem before
+    mu_now: float | None = None  # mu of the last solved log subproblem (z is its solution)
     for k in range(opt.max_outer):
         inside = np.all(prob.ineq(z) > 0.0) and np.max(np.abs(prob.eq(z))) <= opt.log_switch_tol
         kind = "log" if inside else "modified"
+        z_solved = z
+        if kind == "log" and opt.extrapolate and prev is not None and mu < prev[0]:
+            z = _extrapolate(prob, z, mu, prev, mu_now)
         last = mu <= opt.mu_final * (1 + 1e-12)
         tol = opt.sub_tol if last else max(opt.sub_tol, opt.sub_tol_mu * mu)
         z, nit, success, sub_msg = solve_subproblem(prob, z, mu, kind, opt, tol)
         n_inner += nit
+        prev = (mu_now, z_solved) if kind == "log" and mu_now is not None else None
+        mu_now = mu if kind == "log" else None
         c = prob.ineq(z)
         viol = float(np.max(np.maximum(-c, 0.0))) if c.size else 0.0
         defect = float(np.max(np.abs(prob.eq(z))))

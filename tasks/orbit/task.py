@@ -58,7 +58,6 @@ except ImportError:  # pragma: no cover
     threadpool_limits = None
 
 
-AUTO_SLSQP_MAX_VARIABLES = 400  # sqp_engine="auto": dense SLSQP up to this NLP size
 
 
 class OrbitParams(Params):
@@ -98,9 +97,11 @@ class OrbitParams(Params):
     control_nodes: int = P(3, "1", "p, Lagrange nodal values per element (eq. 25-27); "
                            "polynomial order p-1", ge=1, le=8)
     rk4_steps: int = P(4, "1", "fixed RK4 steps per element (paper sec. 3.1.1)", ge=1, le=200)
-    segment_mode: Literal["vectorized", "threads", "processes", "sequential"] = P(
-        "vectorized", "", "how element integrations run: one vectorised numpy RK4, joblib "
-        "threads/processes (ctx.inner_n_jobs workers), or a sequential loop")
+    segment_mode: Literal["rk4_matrices", "vectorized", "threads", "processes",
+                          "sequential"] = P(
+        "rk4_matrices", "", "how element integrations run: the RK4 map as precomputed "
+        "matrices (exact, fastest), one vectorised numpy RK4, joblib threads/processes "
+        "(ctx.inner_n_jobs workers), or a sequential loop")
     gradient: Literal["exact", "fd"] = P("exact", "", "sensitivities: exact derivative of the "
                                          "RK4 map, or central finite differences")
     fd_step: float = P(1.0e-6, "1", "relative finite-difference step (gradient = fd)", gt=0.0,
@@ -108,10 +109,11 @@ class OrbitParams(Params):
     nlp_solver: Literal["barrier", "ipopt_peer"] = P(
         "barrier", "", "NLP solver: the paper's barrier method, or the CasADi+IPOPT peer of "
         "the same transcription (optional package casadi)")
-    sqp_engine: Literal["auto", "slsqp", "trust-constr"] = P(
-        "auto", "", "scipy SQP engine of the equality-constrained subproblems: SLSQP (dense, "
-        "like the paper's Harwell SQP), trust-constr (exact Hessian, sparse), or auto: SLSQP up "
-        "to 400 NLP variables, trust-constr above (calibrated: 50x faster at 1024 variables)")
+    sqp_engine: Literal["newton", "slsqp", "trust-constr"] = P(
+        "newton", "", "SQP engine of the equality-constrained subproblems: newton (ours: "
+        "exact-Hessian Newton steps on the sparse KKT system, l1-merit line search), or "
+        "scipy's SLSQP (dense quasi-Newton, like the paper's Harwell SQP) or trust-constr "
+        "(exact Hessian, sparse) for comparison")
     barrier_mu0: float = P(1.0e-2, "1", "initial barrier weight (scaled cost units; chosen)",
                            gt=0.0, le=1e3)
     barrier_b: float = P(0.3, "1", "barrier reduction mu_{k+1} = b mu_k (eq. 33, 0.25 < b < 1)",
@@ -132,9 +134,11 @@ class OrbitParams(Params):
     sqp_maxiter: int = P(400, "1", "maximum SQP iterations per subproblem", ge=1, le=100000)
     sqp_tol: float = P(1.0e-12, "1", "SQP tolerance (SLSQP ftol / trust-constr gtol)", gt=0.0,
                        le=1e-3)
-    sqp_tol_mu: float = P(1.0e-2, "1", "intermediate subproblems are solved to tolerance "
-                          "max(sqp_tol, sqp_tol_mu * mu), the last one to sqp_tol (chosen: "
-                          "halves SQP iterations, same J to 1e-10)", ge=0.0, le=1.0)
+    sqp_tol_mu: float = P(0.25, "1", "intermediate subproblems are solved to tolerance "
+                          "max(sqp_tol, sqp_tol_mu * mu), the last one to sqp_tol (newton: "
+                          "Newton decrement dz'H dz <= 0.25 mu, i.e. lambda <= 1/2 for the "
+                          "barrier function scaled by 1/mu, inside Newton's quadratic region; "
+                          "same J to 1e-10 as 0.01 with 20 % fewer steps)", ge=0.0, le=1.0)
     defect_tol: float = P(1.0e-8, "1", "converged when every continuity/boundary defect is "
                           "below this fraction of the state scale (issue 4)", gt=0.0, le=1e-2)
     time_limit_s: float = P(600.0, "s", "wall-time safeguard of the barrier loop: beyond it the "
@@ -313,8 +317,6 @@ def build_problem(p: OrbitParams, ctx: RunContext = RunContext()) -> dict:
     nlp = ShootingNLP(grid, integ, x_init, x_final, p.thrust_max_N, S["xs"],
                       ineq_scale=p.ineq_scale, state_var_scale=p.state_var_scale)
     engine = p.sqp_engine
-    if engine == "auto":
-        engine = "slsqp" if nlp.n <= AUTO_SLSQP_MAX_VARIABLES else "trust-constr"
     opt = BarrierOptions(mu0=p.barrier_mu0, b=p.barrier_b, mu_final=p.barrier_mu_final,
                          mu_max=p.barrier_mu_max, max_outer=p.max_outer, engine=engine,
                          sub_maxiter=p.sqp_maxiter, sub_tol=p.sqp_tol, sub_tol_mu=p.sqp_tol_mu,

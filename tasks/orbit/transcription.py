@@ -8,13 +8,18 @@ classical RK4 (the paper's choice), and continuity defects (eq. 17) join consecu
 elements. The cost J = int |u|^2 dt (eq. 34) is the Gauss quadrature of eq. 21 on the
 control nodes (exact for CW, where |u|^2 is a polynomial of degree 2p-2 in t).
 
-Element integrations are independent: the fast path integrates all elements at once in
-one vectorised numpy RK4; ``segment_mode`` = threads/processes hands chunks of elements to
-joblib workers, ``sequential`` loops over elements one by one (the baseline).
+Element integrations are independent. ``segment_mode``:
 
-Sensitivities: ``exact`` differentiates the RK4 map itself (forward-mode through every
-stage: the discrete variational equations), ``fd`` uses central finite differences of
-the same map.
+* ``rk4_matrices`` (default, fastest): the same RK4 map written as matrices precomputed
+  once per grid (:class:`RK4Matrices`; exact because the mass equation does not involve
+  the position, velocity or mass), so an evaluation is a few einsums over all elements;
+* ``vectorized``: one numpy RK4 stepping all elements at once (state and variational
+  equations together);
+* ``threads`` / ``processes``: chunks of elements to joblib workers;
+* ``sequential``: a loop over elements one by one (the baseline of the benchmark).
+
+Sensitivities: ``exact`` differentiates the RK4 map itself (the discrete variational
+equations), ``fd`` uses central finite differences of the same map.
 """
 
 from __future__ import annotations
@@ -24,10 +29,11 @@ from typing import Literal
 
 import numpy as np
 from joblib import Parallel, delayed
+from scipy.sparse import csc_matrix, csr_matrix
 
 from tasks.orbit.dynamics import ReferenceOrbit, cw_matrix, ltv_matrix
 
-SegmentMode = Literal["vectorized", "threads", "processes", "sequential"]
+SegmentMode = Literal["rk4_matrices", "vectorized", "threads", "processes", "sequential"]
 Gradient = Literal["exact", "fd"]
 
 _RK4_C = (0.0, 0.5, 0.5, 1.0)
@@ -140,7 +146,7 @@ def _rhs(X: np.ndarray, u: np.ndarray, A: np.ndarray, g: np.ndarray,
     """d[r, v, m]/ds for k elements: X (k,7), u (k,3) N, A (k,3,6), g, cm (k,)."""
     out = np.empty_like(X)
     out[:, :3] = X[:, 3:6]
-    out[:, 3:6] = np.einsum("kij,kj->ki", A, X[:, :6]) + (g / X[:, 6])[:, None] * u
+    out[:, 3:6] = (A @ X[:, :6, None])[..., 0] + (g / X[:, 6])[:, None] * u
     out[:, 6] = -cm * np.sqrt(np.einsum("ki,ki->k", u, u))
     return out
 
@@ -154,45 +160,157 @@ def rk4_elements(X0: np.ndarray, U: np.ndarray, A: np.ndarray, g: np.ndarray,
     g, cm (k,S,4) stage data; hs (k,) step in s; L (S,4,p) Lagrange values at the stages.
     Returns X_end (k,7) and, if ``sens``, d X_end / d[X0, U] as (k, 7, 7 + 3p).
     """
-    k, p = U.shape[0], U.shape[1]
-    X = X0.copy()
-    nz = 7 + 3 * p
-    S = None
     if sens:
-        S = np.zeros((k, 7, nz))
-        S[:, :, :7] = np.eye(7)
-        eye3 = np.eye(3)
+        return _rk4_augmented(X0, U, A, g, cm, hs, L)
+    X = X0.copy()
     for st in range(L.shape[0]):
-        kX, kS = [], []
+        acc = np.zeros_like(X)
+        kq = None
         for q in range(4):
-            a = _RK4_C[q]
-            if q == 0:
-                Xq, Sq = X, S
-            else:
-                Xq = X + (a * hs)[:, None] * kX[-1]
-                Sq = S + (a * hs)[:, None, None] * kS[-1] if sens else None
-            Lq = L[st, q]  # (p,)
-            u = np.einsum("j,kjc->kc", Lq, U)
+            Xq = X if q == 0 else X + (_RK4_C[q] * hs)[:, None] * kq
+            kq = _rhs(Xq, L[st, q] @ U, A[:, st, q], g[:, st, q], cm[:, st, q])
+            acc += (_RK4_W[q] * hs)[:, None] * kq
+        X = X + acc
+    return X, None
+
+
+def _rk4_augmented(X0: np.ndarray, U: np.ndarray, A: np.ndarray, g: np.ndarray,
+                   cm: np.ndarray, hs: np.ndarray,
+                   L: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """RK4 of the state and its variational equations together.
+
+    Y = [X | dX/dX0 | dX/dU] (k, 7, 1 + 7 + 3p) is propagated as one array, so every
+    stage costs one batched matrix product for the state and all its sensitivities. The
+    result is the exact derivative of the RK4 map (same arithmetic as the plain path).
+    """
+    k, p = U.shape[0], U.shape[1]
+    nz = 7 + 3 * p
+    Y = np.zeros((k, 7, 1 + nz))
+    Y[:, :, 0] = X0
+    Y[:, :, 1:8] = np.eye(7)
+    DU = np.einsum("sqj,cd->sqcjd", L, np.eye(3)).reshape(L.shape[0], 4, 3, 3 * p)
+    hw = [hs[:, None, None] * w for w in _RK4_W]
+    ha = [hs[:, None, None] * a for a in _RK4_C]
+    for st in range(L.shape[0]):
+        acc = np.zeros_like(Y)
+        kq = None
+        for q in range(4):
+            Yq = Y if q == 0 else Y + ha[q] * kq
+            u = L[st, q] @ U  # (k, 3) N
+            dudU = DU[st, q]  # (3, 3p)
             Aq, gq, cq = A[:, st, q], g[:, st, q], cm[:, st, q]
-            kX.append(_rhs(Xq, u, Aq, gq, cq))
-            if sens:
-                m = Xq[:, 6]
-                unorm = np.sqrt(np.einsum("ki,ki->k", u, u))
-                dS = np.zeros_like(Sq)
-                dS[:, :3] = Sq[:, 3:6]
-                dS[:, 3:6] = (np.einsum("kij,kjz->kiz", Aq, Sq[:, :6])
-                              - ((gq / m**2)[:, None] * u)[:, :, None] * Sq[:, 6][:, None, :])
-                # direct control terms: d u / d U_{j,c} = L_j delta_c
-                dudU = np.einsum("j,cd->cjd", Lq, eye3).reshape(3, 3 * p)
-                dS[:, 3:6, 7:] += (gq / m)[:, None, None] * dudU[None]
-                safe = np.where(unorm > 0.0, unorm, 1.0)
-                dnorm = np.where(unorm[:, None] > 0.0, u / safe[:, None], 0.0)  # (k,3)
-                dS[:, 6, 7:] -= cq[:, None] * (dnorm @ dudU)
-                kS.append(dS)
-        X = X + hs[:, None] * sum(w * kk for w, kk in zip(_RK4_W, kX, strict=True))
-        if sens:
-            S = S + hs[:, None, None] * sum(w * kk for w, kk in zip(_RK4_W, kS, strict=True))
-    return X, S
+            m = Yq[:, 6, 0]
+            gm = gq / m
+            kq = np.empty_like(Y)
+            kq[:, :3] = Yq[:, 3:6]
+            kq[:, 3:6] = Aq @ Yq[:, :6]
+            kq[:, 3:6, 0] += gm[:, None] * u
+            kq[:, 3:6, 1:] -= (gm / m)[:, None, None] * u[:, :, None] * Yq[:, 6, None, 1:]
+            kq[:, 3:6, 8:] += gm[:, None, None] * dudU[None]
+            unorm = np.sqrt(np.einsum("ki,ki->k", u, u))
+            safe = np.where(unorm > 0.0, unorm, 1.0)
+            dnorm = np.where(unorm[:, None] > 0.0, u / safe[:, None], 0.0)
+            kq[:, 6, :8] = 0.0
+            kq[:, 6, 0] = -cq * unorm
+            kq[:, 6, 8:] = -cq[:, None] * (dnorm @ dudU)
+            acc += hw[q] * kq
+        Y = Y + acc
+    return Y[:, :, 0].copy(), Y[:, :, 1:].copy()
+
+
+@dataclass
+class RK4Matrices:
+    """The RK4 map of every element written as precomputed matrices (exact, not an approximation).
+
+    With d[r,v]/ds = A(s) [r,v] + g(s) u/m and dm/ds = -cm(s) |u|, the mass equation does
+    not involve r, v or m, so the RK4 stage masses depend on m0 and U alone, and the RK4
+    map of [r, v] is linear in [r0, v0] and in the stage accelerations g u/m:
+
+        y_end = Phi y0 + sum_stages Gamma_stage (g u / m)_stage,
+        m_stage = m0 + h C km,   km = -cm |u|   (C: RK4 stage/weight coefficients).
+
+    Phi (k,6,6) and Gamma (k,6,4S,3) are computed once per grid by running the same RK4 on
+    unit impulses; each evaluation then costs a few einsums, whatever the number of RK4
+    steps, and the sensitivities follow in closed form. Matches :func:`rk4_elements` to
+    round-off (tested).
+    """
+
+    Phi: np.ndarray  # (K, 6, 6)
+    Gamma: np.ndarray  # (K, 6, 4S, 3)
+    C: np.ndarray  # (4S, 4S) stage masses: m_stage = m0 + h C km
+    wsum: np.ndarray  # (4S,) end mass: m_end = m0 + h wsum . km
+    L: np.ndarray  # (4S, p) Lagrange values at the stages
+    g: np.ndarray  # (K, 4S) gains
+    cm: np.ndarray  # (K, 4S) mass-flow factors (s/m ... per unit thrust)
+    h: np.ndarray  # (K,) RK4 step
+
+    @classmethod
+    def build(cls, A: np.ndarray, g: np.ndarray, cm: np.ndarray, hs: np.ndarray,
+              L: np.ndarray) -> RK4Matrices:
+        """From the stage data of :class:`Grid` (A (K,S,4,3,6), g, cm (K,S,4), L (S,4,p))."""
+        K, S = A.shape[0], A.shape[1]
+        ns = 4 * S
+        nc = 6 + 3 * ns
+        W = np.zeros((K, 6, nc))
+        W[:, :, :6] = np.eye(6)
+        for st in range(S):
+            acc = np.zeros_like(W)
+            kq = None
+            for q in range(4):
+                Wq = W if q == 0 else W + (_RK4_C[q] * hs)[:, None, None] * kq
+                kq = np.empty_like(W)
+                kq[:, :3] = Wq[:, 3:6]
+                kq[:, 3:6] = A[:, st, q] @ Wq
+                col = 6 + 3 * (4 * st + q)
+                kq[:, 3:6, col:col + 3] += np.eye(3)
+                acc += (_RK4_W[q] * hs)[:, None, None] * kq
+            W = W + acc
+        C = np.zeros((ns, ns))
+        w = np.tile(np.array(_RK4_W), S)
+        for st in range(S):
+            for q in range(4):
+                i = 4 * st + q
+                C[i, :4 * st] = w[:4 * st]
+                if q > 0:
+                    C[i, i - 1] += _RK4_C[q]
+        return cls(Phi=W[:, :, :6].copy(), Gamma=W[:, :, 6:].reshape(K, 6, ns, 3).copy(),
+                   C=C, wsum=w, L=L.reshape(ns, -1), g=g.reshape(K, ns),
+                   cm=cm.reshape(K, ns), h=hs.copy())
+
+    def __call__(self, X0: np.ndarray, U: np.ndarray, idx: np.ndarray | slice = slice(None),
+                 sens: bool = False) -> tuple[np.ndarray, np.ndarray | None]:
+        """X_end (k,7) and, if ``sens``, d X_end / d[X0, U] (k, 7, 7 + 3p), elements idx."""
+        Phi, Gam, g, cm, h = (self.Phi[idx], self.Gamma[idx], self.g[idx], self.cm[idx],
+                              self.h[idx])
+        k, p = U.shape[0], U.shape[1]
+        u = np.einsum("sj,kjc->ksc", self.L, U)  # (k, 4S, 3) N
+        un = np.sqrt(np.einsum("ksc,ksc->ks", u, u))
+        km = -cm * un
+        m = X0[:, 6:7] + h[:, None] * (km @ self.C.T)  # stage masses (k, 4S)
+        gm = g / m
+        acc = gm[:, :, None] * u
+        Xe = np.empty((k, 7))
+        Xe[:, :6] = np.einsum("kij,kj->ki", Phi, X0[:, :6]) + np.einsum("kisc,ksc->ki", Gam,
+                                                                        acc)
+        Xe[:, 6] = X0[:, 6] + h * (km @ self.wsum)
+        if not sens:
+            return Xe, None
+        ns = self.L.shape[0]
+        Sn = np.zeros((k, 7, 7 + 3 * p))
+        Sn[:, :6, :6] = Phi
+        v = np.einsum("kisc,ksc->kis", Gam, (gm / m)[:, :, None] * u)  # (k, 6, 4S)
+        Sn[:, :6, 6] = -v.sum(axis=2)  # d m_stage / d m0 = 1
+        safe = np.where(un > 0.0, un, 1.0)
+        dn = np.where(un[:, :, None] > 0.0, u / safe[:, :, None], 0.0)  # d|u|/du
+        # d km / d U_(j,c) = -cm dn_c L_j, laid out (k, 4S, p*3)
+        Dkm = (-(cm[:, :, None, None] * self.L[None, :, :, None]) * dn[:, :, None, :]).reshape(
+            k, ns, 3 * p)
+        dm = h[:, None, None] * (self.C @ Dkm)  # d m_stage / dU (k, 4S, 3p)
+        GL = np.swapaxes(Gam * gm[:, None, :, None], 2, 3) @ self.L  # (k, 6, 3, p)
+        Sn[:, :6, 7:] = np.swapaxes(GL, 2, 3).reshape(k, 6, 3 * p) - v @ dm
+        Sn[:, 6, 6] = 1.0
+        Sn[:, 6, 7:] = h[:, None] * (self.wsum @ Dkm)
+        return Xe, Sn
 
 
 def _fd_sens(X0: np.ndarray, U: np.ndarray, A: np.ndarray, g: np.ndarray, cm: np.ndarray,
@@ -230,10 +348,10 @@ def _integrate_chunk(X0: np.ndarray, U: np.ndarray, data: dict[str, np.ndarray],
 
 @dataclass
 class ElementIntegrator:
-    """Integrates all elements of a grid in the configured mode (vectorised by default)."""
+    """Integrates all elements of a grid in the configured mode (RK4 matrices by default)."""
 
     grid: Grid
-    mode: SegmentMode = "vectorized"
+    mode: SegmentMode = "rk4_matrices"
     n_jobs: int = 1
     prefer: Literal["threads", "processes"] = "threads"
     gradient: Gradient = "exact"
@@ -242,6 +360,9 @@ class ElementIntegrator:
 
     def __post_init__(self) -> None:
         K = self.grid.K
+        g = self.grid
+        self._maps = (RK4Matrices.build(g.A_stage, g.g_stage, g.cm_stage, g.hs, g.L_stage)
+                      if self.mode == "rk4_matrices" else None)
         if self.mode == "sequential":
             self._chunks = [np.array([i]) for i in range(K)]
         elif self.mode in ("threads", "processes"):
@@ -262,6 +383,8 @@ class ElementIntegrator:
     def __call__(self, X0: np.ndarray, U: np.ndarray,
                  sens: bool) -> tuple[np.ndarray, np.ndarray | None]:
         """X_end (K,7) and sensitivities (K,7,7+3p) or None."""
+        if self._maps is not None and (not sens or self.gradient == "exact"):
+            return self._maps(X0, U, sens=sens)
         L = self.grid.L_stage
         args = (sens, self.gradient, self.fd_dX, self.fd_dU)
         if self._pool is None and len(self._chunks) == 1:
@@ -319,6 +442,35 @@ class ShootingNLP:
         self.us = self.u_max / np.sqrt(2.0 * self.Wc)  # (K*p,) N per unit variable
         self.r = (self.us / self.u_max) ** 2  # |U_i/u_max|^2 = r_i |v_i|^2
         self.zx = self.xs * self.state_var_scale
+        self._jac_pattern()
+
+    def _jac_pattern(self) -> None:
+        """Row/column indices of the nonzeros of :meth:`eq_jac_sparse`, in data order."""
+        K, nu = self.K, 3 * self.p
+        rows, cols = [np.arange(7)], [np.arange(7)]  # initial state (eq. 35-36)
+        for k in range(K):
+            r = 7 + 7 * k
+            nr = 7 if k < K - 1 else 6
+            rr = r + np.arange(nr)
+            rows.append(np.repeat(rr, 7))
+            cols.append(np.tile(7 * k + np.arange(7), nr))
+            rows.append(np.repeat(rr, nu))
+            cols.append(np.tile(self.nX + nu * k + np.arange(nu), nr))
+            if k < K - 1:
+                rows.append(rr)
+                cols.append(7 * (k + 1) + np.arange(7))
+        self._jrows = np.concatenate(rows)
+        self._jcols = np.concatenate(cols)
+        self.eq_jac_pattern = (self._jrows, self._jcols)
+        nc = self.K * self.p
+        self.ineq_cols = self.nX + 3 * np.arange(nc)[:, None] + np.arange(3)[None, :]
+        # KKT order element by element (X_k, U_k, defect rows of k): a banded KKT matrix
+        order = [self.n + np.arange(7)]
+        for k in range(K):
+            nr = 7 if k < K - 1 else 6
+            order += [7 * k + np.arange(7), self.nX + nu * k + np.arange(nu),
+                      self.n + 7 + 7 * k + np.arange(nr)]
+        self.kkt_order = np.concatenate(order)
 
     # ---- packing ------------------------------------------------------------------
     def unpack(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -419,6 +571,39 @@ class ShootingNLP:
                 Jm[r:r + 6, 7 * k:7 * k + 7] = Sx[k, :6]
                 Jm[r:r + 6, ucol:ucol + nu] = Su[k, :6]
         return Jm
+
+    def eq_jac_sparse(self, z: np.ndarray) -> csr_matrix:
+        """Sparse Jacobian (7K + 6, n) of :meth:`eq` (same values as :meth:`eq_jac`)."""
+        return csr_matrix((self.eq_jac_values(z), (self._jrows, self._jcols)),
+                          shape=(self.n_eq, self.n))
+
+    def eq_jac_values(self, z: np.ndarray) -> np.ndarray:
+        """Nonzeros of the equality Jacobian in the order of ``eq_jac_pattern``."""
+        X, U, Xe, S = self._propagate(z, sens=True)
+        K, p, xs = self.K, self.p, self.xs
+        beta = self.state_var_scale
+        Sx = S[:, :, :7] * self.zx[None, None, :] / xs[None, :, None]
+        ucs = np.repeat(self.us.reshape(K, p), 3, axis=1)
+        Su = S[:, :, 7:] * ucs[:, None, :] / xs[None, :, None]
+        parts = [np.full(7, beta)]
+        mid = np.concatenate([Sx[:-1].reshape(K - 1, 49), Su[:-1].reshape(K - 1, 21 * p),
+                              np.full((K - 1, 7), -beta)], axis=1)
+        parts.append(mid.ravel())
+        parts += [Sx[-1, :6].ravel(), Su[-1, :6].ravel()]
+        return np.concatenate(parts)
+
+    def ineq_jac_sparse(self, z: np.ndarray) -> csc_matrix:
+        """Sparse Jacobian (K*p, n) of :meth:`ineq`: one 3-entry row per control node."""
+        nc = self.n_ineq
+        rows = np.repeat(np.arange(nc), 3)
+        return csc_matrix((self.ineq_grad_blocks(z).ravel(), (rows, self.ineq_cols.ravel())),
+                          shape=(nc, self.n))
+
+    def ineq_hess_diag(self, z: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """Diagonal (n,) of sum_i w_i Hess(c_i) (the Hessians are diagonal)."""
+        d = np.zeros(self.n)
+        d[self.nX:] = np.repeat(-2.0 * self.ineq_scale * self.r * np.asarray(w), 3)
+        return d
 
     # ---- helpers ---------------------------------------------------------------------
     def max_defect(self, z: np.ndarray) -> float:

@@ -3,14 +3,16 @@
     python tests/benchmarks/bench_orbit.py [--quick]
 
 Prints ``name: ratio`` lines, all relative to a baseline measured in the same process:
-* ``orbit/<case>/N=<n>/wall_ours_over_ipopt``: our barrier method (engine as chosen by
-  sqp_engine="auto") wall time over CasADi+IPOPT's solve time on the same transcription
+* ``orbit/<case>/N=<n>/wall_ours_over_ipopt``: our barrier method with its default
+  engine (sqp_engine="newton": sparse KKT Newton steps) wall time, including the task's
+  unconstrained reference solve, over CasADi+IPOPT's solve time on the same transcription
   (``..._incl_build`` adds CasADi's graph construction); ``J_ours_over_ipopt``: cost
   ratio (goal: 1 to 1e-3);
-* ``wall_trustconstr_over_slsqp``: the same barrier method with trust-constr (exact
-  Hessian of cost + barrier) as the SQP engine instead of SLSQP;
+* ``wall_<engine>_over_newton``: the same barrier method with a scipy SQP engine (SLSQP,
+  trust-constr) solving the subproblems instead of our Newton steps;
 * ``segments/K=<k>/<mode>_speedup``: one evaluation of all element maps with exact
-  sensitivities, sequential loop time over the mode's time (threads/processes: 2 workers).
+  sensitivities, sequential loop time over the mode's time (threads/processes: 2 workers;
+  rk4_matrices: the RK4 map as precomputed matrices).
 Needs casadi for the peer lines (pip install casadi); they are skipped without it.
 """
 
@@ -23,7 +25,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
 from tasks.orbit.barrier import barrier_solve, solve_subproblem  # noqa: E402
-from tasks.orbit.task import AUTO_SLSQP_MAX_VARIABLES, OrbitParams, build_problem  # noqa: E402
+from tasks.orbit.task import OrbitParams, build_problem  # noqa: E402
 from tasks.orbit.transcription import ElementIntegrator  # noqa: E402
 from tasks.result import RunContext  # noqa: E402
 
@@ -58,7 +60,7 @@ def peer(p: OrbitParams) -> tuple[float, float, float, str]:
 def segments(K: int, reps: int) -> None:
     p = OrbitParams(n_phases=K, n_elements=1, **ECC)
     times = {}
-    for mode in ("sequential", "vectorized", "threads", "processes"):
+    for mode in ("sequential", "rk4_matrices", "vectorized", "threads", "processes"):
         B = build_problem(p, RunContext(inner_n_jobs=2, inner_prefer="processes"))
         nlp = B["nlp"]
         integ = ElementIntegrator(nlp.grid, mode=mode, n_jobs=2, prefer="processes")
@@ -68,7 +70,7 @@ def segments(K: int, reps: int) -> None:
         for _ in range(reps):
             integ(X, U, True)
         times[mode] = (time.perf_counter() - t0) / reps
-    for mode in ("vectorized", "threads", "processes"):
+    for mode in ("rk4_matrices", "vectorized", "threads", "processes"):
         print(f"segments/K={K}/{mode}_speedup: {times['sequential'] / times[mode]:.3g}")
 
 
@@ -88,18 +90,19 @@ def main() -> None:
             tag = f"orbit/{name}/N={N}"
             n_var = N * 2 * (7 + 3 * p.control_nodes)
             res = {}
-            for eng in ("slsqp", "trust-constr"):
+            for eng in ("newton", "slsqp", "trust-constr"):
                 if eng == "slsqp" and n_var > 600:
                     print(f"# {tag}: slsqp skipped ({n_var} variables: minutes per case)")
+                    continue
+                if eng != "newton" and quick and N > 4:
                     continue
                 res[eng] = ours(p.model_copy(update={"sqp_engine": eng}))
                 w, J, st = res[eng]
                 print(f"# {tag}: ours[{eng}] {w:.3f} s J={J:.8g} N^2 s ({st})")
-            auto = "slsqp" if n_var <= AUTO_SLSQP_MAX_VARIABLES else "trust-constr"
-            w, J, _ = res[auto]
-            if "slsqp" in res:
-                print(f"{tag}/wall_trustconstr_over_slsqp: "
-                      f"{res['trust-constr'][0] / res['slsqp'][0]:.3g}")
+            w, J, _ = res["newton"]
+            for eng in ("slsqp", "trust-constr"):
+                if eng in res:
+                    print(f"{tag}/wall_{eng}_over_newton: {res[eng][0] / w:.3g}")
             if have_peer:
                 ws, wb, Jp, sp = peer(p)
                 print(f"# {tag}: ipopt solve {ws:.3f} s + build {wb:.3f} s J={Jp:.8g} ({sp})")

@@ -198,9 +198,13 @@ def test_fd_gradients_and_parallel_segments_reach_the_same_optimum(inactive) -> 
     assert pr.scalars["J_N2s"] == pytest.approx(J, rel=1e-12)
 
 
-def test_trust_constr_engine_agrees_with_slsqp(active) -> None:  # noqa: ANN001
-    r = run(OrbitParams(**FAST, incl1_deg=35.0, sqp_engine="trust-constr"))
+@pytest.mark.parametrize("engine", ["slsqp", "trust-constr"])
+def test_scipy_sqp_engines_agree_with_newton(active, engine: str) -> None:  # noqa: ANN001
+    r = run(OrbitParams(**FAST, incl1_deg=35.0, sqp_engine=engine,
+                        initial_guess="unconstrained"))
+    assert active.scalars["sqp_engine_used"] == "newton"
     assert r.status == "ok", r.message
+    assert r.scalars["sqp_engine_used"] == engine
     assert r.scalars["J_N2s"] == pytest.approx(active.scalars["J_N2s"], rel=1e-6)
     assert r.scalars["thrust_peak_N"] <= 2e-3 * (1 + 1e-6)
     assert r.scalars["max_defect"] <= 1e-8

@@ -34,9 +34,10 @@ def _point(nlp: ShootingNLP, seed: int = 1) -> np.ndarray:
     return z
 
 
+@pytest.mark.parametrize("mode", ["vectorized", "rk4_matrices"])
 @pytest.mark.parametrize("kind", ["cw", "ltv"])
-def test_exact_jacobian_matches_central_differences(kind: str) -> None:
-    nlp = _nlp(kind)
+def test_exact_jacobian_matches_central_differences(kind: str, mode: str) -> None:
+    nlp = _nlp(kind, mode=mode)
     z = _point(nlp)
     Je = nlp.eq_jac(z)
     Jf = np.empty_like(Je)
@@ -55,16 +56,30 @@ def test_fd_gradient_option_agrees_with_exact(kind: str) -> None:
     assert np.max(np.abs(Je - Jf)) < 1e-5 * np.max(np.abs(Je))
 
 
-@pytest.mark.parametrize("mode,n_jobs", [("sequential", 1), ("threads", 2), ("processes", 2)])
-def test_segment_modes_give_the_same_map(mode: str, n_jobs: int) -> None:
-    ref = _nlp("ltv")
+@pytest.mark.parametrize("kind", ["cw", "ltv"])
+@pytest.mark.parametrize("mode,n_jobs", [("sequential", 1), ("threads", 2), ("processes", 2),
+                                         ("rk4_matrices", 1)])
+def test_segment_modes_give_the_same_map(mode: str, n_jobs: int, kind: str) -> None:
+    ref = _nlp(kind)
     z = _point(ref)
-    other = _nlp("ltv", mode=mode, n_jobs=n_jobs)
+    other = _nlp(kind, mode=mode, n_jobs=n_jobs)
     if mode == "processes":
         other.integrator.prefer = "processes"
         other.integrator.__post_init__()
     np.testing.assert_allclose(other.eq(z), ref.eq(z), rtol=1e-13, atol=1e-13)
     np.testing.assert_allclose(other.eq_jac(z), ref.eq_jac(z), rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("kind", ["cw", "ltv"])
+def test_sparse_jacobians_and_kkt_order(kind: str) -> None:
+    nlp = _nlp(kind, mode="rk4_matrices")
+    z = _point(nlp)
+    np.testing.assert_array_equal(nlp.eq_jac_sparse(z).toarray(), nlp.eq_jac(z))
+    np.testing.assert_array_equal(nlp.ineq_jac_sparse(z).toarray(), nlp.ineq_jac(z))
+    w = np.linspace(-1.0, 2.0, nlp.n_ineq)
+    np.testing.assert_array_equal(nlp.ineq_hess_diag(z, w), np.diag(nlp.ineq_hess(z, w)))
+    order = nlp.kkt_order  # a permutation of [z; lam]
+    np.testing.assert_array_equal(np.sort(order), np.arange(nlp.n + nlp.n_eq))
 
 
 def test_gauss_quadrature_of_cost_is_exact_for_cw() -> None:
