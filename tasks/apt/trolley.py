@@ -18,6 +18,7 @@ the tie-rod displacement and reports the resulting steer and sideslip angles (fi
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Literal
 
 import numpy as np
@@ -369,7 +370,8 @@ def simulate(p: AptTrolleyParams, road_shift: float = 0.0
     return res, o
 
 
-def _shaft(res: CaseResult, m: TrolleyModel, state, p: AptTrolleyParams) -> dict:
+def _shaft(res: CaseResult, m: TrolleyModel, state: Callable[[np.ndarray], np.ndarray],
+           p: AptTrolleyParams) -> dict:
     """Central-shaft loads of the four-trolley facility (fig. 14), see tasks.apt.shaft.
 
     Evaluated on a uniform grid of the measuring window (n_periods whole periods, right end
