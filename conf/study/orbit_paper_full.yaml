@@ -32,6 +32,10 @@ paper:
      rtol: 0.05, source: "issue 4 (scale figure)", note: "'about 1.1 mN'"}
   - {case: "5 circular size x10 over four periods (fig10)", column: thrust_peak_N,
      paper: 0.17e-3, unit: N, rtol: 0.10, source: "issue 4 (scale figure)",
-     note: "NOT reproduced (ours 0.284 mN = analytic Gramian optimum)"}
+     note: "NOT reproduced (ours 0.284 mN = analytic Gramian optimum; no control at all can
+       do it below 0.2305 mN, thrust_peak_min_N)"}
+  - {case: "5 circular size x10 over four periods (fig10)", column: thrust_peak_min_N,
+     paper: 2.3045e-4, unit: N, rtol: 2.0e-3, source: "closed form, our derivation",
+     note: "smallest peak thrust of any control: m drho n / (T (4/pi) E(3/4))"}
   - {case: "1 circular tilt 0-30 deg (fig6)", column: n_nlp_variables, paper: 500, unit: "1",
      atol: 400, source: "paper conclusions", note: "'hundreds of variables'"}

@@ -25,6 +25,9 @@ cases:
      incl1_deg: 0.0, model: ltv, ref_a_m: 26570.0e+3, ref_e: 0.7, rk4_steps: 16}
   - {label: "fig10 circular size x10 four periods", rho0_m: 10.0, rho1_m: 100.0,
      incl1_deg: 0.0, revolutions: 4.0, n_phases: 16}
+  - {label: "fig10 four periods with the issue's 0.17 mN", rho0_m: 10.0, rho1_m: 100.0,
+     incl1_deg: 0.0, revolutions: 4.0, n_phases: 16, thrust_max_N: 0.17e-3,
+     nonlinear_check: false}
 paper:
   - {case: "fig6 circular tilt 0-30 deg", column: thrust_peak_N, paper: 1.8e-3, unit: N,
      rtol: 0.05, source: "issue 4 (scale figure)",
@@ -43,7 +46,18 @@ paper:
      source: "issue 4 (scale figure)", note: "'about 1.1 mN' growing a 10 m orbit to 100 m"}
   - {case: "fig10 circular size x10 four periods", column: thrust_peak_N, paper: 0.17e-3,
      unit: N, rtol: 0.10, source: "issue 4 (scale figure)",
-     note: "NOT reproduced: the analytic Gramian optimum over four periods for the orbit family
-       that reproduces the 1-period 1.1 mN needs 0.284 mN; the issue's 0.17 mN is unexplained"}
+     note: "NOT reproduced, and not reproducible: the minimum-energy optimum (Gramian, and ours)
+       peaks at 0.284 mN, and NO control can grow 10 -> 100 m in four periods with a peak below
+       0.2305 mN (minimum-norm duality, row below); the 0.17 mN-limited case is infeasible"}
+  - {case: "fig10 circular size x10 four periods", column: thrust_peak_min_N, paper: 2.3045e-4,
+     unit: N, rtol: 2.0e-3, source: "closed form: m drho n / (T (4/pi) E(3/4)), our derivation",
+     note: "smallest peak of any control (Gauss in-plane amplitude rate |g| = sqrt(1+3cos^2)/n
+       averaged over whole periods); ours from the dual problem on the CW transition matrix"}
+  - {case: "fig10 four periods with the issue's 0.17 mN", column: status, paper: infeasible,
+     source: "minimum-norm duality: 0.17 mN < 0.2305 mN",
+     note: "the barrier (with restoration) agrees: no feasible point with |u| <= 0.17 mN"}
+  - {case: "circular tilt 0-45 deg (infeasible)", column: thrust_peak_min_N, paper: 2.4812e-3,
+     unit: N, rtol: 2.0e-3, source: "closed form: m dz n pi / (2 T) (bang-bang z thrust)",
+     note: "2 mN < 2.48 mN: the 45 deg tilt in one period is impossible for any control"}
   - {case: "fig6 circular tilt 0-30 deg", column: n_nlp_variables, paper: 500, unit: "1",
      atol: 400, source: "paper conclusions", note: "'hundreds of variables' (100-900)"}

@@ -96,6 +96,22 @@ def modified_barrier(c: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]
     return phi, d1, d2
 
 
+RESTORE_MARGIN = 1e-2  # target c >= this in the restoration phase (scaled constraint units)
+
+
+def restoration_penalty(c: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Quadratic exterior penalty 1/2 max(0, eps - c)^2 with eps = RESTORE_MARGIN.
+
+    Zero (and flat) once c >= eps, so, unlike eq. 32's tanh branch, it never trades a
+    violation at one node for margin at another; its minimiser approaches the constraint
+    set from outside and, with the margin eps, lands inside once mu exceeds the multipliers
+    over eps. Our addition: used only when the modified barrier gives up.
+    """
+    c = np.asarray(c, dtype=float)
+    e = np.maximum(RESTORE_MARGIN - c, 0.0)
+    return 0.5 * e**2, -e, (e > 0.0).astype(float)
+
+
 # --------------------------------------------------------------------------------------
 @dataclass
 class BarrierOptions:
@@ -114,6 +130,8 @@ class BarrierOptions:
     log_switch_tol: float = 1e-6
     sparse: bool = True  # trust-constr: pass sparse Jacobian/Hessian (the NLP is block-sparse)
     extrapolate: bool = True  # start each log subproblem on the extrapolated barrier path
+    restore: bool = True  # feasibility restoration before declaring a request infeasible
+    restore_mu_max: float = 1e12  # largest exterior-penalty weight of the restoration
     time_limit: float = 600.0
 
 
@@ -194,7 +212,7 @@ def solve_subproblem(prob: BarrierProblem, z: np.ndarray, mu: float, kind: str,
 
 
 def _phi_fn(kind: str, mu: float):  # noqa: ANN202
-    """phi, phi', phi'' of the barrier kind ("log", "modified" or "none")."""
+    """phi, phi', phi'' of the barrier kind ("log", "modified", "restore" or "none")."""
     delta = 1e-2 * mu
 
     def phi(c: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -202,6 +220,8 @@ def _phi_fn(kind: str, mu: float):  # noqa: ANN202
             return log_barrier(c, delta)
         if kind == "modified":
             return modified_barrier(c)
+        if kind == "restore":
+            return restoration_penalty(c)
         zero = np.zeros_like(c)
         return zero, zero, zero
     return phi
@@ -370,6 +390,33 @@ def _extrapolate(prob: BarrierProblem, z: np.ndarray, mu: float,
     return z
 
 
+def _restore(prob: BarrierProblem, z: np.ndarray, mu: float, opt: BarrierOptions,
+             cost_scale: float) -> tuple[np.ndarray, int, list[dict[str, float]]]:
+    """Feasibility restoration: exterior penalty with weights mu, 10 mu, ... restore_mu_max.
+
+    Returns (z, SQP iterations, history rows); the last row has max_violation 0 when a
+    strictly feasible point with the equalities satisfied was found.
+    """
+    rows: list[dict[str, float]] = []
+    n_it = 0
+    while mu <= opt.restore_mu_max:
+        z, nit, success, _ = solve_subproblem(prob, z, mu, "restore", opt,
+                                              max(opt.sub_tol, opt.sub_tol_mu))
+        n_it += nit
+        c = prob.ineq(z)
+        viol = float(np.max(np.maximum(-c, 0.0))) if c.size else 0.0
+        defect = float(np.max(np.abs(prob.eq(z))))
+        ok = bool(np.all(c > 0.0)) and defect <= opt.log_switch_tol
+        rows.append({"mu": mu, "cost": prob.cost(z)[0] * cost_scale, "max_defect": defect,
+                     "max_violation": 0.0 if ok else max(viol, 1e-300),
+                     "sqp_iterations": float(nit), "log_barrier": 0.0,
+                     "sub_success": float(success)})
+        if ok:
+            break
+        mu *= 10.0
+    return z, n_it, rows
+
+
 def barrier_solve(prob: BarrierProblem, z0: np.ndarray, opt: BarrierOptions,
                   cost_scale: float = 1.0) -> BarrierResult:
     """Run the barrier method from z0 (feasible or not). ``cost_scale`` converts F to J."""
@@ -381,6 +428,7 @@ def barrier_solve(prob: BarrierProblem, z0: np.ndarray, opt: BarrierOptions,
     best_viol = math.inf
     best_z = z
     at_cap = 0
+    restored = False
     status: Literal["ok", "not_converged", "infeasible"] = "not_converged"
     message = f"barrier method stopped after {opt.max_outer} outer iterations"
     prev: tuple[float, np.ndarray] | None = None  # (mu, z) of the log subproblem before
@@ -410,7 +458,9 @@ def barrier_solve(prob: BarrierProblem, z0: np.ndarray, opt: BarrierOptions,
         if kind == "log" and feasible and mu <= opt.mu_final * (1 + 1e-12):
             if defect <= opt.eq_tol:
                 status, message = "ok", (f"converged: mu={mu:.3g}, max defect {defect:.2e}, "
-                                         f"{k + 1} outer / {n_inner} SQP iterations")
+                                         f"{len(hist)} outer / {n_inner} SQP iterations"
+                                         + (" (after feasibility restoration)" if restored
+                                            else ""))
             else:
                 message = (f"barrier path done but defect {defect:.2e} > {opt.eq_tol:.1e} "
                            f"(last SQP: {sub_msg})")
@@ -419,9 +469,19 @@ def barrier_solve(prob: BarrierProblem, z0: np.ndarray, opt: BarrierOptions,
             if mu >= opt.mu_max:
                 at_cap += 1
                 if at_cap >= 2:
+                    z_r, n_r, rec = (_restore(prob, best_z, mu, opt, cost_scale)
+                                     if opt.restore else (best_z, 0, []))
+                    n_inner += n_r
+                    hist += rec
+                    if rec and rec[-1]["max_violation"] == 0.0:
+                        z, mu, restored = z_r, opt.mu0, True
+                        continue
+                    if rec:
+                        best_viol = min(best_viol, min(h["max_violation"] for h in rec))
                     status = "infeasible"
                     message = (f"no feasible point: best max violation {best_viol:.3e} "
-                               f"(in units of the scaled constraint c) at mu={mu:.3g}")
+                               f"(in units of the scaled constraint c) at mu={mu:.3g}"
+                               + (", restoration phase included" if opt.restore else ""))
                     z = best_z
                     break
             mu = min(mu / opt.b, opt.mu_max)

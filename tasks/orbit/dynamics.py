@@ -12,11 +12,12 @@ All functions take and return SI units (m, s, rad, kg, N).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.linalg import expm
-from scipy.optimize import newton
+from scipy.optimize import minimize, newton
 
 MU_EARTH = 3.986004418e14  # m^3/s^2, Earth gravitational parameter (EGM96/WGS84 value)
 G0 = 9.80665  # m/s^2, standard gravity used in the rocket equation (eq. 14-15)
@@ -168,6 +169,31 @@ def ltv_stm(e: float, theta0: float, theta1: float, rtol: float = 1e-12) -> np.n
     return sol.y[:, -1].reshape(6, 6)
 
 
+def ltv_stm_at(e: float, thetas: np.ndarray, rtol: float = 1e-12) -> np.ndarray:
+    """Transition matrices (len(thetas), 6, 6) of eq. 10 from thetas[0] to each theta.
+
+    One DOP853 run through all the (increasing) thetas instead of one run per interval.
+    """
+    thetas = np.asarray(thetas, dtype=float)
+
+    def rhs(th: float, y: np.ndarray) -> np.ndarray:
+        return (ltv_matrix(e, th) @ y.reshape(6, 6)).ravel()
+
+    if len(thetas) == 1:
+        return np.eye(6)[None]
+    sol = solve_ivp(rhs, (thetas[0], thetas[-1]), np.eye(6).ravel(), method="DOP853",
+                    t_eval=thetas, rtol=rtol, atol=1e-14)
+    return sol.y.T.reshape(len(thetas), 6, 6)
+
+
+@lru_cache(maxsize=64)
+def _monodromy(e: float) -> np.ndarray:
+    """Transition matrix of eq. 10 over one period from pericentre (cached, read-only)."""
+    M = ltv_stm(e, 0.0, 2.0 * np.pi)
+    M.setflags(write=False)
+    return M
+
+
 def ltv_periodic_state(e: float, rho: float, incl: float) -> np.ndarray:
     """State at pericentre (theta = 0) of a periodic, symmetric relative orbit of eq. 10.
 
@@ -176,7 +202,7 @@ def ltv_periodic_state(e: float, rho: float, incl: float) -> np.ndarray:
     monodromy matrix M: (M - I) X(0) = 0), solved in the least-squares sense (the system
     is consistent; its residual is checked in the tests).
     """
-    M = ltv_stm(e, 0.0, 2.0 * np.pi)
+    M = _monodromy(float(e))
     idx = [0, 1, 3, 4]  # x, y, x', y'
     Mi = M[np.ix_(idx, idx)] - np.eye(4)
     # unknowns y(0), y'(0); knowns x(0)=rho, x'(0)=0
@@ -270,3 +296,42 @@ def cw_min_energy_thrust(n: float, lam: np.ndarray, T: float, mass: float,
     for i, ti in enumerate(t):
         out[i] = mass * (expm(A.T * (T - ti)) @ lam)[3:]
     return out
+
+
+def min_peak_thrust(lam_map: np.ndarray, weights: np.ndarray, d: np.ndarray,
+                    mass: float) -> tuple[float, np.ndarray]:
+    """Smallest peak thrust (N) of any control doing the linear transfer, by duality.
+
+    For x(T) = Phi(T,0) x0 + int Phi(T,s) B g(s) u(s)/m ds, with d = x(T) - Phi(T,0) x0 the
+    change the control must make, every direction l gives l.d <= (U/m) int g |B^T Phi^T l| ds,
+    and the minimum-norm duality (L-infinity thrust, L1 dual) makes the best such bound
+    exact: U* = m / min { int g |B^T Phi(T,s)^T l| ds : l.d = 1 } (a convex problem).
+
+    lam_map (n_s, 3, 6): B^T Phi(T, s_i)^T at quadrature nodes s_i; weights (n_s,): the
+    quadrature weights times g(s_i) (in s per unit acceleration); d (6,); mass (kg,
+    constant: the propellant a 100 kg craft burns here is ~1e-6 of its mass).
+    Returns (U*, l) with l.d = 1.
+    """
+    d = np.asarray(d, dtype=float)
+    dn = float(d @ d)
+    if dn == 0.0:
+        return 0.0, np.zeros(6)
+    l0 = d / dn
+    # null space of d^T: l = l0 + Nw keeps l.d = 1
+    _, _, Vt = np.linalg.svd(d[None, :])
+    Nsp = Vt[1:].T  # (6, 5)
+
+    def obj(w: np.ndarray) -> tuple[float, np.ndarray]:
+        lv = np.einsum("sij,j->si", lam_map, l0 + Nsp @ w)  # (n_s, 3)
+        nrm = np.sqrt(np.einsum("si,si->s", lv, lv))
+        safe = np.where(nrm > 0.0, nrm, 1.0)
+        gl = np.einsum("s,si,sij->j", weights / safe, lv, lam_map)
+        return float(weights @ nrm), Nsp.T @ gl
+
+    best = None
+    for w0 in (np.zeros(5),):
+        res = minimize(obj, w0, jac=True, method="BFGS", options={"gtol": 1e-12,
+                                                                  "maxiter": 2000})
+        if best is None or res.fun < best.fun:
+            best = res
+    return mass / float(best.fun), l0 + Nsp @ best.x

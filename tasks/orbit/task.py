@@ -36,8 +36,9 @@ from tasks.orbit.dynamics import (
     cw_min_energy_thrust,
     linearised_rhs,
     ltv_periodic_state,
-    ltv_stm,
+    ltv_stm_at,
     ltv_to_time_velocity,
+    min_peak_thrust,
     nonlinear_rhs,
 )
 from tasks.orbit.transcription import (
@@ -186,10 +187,7 @@ def _setup(p: OrbitParams) -> dict:
         vel = 1.0
 
         def stm(s: np.ndarray) -> np.ndarray:
-            out = [np.eye(6)]
-            for a, b in zip(s[:-1], s[1:], strict=True):
-                out.append(ltv_stm(ref.e, a, b) @ out[-1])
-            return np.stack(out)
+            return ltv_stm_at(ref.e, s)
     L = max(p.rho0_m, p.rho1_m, float(np.max(np.abs(x0[:3]))), float(np.max(np.abs(x1[:3]))),
             1.0)
     xs = np.array([L, L, L, L * vel, L * vel, L * vel, p.mass0_kg])
@@ -206,6 +204,25 @@ def _guess(kind: str, nlp: ShootingNLP, grid: Grid, S: dict, Phi: np.ndarray,
     X6 = drift if kind == "drift" else (1.0 - w) * drift + w * target
     X = np.c_[X6, np.full(grid.K, p.mass0_kg)]
     return nlp.pack(X, np.zeros((grid.K, grid.p, 3)))
+
+
+def _min_peak(p: OrbitParams, S: dict, Phi_T: np.ndarray, x_final: np.ndarray) -> float:
+    """Smallest peak thrust (N) any control can have for this transfer (linear model).
+
+    Minimum-norm duality on the model's transition matrices (dynamics.min_peak_thrust),
+    trapezoidal quadrature on 2000 points per reference period, constant mass.
+    """
+    ns = int(2000 * p.revolutions) + 1
+    s = np.linspace(S["s0"], S["sf"], ns)
+    Phi_s = S["stm"](s)  # (ns, 6, 6): Phi(s, s0)
+    # B^T Phi(T, s)^T = rows 3:6 of (Phi(T, s0) Phi(s, s0)^-1)^T
+    PhiTs = np.einsum("ij,sjk->sik", Phi_T, np.linalg.inv(Phi_s))
+    lam_map = np.swapaxes(PhiTs, 1, 2)[:, 3:6, :]
+    w = np.full(ns, (S["sf"] - S["s0"]) / (ns - 1))
+    w[[0, -1]] *= 0.5
+    w = w * LinearModel(p.model, S["ref"]).gain(s)
+    d = x_final - Phi_T @ S["x0"]
+    return min_peak_thrust(lam_map, w, d, p.mass0_kg)[0]
 
 
 def _control_at(grid: Grid, U: np.ndarray, s: np.ndarray) -> np.ndarray:
@@ -372,11 +389,16 @@ def _run(p: OrbitParams, ctx: RunContext) -> CaseResult:
     s_f = np.linspace(grid.s0, grid.sf, 64 * grid.K + 1)
     peak_dense = float(np.max(np.linalg.norm(_control_at(grid, U, s_f), axis=1)))
     message = br.message
+    U_min = _min_peak(p, S, Phi[-1], x_final)
     if br.status == "infeasible":
         peak_best = p.thrust_max_N * math.sqrt(1.0 + br.best_violation / p.ineq_scale)
+        bound = ("below the smallest peak any control needs" if U_min > p.thrust_max_N else
+                 "NOT below the smallest peak any control needs: the transcription may be too "
+                 "coarse")
         message = (f"infeasible with |u| <= {p.thrust_max_N * 1e3:.3g} mN in "
-                   f"{p.revolutions:g} period(s): the smallest peak thrust the barrier reached "
-                   f"is {peak_best * 1e3:.3g} mN ({br.message})")
+                   f"{p.revolutions:g} period(s), {bound} ({U_min * 1e3:.4g} mN, minimum-norm "
+                   f"duality); the smallest peak thrust the barrier reached is "
+                   f"{peak_best * 1e3:.3g} mN ({br.message})")
     res = CaseResult(status=br.status, message=message + note, iterations=br.n_inner,
                      nfev=nlp.n_integrations, residual=nlp.max_defect(br.z))
     ref = S["ref"]
@@ -391,6 +413,8 @@ def _run(p: OrbitParams, ctx: RunContext) -> CaseResult:
     res.add("max_violation_rel", max(0.0, float(np.max(umag)) / p.thrust_max_N - 1.0), "1")
     res.add("max_defect", nlp.max_defect(br.z), "1")
     res.add("max_continuity_defect", nlp.max_continuity_defect(br.z), "1")
+    res.add("thrust_peak_min_N", U_min, "N")
+    res.add("thrust_margin_rel", p.thrust_max_N / U_min - 1.0 if U_min > 0 else math.inf, "1")
     if p.model == "cw":
         Jg, lam, _ = cw_min_energy(ref.n, S["x0"], x_final, S["sf"], p.mass0_kg)
         tt = np.linspace(0.0, S["sf"], 721)

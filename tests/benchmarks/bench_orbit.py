@@ -40,10 +40,14 @@ CASES = {"circ_tilt30": {}, "circ_tilt35_active": {"incl1_deg": 35.0},
 
 
 def ours(p: OrbitParams) -> tuple[float, float, str]:
-    """Wall time (s), J (N^2 s) and status of our solve (as in task.run, without replay)."""
-    t0 = time.perf_counter()
+    """Wall time (s), J (N^2 s) and status of our solve (as in task.run, without replay).
+
+    The setup both solvers share (build_problem: grid, boundary states, scaled NLP) is
+    not timed, as for IPOPT; the task's unconstrained reference solve is.
+    """
     B = build_problem(p)
     nlp, opt = B["nlp"], B["opt"]
+    t0 = time.perf_counter()
     solve_subproblem(nlp, B["z_blend"], 0.0, "none", opt)  # task.run's unconstrained reference
     br = barrier_solve(nlp, B["z_blend"], opt)
     return time.perf_counter() - t0, nlp.J_of(br.z), br.status

@@ -208,3 +208,37 @@ def test_scipy_sqp_engines_agree_with_newton(active, engine: str) -> None:  # no
     assert r.scalars["J_N2s"] == pytest.approx(active.scalars["J_N2s"], rel=1e-6)
     assert r.scalars["thrust_peak_N"] <= 2e-3 * (1 + 1e-6)
     assert r.scalars["max_defect"] <= 1e-8
+
+
+def test_min_peak_thrust_matches_closed_forms() -> None:
+    """Smallest peak of any control (dual problem) against two bang-bang closed forms."""
+    from scipy.special import ellipe
+
+    ref = ReferenceOrbit(7378.0e3, 0.0)
+    # out of plane, z'' = -n^2 z + a: amplitude 0 -> 100 m (tilt 0 -> 45 deg) in one period
+    tilt = run(OrbitParams(**FAST, incl1_deg=45.0)).scalars
+    U_z = 100.0 * 100.0 * ref.n * math.pi / (2.0 * ref.period)
+    assert tilt["thrust_peak_min_N"] == pytest.approx(U_z, rel=1e-4)
+    # in plane, rho 10 -> 100 m in four periods: |d rho/dt| <= a sqrt(1 + 3 cos^2) / n
+    grow = run(OrbitParams(**FAST, rho0_m=10.0, incl1_deg=0.0, revolutions=4.0)).scalars
+    mean_gain = 4.0 / math.pi * ellipe(0.75)  # period mean of sqrt(1 + 3 cos^2)
+    U_rho = 100.0 * 90.0 * ref.n / (4.0 * ref.period * mean_gain)
+    assert grow["thrust_peak_min_N"] == pytest.approx(U_rho, rel=1e-4)
+    assert grow["thrust_peak_min_N"] > 0.17e-3 * 1.3  # the issue's 0.17 mN cannot be done
+    for s in (tilt, grow):  # the minimum-energy optimum is one control: never below U*
+        assert s["thrust_peak_min_N"] <= s["thrust_peak_unconstrained_N"] * (1 + 1e-9)
+
+
+@pytest.mark.parametrize("factor,status", [(0.99, "infeasible"), (1.01, "ok")])
+def test_feasibility_boundary_matches_the_dual_bound(factor: float, status: str) -> None:
+    """The barrier (with its restoration phase) finds the transfer possible iff U > U*."""
+    U_star = run(OrbitParams(**FAST, incl1_deg=45.0)).scalars["thrust_peak_min_N"]
+    r = run(OrbitParams(**FAST, incl1_deg=45.0, thrust_max_N=factor * U_star))
+    assert r.status == status, r.message
+    s = r.scalars
+    assert (s["thrust_margin_rel"] > 0) == (status == "ok")
+    if status == "ok":
+        assert s["thrust_peak_N"] <= factor * U_star * (1 + 1e-6)
+        assert s["max_defect"] <= 1e-8
+    else:
+        assert "below the smallest peak any control needs" in r.message
