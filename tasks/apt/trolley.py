@@ -456,5 +456,5 @@ def run(p: AptTrolleyParams, ctx: RunContext = RunContext()) -> CaseResult:
     return res
 
 
-TASK = TaskSpec(name="apt_trolley", version="1", params=AptTrolleyParams, run=run,
+TASK = TaskSpec(name="apt_trolley", version="2", params=AptTrolleyParams, run=run,
                 doc="APT trolley reduced multibody model (9 DOF, Fiala tyres, bearings)")

@@ -447,5 +447,5 @@ def _run(p: OrbitParams, ctx: RunContext) -> CaseResult:
     return res
 
 
-TASK = TaskSpec(name="orbit_transfer", version="1", params=OrbitParams, run=run,
+TASK = TaskSpec(name="orbit_transfer", version="2", params=OrbitParams, run=run,
                 doc="Low-thrust relative orbit transfer: multiple shooting + barrier method")
