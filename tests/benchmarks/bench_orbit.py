@@ -4,10 +4,10 @@
 
 Prints ``name: ratio`` lines, all relative to a baseline measured in the same process:
 * ``orbit/<case>/N=<n>/wall_ours_over_ipopt``: our barrier method with its default
-  engine (sqp_engine="newton": sparse KKT Newton steps) wall time, including the task's
-  unconstrained reference solve, over CasADi+IPOPT's solve time on the same transcription
-  (``..._incl_build`` adds CasADi's graph construction); ``J_ours_over_ipopt``: cost
-  ratio (goal: 1 to 1e-3);
+  engine (sqp_engine="newton": sparse KKT Newton steps) wall time over CasADi+IPOPT's
+  solve time, same transcription and same start (``..._with_reference_solve`` adds the
+  unconstrained solve task.run does first; ``..._incl_build`` adds CasADi's graph
+  construction to IPOPT's side); ``J_ours_over_ipopt``: cost ratio (goal: 1 to 1e-3);
 * ``wall_<engine>_over_newton``: the same barrier method with a scipy SQP engine (SLSQP,
   trust-constr) solving the subproblems instead of our Newton steps;
 * ``segments/K=<k>/<mode>_speedup``: one evaluation of all element maps with exact
@@ -18,6 +18,7 @@ Needs casadi for the peer lines (pip install casadi); they are skipped without i
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 from pathlib import Path
@@ -39,26 +40,39 @@ CASES = {"circ_tilt30": {}, "circ_tilt35_active": {"incl1_deg": 35.0},
          "ecc_tilt30": ECC, "circ_init": {"start_kind": "point"}}
 
 
-def ours(p: OrbitParams) -> tuple[float, float, str]:
-    """Wall time (s), J (N^2 s) and status of our solve (as in task.run, without replay).
+def ours(p: OrbitParams) -> tuple[float, float, float, str]:
+    """Wall times (s) of our barrier solve alone and with the task's unconstrained
+    reference solve before it, J (N^2 s) and status (as in task.run, without replay).
 
     The setup both solvers share (build_problem: grid, boundary states, scaled NLP) is
-    not timed, as for IPOPT; the task's unconstrained reference solve is.
+    not timed, as for IPOPT. Best of three runs (the machine may be shared).
     """
-    B = build_problem(p)
-    nlp, opt = B["nlp"], B["opt"]
-    t0 = time.perf_counter()
-    solve_subproblem(nlp, B["z_blend"], 0.0, "none", opt)  # task.run's unconstrained reference
-    br = barrier_solve(nlp, B["z_blend"], opt)
-    return time.perf_counter() - t0, nlp.J_of(br.z), br.status
+    best = (math.inf, math.inf, math.nan, "")
+    for _ in range(3):
+        B = build_problem(p)
+        nlp, opt = B["nlp"], B["opt"]
+        t0 = time.perf_counter()
+        solve_subproblem(nlp, B["z_blend"], 0.0, "none", opt)  # task.run's reference
+        t1 = time.perf_counter()
+        br = barrier_solve(nlp, B["z_blend"], opt)
+        t2 = time.perf_counter()
+        if t2 - t1 < best[0]:
+            best = (t2 - t1, t2 - t0, nlp.J_of(br.z), br.status)
+    return best
 
 
 def peer(p: OrbitParams) -> tuple[float, float, float, str]:
+    """IPOPT solve and CasADi build times (s, best of three), J and status."""
     from tasks.orbit.peer import solve_ipopt
 
-    B = build_problem(p)
-    r = solve_ipopt(B["nlp"], B["z_blend"])
-    return float(r["solve_s"]), float(r["build_s"]), float(r["J"]), str(r["status"])
+    best = None
+    for _ in range(3):
+        B = build_problem(p)
+        r = solve_ipopt(B["nlp"], B["z_blend"])
+        if best is None or r["solve_s"] < best["solve_s"]:
+            best = r
+    return (float(best["solve_s"]), float(best["build_s"]), float(best["J"]),
+            str(best["status"]))
 
 
 def segments(K: int, reps: int) -> None:
@@ -101,9 +115,10 @@ def main() -> None:
                 if eng != "newton" and quick and N > 4:
                     continue
                 res[eng] = ours(p.model_copy(update={"sqp_engine": eng}))
-                w, J, st = res[eng]
-                print(f"# {tag}: ours[{eng}] {w:.3f} s J={J:.8g} N^2 s ({st})")
-            w, J, _ = res["newton"]
+                w, wt, J, st = res[eng]
+                print(f"# {tag}: ours[{eng}] {w:.3f} s ({wt:.3f} s with the reference solve) "
+                      f"J={J:.8g} N^2 s ({st})")
+            w, wt, J, _ = res["newton"]
             for eng in ("slsqp", "trust-constr"):
                 if eng in res:
                     print(f"{tag}/wall_{eng}_over_newton: {res[eng][0] / w:.3g}")
@@ -111,6 +126,7 @@ def main() -> None:
                 ws, wb, Jp, sp = peer(p)
                 print(f"# {tag}: ipopt solve {ws:.3f} s + build {wb:.3f} s J={Jp:.8g} ({sp})")
                 print(f"{tag}/wall_ours_over_ipopt: {w / ws:.3g}")
+                print(f"{tag}/wall_ours_with_reference_solve_over_ipopt: {wt / ws:.3g}")
                 print(f"{tag}/wall_ours_over_ipopt_incl_build: {w / (ws + wb):.3g}")
                 print(f"{tag}/J_ours_over_ipopt: {J / Jp:.8f}")
 
