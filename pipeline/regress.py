@@ -97,9 +97,12 @@ def _missing(v: Any) -> bool:
     return v is None or v is pd.NA or (isinstance(v, float) and math.isnan(v))
 
 
-def compare_task(task: str, base: pd.DataFrame, new: pd.DataFrame,
-                 tol: Tolerances) -> list[dict[str, Any]]:
-    """Every drift between a task's baseline and new results (empty list: none)."""
+def compare_task(task: str, base: pd.DataFrame, new: pd.DataFrame, tol: Tolerances,
+                 columns: Sequence[str] | None = None) -> list[dict[str, Any]]:
+    """Every drift between a task's baseline and new results (empty list: none).
+
+    ``columns``: the new columns to compare (default: :func:`compared_columns`).
+    """
     drifts: list[dict[str, Any]] = []
     labels = dict(zip(new.get(KEY, []), new.get("label", []), strict=False))
 
@@ -107,7 +110,8 @@ def compare_task(task: str, base: pd.DataFrame, new: pd.DataFrame,
         drifts.append({"task": task, "case_id": cid, "label": labels.get(cid, ""),
                        "column": col, "kind": kind, "baseline": b, "new": n, "limit": lim})
 
-    base_cols, new_cols = set(base.columns), set(compared_columns(new))
+    base_cols = set(base.columns)
+    new_cols = set(columns if columns is not None else compared_columns(new))
     for c in sorted(base_cols - new_cols):
         add("*", c, "column removed")
     for c in sorted(new_cols - base_cols):
@@ -189,6 +193,62 @@ def write_baseline(task: str, df: pd.DataFrame, baselines: Path, norm_time: floa
     return path
 
 
+def table_names(task: str, results: Path) -> list[str]:
+    """Names of a task's per-case tables stored under results (e.g. ``pareto``)."""
+    d = store.results_dir(task, results)
+    return sorted(p.name for p in d.iterdir()
+                  if p.is_dir() and any(p.glob("part-*.parquet"))) if d.is_dir() else []
+
+
+def _table_frame(task: str, name: str, root: Path) -> pd.DataFrame:
+    """A per-case table with one key per entry (``case_id#row``), volatile columns dropped."""
+    df = store.load_table(task, name, root)
+    if not len(df):
+        return df
+    out = df.drop(columns=[c for c in df.columns if c in VOLATILE or c == "row"])
+    out[KEY] = df[KEY].astype(str) + "#" + df["row"].astype(str)
+    return out.reset_index(drop=True)
+
+
+def _table_baselines(task: str, baselines: Path) -> list[str]:
+    return sorted(p.name[len(task) + 1:-len(".parquet")]
+                  for p in baselines.glob(f"{task}.*.parquet")) if baselines.is_dir() else []
+
+
+def regress_tables(task: str, results: Path, baselines: Path, tol: Tolerances,
+                   bless: bool = False) -> list[dict[str, Any]]:
+    """Compare (or bless) a task's per-case tables; baselines ``<task>.<table>.parquet``.
+
+    Each table entry is keyed by its case and row; tolerances are looked up under
+    ``<task>/<table>`` in the tolerance file (falling back to the defaults).
+    """
+    drifts: list[dict[str, Any]] = []
+    for name in sorted(set(table_names(task, results)) | set(_table_baselines(task, baselines))):
+        label = f"{task}/{name}"
+        new = _table_frame(task, name, results)
+        path = baselines / f"{task}.{name}.parquet"
+        if not len(new):
+            drifts.append({"task": label, "case_id": "*", "label": "", "column": "*",
+                           "kind": "table missing from results", "baseline": None,
+                           "new": None, "limit": None})
+            continue
+        if path.exists():
+            import pyarrow.parquet as pq
+
+            drifts += compare_task(label, pq.read_table(path).to_pandas(), new, tol,
+                                   columns=list(new.columns))
+        else:
+            drifts.append({"task": label, "case_id": "*", "label": "", "column": "*",
+                           "kind": "no baseline", "baseline": None, "new": None,
+                           "limit": None})
+        if bless:
+            baselines.mkdir(parents=True, exist_ok=True)
+            tmp = path.with_suffix(".tmp")
+            new.sort_values(KEY).reset_index(drop=True).to_parquet(tmp, index=False)
+            tmp.replace(path)
+    return drifts
+
+
 def regress(results: Path, baselines: Path, tol: Tolerances, tasks: Sequence[str] | None = None,
             bless: bool = False, calib: float | None = None, timing: bool = True
             ) -> tuple[pd.DataFrame, list[str]]:
@@ -198,7 +258,7 @@ def regress(results: Path, baselines: Path, tol: Tolerances, tasks: Sequence[str
     else:
         found = set(store.tasks_in(results))
         if baselines.is_dir():
-            found |= {p.stem for p in baselines.glob("*.parquet")}
+            found |= {p.stem for p in baselines.glob("*.parquet") if "." not in p.stem}
         names = sorted(found)
     calib = calib if calib is not None else calibration_seconds()
     drifts: list[dict[str, Any]] = []
@@ -227,6 +287,7 @@ def regress(results: Path, baselines: Path, tol: Tolerances, tasks: Sequence[str
             drifts.append({"task": task, "case_id": "*", "label": "", "column": "*",
                            "kind": "no baseline", "baseline": None, "new": None,
                            "limit": None})
+        drifts += regress_tables(task, results, baselines, tol, bless=bless)
         if bless:
             write_baseline(task, new, baselines, norm)
     return pd.DataFrame(drifts, columns=DRIFT_COLUMNS), warnings

@@ -33,6 +33,8 @@ tasks:
     default: {rtol: 1.0e-6, atol: 1.0e-9}
   robot_design:
     default: {rtol: 1.0e-6, atol: 1.0e-12}      # SLSQP optimum; BLAS threads can move digits
+  robot_design/pareto:                          # per-case table: one row per Pareto design
+    default: {rtol: 1.0e-6, atol: 1.0e-12}      # NSGA-II with a seed: same front bit for bit
   hydraulic_circuit:
     default: {rtol: 1.0e-8, atol: 1.0e-12}
     columns:

@@ -16,12 +16,24 @@ def _run(out, **params):
     return cases
 
 
+def _rewrite(df, res, new):
+    """Store edited task rows under ``new``, with the per-case tables of ``res`` unchanged."""
+    import shutil
+
+    from pipeline.store import results_dir, write_part
+
+    write_part("demo", df.to_dict("records"), df.attrs["units"], df.attrs["roles"], {}, new)
+    shutil.copytree(results_dir("demo/front", res), results_dir("demo/front", new))
+
+
 @pytest.fixture
 def blessed(tmp_path):
     res, base = tmp_path / "res", tmp_path / "base"
     _run(res)
     table, _ = regress(res, base, Tolerances(), bless=True, calib=1.0)
-    assert list(table.kind) == ["no baseline"]
+    assert list(table.kind) == ["no baseline", "no baseline"]  # the task and its table
+    assert list(table.task) == ["demo", "demo/front"]
+    assert (base / "demo.front.parquet").exists()
     return res, base
 
 
@@ -42,12 +54,12 @@ def test_injected_parameter_change_caught_with_case_and_column(blessed, tmp_path
     # same case ids, different physics: a "code change" simulated by editing stored output
     import pandas as pd
 
-    from pipeline.store import load_results, write_part
+    from pipeline.store import load_results
 
     df = load_results("demo", res)
     df.loc[df.label == "x=1", "y"] *= 1.001
     new = tmp_path / "new"
-    write_part("demo", df.to_dict("records"), df.attrs["units"], df.attrs["roles"], {}, new)
+    _rewrite(df, res, new)
     table, _ = regress(new, base, Tolerances(), calib=1.0)
     assert len(table) == 1
     row = table.iloc[0]
@@ -62,18 +74,21 @@ def test_changed_param_gives_missing_and_extra_cases(blessed, tmp_path):
     table, _ = regress(tmp_path / "new", base, Tolerances(), calib=1.0)
     kinds = set(table.kind)
     assert kinds == {"missing case", "extra case"}
-    assert (table.kind == "missing case").sum() == 4 and (table.kind == "extra case").sum() == 4
+    cases, entries = table[table.task == "demo"], table[table.task == "demo/front"]
+    assert (cases.kind == "missing case").sum() == 4 and (cases.kind == "extra case").sum() == 4
+    # three ok cases with three table rows each (the raising case has no table)
+    assert (entries.kind == "missing case").sum() == 9 and (entries.kind == "extra case").sum() == 9
 
 
 def test_tolerance_boundary(blessed, tmp_path):
     res, base = blessed
-    from pipeline.store import load_results, write_part
+    from pipeline.store import load_results
 
     df = load_results("demo", res)
     y0 = float(df.loc[df.label == "x=1", "y"].iloc[0])
     df.loc[df.label == "x=1", "y"] = y0 + 0.01
     new = tmp_path / "new"
-    write_part("demo", df.to_dict("records"), df.attrs["units"], df.attrs["roles"], {}, new)
+    _rewrite(df, res, new)
     at = Tolerances(tasks={"demo": {"columns": {"y": {"atol": 0.0100001}}}})
     below = Tolerances(tasks={"demo": {"columns": {"y": {"atol": 0.0099999}}}})
     rel = Tolerances(tasks={"demo": {"columns": {"y": {"rtol": 0.0100001 / y0}}}})
@@ -85,14 +100,14 @@ def test_tolerance_boundary(blessed, tmp_path):
 
 def test_status_compared_exactly_and_schema_change(blessed, tmp_path):
     res, base = blessed
-    from pipeline.store import load_results, write_part
+    from pipeline.store import load_results
 
     df = load_results("demo", res)
     df.loc[df.label == "x=0.5", "status"] = "not_converged"
     df["z_new"] = 1.0
     df.attrs["roles"]["z_new"] = "output"
     new = tmp_path / "new"
-    write_part("demo", df.to_dict("records"), df.attrs["units"], df.attrs["roles"], {}, new)
+    _rewrite(df, res, new)
     t = regress(new, base, Tolerances(), calib=1.0)[0]
     assert set(zip(t.kind, t.column, strict=True)) == {("value", "status"),
                                                        ("column added", "z_new")}
@@ -117,15 +132,43 @@ def test_cli_exit_codes_and_report(blessed, tmp_path):
 
 def test_equal_infinities_are_not_drifts(blessed, tmp_path):
     res, base = blessed
-    from pipeline.store import load_results, write_part
+    from pipeline.store import load_results
 
     df = load_results("demo", res)
     df["y"] = float("inf")
     inf = tmp_path / "inf"
-    write_part("demo", df.to_dict("records"), df.attrs["units"], df.attrs["roles"], {}, inf)
+    _rewrite(df, res, inf)
     regress(inf, base, Tolerances(), bless=True, calib=1.0)
     assert regress(inf, base, Tolerances(), calib=1.0)[0].empty
     df["y"] = -float("inf")
     neg = tmp_path / "neg"
-    write_part("demo", df.to_dict("records"), df.attrs["units"], df.attrs["roles"], {}, neg)
+    _rewrite(df, res, neg)
     assert set(regress(neg, base, Tolerances(), calib=1.0)[0].column) == {"y"}
+
+
+def test_per_case_table_change_caught_with_entry_and_column(blessed, tmp_path):
+    """A table entry (e.g. one Pareto design) drifting is caught as case#row and column."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from pipeline.store import load_table, results_dir
+
+    res, base = blessed
+    assert regress(res, base, Tolerances(), calib=1.0)[0].empty
+    df = load_table("demo", "front", res)
+    row = df[(df.row == 2)].iloc[0]
+    df.loc[(df.case_id == row.case_id) & (df.row == 2), "yk"] *= 1.01
+    d = results_dir("demo/front", res)
+    for p in d.glob("part-*.parquet"):
+        p.unlink()
+    pq.write_table(pa.Table.from_pandas(df, preserve_index=False), d / "part-x.parquet")
+    table, _ = regress(res, base, Tolerances(), calib=1.0)
+    assert len(table) == 1
+    hit = table.iloc[0]
+    assert hit.task == "demo/front" and hit.column == "yk" and hit.kind == "value"
+    assert hit.case_id == f"{row.case_id}#2"
+    assert hit.new == pytest.approx(hit.baseline * 1.01)
+    for p in d.glob("part-*.parquet"):  # the table gone from the results is a drift too
+        p.unlink()
+    kinds = regress(res, base, Tolerances(), calib=1.0)[0].kind.tolist()
+    assert kinds == ["table missing from results"]
