@@ -27,6 +27,11 @@
 #    and 0.4 m above the CG. rail_misalignment = 0 (fig. 12 cases set 0.2 mm to show how a
 #    too stiff, statically indeterminate bearing set loads itself).
 #  - stiff bar (fig. 17): bar_stiffness = 5e7 N/m on the difference of the two arm travels.
+# Modelling choice: profile_slope_force = true. The road reaction on a point follower acts
+# along the profile normal, so it has a travel-direction component -Fz dz_r/ds (s = arc
+# length along the wheel's own track); it makes the drive supply the power the profile
+# feeds into the vertical motion and dominates the drive-torque oscillation (fig. 14).
+# false = vertical tyre force only (task version 2), kept for comparison.
 v: 2.7777777777777777   # m/s, trolley speed (10 km/h, paper figs. 15-17)
 R: 10.0                 # m, trajectory radius, paper sec. 3
 profile: flat           # flat (figs. 10-13) | sine_left (figs. 15-17)
@@ -37,6 +42,7 @@ sideslip_deg: 3.0       # deg, static sideslip target, paper fig. 10
 tie_rod_disp: 0.0       # m, imposed tie-rod displacement (steer_mode tie_rod, fig. 13)
 steer_ramp_time: 0.0    # s, 0 start steered; > 0 start unsteered and ramp the tie rod (fig. 11)
 s: 0.0                  # 1, imposed braking slip (Fiala longitudinal force)
+profile_slope_force: true  # -, road reaction along the profile normal: + travel component -Fz dz_r/ds
 W_tot: 120000.0         # N, static load, paper sec. 3
 m_u: 400.0              # kg, unsprung mass per side, calibrated
 I_xx: 6900.0            # kg m^2, chassis roll inertia, calibrated

@@ -119,30 +119,54 @@ def shifted_loads(m: TrolleyModel, state: Callable[[np.ndarray], np.ndarray], t0
 def resistance_power(m: TrolleyModel, t: np.ndarray, q: np.ndarray, qd: np.ndarray
                      ) -> np.ndarray:
     """Power (W) the road and the air take from one trolley whose contact points move with
-    the arm frame, i.e. the drive power this model asks of its arm (per trolley, (n,)).
+    the arm frame, the road-slope force excepted (per trolley, (n,)).
 
-    The road side of the balance: rolling resistance, Fiala longitudinal and lateral forces
-    and aligning moments at contact points moving at omega (R - y_w, x_a), drag at the CG
-    moving at v. Plus the model's one non-radial load: the unsprung centrifugal forces act
-    along -y at x = x_a (zero for x_a = 0). In a steady periodic state its mean equals the
-    mean of omega times the arm's drive moment; the vertical point-follower tyre force puts
-    no horizontal load on the trolley, so the energy the profile feeds into the vertical
-    motions (dissipated by the dampers) is not drawn from the drive.
+    Rolling resistance, Fiala longitudinal and lateral forces and aligning moments at contact
+    points moving at omega (R - y_w, x_a), drag at the CG moving at v. Plus the model's one
+    non-radial load: the unsprung centrifugal forces act along -y at x = x_a (zero for
+    x_a = 0). The drive pays this plus :func:`slope_power`: in a steady periodic state the
+    mean of their sum equals the mean of omega times the arm's drive moment.
     """
     p = m.p
     omega = p.v / p.R
     ty = m.tyres(t, q, qd)
+    Fx, Fy = ty["Fx"] - ty["Fx_slope"], ty["Fy"] - ty["Fy_slope"]
     drag = 0.5 * p.rho * p.S * p.C_x * p.v**2
-    tyre = (ty["Fx"] * (p.R - m.y_w) + ty["Fy"] * p.x_a).sum(-1) + ty["Mz"].sum(-1)
+    tyre = (Fx * (p.R - m.y_w) + Fy * p.x_a).sum(-1) + ty["Mz"].sum(-1)
     a_c = p.v**2 / p.R
     return drag * p.v - omega * tyre + omega * 2.0 * p.m_u * a_c * p.x_a
+
+
+def slope_power(m: TrolleyModel, t: np.ndarray, q: np.ndarray, qd: np.ndarray
+                ) -> np.ndarray:
+    """Power (W) the drive spends against the road-slope forces of one trolley, (n,).
+
+    The slope force -Fz dz_r/ds at a contact point moving at u_c = omega (R - y_w, x_a):
+    -u_c . F_slope = Fz zrd, the power the profile feeds into the vertical motion (zero with
+    ``profile_slope_force=False`` or on the flat road).
+    """
+    p = m.p
+    omega = p.v / p.R
+    ty = m.tyres(t, q, qd)
+    return -omega * (ty["Fx_slope"] * (p.R - m.y_w) + ty["Fy_slope"] * p.x_a).sum(-1)
+
+
+def damper_power(m: TrolleyModel, t: np.ndarray, q: np.ndarray, qd: np.ndarray
+                 ) -> np.ndarray:
+    """Power (W, >= 0) dissipated by all dampers of one trolley, (n,): the linear ones
+    (suspension, bearings, tie rod with a resting actuator, kingpins: qd' C qd) and the
+    tyre radial damping ((Fz - Fz_c) times the rate of penetration, lift-off included).
+    """
+    ty = m.tyres(t, q, qd)
+    lin = np.einsum("...i,ij,...j->...", qd, m.C, qd)
+    return lin + ((ty["Fz"] - ty["Fz_c"]) * ty["pend"]).sum(-1)
 
 
 def drive_moment_identity(m: TrolleyModel, t: np.ndarray, q: np.ndarray, qd: np.ndarray,
                           u: np.ndarray, ud: np.ndarray) -> np.ndarray:
     """Instantaneous check (N m): arm drive moment - resistance_power / omega - inertia terms.
 
-    From the chassis' x and yaw equations: R sum(Fbx) + M_b,z = P_res / omega
+    From the chassis' x and yaw equations: R sum(Fbx) + M_b,z = (P_res + P_slope) / omega
     + R (m x'' - 2 m omega y') + I_zz psi''. Zero to round-off if the arm loads are right.
     """
     p = m.p
@@ -151,4 +175,5 @@ def drive_moment_identity(m: TrolleyModel, t: np.ndarray, q: np.ndarray, qd: np.
     Q, _, _ = m.generalized_forces(t, q, qd, u, ud)
     acc = Q / m.mass
     inertia = p.R * (m.m_tot * acc[:, 0] - m.cor * qd[:, 1]) + m.mass[PSI] * acc[:, PSI]
-    return -M[:, 2] - resistance_power(m, t, q, qd) / omega - inertia
+    p_road = resistance_power(m, t, q, qd) + slope_power(m, t, q, qd)
+    return -M[:, 2] - p_road / omega - inertia

@@ -71,6 +71,10 @@ class AptTrolleyParams(Params):
                                ge=0.0, le=50.0)
     s: float = P(0.0, "1", "imposed braking slip of both wheels (Fiala longitudinal force)",
                  ge=0.0, le=0.3)
+    profile_slope_force: bool = P(
+        True, "", "road reaction along the profile normal: adds the travel-direction "
+        "component -Fz dz_r/ds at the contact point (physics; False = vertical tyre force "
+        "only, the task-version-2 model)")
     # --- masses and geometry (calibrated, see conf/task/apt_trolley.yaml)
     W_tot: float = P(120.0e3, "N", "static load of the trolley (paper sec. 3: 120 kN)",
                      gt=1.0e3, le=1.0e6)
@@ -388,8 +392,14 @@ def _shaft(res: CaseResult, m: TrolleyModel, state: Callable[[np.ndarray], np.nd
     q0, qd0 = y0[:, :N_DOF], y0[:, N_DOF:2 * N_DOF]
     F0, M0 = sh.arm_loads(m, q0, qd0)
     p_res = sh.resistance_power(m, t, q0, qd0)
+    p_slope = sh.slope_power(m, t, q0, qd0)
+    p_damp = sh.damper_power(m, t, q0, qd0)
     ty = m.tyres(t, q0, qd0)
     p_vert = (ty["Fz"] * ty["zrd"]).sum(-1)
+    # power of the tyres' horizontal forces and aligning moments (slope force included) on
+    # the chassis' motion relative to its arm (+ into the trolley)
+    p_rel = (qd0 * (ty["Fx"] @ m.J_cx + ty["Fy"] @ m.J_cy)).sum(-1) + (
+        qd0[:, PSI] - qd0[:, DEL]) * ty["Mz"].sum(-1)
     if p.n_periods >= 2:
         y1 = state(t[:n_per] + period).T
         _, M1 = sh.arm_loads(m, y1[:, :N_DOF], y1[:, N_DOF:2 * N_DOF])
@@ -405,10 +415,14 @@ def _shaft(res: CaseResult, m: TrolleyModel, state: Callable[[np.ndarray], np.nd
     res.add("shaft_force_max", np.hypot(F[:, 0], F[:, 1]).max(), "N")
     res.add("shaft_drive_power_mean", drive.mean() * omega, "W")
     res.add("trolley_resistance_power_mean", p_res.mean(), "W")
+    res.add("trolley_slope_power_mean", p_slope.mean(), "W")
+    p_road = p_res.mean() + p_slope.mean()
     res.add("shaft_power_balance_residual_rel",
-            abs(drive.mean() * omega - sh.N_ARMS * p_res.mean())
-            / max(sh.N_ARMS * abs(p_res.mean()), 1e-300), "1")
+            abs(drive.mean() * omega - sh.N_ARMS * p_road)
+            / max(sh.N_ARMS * abs(p_road), 1e-300), "1")
     res.add("profile_vertical_power_mean", p_vert.mean(), "W")
+    res.add("trolley_damper_power_mean", p_damp.mean(), "W")
+    res.add("trolley_tyre_relative_power_mean", -p_rel.mean(), "W")
     res.add("shaft_periodicity_error", per_err, "N m")
     res.add("track_wavelengths", 2.0 * math.pi * p.R / p.wavelength, "1")
     res.series["shaft/torque"] = Series(t, np.c_[M[:, :2], drive], "N m",
@@ -456,5 +470,5 @@ def run(p: AptTrolleyParams, ctx: RunContext = RunContext()) -> CaseResult:
     return res
 
 
-TASK = TaskSpec(name="apt_trolley", version="2", params=AptTrolleyParams, run=run,
+TASK = TaskSpec(name="apt_trolley", version="3", params=AptTrolleyParams, run=run,
                 doc="APT trolley reduced multibody model (9 DOF, Fiala tyres, bearings)")

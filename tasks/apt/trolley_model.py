@@ -32,6 +32,12 @@ dx = x_c + z theta - y psi, dy = y_c + x psi - z phi, dz = z_c + y phi - x theta
   (x_a, +-track/2) as a wheel rate (massless trailing arm);
 - optional bar joining the two trailing arms (spring on the difference of arm travels);
 - tyre vertical: point follower, spring-damper on the road height, no tension (lift-off);
+- road-slope force (``profile_slope_force``): the road reaction acts along the exact normal
+  of the profile, so besides its vertical component Fz (the point-follower load) it has a
+  horizontal component -Fz dz_r/ds along the contact point's travel direction (s = arc
+  length along the wheel's own track, at radius R - y_w); applied at the contact point like
+  the longitudinal tyre forces, so it reaches the bearings and the arm. See
+  :meth:`TrolleyModel.tyres`;
 - tyre horizontal: Fiala forces (tasks.apt.fiala) at the contact point (x_a, +-track/2,
   -h_g), carried to the chassis by the arms; rolling resistance (f0 + K v^2) Fz (eq. 4)
   along the wheel heading; slip angle alpha = delta - psi + dy_contact/dt / v;
@@ -113,6 +119,9 @@ class TrolleyModel:
     t_ramp: float = 0.0                     # ramp duration (s); 0 = constant u_end
     road_shift: float = 0.0                 # time advance of the sine profile (s): the
                                             # trolley sees the road of time t + road_shift
+    slope: bool = field(init=False)         # apply the road-slope force
+    slope_dir: np.ndarray = field(init=False)  # (2, 2) u_c / |u_c|^2 per wheel (s/m)
+    _sdir: list = field(init=False, repr=False)  # slope_dir as nested floats for rhs_fast
     _c: tuple = field(init=False, repr=False)  # plain-float parameters for rhs_fast
     cor: float = field(init=False)          # 2 m_tot omega, Coriolis coefficient (kg/s)
 
@@ -125,6 +134,14 @@ class TrolleyModel:
         self.b_ud = self.f_ud / self.mass
         p = self.p
         self.cor = 2.0 * self.m_tot * p.v / p.R
+        # ground velocity of the contact points when the chassis rests on its arm (arm frame
+        # components): u_c = omega (R - y_w, x_a); the profile's slope along the track is
+        # dz_r/ds = zrd / |u_c| and its direction u_c / |u_c|
+        omega = p.v / p.R
+        u_c = omega * np.stack([p.R - self.y_w, np.full(2, p.x_a)], axis=-1)
+        self.slope_dir = u_c / (u_c**2).sum(-1, keepdims=True)
+        self._sdir = self.slope_dir.tolist()
+        self.slope = bool(p.profile_slope_force)      # on the flat road zrd = 0: no force
         self._c = (float(p.v), float(p.k_t), float(p.c_t), float(p.s), 0.5 * p.C_alpha,
                    0.5 * p.C_s, float(p.mu0), float(p.mu1), float(p.contact_half_length),
                    float(self.f_rr), float(p.amplitude), 2.0 * math.pi * p.v / p.wavelength,
@@ -170,8 +187,19 @@ class TrolleyModel:
         cg, sg = np.cos(gamma), np.sin(gamma)
         Fx = F_long * cg + F_lat * sg
         Fy = -F_long * sg + F_lat * cg
-        return {"Fz": Fz, "Fz_c": Fz_c, "pen": pen, "zr": zr, "zrd": zrd, "alpha": alpha,
-                "Fx": Fx, "Fy": Fy, "Mz": mz, "F_lat": F_lat, "F_long": F_long}
+        if self.slope:
+            # road normal n ~ (-dz_r/ds, 1) in (travel, up): with the vertical component Fz,
+            # the normal force's travel component is -Fz dz_r/ds exactly (no small-slope
+            # approximation); dz_r/ds u_c/|u_c| = zrd u_c/|u_c|^2
+            g = -Fz * zrd
+            Fx_s, Fy_s = g * self.slope_dir[:, 0], g * self.slope_dir[:, 1]
+            Fx = Fx + Fx_s
+            Fy = Fy + Fy_s
+        else:
+            Fx_s = Fy_s = np.zeros_like(Fz)
+        return {"Fz": Fz, "Fz_c": Fz_c, "pen": pen, "pend": pend, "zr": zr, "zrd": zrd,
+                "alpha": alpha, "Fx": Fx, "Fy": Fy, "Fx_slope": Fx_s, "Fy_slope": Fy_s,
+                "Mz": mz, "F_lat": F_lat, "F_long": F_long}
 
     def steer_input(self, t: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
         """Tie-rod actuator displacement u(t) (m) and rate (m/s): constant ``u_end``, or a
@@ -274,6 +302,7 @@ class TrolleyModel:
         yd_c = (self.J_cy @ qd).tolist()
         Fxs, Fys = [0.0, 0.0], [0.0, 0.0]
         mz_sum = 0.0
+        slope, sdir = self.slope, self._sdir
         for i, zr, zrd in ((0, zr0, zrd0), (1, 0.0, 0.0)):
             zw, zwd = yl[ZL + i], yl[N_DOF + ZL + i]
             pen = zr - zw
@@ -290,6 +319,9 @@ class TrolleyModel:
             F_lat = -fy
             Fxs[i] = F_long * cg + F_lat * sg
             Fys[i] = -F_long * sg + F_lat * cg
+            if slope:                          # road-slope force, see tyres()
+                Fxs[i] += -Fz * zrd * sdir[i][0]
+                Fys[i] += -Fz * zrd * sdir[i][1]
             mz_sum += mz
             acc[ZL + i] += Fz / m_u
             power += (Fz - Fz_c) * zwd + Fz_c * zrd

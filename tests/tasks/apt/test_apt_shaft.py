@@ -20,6 +20,9 @@ from tasks.apt.trolley import AptTrolleyParams, build_model, simulate
 
 SINE = {"profile": "sine_left", "sideslip_deg": 0.0}
 SHORT = {"t_settle": 3.0, "n_periods": 2}
+# the road-slope force drives the chassis pitch on its bearings (9.7 Hz, damping ratio 0.3 %,
+# decay rate 0.19 /s): the road fade-in leaves it ringing, so balances need 6 s of settling
+SETTLED = {"t_settle": 6.0, "n_periods": 2}
 
 
 @cache
@@ -103,31 +106,35 @@ def test_flat_unsteered_drive_torque_is_eqs_4_and_5():
 
 @pytest.mark.parametrize("kw", [SINE, {**SINE, "bar_stiffness": 5e7},
                                 {"profile": "sine_left", "sideslip_deg": 3.0}])
-def test_mean_drive_power_equals_resistance_power_of_four_trolleys(kw):
-    res, o = _sim(**kw, **SHORT)
+def test_mean_drive_power_equals_road_power_of_four_trolleys(kw):
+    res, o = _sim(**kw, **SETTLED)
     s = res.scalars
     p = AptTrolleyParams(**kw)
     omega = p.v / p.R
     assert s["shaft_drive_power_mean"] == pytest.approx(s["shaft_torque_drive_mean"] * omega,
                                                         rel=1e-14)
-    # independent road side: tyre forces, aligning moments and drag, per trolley
-    assert s["shaft_drive_power_mean"] == pytest.approx(
-        4.0 * s["trolley_resistance_power_mean"], rel=1e-3)
-    assert s["shaft_power_balance_residual_rel"] < 1e-3
-    # the sine road dissipates energy in the dampers that this drive does not supply
+    # independent road side: tyre forces, aligning moments, drag and the road-slope forces
+    # at contact points moving with the arm, per trolley (measured 3e-5 after 6 s)
+    p_road = s["trolley_resistance_power_mean"] + s["trolley_slope_power_mean"]
+    assert s["shaft_drive_power_mean"] == pytest.approx(4.0 * p_road, rel=2e-4)
+    assert s["shaft_power_balance_residual_rel"] < 2e-4
+    # the slope forces carry the power the sine road feeds into the vertical motion
     assert s["profile_vertical_power_mean"] > 0.0
+    assert s["trolley_slope_power_mean"] == pytest.approx(s["profile_vertical_power_mean"],
+                                                          rel=1e-12)
 
 
 def test_balance_closes_as_the_transient_decays():
     r = [_sim(**SINE, t_settle=ts, n_periods=2)[0].scalars for ts in (3.0, 12.0)]
-    assert r[1]["shaft_power_balance_residual_rel"] < 1e-5
+    assert r[1]["shaft_power_balance_residual_rel"] < 3e-5     # measured 9e-6
     assert r[1]["shaft_power_balance_residual_rel"] < 0.1 * r[0][
         "shaft_power_balance_residual_rel"]
     assert r[1]["shaft_periodicity_error"] < 0.1 * r[0]["shaft_periodicity_error"]
 
 
 def test_instantaneous_drive_moment_identity():
-    # R sum(Fbx) + M_bz = P_res / omega + R (m x'' - 2 m omega y') + I_zz psi'', every sample
+    # R sum(Fbx) + M_bz = (P_res + P_slope) / omega + R (m x'' - 2 m omega y') + I_zz psi'',
+    # every sample
     kw = {"profile": "sine_left", "sideslip_deg": 3.0, "bar_stiffness": 5e7}
     p = AptTrolleyParams(**kw, **SHORT)
     _, o = _sim(**kw, **SHORT)
@@ -158,8 +165,10 @@ def test_composition_equals_four_trolleys_on_shifted_roads():
     Ms = o["shaft"]["M"]
     bend_ptp = np.ptp(Ms[:, 0])
     assert bend_ptp > 5e3                                     # a real oscillation
-    assert np.max(np.abs(M[:, :2] - Ms[:, :2])) < 1e-4 * bend_ptp
-    assert np.max(np.abs(M[:, 2] - Ms[:, 2])) < 2e-3 * np.ptp(Ms[:, 2])
+    # what is left is the bearing pitch ringing after the road fade-in (decay rate 0.19 /s,
+    # test_apt_slope checks that decay): measured 9e-4 and 2.4e-4
+    assert np.max(np.abs(M[:, :2] - Ms[:, :2])) < 2e-3 * bend_ptp
+    assert np.max(np.abs(M[:, 2] - Ms[:, 2])) < 1e-3 * np.ptp(Ms[:, 2])
     # the shift direction matters: trolleys behind instead of ahead do not agree
     _, Mb = sh.compose(lambda k, tt: loads(k, tt - 2 * k * d), t, p.t_settle, p.v / p.R)
     assert np.max(np.abs(Mb[:, :2] - Ms[:, :2])) > 0.1 * bend_ptp
@@ -213,7 +222,8 @@ def test_closed_track_25_wavelengths_selects_harmonics():
     assert s["shaft_torque_drive_ptp"] < 2.0 * s["shaft_periodicity_error"] + 1e-6 * ref_d
     assert np.ptp(M0[:, 2]) > 500.0
     mag = np.hypot(tr[:, 0], tr[:, 1])
-    assert np.ptp(mag) < 1e-3 * mag.mean()
+    # within the transient left in the window (the bearing pitch ringing, see SETTLED)
+    assert np.ptp(mag) < 1e-3 * mag.mean() + 4.0 * s["shaft_periodicity_error"]
 
 
 def test_shaft_series_and_units():
