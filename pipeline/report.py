@@ -371,6 +371,8 @@ def draw_figure(spec: Mapping[str, Any], results_root: str | Path,
         ax = fig.add_subplot()
         {"lines": _draw_lines, "scatter": _draw_scatter, "bar": _draw_bar,
          "heatmap": _draw_heatmap}[kind](ax, df, spec)
+        if spec.get("logy") and kind in ("lines", "scatter"):  # symlog: zeros allowed
+            ax.set_yscale("symlog", linthresh=float(spec.get("linthresh", 1e-10)))
         ax.grid(True, alpha=0.3)
     fig.suptitle(spec.get("title", spec.get("name", "")), fontsize="medium")
     fig.tight_layout()

@@ -170,8 +170,11 @@ pages:
     intro: >-
       Clohessy-Wiltshire and eccentric (true-anomaly) relative dynamics, multiple shooting
       with Lagrange-polynomial controls and RK4 elements, solved by the paper's barrier
-      method over SQP subproblems. 100 kg, Isp 4000 s, |u| <= 2 mN. Run
-      `python -m pipeline experiment=orbit_nodes` for the node-count sweep.
+      method; each subproblem by Newton steps on the sparse KKT system. 100 kg, Isp 4000 s,
+      |u| <= 2 mN. Every case also reports U*, the smallest peak thrust any control needs
+      (minimum-norm duality on the linear model). Run
+      `python -m pipeline experiment=orbit_nodes` for the node-count sweep and
+      `python -m pipeline experiment=orbit_thrust_limit` for the thrust-limit sweep.
     figures:
       - name: fig06_trajectory
         title: "Relative trajectories, circular reference (figures 6, 8, 9)"
@@ -214,6 +217,17 @@ pages:
         ylog: ["solver/mu"]
         linthresh: 1.0e-12
         size: [8, 8]
+      - name: thrust_limit
+        title: "J / J_unconstrained - 1 against the margin U_max / U* - 1 (none feasible below 0)"
+        kind: lines
+        task: orbit_transfer
+        study: orbit_thrust_limit
+        x: thrust_margin_rel
+        y: J_excess_rel
+        hue: label_base
+        marker: o
+        logy: true
+        linthresh: 1.0e-9
       - name: nodes_cost
         title: "Node-count sweep: cost J against the number of phases N"
         kind: lines
