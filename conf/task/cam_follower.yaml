@@ -48,3 +48,12 @@ onset_lo_rpm: 100.0         # rpm, onset search lower end
 onset_hi_rpm: 300.0         # rpm, onset search upper end
 onset_scan_step_rpm: 25.0   # rpm, coarse scan step before brentq
 onset_xtol_rpm: 0.5         # rpm, brentq tolerance
+drive: constant_speed       # constant_speed (fig. 7 model) | dc_motor (open-loop DC gearmotor)
+motor_gain: 0.0135          # N*m*s/rad, dc_motor: torque-speed slope b = k_t k_e / R at the camshaft; calibrated (see top)
+motor_inertia: 6.5e-4       # kg*m^2, dc_motor: rotor + gearbox inertia at the camshaft; chosen (see top)
+stall_time_factor: 3.0      # 1, dc_motor: time limit per planned angle, in nominal periods
+find_low_limit: false       # dc_motor: also locate the lowest set speed with continuous motion
+low_lo_rpm: 40.0            # rpm, low-limit search lower end
+low_hi_rpm: 200.0           # rpm, low-limit search upper end (scan starts here, downwards)
+low_scan_step_rpm: 20.0     # rpm, coarse scan step before brentq
+low_xtol_rpm: 0.5           # rpm, brentq tolerance

@@ -6,11 +6,18 @@ equilibrium in the middle of the base-circle dwell, with unilateral cam-follower
 follower acceleration peaks, contact force extremes, contact-loss flag and first loss, impact
 speeds, the energy balance of the run and, optionally, the contact-loss onset speed found by
 a scan plus a root find on speed.
+
+With ``drive = "dc_motor"`` the camshaft is driven by an open-loop DC gearmotor (torque
+b (Omega_set - omega_m), see :mod:`tasks.cam.follower_model`) instead of a constant speed;
+the run follows the cam angle (n_revs revolutions or a stall) and reports the shaft-speed
+ratio, the continuous-motion flag and, optionally, the lowest set speed with continuous
+motion (``find_low_limit``), the paper's ~100 rpm actuator limit (sec. 6.2).
 """
 
 from __future__ import annotations
 
 import math
+from typing import Literal
 
 import numpy as np
 from pydantic import model_validator
@@ -70,6 +77,31 @@ class CamFollowerParams(Params):
     onset_scan_step_rpm: float = P(25.0, "rpm", "onset search: coarse scan step", gt=0.1,
                                    le=500.0)
     onset_xtol_rpm: float = P(0.5, "rpm", "onset search: brentq tolerance", gt=1e-4, le=50.0)
+    drive: Literal["constant_speed", "dc_motor"] = P(
+        "constant_speed", "", "camshaft drive: constant motor speed (the paper's model of "
+        "fig. 7) or an open-loop armature-controlled DC gearmotor, T_m = b (Omega_set - "
+        "omega_m) with V = k_e Omega_set (chosen actuator model, sec. 6.2 low-speed limit)")
+    motor_gain: float = P(0.0135, "N*m*s/rad", "DC motor torque-speed slope b = k_t k_e / R "
+                          "referred to the camshaft (dc_motor drive); calibrated so that "
+                          "continuous motion is lost below ~100 rpm (sec. 6.2)",
+                          gt=1e-6, le=1e4)
+    motor_inertia: float = P(6.5e-4, "kg*m^2", "rotor + gearbox inertia J_m referred to the "
+                             "camshaft (dc_motor drive); chosen: a 6.5e-6 kg m^2 rotor "
+                             "(small 10-20 W DC motor) through a 10:1 gearbox", gt=1e-7, le=1e3)
+    stall_time_factor: float = P(3.0, "1", "dc_motor drive: time limit of a run in nominal "
+                                 "periods 2 pi / Omega_set per revolution simulated; not "
+                                 "reaching the end angle by then counts as a stall",
+                                 ge=1.1, le=100.0)
+    find_low_limit: bool = P(False, "", "dc_motor drive: also locate the lowest set speed "
+                             "with continuous motion (scan + brentq)")
+    low_lo_rpm: float = P(40.0, "rpm", "low-limit search: lowest set speed", gt=1.0,
+                          le=2000.0)
+    low_hi_rpm: float = P(200.0, "rpm", "low-limit search: highest set speed", gt=1.0,
+                          le=2000.0)
+    low_scan_step_rpm: float = P(20.0, "rpm", "low-limit search: coarse scan step", gt=0.1,
+                                 le=500.0)
+    low_xtol_rpm: float = P(0.5, "rpm", "low-limit search: brentq tolerance", gt=1e-4,
+                            le=50.0)
 
     @model_validator(mode="after")
     def _check(self) -> CamFollowerParams:
@@ -79,6 +111,11 @@ class CamFollowerParams(Params):
             raise ValueError(problem)
         if self.onset_lo_rpm >= self.onset_hi_rpm:
             raise ValueError("onset_lo_rpm must be below onset_hi_rpm")
+        if self.low_lo_rpm >= self.low_hi_rpm:
+            raise ValueError("low_lo_rpm must be below low_hi_rpm")
+        if self.find_low_limit and self.drive != "dc_motor":
+            raise ValueError("find_low_limit needs drive = 'dc_motor' (a constant-speed "
+                             "drive never stalls)")
         return self
 
     @property
@@ -95,7 +132,8 @@ class CamFollowerParams(Params):
             mass=self.mass, k_s=self.k_s, preload=self.spring_preload, c_rfs=self.c_rfs,
             k_c=self.k_c, c_c=self.c_c, mu_guide=self.mu_guide, v_reg=self.friction_v_reg,
             gravity=self.gravity, k_T=self.k_T, c_T=self.c_T, J_c=self.J_c,
-            compliant_shaft=self.compliant_camshaft, cam=self.cam())
+            compliant_shaft=self.compliant_camshaft, cam=self.cam(), drive=self.drive,
+            motor_gain=self.motor_gain, J_m=self.motor_inertia)
 
 
 def omega_of(speed_rpm: float) -> float:
@@ -108,6 +146,14 @@ def run_speed(p: CamFollowerParams, speed_rpm: float, active_only: bool = False)
     ``active_only`` only the lift event: from 0.1 rad before the rise to 1 rad after the
     return (the base-circle dwell starts and ends at static equilibrium)."""
     Om = omega_of(speed_rpm)
+    if p.drive == "dc_motor":   # follow the cam angle; the time is only a limit
+        if active_only:
+            th0 = math.pi - p.cam().rise_angle - 0.1
+            th1 = math.pi + p.cam().rise_angle + 1.0
+        else:
+            th0, th1 = 0.0, p.n_revs * 2.0 * math.pi
+        return simulate(p.physics(), Om, p.stall_time_factor * (th1 - th0) / Om, theta0=th0,
+                        sample_rate=p.sample_rate, rtol=p.rtol, theta_end=th1)
     if active_only:
         psi_bf = p.cam().rise_angle
         th0 = math.pi - psi_bf - 0.1
@@ -164,15 +210,66 @@ def find_onset(p: CamFollowerParams) -> tuple[float, int, str]:
     return float("nan"), count, "no contact loss up to onset_hi_rpm"
 
 
+def continuous_motion(sim: Simulation) -> bool:
+    """DC drive: the cam reached the end angle without its speed reversing."""
+    return bool(sim.end_reached and math.isnan(sim.stall_time) and sim.t.size > 1)
+
+
+def motion_margin(sim: Simulation, speed_rpm: float) -> float:
+    """Continuous-motion indicator (1), DC drive: min cam speed / set speed over the run if
+    the motion is continuous (> 0), else minus the fraction of the simulated cam angle not
+    covered (< 0). Its sign change in the set speed is the low speed limit."""
+    if continuous_motion(sim):
+        return float(sim.omega.min() / omega_of(speed_rpm))
+    th = sim.theta
+    if th.size < 2:
+        return -1.0
+    # the run was planned over [th[0], th_end]; theta_end = th[0] + planned span
+    return -max(1.0 - (th.max() - th[0]) / sim.planned_span, 1e-9)
+
+
+def find_low_limit(p: CamFollowerParams) -> tuple[float, int, str]:
+    """Lowest set speed in [low_lo_rpm, low_hi_rpm] with continuous motion (DC drive):
+    coarse scan downwards from low_hi_rpm for the first speed that stalls, then brentq on
+    :func:`motion_margin`; each speed simulates only the lift event (from 0.1 rad before
+    the rise, motor at the set speed after the dwell, to 1 rad after the return).
+    Returns (limit rpm or nan, simulations used, note)."""
+    count = 0
+
+    def g(rpm: float) -> float:
+        nonlocal count
+        count += 1
+        return motion_margin(run_speed(p, rpm, active_only=True), rpm)
+
+    hi = p.low_hi_rpm
+    g_hi = g(hi)
+    if g_hi <= 0.0:
+        return float("nan"), count, "motion not continuous even at low_hi_rpm"
+    n = int(math.ceil((hi - p.low_lo_rpm) / p.low_scan_step_rpm))
+    for k in range(1, n + 1):
+        lo = max(hi - p.low_scan_step_rpm, p.low_lo_rpm) if k < n else p.low_lo_rpm
+        if g(lo) <= 0.0:
+            root = brentq(g, lo, hi, xtol=p.low_xtol_rpm)
+            return float(root), count, "bracketed by scan, located by brentq"
+        hi = lo
+    return float("nan"), count, "motion continuous down to low_lo_rpm"
+
+
 def run(p: CamFollowerParams, ctx: RunContext = RunContext()) -> CaseResult:
     """Simulate the cam-follower at ``p.speed_rpm`` (see module doc)."""
     sim = run_speed(p, p.speed_rpm)
     if sim.status != "ok" and sim.t.size < 2:
         return CaseResult.failure(sim.message, "failed")
     Om = omega_of(p.speed_rpm)
-    m = last_rev(sim, p.speed_rpm)
-    T0 = sim.t[-1] - 60.0 / p.speed_rpm
-    kin = sim.s2 * Om ** 2 + 0.0  # rigid-follower acceleration s'' Omega^2 (rigid shaft)
+    dc = p.drive == "dc_motor"
+    if dc:   # last revolution by cam angle (the whole run if it stalled in the first)
+        m = sim.theta >= sim.theta[0] + sim.planned_span - 2.0 * math.pi
+        T0 = float(sim.t[np.argmax(m)])
+        kin = sim.s2 * sim.omega ** 2   # s'' omega^2 at the actual cam speed
+    else:
+        m = last_rev(sim, p.speed_rpm)
+        T0 = sim.t[-1] - 60.0 / p.speed_rpm
+        kin = sim.s2 * Om ** 2 + 0.0  # rigid-follower acceleration s'' Omega^2 (rigid shaft)
     losses = [t for t in sim.loss_times if t >= T0]
     impacts = [v for t, v in zip(sim.impact_times, sim.impact_speeds, strict=True) if t >= T0]
     phi = p.cam().pressure_angle(sim.s, sim.s1)
@@ -203,6 +300,13 @@ def run(p: CamFollowerParams, ctx: RunContext = RunContext()) -> CaseResult:
     res.add("max_gap", float(np.where(flight, sim.y[m] - sim.s[m], 0.0).max()), "m")
     res.add("max_impact_speed", float(max(impacts)) if impacts else 0.0, "m/s")
     res.add("energy_balance_error", sim.energy_error / sim.energy_scale, "1")
+    if dc:
+        _add_drive_outputs(res, p, sim, m)
+    if p.find_low_limit:
+        low, n_sim, note = find_low_limit(p)
+        res.add("low_limit_rpm", low, "rpm")
+        res.add("low_limit_simulations", n_sim, "1")
+        res.message += f"; low-limit search: {note} ({n_sim} simulations)"
     if p.find_onset:
         onset, n_sim, note = find_onset(p)
         res.add("onset_speed_rpm", onset, "rpm")
@@ -217,9 +321,44 @@ def run(p: CamFollowerParams, ctx: RunContext = RunContext()) -> CaseResult:
     res.series["contact/guide_friction"] = Series(t, sim.friction, "N")
     res.series["contact/in_contact"] = Series(t, sim.in_contact.astype(float), "1")
     res.series["cam/pressure_angle"] = Series(t, phi, "rad")
-    if p.compliant_camshaft:
+    if dc:
+        res.series["cam/speed"] = Series(t, np.c_[sim.omega, sim.motor_speed], "rad/s",
+                                         labels=("cam", "motor"))
+        res.series["motor/torque"] = Series(t, np.c_[sim.motor_torque,
+                                                     sim.contact_force * sim.s1], "N*m",
+                                            labels=("motor", "cam_load"))
+        if p.compliant_camshaft:
+            res.series["cam/shaft_twist"] = Series(t, sim.motor_angle - sim.theta, "rad")
+    elif p.compliant_camshaft:
         res.series["cam/shaft_twist"] = Series(t, Om * (t + 0.0) - sim.theta, "rad")
     return res
+
+
+def _add_drive_outputs(res: CaseResult, p: CamFollowerParams, sim: Simulation,
+                       m: np.ndarray) -> None:
+    """DC-drive scalars over the last revolution (mask m): speed ratios, torques, stall."""
+    Om = omega_of(p.speed_rpm)
+    ok = continuous_motion(sim)
+    load = sim.contact_force * sim.s1       # N m, cam-follower reaction torque P s'
+    res.add("continuous_motion", ok, "")
+    res.add("min_shaft_speed_ratio", float(sim.omega[m].min() / Om), "1")
+    res.add("max_shaft_speed_ratio", float(sim.omega[m].max() / Om), "1")
+    res.add("min_motor_speed_ratio", float(sim.motor_speed[m].min() / Om), "1")
+    res.add("motion_margin", motion_margin(sim, p.speed_rpm), "1")   # whole run
+    # actual duration of the last revolution (nan if the shaft stalled); the run ends
+    # exactly at theta_end, the revolution starts where theta crosses theta_end - 2 pi
+    i0 = int(np.argmax(m))
+    th_start = sim.theta[0] + sim.planned_span - 2.0 * math.pi
+    t_start = float(np.interp(th_start, sim.theta[i0 - 1:i0 + 1],
+                              sim.t[i0 - 1:i0 + 1])) if i0 > 0 else sim.t[0]
+    res.add("actual_period", sim.end_time - t_start if ok else float("nan"), "s")
+    res.add("motor_stall_torque", p.motor_gain * Om, "N*m")
+    res.add("max_motor_torque", float(sim.motor_torque[m].max()), "N*m")
+    res.add("max_load_torque", float(load[m].max()), "N*m")
+    res.add("min_load_torque", float(load[m].min()), "N*m")
+    res.add("stall_time", sim.stall_time, "s")
+    res.add("stall_cam_angle", float(sim.theta[-1] % (2 * math.pi)) if not ok
+            else float("nan"), "rad")
 
 
 TASK = TaskSpec(name="cam_follower", version="1", params=CamFollowerParams, run=run,

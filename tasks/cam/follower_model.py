@@ -18,6 +18,23 @@ between the motor, turning at constant Omega, and the cam inertia J_c (Table II)
 
     J_c theta'' = k_T (Omega t - theta) + c_T (Omega - theta') - P s'(theta).
 
+With ``drive = "dc_motor"`` the motor speed is a state instead of a given: an
+armature-controlled DC gearmotor at a fixed supply voltage V = k_e Omega_set (no speed loop;
+armature inductance neglected) gives, at the camshaft side of the gearbox, the straight
+torque-speed line
+
+    T_m = (k_t / R) (V - k_e omega_m) = b (Omega_set - omega_m),     b = k_t k_e / R,
+
+whose stall torque b Omega_set falls with the set speed. The rotor and gearbox (reflected
+inertia J_m) drive the cam either rigidly, (J_m + J_c) theta'' = T_m - P s'(theta), or
+through the camshaft spring:
+
+    J_m theta_m'' = T_m - k_T (theta_m - theta) - c_T (theta_m' - theta'),
+    J_c theta''   = k_T (theta_m - theta) + c_T (theta_m' - theta') - P s'(theta).
+
+The run then ends when the cam reaches a given angle, when its speed reverses (a stall
+event) or at a time limit (a creeping stall).
+
 Work done by the motor and energy dissipated are integrated as extra states so every run
 carries its own energy balance. SI units; angles in rad.
 """
@@ -52,6 +69,19 @@ class FollowerPhysics:
     J_c: float                  # kg m^2, cam inertia
     compliant_shaft: bool       # False: theta = Omega t
     cam: CircularArcCam
+    drive: str = "constant_speed"   # or "dc_motor"
+    motor_gain: float = 0.0     # N m s/rad, b = k_t k_e / R at the camshaft (dc_motor)
+    J_m: float = 0.0            # kg m^2, motor + gearbox inertia at the camshaft (dc_motor)
+
+    @property
+    def dc(self) -> bool:
+        """True if the motor speed is a state (DC motor drive)."""
+        return self.drive == "dc_motor"
+
+    @property
+    def shaft_state(self) -> bool:
+        """True if the cam angle and speed are states (z[2], z[3])."""
+        return self.compliant_shaft or self.drive == "dc_motor"
 
 
 @dataclass
@@ -79,6 +109,13 @@ class Simulation:
     missed_switches: int = 0
     status: str = "ok"
     message: str = ""
+    motor_angle: np.ndarray | None = None    # rad (dc_motor drive only)
+    motor_speed: np.ndarray | None = None    # rad/s (dc_motor drive only)
+    motor_torque: np.ndarray | None = None   # N m at the camshaft (dc_motor drive only)
+    stall_time: float = float("nan")         # s, cam speed reversed (dc_motor drive only)
+    end_reached: bool = True                 # the run reached theta_end (or t_end)
+    planned_span: float = float("nan")       # rad, theta_end - theta0 (dc_motor drive)
+    end_time: float = float("nan")           # s, time at which the run ended
 
 
 class FollowerSystem:
@@ -92,8 +129,10 @@ class FollowerSystem:
 
     # state: rigid   z = [y, v, W, D]
     #        compliant z = [y, v, theta, omega, W, D]   (W motor work, D dissipated energy)
+    #        dc_motor, rigid shaft  z = [y, v, theta, omega, W, D]
+    #        dc_motor, compliant    z = [y, v, theta, omega, theta_m, omega_m, W, D]
     def kin(self, t: float, z: np.ndarray) -> tuple[float, float]:
-        if self.ph.compliant_shaft:
+        if self.ph.shaft_state:
             return z[2], z[3]
         return self.Omega * t, self.Omega
 
@@ -116,6 +155,16 @@ class FollowerSystem:
         Q = ph.mu_guide * abs(P * tanphi) * math.tanh(v / ph.v_reg)
         acc = (P - ph.preload - ph.k_s * y - ph.c_rfs * v - ph.mass * ph.gravity - Q) / ph.mass
         diss = ph.c_rfs * v * v + Q * v + (ph.c_c * ddelta * ddelta if contact else 0.0)
+        if ph.dc:
+            if ph.compliant_shaft:
+                thm, omm = z[4], z[5]
+                T_m = ph.motor_gain * (self.Omega - omm)
+                T_shaft = ph.k_T * (thm - th) + ph.c_T * (omm - om)
+                diss += ph.c_T * (omm - om) ** 2
+                return [v, acc, om, (T_shaft - P * s1) / ph.J_c, omm,
+                        (T_m - T_shaft) / ph.J_m, T_m * omm, diss]
+            T_m = ph.motor_gain * (self.Omega - om)
+            return [v, acc, om, (T_m - P * s1) / (ph.J_m + ph.J_c), T_m * om, diss]
         if ph.compliant_shaft:
             Om = self.Omega
             T_shaft = ph.k_T * (Om * t - th) + ph.c_T * (Om - om)
@@ -132,6 +181,11 @@ class FollowerSystem:
         e = 0.5 * ph.mass * v * v + 0.5 * ph.k_s * y * y + (ph.preload + ph.mass * ph.gravity) * y
         if contact:
             e += 0.5 * ph.k_c * delta * delta
+        if ph.dc:
+            if ph.compliant_shaft:
+                return e + 0.5 * ph.J_c * om * om + 0.5 * ph.J_m * z[5] ** 2 \
+                    + 0.5 * ph.k_T * (z[4] - th) ** 2
+            return e + 0.5 * (ph.J_m + ph.J_c) * om * om
         if ph.compliant_shaft:
             e += 0.5 * ph.J_c * om * om + 0.5 * ph.k_T * (self.Omega * t - th) ** 2
         return e
@@ -151,6 +205,9 @@ class FollowerSystem:
         # k_c (s - y) = F0 + k_s y + m g
         y = (ph.k_c * s - ph.preload - ph.mass * ph.gravity) / (ph.k_c + ph.k_s)
         v = s1 * self.Omega
+        if ph.dc:  # on the dwell the load torque is nil: the motor runs at Omega_set
+            shaft = [theta0, self.Omega] * (2 if ph.compliant_shaft else 1)
+            return np.array([y, v, *shaft, 0.0, 0.0])
         if ph.compliant_shaft:
             return np.array([y, v, theta0, self.Omega, 0.0, 0.0])
         return np.array([y, v, 0.0, 0.0])
@@ -158,9 +215,14 @@ class FollowerSystem:
 
 def simulate(ph: FollowerPhysics, Omega: float, t_end: float, theta0: float = 0.0,
              sample_rate: float = 20000.0, rtol: float = 1e-7, method: str = "DOP853",
-             max_events: int = 2000, max_step_fraction: float = 0.5) -> Simulation:
+             max_events: int = 2000, max_step_fraction: float = 0.5,
+             theta_end: float | None = None) -> Simulation:
     """Integrate from static equilibrium at cam angle theta0 (time shifted so that
     theta(0) = theta0) to t_end, switching contact modes at events.
+
+    DC motor drive only: the run also ends when the cam angle reaches ``theta_end`` (if
+    given; t_end is then a time limit and ``end_reached`` tells whether it was reached) or
+    when the cam speed reverses (``stall_time``).
 
     solve_ivp looks for event sign changes only at step ends, so the step is capped at
     ``max_step_fraction`` of the contact period 2 pi sqrt(m/k_c). If a sample still shows
@@ -185,7 +247,8 @@ def simulate(ph: FollowerPhysics, Omega: float, t_end: float, theta0: float = 0.
     e0 = sys_.energy(t0, z, contact)
     d_switch = 0.0
     scale = max(abs(ph.preload) * ph.cam.lift, ph.mass * (Omega * ph.cam.lift) ** 2, 1e-12)
-    base_atol = ([1e-12, 1e-9, 1e-12, 1e-9] if ph.compliant_shaft else [1e-12, 1e-9]) \
+    base_atol = ([1e-12, 1e-9, 1e-12, 1e-9] if ph.shaft_state else [1e-12, 1e-9]) \
+        + ([1e-12, 1e-9] if ph.dc and ph.compliant_shaft else []) \
         + [1e-12 * scale / 1e-8] * 2
     atol = np.array(base_atol) * (rtol / 1e-8)
     t_contact = 2.0 * math.pi * math.sqrt(ph.mass / ph.k_c)
@@ -193,6 +256,18 @@ def simulate(ph: FollowerPhysics, Omega: float, t_end: float, theta0: float = 0.
     t = t0
     status, message = "ok", ""
     n_ev = n_missed = 0
+    stall_time = math.nan
+    end_reached = theta_end is None
+
+    def ev_end(tt, zz):
+        return zz[2] - theta_end
+
+    def ev_stall(tt, zz):
+        return zz[3]
+
+    for e_, d_ in ((ev_end, 1.0), (ev_stall, -1.0)):
+        e_.terminal = True  # type: ignore[attr-defined]
+        e_.direction = d_  # type: ignore[attr-defined]
     while t < tf:
         fn = sys_.event_contact_end if contact else sys_.event_contact_start
 
@@ -204,8 +279,11 @@ def simulate(ph: FollowerPhysics, Omega: float, t_end: float, theta0: float = 0.
         sel = t_grid[(t_grid > t) & (t_grid < tf)]
         sel = np.r_[t, sel, tf]  # first and last points are segment ends, not samples
         c = contact
+        events = ev
+        if ph.dc:
+            events = [ev, ev_stall] + ([ev_end] if theta_end is not None else [])
         sol = solve_ivp(lambda tt, zz, c=c: sys_.rhs(tt, zz, c), (t, tf), z,
-                        method=method, rtol=rtol, atol=atol, t_eval=sel, events=ev,
+                        method=method, rtol=rtol, atol=atol, t_eval=sel, events=events,
                         max_step=max_step, dense_output=True)
         nfev += sol.nfev
         if sol.status < 0:
@@ -216,6 +294,12 @@ def simulate(ph: FollowerPhysics, Omega: float, t_end: float, theta0: float = 0.
         hit = sol.status == 1 and sol.t_events[0].size > 0
         t_hit = float(sol.t_events[0][0]) if hit else np.inf
         z_hit = sol.y_events[0][0].copy() if hit else None
+        stop_kind, t_stop, z_stop = "", math.inf, None
+        if ph.dc and sol.status == 1:
+            for k, kind in ((1, "stall"), (2, "end")):
+                if len(sol.t_events) > k and sol.t_events[k].size:
+                    stop_kind, t_stop = kind, float(sol.t_events[k][0])
+                    z_stop = sol.y_events[k][0].copy()
         bad = _first_wrong_mode(sys_, ts, zs, contact, t_hit)
         if bad is not None:
             # the switch hid inside one step: locate it on the dense output between the
@@ -237,6 +321,14 @@ def simulate(ph: FollowerPhysics, Omega: float, t_end: float, theta0: float = 0.
             out_t.append(ts[keep])
             out_z.append(zs[:, keep])
             out_c.append(np.full(int(keep.sum()), contact))
+        if not hit and stop_kind:
+            t = tf = t_stop
+            z = z_stop
+            if stop_kind == "stall":
+                stall_time = t_stop - t0
+            else:
+                end_reached = True
+            break
         if hit:
             t = t_hit
             z = z_hit
@@ -269,6 +361,11 @@ def simulate(ph: FollowerPhysics, Omega: float, t_end: float, theta0: float = 0.
     sim = _sampled(sys_, T - t0, T, Z, C, energy_err, scale, loss, imp_t, imp_v, nfev,
                    status, message, t0)
     sim.missed_switches = n_missed
+    sim.stall_time = stall_time
+    sim.end_reached = end_reached
+    sim.end_time = t - t0
+    if theta_end is not None:
+        sim.planned_span = theta_end - theta0
     return sim
 
 
@@ -280,7 +377,7 @@ def _first_wrong_mode(sys_: FollowerSystem, ts: np.ndarray, zs: np.ndarray, cont
         return None
     ph = sys_.ph
     ts, zs = ts[keep], zs[:, keep]
-    if ph.compliant_shaft:
+    if ph.shaft_state:
         th, om = zs[2], zs[3]
     else:
         th, om = sys_.Omega * ts, sys_.Omega
@@ -301,7 +398,7 @@ def _sampled(sys_: FollowerSystem, t_rel, T, Z, C, energy_err, scale, loss, imp_
     """Vectorised outputs on the sample grid."""
     ph = sys_.ph
     y, v = Z[0], Z[1]
-    if ph.compliant_shaft:
+    if ph.shaft_state:
         th, om = Z[2], Z[3]
     else:
         th, om = sys_.Omega * T, np.full(T.shape, sys_.Omega)
@@ -311,9 +408,14 @@ def _sampled(sys_: FollowerSystem, t_rel, T, Z, C, energy_err, scale, loss, imp_
     tanphi = s1 / (ph.cam.r0 + s)
     Q = ph.mu_guide * np.abs(P * tanphi) * np.tanh(v / ph.v_reg)
     a = (P - ph.preload - ph.k_s * y - ph.c_rfs * v - ph.mass * ph.gravity - Q) / ph.mass
+    motor = {}
+    if ph.dc:
+        thm, omm = (Z[4], Z[5]) if ph.compliant_shaft else (th, om)
+        motor = dict(motor_angle=thm, motor_speed=omm,
+                     motor_torque=ph.motor_gain * (sys_.Omega - omm))
     return Simulation(t=t_rel, y=y, v=v, a=a, theta=th, omega=om, s=s, s1=s1, s2=s2,
                       contact_force=P, friction=Q, in_contact=C.astype(bool),
                       energy_error=float(energy_err), energy_scale=float(scale),
                       loss_times=[x - t0 for x in loss], impact_times=[x - t0 for x in imp_t],
                       impact_speeds=list(imp_v), nfev=nfev, status=status,
-                      message=message)
+                      message=message, **motor)
