@@ -37,6 +37,11 @@
 #    tests/benchmarks/bench_orbit.py against them and against CasADi + IPOPT.
 #    Element maps: segment_mode rk4_matrices writes the RK4 map as matrices precomputed per grid
 #    (exact: the mass equation does not involve r, v, m), ~150x the sequential loop.
+#    Before declaring a request infeasible (modified barrier still violating at mu_max), an
+#    exterior-penalty restoration phase (our addition) looks for a feasible point: eq. 32's tanh
+#    branch rewards margin at satisfied nodes and can trade it for violation elsewhere. Checked
+#    against U*, the smallest peak thrust of any control (minimum-norm duality, every case
+#    reports it): infeasible at 0.99 U*, ok at 1.01 U* (tests, experiment orbit_thrust_limit).
 #  * Consequence for the cases: with 2 mN a 0 -> 45 deg tilt of a 100 m orbit in one period is
 #    infeasible (bang-bang z thrust grows the z amplitude by at most (2/pi) a T / n = 80.6 m <
 #    100 m), so the "limit binds" case of the headline study is 0 -> 35 deg (needs 2.21 mN

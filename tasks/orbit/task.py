@@ -9,6 +9,11 @@ transcription is parallel multiple shooting (tasks/orbit/transcription.py) and t
 solved by the paper's barrier method (tasks/orbit/barrier.py). Afterwards the control is
 replayed through the full nonlinear model (eq. 4) to measure the linearisation error.
 
+Every case also reports U* (``thrust_peak_min_N``), the smallest peak thrust any control
+needs for the transfer on the linear model (minimum-norm duality,
+dynamics.min_peak_thrust): a request with U_max < U* is impossible whatever the
+transcription, and the infeasible message says so.
+
 Relative orbit family (both references): at pericentre / phase 0 the state is x = rho,
 x' = 0, y = 0, z = rho tan(incl), z' = 0, and y' follows from the bounded-motion condition
 (eq. 7 for CW, the periodicity conditions of eq. 13 for the eccentric model). The orbit is
