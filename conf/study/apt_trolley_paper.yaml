@@ -6,7 +6,9 @@
 # shaft_torque_* scalars, series shaft/torque); the paper shows fig. 14 without numbers, so
 # there are no paper rows for it. The closed-track case (25 whole wavelengths round the 20 m
 # circle, 2.513 m instead of 2.5 m) shows how the four arms' phases cancel the drive-torque
-# fluctuation. About 11 s in all on one core.
+# fluctuation. The tyre reaction acts along the road normal (profile_slope_force, default
+# true); one case repeats fig. 15-16 with the vertical tyre force only (the task-version-2
+# model) to show what the slope force does to the shaft torques. About 6 s in all on one core.
 defaults:
   - /task@params: apt_trolley
   - _self_
@@ -31,6 +33,8 @@ cases:
      bar_stiffness: 5.0e+7}
   - {label: "fig14 sine left, closed track 25 wavelengths", profile: sine_left,
      sideslip_deg: 0.0, wavelength: 2.5132741228718345}          # m, 2 pi R / 25
+  - {label: "fig14 sine left, vertical tyre force only", profile: sine_left,
+     sideslip_deg: 0.0, profile_slope_force: false}             # no road-slope force
 paper:
   - {case: "fig10 flat 3deg", column: Fz_sum_static, paper: 120000.0, unit: N, rtol: 1.0e-9,
      source: "sec. 3", note: "120 kN static load, carried by the tyres only"}
