@@ -19,6 +19,30 @@
 #   196.7 rpm, F0 = 30 N gives 229.4 rpm (same search). A rigid follower would need only
 #   ~8.5 N at 200 rpm (m w^2 |s''|min - k_s s - m g); the ringing of the contact mode after
 #   the flank/nose curvature jump more than doubles the required preload.
+# - Actuator (drive: dc_motor; the default constant_speed is the paper's fig. 7 model and
+#   gives the same results as before this option existed). The paper says the actuator
+#   cannot keep the cam turning below ~100 rpm and publishes no motor data. Model: an
+#   armature-controlled DC gearmotor fed a fixed voltage V = k_e Omega_set (no speed loop,
+#   inductance neglected), so at the camshaft T_m = b (Omega_set - omega_m), b = k_t k_e / R:
+#   a torque-speed line whose stall torque b Omega_set falls with the set speed. It drives
+#   the cam through the camshaft spring k_T (or rigidly) against the cam load torque P s'.
+#   * motor_inertia J_m = 6.5e-4 kg m^2: chosen, a 6.5e-6 kg m^2 rotor (10-20 W class DC
+#     motor) through a 10:1 gearbox, referred to the camshaft.
+#   * motor_gain b = 0.0135 N m s/rad: calibrated so that the lowest set speed with
+#     continuous motion (find_low_limit: the lift event entered at the set speed after the
+#     dwell, scan + brentq) is at ~100 rpm: b = 0.0135 gives 99.9 rpm; b = 0.008 -> 103.2,
+#     0.012 -> 100.9, 0.016 -> 98.5, 0.020 -> 96.0 rpm (J_m = 6.5e-4). At the motor side
+#     (10:1) this is b/100 = 1.35e-4 N m s/rad, e.g. k_t = 0.02 N m/A with R = 3 ohm.
+#   * The limit is weakly sensitive to b because, with Table II's J_c, the shaft's kinetic
+#     energy (1/2 (J_m + J_c) omega^2 = 0.24 J at 100 rpm) nearly pays for the rise (~0.27 J
+#     of spring and weight work): the cam stalls when neither the stall torque (0.14 N m at
+#     100 rpm, against a peak load torque ~0.6 N m) nor the flywheel carries it over the
+#     rise. With J_m = 2e-3 no b > 0 reaches 100 rpm (b = 0.005 -> 92 rpm), hence the
+#     smaller J_m. Consequence: at 176 rpm the cam speed dips to 0.80 of the set speed
+#     during the rise (the paper's constant-speed model neglects this).
+#   * Criterion: continuous motion = the cam reaches the end angle with no speed reversal
+#     within stall_time_factor nominal periods; motion_margin = min cam speed / set speed
+#     (> 0) or minus the uncovered angle fraction (< 0); its zero is low_limit_rpm.
 speed_rpm: 176.0            # rpm, camshaft speed; paper sec. 6.2 (176 rpm, 0.34 s/rev)
 m_f: 0.325                  # kg, follower mass, Table II
 m_r: 0.040                  # kg, roller mass, Table II
@@ -56,4 +80,4 @@ find_low_limit: false       # dc_motor: also locate the lowest set speed with co
 low_lo_rpm: 40.0            # rpm, low-limit search lower end
 low_hi_rpm: 200.0           # rpm, low-limit search upper end (scan starts here, downwards)
 low_scan_step_rpm: 20.0     # rpm, coarse scan step before brentq
-low_xtol_rpm: 0.5           # rpm, brentq tolerance
+low_xtol_rpm: 0.1           # rpm, brentq tolerance

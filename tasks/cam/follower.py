@@ -100,7 +100,7 @@ class CamFollowerParams(Params):
                           le=2000.0)
     low_scan_step_rpm: float = P(20.0, "rpm", "low-limit search: coarse scan step", gt=0.1,
                                  le=500.0)
-    low_xtol_rpm: float = P(0.5, "rpm", "low-limit search: brentq tolerance", gt=1e-4,
+    low_xtol_rpm: float = P(0.1, "rpm", "low-limit search: brentq tolerance", gt=1e-4,
                             le=50.0)
 
     @model_validator(mode="after")
