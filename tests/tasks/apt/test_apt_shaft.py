@@ -9,27 +9,19 @@ simulated directly on a shifted road.
 from __future__ import annotations
 
 import math
-from functools import cache
 
 import numpy as np
 import pytest
 
 from tasks.apt import shaft as sh
 from tasks.apt import static as st
-from tasks.apt.trolley import AptTrolleyParams, build_model, simulate
+from tasks.apt.trolley import AptTrolleyParams, build_model
 
 SINE = {"profile": "sine_left", "sideslip_deg": 0.0}
 SHORT = {"t_settle": 3.0, "n_periods": 2}
 # the road-slope force drives the chassis pitch on its bearings (9.7 Hz, damping ratio 0.3 %,
 # decay rate 0.19 /s): the road fade-in leaves it ringing, so balances need 6 s of settling
 SETTLED = {"t_settle": 6.0, "n_periods": 2}
-
-
-@cache
-def _sim(road_shift: float = 0.0, **kw):
-    res, o = simulate(AptTrolleyParams(**kw), road_shift=road_shift)
-    assert res.status == "ok", res.message
-    return res, o
 
 
 def _harmonics(x: np.ndarray, n_periods: int) -> dict[int, complex]:
@@ -76,8 +68,8 @@ def test_arm_moment_matches_the_bearing_moments_about_the_cg():
 # ---------------------------------------------------------------- flat road
 
 @pytest.mark.parametrize("alpha", [0.0, 3.0])
-def test_flat_road_bending_cancels_and_drive_is_constant(alpha):
-    res, _ = _sim(sideslip_deg=alpha, t_settle=0.2, n_periods=1)
+def test_flat_road_bending_cancels_and_drive_is_constant(alpha, trolley_sim):
+    res, _ = trolley_sim(sideslip_deg=alpha, t_settle=0.2, n_periods=1)
     s, p = res.scalars, AptTrolleyParams(sideslip_deg=alpha)
     drive = s["shaft_torque_drive_mean"]
     assert drive > 0.0                                    # the motor drives
@@ -91,10 +83,10 @@ def test_flat_road_bending_cancels_and_drive_is_constant(alpha):
     assert s["shaft_power_balance_residual_rel"] < 1e-12
 
 
-def test_flat_unsteered_drive_torque_is_eqs_4_and_5():
+def test_flat_unsteered_drive_torque_is_eqs_4_and_5(trolley_sim):
     # no sideslip: the motor torque is rolling + air resistance of four trolleys times R / v
     v = 10 / 3.6
-    res, _ = _sim(sideslip_deg=0.0, t_settle=0.2, n_periods=1)
+    res, _ = trolley_sim(sideslip_deg=0.0, t_settle=0.2, n_periods=1)
     ps = st.run(st.AptStaticParams(v=v, alpha_deg=0.0)).scalars
     p = AptTrolleyParams()
     # (to 1e-5: the unsprung centrifugal roll makes the two wheels' small slips unequal)
@@ -106,8 +98,8 @@ def test_flat_unsteered_drive_torque_is_eqs_4_and_5():
 
 @pytest.mark.parametrize("kw", [SINE, {**SINE, "bar_stiffness": 5e7},
                                 {"profile": "sine_left", "sideslip_deg": 3.0}])
-def test_mean_drive_power_equals_road_power_of_four_trolleys(kw):
-    res, o = _sim(**kw, **SETTLED)
+def test_mean_drive_power_equals_road_power_of_four_trolleys(kw, trolley_sim):
+    res, o = trolley_sim(**kw, **SETTLED)
     s = res.scalars
     p = AptTrolleyParams(**kw)
     omega = p.v / p.R
@@ -124,20 +116,20 @@ def test_mean_drive_power_equals_road_power_of_four_trolleys(kw):
                                                           rel=1e-12)
 
 
-def test_balance_closes_as_the_transient_decays():
-    r = [_sim(**SINE, t_settle=ts, n_periods=2)[0].scalars for ts in (3.0, 12.0)]
+def test_balance_closes_as_the_transient_decays(trolley_sim):
+    r = [trolley_sim(**SINE, t_settle=ts, n_periods=2)[0].scalars for ts in (3.0, 12.0)]
     assert r[1]["shaft_power_balance_residual_rel"] < 3e-5     # measured 9e-6
     assert r[1]["shaft_power_balance_residual_rel"] < 0.1 * r[0][
         "shaft_power_balance_residual_rel"]
     assert r[1]["shaft_periodicity_error"] < 0.1 * r[0]["shaft_periodicity_error"]
 
 
-def test_instantaneous_drive_moment_identity():
+def test_instantaneous_drive_moment_identity(trolley_sim):
     # R sum(Fbx) + M_bz = (P_res + P_slope) / omega + R (m x'' - 2 m omega y') + I_zz psi'',
     # every sample
     kw = {"profile": "sine_left", "sideslip_deg": 3.0, "bar_stiffness": 5e7}
     p = AptTrolleyParams(**kw, **SHORT)
-    _, o = _sim(**kw, **SHORT)
+    _, o = trolley_sim(**kw, **SHORT)
     m = build_model(p)
     u, ud = o["u"], np.zeros_like(o["u"])
     err = sh.drive_moment_identity(m, o["t"], o["q"], o["qd"], u, ud)
@@ -147,13 +139,13 @@ def test_instantaneous_drive_moment_identity():
 
 # ---------------------------------------------------------------- four-arm composition
 
-def test_composition_equals_four_trolleys_on_shifted_roads():
+def test_composition_equals_four_trolleys_on_shifted_roads(trolley_sim):
     # direct: one simulation per arm, trolley k on the road advanced by k * quarter turn
     kw = {**SINE, "t_settle": 12.0, "n_periods": 2}
     p = AptTrolleyParams(**kw)
-    res, o = _sim(**kw)
+    res, o = trolley_sim(**kw)
     d = sh.quarter_turn_time(p)
-    runs = [o] + [_sim(road_shift=k * d, **kw)[1] for k in (1, 2, 3)]
+    runs = [o] + [trolley_sim(road_shift=k * d, **kw)[1] for k in (1, 2, 3)]
     m = build_model(p)
 
     def loads(k, t):
@@ -174,12 +166,12 @@ def test_composition_equals_four_trolleys_on_shifted_roads():
     assert np.max(np.abs(Mb[:, :2] - Ms[:, :2])) > 0.1 * bend_ptp
 
 
-def test_closed_track_in_phase_arms_cancel_bending():
+def test_closed_track_in_phase_arms_cancel_bending(trolley_sim):
     # 24 wavelengths round the circle: all four trolleys see the same road at once; the
     # bending of four identical in-phase arms cancels, the drive is four single shares
     R = 10.0
     kw = {**SINE, "t_settle": 6.0, "n_periods": 2, "wavelength": 2 * math.pi * R / 24}
-    res, o = _sim(**kw)
+    res, o = trolley_sim(**kw)
     s, M0, drive = res.scalars, o["shaft"]["M0"], o["shaft"]["drive"]
     single_bend = np.hypot(M0[:, 0], M0[:, 1]).max()
     assert s["track_wavelengths"] == pytest.approx(24.0, rel=1e-14)
@@ -194,14 +186,14 @@ def test_closed_track_in_phase_arms_cancel_bending():
     assert err <= 4.0 * s["shaft_periodicity_error"] + 1e-9 * abs(drive.mean())
 
 
-def test_closed_track_25_wavelengths_selects_harmonics():
+def test_closed_track_25_wavelengths_selects_harmonics(trolley_sim):
     # N = 25: arm k sees the profile k quarter periods later (25/4 periods ahead), so the
     # drive torque keeps only harmonics 4j of the single-arm drive moment, and the bending
     # in the arm-0 frame, w = i M_t - M_r, only harmonics n = 3 mod 4 (in the ground frame
     # they turn at n Omega + omega: n = -1 gives |Omega - omega|)
     R, n_per = 10.0, 2
     kw = {**SINE, "t_settle": 6.0, "n_periods": n_per, "wavelength": 2 * math.pi * R / 25}
-    res, o = _sim(**kw)
+    res, o = trolley_sim(**kw)
     tr = res.series["shaft/torque_rotating"].values
     M0 = o["shaft"]["M0"]
     drive = _harmonics(tr[:, 2], n_per)
@@ -226,8 +218,8 @@ def test_closed_track_25_wavelengths_selects_harmonics():
     assert np.ptp(mag) < 1e-3 * mag.mean() + 4.0 * s["shaft_periodicity_error"]
 
 
-def test_shaft_series_and_units():
-    res, _ = _sim(**SINE, **SHORT)
+def test_shaft_series_and_units(trolley_sim):
+    res, _ = trolley_sim(**SINE, **SHORT)
     ser = res.series["shaft/torque"]
     assert ser.unit == "N m" and ser.labels == ("bending_X", "bending_Y", "drive")
     assert ser.x[0] == pytest.approx(SHORT["t_settle"]) and ser.axis == "t"

@@ -9,27 +9,15 @@ fluctuation of the four-arm shaft against a closed-form estimate of the slope mo
 from __future__ import annotations
 
 import math
-from functools import cache
 
 import numpy as np
 import pytest
 
 from tasks.apt import shaft as sh
-from tasks.apt.trolley import AptTrolleyParams, build_model, equilibrium, simulate
+from tasks.apt.trolley import AptTrolleyParams, build_model, equilibrium
 
 SINE = {"profile": "sine_left", "sideslip_deg": 0.0}
 SETTLED = {"t_settle": 12.0, "n_periods": 2}
-
-
-@cache
-def _sim(road_shift: float = 0.0, **kw):
-    res, o = simulate(AptTrolleyParams(**kw), road_shift=road_shift)
-    assert res.status == "ok", res.message
-    return res, o
-
-
-def _run(**kw):
-    return _sim(**kw)[0]
 
 
 def _same(a: dict, b: dict) -> bool:
@@ -83,10 +71,10 @@ def test_slope_force_lies_along_the_road_normal(x_a):
 
 @pytest.mark.parametrize("kw", [{"t_settle": 0.2, "n_periods": 1},
                                 {"sideslip_deg": 2.0, "steer_ramp_time": 1.0,
-                                 "t_settle": 2.0, "n_periods": 1}])
-def test_flat_road_results_do_not_depend_on_the_flag(kw):
+                                 "t_settle": 1.2, "n_periods": 1}])
+def test_flat_road_results_do_not_depend_on_the_flag(kw, trolley_sim):
     # on the flat road the slope force is evaluated but zero: results identical bit for bit
-    a, b = _run(**kw), _run(**kw, profile_slope_force=False)
+    a, b = trolley_sim(**kw)[0], trolley_sim(**kw, profile_slope_force=False)[0]
     assert _same(a.scalars, b.scalars)
     assert a.scalars["trolley_slope_power_mean"] == 0.0
     for k in ("wheel/load", "arm/force", "shaft/torque", "bearings/moment"):
@@ -111,14 +99,14 @@ VERSION_2 = {
 }
 
 
-def test_flag_off_reproduces_version_2():
+def test_flag_off_reproduces_version_2(trolley_sim):
     kw = {**SINE, "t_settle": 3.0, "n_periods": 2}
-    old = _run(**kw, profile_slope_force=False).scalars
+    old = trolley_sim(**kw, profile_slope_force=False)[0].scalars
     for k, v in VERSION_2.items():
         assert old[k] == pytest.approx(v, rel=1e-12, abs=1e-18), k
     assert old["trolley_slope_power_mean"] == 0.0
     # and the slope force does change them (the drive fluctuation by far the most)
-    new = _run(**kw).scalars
+    new = trolley_sim(**kw)[0].scalars
     assert new["shaft_torque_drive_ptp"] > 100.0 * old["shaft_torque_drive_ptp"]
     assert new["Fz_left_amp"] == pytest.approx(old["Fz_left_amp"], rel=1e-4)
 
@@ -126,13 +114,13 @@ def test_flag_off_reproduces_version_2():
 # ---------------------------------------------------------------- energy
 
 @pytest.mark.parametrize("bar", [0.0, 5e7])
-def test_drive_supplies_the_vertical_damper_dissipation(bar):
+def test_drive_supplies_the_vertical_damper_dissipation(bar, trolley_sim):
     # Over a steady period the trolley's energy returns: what the road feeds into the
     # vertical motion (Fz zrd) leaves through the dampers (suspension, tyre, bearings, tie
     # rod, kingpins: measured at the dampers) and the tyres' slip on the chassis' motion
     # relative to its arm. The slope forces make the drive pay the road's share, so
     # drive / 4 = resistance + damper dissipation + relative tyre power.
-    s = _run(**SINE, **SETTLED, **({"bar_stiffness": bar} if bar else {})).scalars
+    s = trolley_sim(**SINE, **SETTLED, **({"bar_stiffness": bar} if bar else {}))[0].scalars
     drive = s["shaft_drive_power_mean"] / sh.N_ARMS
     res, damp, rel = (s["trolley_resistance_power_mean"], s["trolley_damper_power_mean"],
                       s["trolley_tyre_relative_power_mean"])
@@ -150,10 +138,10 @@ def test_drive_supplies_the_vertical_damper_dissipation(bar):
         assert drive == pytest.approx(res + damp, rel=2e-4)
 
 
-def test_extra_mean_drive_torque_is_the_vertical_power():
+def test_extra_mean_drive_torque_is_the_vertical_power(trolley_sim):
     # switching the slope force on raises the mean motor torque by 4 P_vert / omega (8.2 kN m)
-    new = _run(**SINE, **SETTLED).scalars
-    old = _run(**SINE, **SETTLED, profile_slope_force=False).scalars
+    new = trolley_sim(**SINE, **SETTLED)[0].scalars
+    old = trolley_sim(**SINE, **SETTLED, profile_slope_force=False)[0].scalars
     p = AptTrolleyParams()
     extra = new["shaft_torque_drive_mean"] - old["shaft_torque_drive_mean"]
     expect = sh.N_ARMS * new["profile_vertical_power_mean"] * p.R / p.v
@@ -166,13 +154,13 @@ def test_extra_mean_drive_torque_is_the_vertical_power():
 
 # ---------------------------------------------------------------- drive torque (fig. 14)
 
-def test_drive_torque_fluctuation_is_the_slope_moment():
+def test_drive_torque_fluctuation_is_the_slope_moment(trolley_sim):
     # Closed form: the slope force on the left wheel, -Fz zrd / (omega (R - y_L)), has the
     # moment (R - y_L) times it about the shaft, so one arm's drive moment oscillates by
     # Fz A w / omega (w = 2 pi v / wavelength) at the profile frequency, 75 kN m; the arm
     # force by that over R - y_L. Four arms add with the phases k w Delta of the quarter-turn
     # shift (|sum| = 0.52 for 25.13 wavelengths round the circle).
-    res, o = _sim(**SINE, **SETTLED)
+    res, o = trolley_sim(**SINE, **SETTLED)
     s = res.scalars
     p = AptTrolleyParams(**SINE)
     omega, w = p.v / p.R, 2 * math.pi * p.v / p.wavelength
@@ -191,7 +179,7 @@ def test_drive_torque_fluctuation_is_the_slope_moment():
 
 
 @pytest.mark.slow
-def test_composition_error_decays_with_the_pitch_mode():
+def test_composition_error_decays_with_the_pitch_mode(trolley_sim):
     # The four-trolley direct check differs from the time-shift composition only by the
     # transient the road fade-in leaves: the chassis pitch on its bearings (9.7 Hz, damping
     # ratio 0.3 %), driven by the slope force 1.1 m below the CG. From 12 to 24 s of
@@ -221,7 +209,7 @@ def test_composition_error_decays_with_the_pitch_mode():
         kw = {**SINE, "t_settle": ts, "n_periods": 2}
         p = AptTrolleyParams(**kw)
         d = sh.quarter_turn_time(p)
-        runs = [_sim(road_shift=k * d, **kw)[1] for k in range(sh.N_ARMS)]
+        runs = [trolley_sim(road_shift=k * d, **kw)[1] for k in range(sh.N_ARMS)]
 
         def loads(k, t, runs=runs):
             y = runs[k]["state"](t).T
