@@ -72,9 +72,9 @@ class AptTrolleyParams(Params):
     s: float = P(0.0, "1", "imposed braking slip of both wheels (Fiala longitudinal force)",
                  ge=0.0, le=0.3)
     profile_slope_force: bool = P(
-        True, "", "road reaction along the profile normal: adds the travel-direction "
-        "component -Fz dz_r/ds at the contact point (physics; False = vertical tyre force "
-        "only, the task-version-2 model)")
+        True, "", "tyre reaction along the road normal of the profile (point-follower "
+        "contact on the sec. 5 sine road): adds the travel-direction component -Fz dz_r/ds "
+        "at the contact point; False = vertical tyre force only (task version 2)")
     # --- masses and geometry (calibrated, see conf/task/apt_trolley.yaml)
     W_tot: float = P(120.0e3, "N", "static load of the trolley (paper sec. 3: 120 kN)",
                      gt=1.0e3, le=1.0e6)
@@ -245,6 +245,7 @@ def _outputs(m: TrolleyModel, t: np.ndarray, Y: np.ndarray, u: np.ndarray,
     return {
         "t": t, "q": q, "qd": qd, "Fz": ty["Fz"], "Fy": ty["Fy"], "Fx": ty["Fx"],
         "F_lat": ty["F_lat"], "alpha": ty["alpha"], "zr": ty["zr"], "Mz": ty["Mz"],
+        "Fx_slope": ty["Fx_slope"],
         "F_tr": F_tr, "Fbx": Fbx, "Fby": Fby,
         "arm_axial": Fby.sum(-1), "arm_tangential": Fbx.sum(-1),
         "bearing_max": np.sqrt(Fbx**2 + Fby**2).max(-1),
@@ -443,6 +444,7 @@ def _series(res: CaseResult, o: dict) -> None:
     res.series["wheel/load"] = Series(t, o["Fz"], "N", labels=lr)
     res.series["wheel/displacement"] = Series(t, o["q"][:, [ZL, ZR]], "m", labels=lr)
     res.series["wheel/side_force"] = Series(t, -o["F_lat"], "N", labels=lr)
+    res.series["wheel/slope_force"] = Series(t, o["Fx_slope"], "N", labels=lr)  # + forward
     res.series["wheel/sideslip"] = Series(t, o["alpha"], "rad", labels=lr)
     res.series["road/height"] = Series(t, o["zr"], "m", labels=lr)
     res.series["chassis/heave"] = Series(t, o["q"][:, ZC], "m")

@@ -220,8 +220,8 @@ class TrolleyModel:
 
         The power is dE/dt of E = kinetic + all potentials (linear springs, constant forces,
         tyre springs, with the road's explicit time dependence): dampers, tyre horizontal
-        forces and aligning moments, tyre damping, the road doing work on the tyre spring and
-        the tie-rod actuator (rate ud) doing work on the tie rod.
+        forces (road-slope force included) and aligning moments, tyre damping, the road doing
+        work on the tyre spring and the tie-rod actuator (rate ud) doing work on the tie rod.
         """
         ty = self.tyres(t, q, qd)
         u = np.asarray(u, dtype=float)[..., None]
