@@ -262,8 +262,8 @@ def run(p: CamFollowerParams, ctx: RunContext = RunContext()) -> CaseResult:
         return CaseResult.failure(sim.message, "failed")
     Om = omega_of(p.speed_rpm)
     dc = p.drive == "dc_motor"
-    if dc:   # last revolution by cam angle (the whole run if it stalled in the first)
-        m = sim.theta >= sim.theta[0] + sim.planned_span - 2.0 * math.pi
+    if dc:   # last revolution by cam angle (after a stall: the last 2 pi turned)
+        m = sim.theta >= min(sim.theta[0] + sim.planned_span, sim.theta[-1]) - 2.0 * math.pi
         T0 = float(sim.t[np.argmax(m)])
         kin = sim.s2 * sim.omega ** 2   # s'' omega^2 at the actual cam speed
     else:

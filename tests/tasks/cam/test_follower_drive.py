@@ -94,6 +94,10 @@ def test_stall_at_60_rpm():
     assert s["max_load_torque"] > s["motor_stall_torque"]
     assert s["max_follower_lift"] < p.lift
     assert s["stall_time"] > 0.0 and s["min_shaft_speed_ratio"] < 1e-2
+    # a stall long before the planned end (3 revolutions) is reported the same way
+    s3 = run(CamFollowerParams(speed_rpm=60.0, n_revs=3, **DC)).scalars
+    assert not s3["continuous_motion"] and s3["stall_time"] == pytest.approx(s["stall_time"])
+    assert s3["motion_margin"] < s["motion_margin"] < 0.0
 
 
 def test_low_limit_near_100_rpm_by_root_find():
