@@ -4,3 +4,4 @@
 defaults:
   - /study@studies.cam_follower_speeds: cam_follower_speeds
   - /study@studies.cam_indexing_loads: cam_indexing_loads
+  - /study@studies.cam_follower_drive_speeds: cam_follower_drive_speeds

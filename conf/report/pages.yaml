@@ -412,6 +412,15 @@ pages:
         x: speed_rpm
         y: min_contact_force
         marker: "o"
+      - name: drive_speed_sweep
+        title: "DC gearmotor drive: cam speed dip and motion margin against set speed (stall below ~100 rpm)"
+        kind: lines
+        task: cam_follower
+        study: cam_follower_drive_speeds
+        x: speed_rpm
+        y: [min_shaft_speed_ratio, motion_margin]
+        ylabel: "ratio [1]"
+        marker: "o"
       - name: indexing_histories
         title: "Indexing cam: platform acceleration and motor speed, with and without backlash"
         kind: series
