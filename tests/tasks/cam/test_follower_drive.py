@@ -59,7 +59,10 @@ def test_constant_speed_drive_unchanged(case):
     assert math.isnan(s["first_loss_time"]) and math.isnan(s["first_loss_cam_angle"])
     assert set(s) == set(before) | {"first_loss_time", "first_loss_cam_angle"}
     for k, v in before.items():
-        assert s[k] == pytest.approx(v, rel=1e-9, abs=1e-12), k
+        # rel 1e-8: room for another CPU's rounding through the adaptive DOP853 steps (the
+        # nightly baselines pin the exact values); energy_balance_error is a residual: abs
+        assert s[k] == pytest.approx(v, rel=1e-8, abs=1e-9 if k == "energy_balance_error"
+                                     else 1e-12), k
     assert not DRIVE_COLUMNS & set(s)
 
 
