@@ -1,5 +1,7 @@
 # Nightly reference sweep of the orbit transfer: shooting node counts on the inactive and the
-# active thrust-limit cases, and the segment-integration modes (all must give the same J).
+# active thrust-limit cases, the segment-integration modes (all must give the same J), the
+# scipy SQP engines against the default Newton engine, and the feasibility-restoration path
+# (45 deg tilt with 1 % more thrust than the smallest feasible peak U* = 2.481 mN).
 defaults:
   - /task@params: orbit_transfer
   - _self_
@@ -8,4 +10,7 @@ params: {n_elements: 1, nonlinear_check: false}
 cases:
   - {label: "tilt 0-30 nodes", grid: {n_phases: [4, 16]}}
   - {label: "tilt 0-35 active nodes", incl1_deg: 35.0, grid: {n_phases: [4, 16]}}
-  - {label: "tilt 0-30 segment modes", grid: {segment_mode: [sequential, threads]}}
+  - {label: "tilt 0-30 segment modes", grid: {segment_mode: [sequential, threads, vectorized]}}
+  - {label: "tilt 0-35 active engines", incl1_deg: 35.0, n_phases: 4,
+     grid: {sqp_engine: [slsqp, trust-constr]}}
+  - {label: "tilt 0-45 at 1.01 U* (restoration)", incl1_deg: 45.0, thrust_max_N: 2.506e-3}
