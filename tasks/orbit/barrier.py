@@ -130,7 +130,9 @@ class BarrierOptions:
     log_switch_tol: float = 1e-6
     sparse: bool = True  # trust-constr: pass sparse Jacobian/Hessian (the NLP is block-sparse)
     extrapolate: bool = True  # start each log subproblem on the extrapolated barrier path
-    restore: bool = True  # feasibility restoration before declaring a request infeasible
+    # feasibility restoration before declaring a request infeasible (reliable with the newton
+    # and trust-constr engines; SLSQP's dense quasi-Newton breaks down at the large weights)
+    restore: bool = True
     restore_mu_max: float = 1e12  # largest exterior-penalty weight of the restoration
     time_limit: float = 600.0
 
@@ -150,17 +152,12 @@ class BarrierResult:
 
 def solve_subproblem(prob: BarrierProblem, z: np.ndarray, mu: float, kind: str,
                 opt: BarrierOptions, tol: float | None = None) -> tuple[np.ndarray, int, bool, str]:
-    """Solve one equality-constrained barrier subproblem; returns (z, nit, success, msg)."""
-    delta = 1e-2 * mu
-    tol = opt.sub_tol if tol is None else tol
+    """Solve one equality-constrained barrier subproblem; returns (z, nit, success, msg).
 
-    def phi(c: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        if kind == "log":
-            return log_barrier(c, delta)
-        if kind == "modified":
-            return modified_barrier(c)
-        zero = np.zeros_like(c)
-        return zero, zero, zero
+    ``kind``: "log" (eq. 31), "modified" (eq. 32), "restore" (exterior penalty) or "none".
+    """
+    tol = opt.sub_tol if tol is None else tol
+    phi = _phi_fn(kind, mu)
 
     def fun(x: np.ndarray) -> tuple[float, np.ndarray]:
         F, g = prob.cost(x)
@@ -391,14 +388,15 @@ def _extrapolate(prob: BarrierProblem, z: np.ndarray, mu: float,
 
 
 def _restore(prob: BarrierProblem, z: np.ndarray, mu: float, opt: BarrierOptions,
-             cost_scale: float) -> tuple[np.ndarray, int, list[dict[str, float]]]:
+             cost_scale: float) -> tuple[np.ndarray, int, list[dict[str, float]], bool]:
     """Feasibility restoration: exterior penalty with weights mu, 10 mu, ... restore_mu_max.
 
-    Returns (z, SQP iterations, history rows); the last row has max_violation 0 when a
-    strictly feasible point with the equalities satisfied was found.
+    Returns (z, SQP iterations, history rows, found): found when z is strictly feasible
+    with the equalities satisfied to ``log_switch_tol``.
     """
     rows: list[dict[str, float]] = []
     n_it = 0
+    ok = False
     while mu <= opt.restore_mu_max:
         z, nit, success, _ = solve_subproblem(prob, z, mu, "restore", opt,
                                               max(opt.sub_tol, opt.sub_tol_mu))
@@ -408,13 +406,12 @@ def _restore(prob: BarrierProblem, z: np.ndarray, mu: float, opt: BarrierOptions
         defect = float(np.max(np.abs(prob.eq(z))))
         ok = bool(np.all(c > 0.0)) and defect <= opt.log_switch_tol
         rows.append({"mu": mu, "cost": prob.cost(z)[0] * cost_scale, "max_defect": defect,
-                     "max_violation": 0.0 if ok else max(viol, 1e-300),
-                     "sqp_iterations": float(nit), "log_barrier": 0.0,
+                     "max_violation": viol, "sqp_iterations": float(nit), "log_barrier": 0.0,
                      "sub_success": float(success)})
         if ok:
             break
         mu *= 10.0
-    return z, n_it, rows
+    return z, n_it, rows, ok
 
 
 def barrier_solve(prob: BarrierProblem, z0: np.ndarray, opt: BarrierOptions,
@@ -469,15 +466,13 @@ def barrier_solve(prob: BarrierProblem, z0: np.ndarray, opt: BarrierOptions,
             if mu >= opt.mu_max:
                 at_cap += 1
                 if at_cap >= 2:
-                    z_r, n_r, rec = (_restore(prob, best_z, mu, opt, cost_scale)
-                                     if opt.restore else (best_z, 0, []))
+                    z_r, n_r, rec, found = (_restore(prob, best_z, mu, opt, cost_scale)
+                                            if opt.restore else (best_z, 0, [], False))
                     n_inner += n_r
                     hist += rec
-                    if rec and rec[-1]["max_violation"] == 0.0:
+                    if found:
                         z, mu, restored = z_r, opt.mu0, True
                         continue
-                    if rec:
-                        best_viol = min(best_viol, min(h["max_violation"] for h in rec))
                     status = "infeasible"
                     message = (f"no feasible point: best max violation {best_viol:.3e} "
                                f"(in units of the scaled constraint c) at mu={mu:.3g}"
