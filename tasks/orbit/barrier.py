@@ -128,7 +128,7 @@ class BarrierOptions:
     sub_tol_mu: float = 0.0  # intermediate subproblems: tol = max(sub_tol, sub_tol_mu * mu)
     eq_tol: float = 1e-8
     log_switch_tol: float = 1e-6
-    sparse: bool = True  # trust-constr: pass sparse Jacobian/Hessian (the NLP is block-sparse)
+    sparse: bool = True  # trust-constr: sparse Jacobian/Hessian (needs a SparseBarrierProblem)
     extrapolate: bool = True  # start each log subproblem on the extrapolated barrier path
     # feasibility restoration before declaring a request infeasible (reliable with the newton
     # and trust-constr engines; SLSQP's dense quasi-Newton breaks down at the large weights)
@@ -188,17 +188,19 @@ def solve_subproblem(prob: BarrierProblem, z: np.ndarray, mu: float, kind: str,
     eq_jac = prob.eq_jac
     hess_fn = hess
     if opt.sparse:
+        sp: SparseBarrierProblem = prob  # type: ignore[assignment]
+
         def eq_jac(x: np.ndarray) -> csr_matrix:
-            return csr_matrix(prob.eq_jac(x))
+            return eq_jac_csr(sp, x)
 
         def hess_fn(x: np.ndarray) -> csr_matrix:
-            H = diags(prob.cost_hess_diag())
+            H = diags(sp.cost_hess_diag())
             if kind == "none":
                 return csr_matrix(H)
-            c = prob.ineq(x)
+            c = sp.ineq(x)
             _, p1, p2 = phi(c)
-            Jc = csr_matrix(prob.ineq_jac(x))
-            Hc = diags(np.diag(prob.ineq_hess(x, p1)))
+            Jc = ineq_jac_csr(sp, x)
+            Hc = diags(sp.ineq_hess_diag(x, p1))
             return csr_matrix(H + mu * ((Jc.T @ diags(p2) @ Jc) + Hc))
     con = NonlinearConstraint(prob.eq, 0.0, 0.0, jac=eq_jac, hess=lambda x, v: zero_h)
     res = minimize(fun, z, jac=True, hess=hess_fn, method="trust-constr", constraints=[con],
@@ -222,6 +224,20 @@ def _phi_fn(kind: str, mu: float):  # noqa: ANN202
         zero = np.zeros_like(c)
         return zero, zero, zero
     return phi
+
+
+def eq_jac_csr(prob: SparseBarrierProblem, z: np.ndarray) -> csr_matrix:
+    """dh/dz as a sparse matrix (n_eq, n) from the problem's fixed pattern."""
+    rows, cols = prob.eq_jac_pattern
+    return csr_matrix((prob.eq_jac_values(z), (rows, cols)), shape=(prob.n_eq, prob.n))
+
+
+def ineq_jac_csr(prob: SparseBarrierProblem, z: np.ndarray) -> csr_matrix:
+    """dc/dz as a sparse matrix (n_ineq, n): constraint i on its variables ineq_cols[i]."""
+    ic = np.asarray(prob.ineq_cols)
+    rows = np.repeat(np.arange(ic.shape[0]), ic.shape[1])
+    return csr_matrix((prob.ineq_grad_blocks(z).ravel(), (rows, ic.ravel())),
+                      shape=(ic.shape[0], prob.n))
 
 
 class _KKTAssembler:

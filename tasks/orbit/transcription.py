@@ -29,7 +29,6 @@ from typing import Literal
 
 import numpy as np
 from joblib import Parallel, delayed
-from scipy.sparse import csc_matrix, csr_matrix
 
 from tasks.orbit.dynamics import ReferenceOrbit, cw_matrix, ltv_matrix
 
@@ -572,11 +571,6 @@ class ShootingNLP:
                 Jm[r:r + 6, ucol:ucol + nu] = Su[k, :6]
         return Jm
 
-    def eq_jac_sparse(self, z: np.ndarray) -> csr_matrix:
-        """Sparse Jacobian (7K + 6, n) of :meth:`eq` (same values as :meth:`eq_jac`)."""
-        return csr_matrix((self.eq_jac_values(z), (self._jrows, self._jcols)),
-                          shape=(self.n_eq, self.n))
-
     def eq_jac_values(self, z: np.ndarray) -> np.ndarray:
         """Nonzeros of the equality Jacobian in the order of ``eq_jac_pattern``."""
         X, U, Xe, S = self._propagate(z, sens=True)
@@ -591,13 +585,6 @@ class ShootingNLP:
         parts.append(mid.ravel())
         parts += [Sx[-1, :6].ravel(), Su[-1, :6].ravel()]
         return np.concatenate(parts)
-
-    def ineq_jac_sparse(self, z: np.ndarray) -> csc_matrix:
-        """Sparse Jacobian (K*p, n) of :meth:`ineq`: one 3-entry row per control node."""
-        nc = self.n_ineq
-        rows = np.repeat(np.arange(nc), 3)
-        return csc_matrix((self.ineq_grad_blocks(z).ravel(), (rows, self.ineq_cols.ravel())),
-                          shape=(nc, self.n))
 
     def ineq_hess_diag(self, z: np.ndarray, w: np.ndarray) -> np.ndarray:
         """Diagonal (n,) of sum_i w_i Hess(c_i) (the Hessians are diagonal)."""

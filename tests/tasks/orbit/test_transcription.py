@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from tasks.orbit.barrier import eq_jac_csr, ineq_jac_csr
 from tasks.orbit.dynamics import G0, ReferenceOrbit, cw_bounded_centred_state
 from tasks.orbit.transcription import ElementIntegrator, Grid, LinearModel, ShootingNLP
 
@@ -74,8 +75,8 @@ def test_segment_modes_give_the_same_map(mode: str, n_jobs: int, kind: str) -> N
 def test_sparse_jacobians_and_kkt_order(kind: str) -> None:
     nlp = _nlp(kind, mode="rk4_matrices")
     z = _point(nlp)
-    np.testing.assert_array_equal(nlp.eq_jac_sparse(z).toarray(), nlp.eq_jac(z))
-    np.testing.assert_array_equal(nlp.ineq_jac_sparse(z).toarray(), nlp.ineq_jac(z))
+    np.testing.assert_array_equal(eq_jac_csr(nlp, z).toarray(), nlp.eq_jac(z))
+    np.testing.assert_array_equal(ineq_jac_csr(nlp, z).toarray(), nlp.ineq_jac(z))
     w = np.linspace(-1.0, 2.0, nlp.n_ineq)
     np.testing.assert_array_equal(nlp.ineq_hess_diag(z, w), np.diag(nlp.ineq_hess(z, w)))
     order = nlp.kkt_order  # a permutation of [z; lam]
