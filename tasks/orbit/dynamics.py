@@ -328,10 +328,6 @@ def min_peak_thrust(lam_map: np.ndarray, weights: np.ndarray, d: np.ndarray,
         gl = np.einsum("s,si,sij->j", weights / safe, lv, lam_map)
         return float(weights @ nrm), Nsp.T @ gl
 
-    best = None
-    for w0 in (np.zeros(5),):
-        res = minimize(obj, w0, jac=True, method="BFGS", options={"gtol": 1e-12,
-                                                                  "maxiter": 2000})
-        if best is None or res.fun < best.fun:
-            best = res
-    return mass / float(best.fun), l0 + Nsp @ best.x
+    res = minimize(obj, np.zeros(5), jac=True, method="BFGS",
+                   options={"gtol": 1e-12, "maxiter": 2000})  # convex: one start suffices
+    return mass / float(res.fun), l0 + Nsp @ res.x

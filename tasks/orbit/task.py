@@ -225,7 +225,7 @@ def _min_peak(p: OrbitParams, S: dict, Phi_T: np.ndarray, x_final: np.ndarray) -
     lam_map = np.swapaxes(PhiTs, 1, 2)[:, 3:6, :]
     w = np.full(ns, (S["sf"] - S["s0"]) / (ns - 1))
     w[[0, -1]] *= 0.5
-    w = w * LinearModel(p.model, S["ref"]).gain(s)
+    w = w * S["model"].gain(s)
     d = x_final - Phi_T @ S["x0"]
     return min_peak_thrust(lam_map, w, d, p.mass0_kg)[0]
 

@@ -240,7 +240,7 @@ class RK4Matrices:
     wsum: np.ndarray  # (4S,) end mass: m_end = m0 + h wsum . km
     L: np.ndarray  # (4S, p) Lagrange values at the stages
     g: np.ndarray  # (K, 4S) gains
-    cm: np.ndarray  # (K, 4S) mass-flow factors (s/m ... per unit thrust)
+    cm: np.ndarray  # (K, 4S) mass-flow factors: dm/ds = -cm |u| (kg/s per N on CW)
     h: np.ndarray  # (K,) RK4 step
 
     @classmethod
@@ -276,11 +276,10 @@ class RK4Matrices:
                    C=C, wsum=w, L=L.reshape(ns, -1), g=g.reshape(K, ns),
                    cm=cm.reshape(K, ns), h=hs.copy())
 
-    def __call__(self, X0: np.ndarray, U: np.ndarray, idx: np.ndarray | slice = slice(None),
+    def __call__(self, X0: np.ndarray, U: np.ndarray,
                  sens: bool = False) -> tuple[np.ndarray, np.ndarray | None]:
-        """X_end (k,7) and, if ``sens``, d X_end / d[X0, U] (k, 7, 7 + 3p), elements idx."""
-        Phi, Gam, g, cm, h = (self.Phi[idx], self.Gamma[idx], self.g[idx], self.cm[idx],
-                              self.h[idx])
+        """X_end (K,7) and, if ``sens``, d X_end / d[X0, U] (K, 7, 7 + 3p), all elements."""
+        Phi, Gam, g, cm, h = self.Phi, self.Gamma, self.g, self.cm, self.h
         k, p = U.shape[0], U.shape[1]
         u = np.einsum("sj,kjc->ksc", self.L, U)  # (k, 4S, 3) N
         un = np.sqrt(np.einsum("ksc,ksc->ks", u, u))
