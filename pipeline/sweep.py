@@ -24,9 +24,18 @@ class SweepError(ValueError):
     """A study or sweep that cannot be expanded (unknown task, bad grid, bad value...)."""
 
 
+ROW_KINDS: tuple[str, ...] = ("prediction", "calibrated", "by_construction", "qualitative")
+
+
 @dataclass(frozen=True)
 class PaperRow:
-    """One row of the paper-vs-ours table: a column of a labelled case against a value."""
+    """One row of the paper-vs-ours table: a column of a labelled case against a value.
+
+    ``kind`` says what agreement the row can show: ``prediction`` (no parameter of ours was
+    set from this number or its figure), ``calibrated`` (a parameter was fitted to it; the
+    note names it), ``by_construction`` (follows from an input or an identity) or
+    ``qualitative`` (a direction or a regime).
+    """
 
     study: str
     case: str
@@ -37,6 +46,12 @@ class PaperRow:
     atol: float | None = None
     source: str = ""
     note: str = ""
+    kind: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.kind is not None and self.kind not in ROW_KINDS:
+            raise TypeError(f"paper row {self.case!r}/{self.column!r}: kind = {self.kind!r}; "
+                            f"allowed {ROW_KINDS}")
 
 
 @dataclass
