@@ -5,13 +5,17 @@ defaults:
   - parallel: loky
   - task: null
   - experiment: null
+  - override hydra/callbacks: mechsweep   # per-job summaries, one multirun summary, exit codes
+  - override hydra/help: mechsweep
 
 output_dir: outputs     # results/, recordings/, report/, hydra/ go below this folder
 record: true            # write one rerun .rrd per case (false for big sweeps)
 resume: true            # skip cases whose case_id is already stored
 force: false            # recompute (and re-store) every case
+retry: []               # with resume: stored statuses to recompute, e.g. [failed, not_converged]
 progress: true          # tqdm progress bar on stderr
-fail_on: [failed]       # statuses that make the exit code non-zero
+fail_on: [failed]       # statuses (of cases run now or covered from the store) -> exit code 1
+max_cases: 1000000      # a sweep with more cases stops before any work (count from grid sizes)
 flush_every: 200        # store a Parquet part after this many finished cases ...
 flush_seconds: 10.0     # ... or after this many seconds (s), whichever comes first
 
@@ -22,9 +26,10 @@ studies: {}             # filled by experiments
 
 hydra:
   run:
-    dir: ${output_dir}/hydra/runs/${now:%Y-%m-%d_%H-%M-%S}
+    # microseconds + pid + random token: two runs started together never share a folder
+    dir: ${output_dir}/hydra/runs/${now:%Y-%m-%d_%H-%M-%S-%f}_${run_token:}
   sweep:
-    dir: ${output_dir}/hydra/multirun/${now:%Y-%m-%d_%H-%M-%S}
+    dir: ${output_dir}/hydra/multirun/${now:%Y-%m-%d_%H-%M-%S-%f}_${run_token:}
     subdir: ${hydra.job.num}
   job:
     chdir: false

@@ -1,32 +1,63 @@
-"""``python -m pipeline`` / ``mechsweep``: with no task or experiment chosen, run ``paper``."""
+"""``python -m pipeline`` / ``mechsweep``: with no task or experiment chosen, run ``paper``.
+
+Subcommands (``regress``, ``nightly``, ``report``, ``compact``, ``describe``) go to their
+module's ``main(argv) -> int``; anything else is a Hydra run of :func:`pipeline.app.app`,
+whose exit code the summary callback writes into a temporary file read here.
+"""
 
 from __future__ import annotations
 
+import importlib
+import json
+import os
 import sys
+import tempfile
+from pathlib import Path
+
+# subcommand -> (module, function taking argv and returning the exit code)
+SUBCOMMANDS: dict[str, tuple[str, str]] = {
+    "regress": ("pipeline.regress", "main"),
+    "nightly": ("pipeline.nightly", "main"),
+    "report": ("pipeline.report", "main"),
+    "compact": ("pipeline.store", "compact_main"),
+    "describe": ("pipeline.app", "describe"),
+}
+# Flags that only show something: no experiment is added for Hydra's help pages.
+HELP_FLAGS = ("--help", "-h", "--hydra-help", "--info", "-i", "--shell-completion", "-sc")
+
+
+def _subcommand(name: str, argv: list[str]) -> int:
+    mod, fn = SUBCOMMANDS[name]
+    try:
+        func = getattr(importlib.import_module(mod), fn)
+    except (ImportError, AttributeError):
+        print(f"mechsweep {name}: not available in this installation ({mod}.{fn})",
+              file=sys.stderr)
+        return 2
+    return int(func(argv) or 0)
 
 
 def main() -> None:
-    """Console entry point; exits non-zero if any run failed."""
+    """Console entry point; exits with the run's (or multirun's) exit code."""
     args = sys.argv[1:]
-    if args and args[0] == "regress":
-        from pipeline import regress
-
-        sys.exit(regress.main(args[1:]))
-    if args and args[0] == "nightly":
-        from pipeline import nightly
-
-        sys.exit(nightly.main(args[1:]))
-    if args and args[0] == "report":
-        from pipeline import report
-
-        sys.exit(report.main(args[1:]))
+    if args and args[0] in SUBCOMMANDS:
+        sys.exit(_subcommand(args[0], args[1:]))
     chosen = any(a.lstrip("+~").split("=")[0] in ("task", "experiment") for a in args)
-    if not chosen and not any(a in ("--help", "-h", "--cfg", "-c", "--info") for a in args):
+    if not chosen and not any(a.split("=")[0] in HELP_FLAGS for a in args):
         sys.argv.append("experiment=paper")
-    from pipeline.app import EXIT_CODES, app
+    from pipeline.app import EXIT_FILE_ENV, app
 
-    app()
-    sys.exit(max(EXIT_CODES, default=0))
+    fd, name = tempfile.mkstemp(prefix="mechsweep-exit-", suffix=".json")
+    os.close(fd)
+    exit_file = Path(name)
+    os.environ[EXIT_FILE_ENV] = str(exit_file)
+    try:
+        app()
+        text = exit_file.read_text()
+        code = int(json.loads(text)["code"]) if text else 0
+    finally:
+        exit_file.unlink(missing_ok=True)
+    sys.exit(code)
 
 
 if __name__ == "__main__":

@@ -81,7 +81,11 @@ class Params(BaseModel):
 
     @classmethod
     def from_mapping(cls, values: dict[str, Any], where: str = "") -> Params:
-        """Build from a plain mapping, turning every validation problem into ParamError."""
+        """Build from a plain mapping (user input), strictly typed; problems -> ParamError.
+
+        Unlike the constructor, no value is coerced: ``true`` is not a number, ``2.7`` (or
+        ``2.0``) is not an integer, ``"1.5"`` is not a float; an int is accepted for a float.
+        """
         prefix = f"{where}." if where else ""
         unknown = [k for k in values if k not in cls.model_fields]
         if unknown:
@@ -92,8 +96,10 @@ class Params(BaseModel):
                 f"unknown field '{prefix}{k}' for {cls.__name__}{hint} "
                 f"(known: {', '.join(cls.model_fields)})"
             )
+        # Strict: no bool -> number, no float -> int, no str -> number; YAML lists -> tuples.
+        plain = {k: tuple(v) if isinstance(v, list) else v for k, v in values.items()}
         try:
-            return cls(**values)
+            return cls.model_validate(plain, strict=True)
         except ValidationError as exc:
             raise ParamError(cls._explain(exc, prefix, values)) from None
 
