@@ -134,10 +134,17 @@ def axis_size(name: str, spec: Any) -> int:
 
 
 def axis_values(name: str, spec: Any) -> list[Any]:
-    """Values of one grid axis: a list, a scalar, {start, stop, num} or {start, stop, step}."""
+    """Values of one grid axis: a list, a scalar, {start, stop, num} or {start, stop, step}.
+
+    A range is floats, or ints when its bounds (and step) are ints and every value is whole.
+    """
     if isinstance(spec, Mapping):
         start, stop, n, step = _range(name, spec)
         vals = np.linspace(start, stop, n) if step is None else start + step * np.arange(n)
+        whole = all(isinstance(spec[k], int) and not isinstance(spec[k], bool)
+                    for k in ("start", "stop", "step") if k in spec)
+        if whole and np.all(vals == np.round(vals)):  # an integer range stays integer
+            return [int(round(v)) for v in vals]
         return [float(v) for v in vals]
     axis_size(name, spec)
     if isinstance(spec, str) or not isinstance(spec, Sequence):
