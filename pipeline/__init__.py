@@ -1,5 +1,5 @@
 """mechsweep pipeline: Hydra configs -> cases -> joblib -> Parquet rows + rerun recordings."""
 
-from pipeline.store import load_results, load_table
+from pipeline.store import StoreError, load_results, load_series, load_table
 
-__all__ = ["load_results", "load_table"]
+__all__ = ["StoreError", "load_results", "load_series", "load_table"]

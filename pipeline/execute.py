@@ -1,5 +1,10 @@
 """Run cases: joblib fan-out with progress, timing, exception capture and incremental storing.
 
+Each result is checked against its task's declared outputs (an undeclared scalar or a
+value of the wrong type makes the case ``failed``). Rows, per-case tables and time series
+are buffered per dataset and flushed as part files; a write error stops the run with a
+:class:`~pipeline.store.StoreError` once every row that could be written was written.
+
 Nesting rule: when cases run in worker processes, a task may only use threads (or
 vectorised code) inside a case; when cases run sequentially, a task may use processes.
 """
@@ -13,6 +18,7 @@ import subprocess
 import sys
 import time
 import traceback
+from collections import Counter
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
@@ -21,18 +27,21 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pyarrow as pa
 from joblib import Parallel, delayed, parallel_config
 from tqdm.auto import tqdm
 
 from pipeline import record as recorder
 from pipeline import store
+from pipeline.store import StoreError
 from pipeline.sweep import Case
 from tasks import registry
-from tasks.result import STATUSES, CaseResult, RunContext
+from tasks.result import STATUSES, CaseResult, RunContext, check_outputs
 
 _ROOT = Path(__file__).resolve().parent.parent
 BACKENDS = ("sequential", "threading", "loky", "multiprocessing", "dask")
 MODES = ("cases", "vectorized")
+ROWS_KEPT = 10_000  # RunSummary.rows holds at most this many rows; the store has them all
 
 
 @dataclass(frozen=True)
@@ -45,6 +54,7 @@ class ExecOptions:
     batch_cases: int = 5000
     inner_n_jobs: int = 1
     record: bool = True
+    store_series: bool = True
     resume: bool = True
     force: bool = False
     progress: bool = True
@@ -53,6 +63,7 @@ class ExecOptions:
     results_root: Path = store.DEFAULT_ROOT
     recordings_root: Path = recorder.DEFAULT_ROOT
     dask_address: str | None = None
+    retry: tuple[str, ...] = ()
 
     def checked(self) -> ExecOptions:
         """Raise ValueError naming the field if any option is out of range."""
@@ -69,15 +80,26 @@ class ExecOptions:
                                  + ", not 0")
         if not self.flush_seconds > 0:
             raise ValueError(f"flush_seconds = {self.flush_seconds!r}: must be > 0")
+        if isinstance(self.retry, str) or not all(isinstance(r, str) for r in self.retry):
+            raise ValueError(f"retry = {self.retry!r}: must be a list of statuses {STATUSES}")
+        bad = [r for r in self.retry if r not in STATUSES]
+        if bad:
+            raise ValueError(f"retry: unknown status(es) {bad}; allowed {list(STATUSES)}")
         return self
 
 
 @dataclass
 class RunSummary:
-    """What a run did: counts per status, skipped cases, rows by case_id, files written."""
+    """What a run did: counts per status, skipped cases, rows by case_id, files written.
+
+    ``stored_counts``: latest stored status of each case the run skipped (already stored),
+    so counts + stored_counts cover every case of the run. ``rows`` holds the rows of at
+    most ``ROWS_KEPT`` cases run (read the others from the store).
+    """
 
     counts: dict[str, int] = field(default_factory=lambda: dict.fromkeys(STATUSES, 0))
     skipped: int = 0
+    stored_counts: dict[str, int] = field(default_factory=dict)
     rows: dict[str, dict[str, Any]] = field(default_factory=dict)
     parts: list[Path] = field(default_factory=list)
     wall_time_s: float = 0.0
@@ -114,9 +136,14 @@ def _row(case: Case, res: CaseResult, started: float, wall: float) -> dict[str, 
     for k, v in case.params.to_dict().items():
         row[k] = tuple(v) if isinstance(v, list) else v
     row.update(provenance())
+    outputs = registry.get(case.task).outputs
+    problem = check_outputs(outputs, res) if outputs is not None else None
     clash = [k for k in res.scalars if k in row]
     if clash:
-        row["status"], row["message"] = "failed", f"output names clash with columns: {clash}"
+        problem = f"output names clash with columns: {clash}"
+    if problem:
+        row["status"] = "failed"
+        row["message"] = f"output contract broken: {problem} (task said: {res.message})"
         return row
     row.update(res.scalars)
     return row
@@ -127,19 +154,15 @@ def _units(case: Case, res: CaseResult) -> dict[str, str]:
     return {**store.META_UNITS, **spec.params.units(), **res.units}
 
 
-Finished = tuple[dict[str, Any], dict[str, str], dict[str, Any]]
+# (row, units, per-case tables by name, tidy series table or None)
+Finished = tuple[dict[str, Any], dict[str, str], dict[str, pa.Table], pa.Table | None]
 
 
-def _tables(case: Case, res: CaseResult, started: float) -> dict[str, Any]:
-    """A case's tables as plain column dicts keyed by case_id and row, with units."""
-    out = {}
+def _tables(case: Case, res: CaseResult, started: float) -> dict[str, pa.Table]:
+    """A case's tables as Arrow tables keyed by case_id and row, with units."""
     stamp = datetime.fromtimestamp(started, UTC)
-    for name, t in res.tables.items():
-        cols: dict[str, Any] = {"case_id": [case.case_id] * len(t), "row": list(range(len(t))),
-                                "started_at": [stamp] * len(t)}
-        cols.update({k: v.tolist() for k, v in t.columns.items()})
-        out[name] = (cols, {"case_id": "", "row": "1", "started_at": "UTC", **t.units})
-    return out
+    return {name: store.table_part(case.case_id, stamp, t.columns, t.units)
+            for name, t in res.tables.items()}
 
 
 def _finish(case: Case, res: CaseResult, started: float, wall: float,
@@ -152,7 +175,11 @@ def _finish(case: Case, res: CaseResult, started: float, wall: float,
                                      root=opts.recordings_root)
         except Exception as exc:  # a broken recording must not lose the row
             res.message = f"{res.message} [recording failed: {exc}]".strip()
-    return _row(case, res, started, wall), _units(case, res), _tables(case, res, started)
+    row = _row(case, res, started, wall)
+    keep = row["status"] == res.status  # a broken output contract stores no outputs
+    series = store.series_part(case.case_id, row["started_at"], res.series) \
+        if opts.store_series and res.series and keep else None
+    return row, _units(case, res), _tables(case, res, started) if keep else {}, series
 
 
 def _where(exc: BaseException) -> str:
@@ -240,53 +267,129 @@ def _backend(opts: ExecOptions) -> Iterator[None]:
 
 
 class _Writer:
-    """Buffers rows per task and flushes them as part files by count or by time."""
+    """Buffers rows, tables and series per dataset; flushes them as part files.
+
+    The first row is flushed at once (a write problem shows before much work is lost),
+    then by count or by time. Series and tables are written before the rows of their
+    cases, so a stored row always has its series. A failed write is retried once; if it
+    fails again its rows stay buffered and :meth:`flush` raises StoreError after writing
+    every other dataset it can.
+    """
 
     def __init__(self, opts: ExecOptions, summary: RunSummary):
         self.opts, self.summary = opts, summary
-        self.buf: dict[str, list[dict]] = {}
-        self.tbuf: dict[str, list[dict]] = {}
+        self.rows: dict[tuple[str, str], list[dict]] = {}
+        self.tables: dict[tuple[str, str, str], list[pa.Table]] = {}
+        self.series: dict[tuple[str, str], list[pa.Table]] = {}
         self.units: dict[str, dict[str, str]] = {}
         self.last = time.monotonic()
+        self.stored = 0
+        self.first = True
 
-    def add(self, row: dict, units: dict[str, str], tables: dict[str, Any]) -> None:
-        self.buf.setdefault(row["task"], []).append(row)
-        self.units.setdefault(row["task"], {}).update(units)
-        for name, (cols, tunits) in tables.items():
-            key = f"{row['task']}/{name}"
-            n = len(cols["case_id"])
-            self.tbuf.setdefault(key, []).extend(
-                {k: v[i] for k, v in cols.items()} for i in range(n))
-            self.units.setdefault(key, {}).update(tunits)
-        self.summary.rows[row["case_id"]] = row
+    def add(self, finished: Finished) -> None:
+        row, units, tables, series = finished
+        task, ver = row["task"], str(row["task_version"])
+        self.rows.setdefault((task, ver), []).append(row)
+        self.units.setdefault(task, {}).update(units)
+        for name, t in tables.items():
+            self.tables.setdefault((task, name, ver), []).append(t)
+        if series is not None and series.num_rows:
+            self.series.setdefault((task, ver), []).append(series)
+        if len(self.summary.rows) < ROWS_KEPT:
+            self.summary.rows[row["case_id"]] = row
         self.summary.counts[row["status"]] = self.summary.counts.get(row["status"], 0) + 1
-        n = sum(len(b) for b in self.buf.values())
-        if n >= self.opts.flush_every or time.monotonic() - self.last > self.opts.flush_seconds:
+        n = sum(len(b) for b in self.rows.values())
+        if (self.first or n >= self.opts.flush_every
+                or time.monotonic() - self.last > self.opts.flush_seconds):
+            self.first = False
             self.flush()
 
+    def _write(self, what: str, make: Any) -> bool:
+        """Write one buffered dataset (retried once); False, noting the error, if it fails."""
+        for attempt in range(2):
+            try:
+                p = make()
+            except StoreError as exc:
+                if attempt:
+                    self.errors.append(f"{what}: {exc}")
+                    return False
+                time.sleep(0.2)
+                continue
+            if p:
+                self.summary.parts.append(p)
+            return True
+        return False
+
     def flush(self) -> None:
-        for task, rows in self.buf.items():
-            units = self.units[task]
-            spec = registry.get(task)
-            roles = {c: ("param" if c in spec.params.model_fields else
-                         "meta" if c in store.META_UNITS or c in provenance() else "output")
-                     for c in units}
-            p = store.write_part(task, rows, units, roles,
-                                 {**provenance(), "written_at": datetime.now(UTC).isoformat()},
-                                 root=self.opts.results_root)
-            if p:
-                self.summary.parts.append(p)
-        for key, rows in self.tbuf.items():
-            units = self.units[key]
-            roles = {c: "meta" if c in ("case_id", "row", "started_at") else "output"
-                     for c in units}
-            p = store.write_part(key, rows, units, roles, provenance(),
-                                 root=self.opts.results_root)
-            if p:
-                self.summary.parts.append(p)
-        self.tbuf.clear()
-        self.buf.clear()
+        """Write every buffered dataset; StoreError if any could not be written."""
+        self.errors: list[str] = []
+        root = self.opts.results_root
+        failed_tasks: set[str] = set()
+        for (task, ver), parts in list(self.series.items()):
+            if self._write(f"series of {task}", lambda p=parts, t=task, v=ver: store.write_table(
+                    store._with_metadata(pa.concat_tables(p), provenance()),
+                    store.dataset_dir(t, v, root, "series"))):
+                del self.series[(task, ver)]
+            else:
+                failed_tasks.add(task)
+        for (task, name, ver), parts in list(self.tables.items()):
+            if self._write(f"table {name} of {task}",
+                           lambda p=parts, t=task, n=name, v=ver: store.write_table(
+                               store._with_metadata(
+                                   pa.concat_tables(p, promote_options="default"),
+                                   provenance()),
+                               store.dataset_dir(t, v, root, "tables", n))):
+                del self.tables[(task, name, ver)]
+            else:
+                failed_tasks.add(task)
+        for (task, ver), rows in list(self.rows.items()):
+            if task in failed_tasks:  # rows wait for their series and tables
+                self.errors.append(f"{len(rows)} row(s) of {task} held back: their series "
+                                   "or tables could not be written")
+                continue
+            if self._write(f"{len(rows)} row(s) of {task}",
+                           lambda r=rows, t=task, v=ver: self._write_rows(t, v, r)):
+                self.stored += len(rows)
+                del self.rows[(task, ver)]
         self.last = time.monotonic()
+        if self.errors:
+            pending = sum(len(r) for r in self.rows.values())
+            raise StoreError(
+                "could not store results: " + "; ".join(self.errors) +
+                f". {self.stored} row(s) of this run were stored, {pending} could not be; "
+                "nothing stored before was changed. Free space or fix the folder's "
+                "permissions, then run again (stored cases are skipped).")
+
+    def _write_rows(self, task: str, version: str, rows: list[dict]) -> Any:
+        spec = registry.get(task)
+        provenance_ = {**provenance(), "written_at": datetime.now(UTC).isoformat()}
+        if spec.outputs is not None and str(spec.version) == version:
+            return store.write_part(task, rows, {}, {}, provenance_, root=self.opts.results_root,
+                                    schema=_schema(spec.params, spec.outputs),
+                                    version=version)
+        units = self.units[task]
+        roles = {c: ("param" if c in spec.params.model_fields else
+                     "meta" if c in store.META_UNITS or c in provenance() else "output")
+                 for c in units}
+        return store.write_part(task, rows, units, roles, provenance_,
+                                root=self.opts.results_root, version=version)
+
+
+@cache
+def _schema(params: type, outputs: tuple) -> pa.Schema:
+    return store.contract_schema(params, outputs)
+
+
+def check_writable(root: Path) -> None:
+    """StoreError, before any work, if the results folder cannot be written."""
+    try:
+        root.mkdir(parents=True, exist_ok=True)
+        probe = root / f".probe-{store.part_name()}"
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as exc:
+        raise StoreError(f"results folder {root} is not writable: "
+                         f"{exc.strerror or exc}") from exc
 
 
 def execute(cases: Sequence[Case], opts: ExecOptions) -> RunSummary:
@@ -299,17 +402,23 @@ def execute(cases: Sequence[Case], opts: ExecOptions) -> RunSummary:
         unique.setdefault(c.case_id, c)
     todo = list(unique.values())
     if opts.resume and not opts.force:
-        done: set[str] = set()
-        for task in {c.task for c in todo}:
-            done |= store.stored_case_ids(task, opts.results_root)
-        summary.skipped = sum(c.case_id in done for c in todo)
-        todo = [c for c in todo if c.case_id not in done]
+        stored: dict[str, str] = {}
+        for task, ver in {(c.task, str(c.task_version)) for c in todo}:
+            stored |= store.stored_status(task, opts.results_root, ver)
+        skip = [c for c in todo if c.case_id in stored and stored[c.case_id] not in opts.retry]
+        summary.skipped = len(skip)
+        summary.stored_counts = dict(Counter(stored[c.case_id] for c in skip))
+        skipped = {c.case_id for c in skip}
+        todo = [c for c in todo if c.case_id not in skipped]
+    if todo:
+        check_writable(opts.results_root)
     writer = _Writer(opts, summary)
     units = _chunks(todo, opts)
     n_workers = min(_workers(opts), max(1, len(units)))
     in_processes = n_workers > 1 and opts.backend in ("loky", "multiprocessing", "dask")
     ctx = RunContext(inner_n_jobs=opts.inner_n_jobs,
                      inner_prefer="threads" if in_processes else "processes")
+    stopped: StoreError | None = None
     bar = tqdm(total=len(todo), disable=not opts.progress or not todo, unit="case",
                file=sys.stderr, dynamic_ncols=True)
     try:
@@ -324,15 +433,21 @@ def execute(cases: Sequence[Case], opts: ExecOptions) -> RunSummary:
                 _drain(par(delayed(_work)(u, opts, ctx) for u in units), writer, bar)
     except KeyboardInterrupt:
         summary.interrupted = True
+    except StoreError as exc:
+        stopped = exc  # the final flush retries what is buffered, then we stop
     finally:
         bar.close()
-        writer.flush()
         summary.wall_time_s = time.perf_counter() - t0
+        writer.flush()  # raises StoreError, naming what was lost, if it still fails
+    if stopped is not None:
+        raise StoreError(f"{stopped} [the run stopped at this error; the buffered rows were "
+                         f"then stored on retry ({writer.stored} row(s) in all); run again "
+                         "to compute the remaining cases]")
     return summary
 
 
 def _drain(results: Any, writer: _Writer, bar: tqdm) -> None:
     for batch in results:
-        for row, units, tables in batch:
-            writer.add(row, units, tables)
+        for finished in batch:
+            writer.add(finished)
             bar.update(1)

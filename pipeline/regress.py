@@ -112,6 +112,9 @@ def compare_task(task: str, base: pd.DataFrame, new: pd.DataFrame, tol: Toleranc
 
     base_cols = set(base.columns)
     new_cols = set(columns if columns is not None else compared_columns(new))
+    # A declared output no case produced is an all-null column of the contract; a baseline
+    # from before the contract does not have it. Not a schema change: there is nothing in it.
+    new_cols -= {c for c in new_cols - base_cols if c in new and new[c].isna().all()}
     for c in sorted(base_cols - new_cols):
         add("*", c, "column removed")
     for c in sorted(new_cols - base_cols):
@@ -194,10 +197,8 @@ def write_baseline(task: str, df: pd.DataFrame, baselines: Path, norm_time: floa
 
 
 def table_names(task: str, results: Path) -> list[str]:
-    """Names of a task's per-case tables stored under results (e.g. ``pareto``)."""
-    d = store.results_dir(task, results)
-    return sorted(p.name for p in d.iterdir()
-                  if p.is_dir() and any(p.glob("part-*.parquet"))) if d.is_dir() else []
+    """Names of a task's per-case tables stored beside results (e.g. ``pareto``)."""
+    return store.table_names(task, results)
 
 
 def _table_frame(task: str, name: str, root: Path) -> pd.DataFrame:

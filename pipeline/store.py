@@ -1,69 +1,192 @@
-"""Parquet results store: one dataset per task, one atomically written part file per flush.
+"""Parquet results store: datasets with a schema contract, written one part file per flush.
 
-Layout: ``<root>/<task>/part-<utc>-<pid>-<seq>.parquet``. Each part carries, in its schema
-metadata, the unit and role (param / output / meta) of every column and the provenance of
-the run. A part is written to a temporary name and renamed, so an interrupted run never
-leaves a half-written file; the next run only computes what is missing.
+Layout (``root`` is the results folder, e.g. ``outputs/results``; tables and series live
+beside it)::
+
+    <root>/<task>/v<version>/part-*.parquet                 one row per case
+    <root>/../tables/<task>/<table>/v<version>/part-*.parquet  per-case tables
+    <root>/../series/<task>/v<version>/part-*.parquet       tidy time series
+    <dataset's parent>/_quarantine/v<version>/...           unreadable parts moved aside
+
+Every part of one ``v<version>`` folder has the same Arrow schema (meta, param and
+declared output columns with fixed types), so pandas, pyarrow.dataset, duckdb and polars
+read the folder whole. Each field carries its unit (and role) as field metadata; the
+schema metadata holds the JSON summary (units, roles, provenance). Parts are written in
+``.staging/``, fsynced, renamed into place and the folder fsynced; a reader never sees a
+half-written part. A part that cannot be read is moved to ``_quarantine`` with a warning
+and its cases count as missing.
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
+import re
+import secrets
+import socket
 import time
-from collections.abc import Mapping
-from itertools import count
+import types
+import typing
+import warnings
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from tasks.result import Output, Series
+
 DEFAULT_ROOT = Path("outputs") / "results"
 META_KEY = b"mechsweep"
-_SEQ = count()
+QUARANTINE = "_quarantine"
+STAGING = ".staging"
 
-# Columns every row has, with their units.
+# Columns every row has, with their units and types.
 META_UNITS: dict[str, str] = {
     "case_id": "", "task": "", "task_version": "", "study": "", "label": "",
     "status": "", "message": "", "iterations": "1", "nfev": "1", "residual": "task-defined",
     "wall_time_s": "s", "started_at": "UTC", "worker_pid": "",
 }
+PROVENANCE_COLUMNS = ("code_version", "numpy_version", "scipy_version", "python_version",
+                      "host")
+TIMESTAMP = pa.timestamp("us", tz="UTC")
+_ARROW: dict[str, pa.DataType] = {"float": pa.float64(), "int": pa.int64(),
+                                  "bool": pa.bool_(), "str": pa.string()}
+_META_TYPES: dict[str, pa.DataType] = {
+    **dict.fromkeys(("case_id", "task", "task_version", "study", "label", "status",
+                     "message", *PROVENANCE_COLUMNS), pa.string()),
+    "iterations": pa.int64(), "nfev": pa.int64(), "worker_pid": pa.int64(),
+    "residual": pa.float64(), "wall_time_s": pa.float64(), "started_at": TIMESTAMP,
+}
+# Tidy time series: one row per sample (and component).
+SERIES_FIELDS: tuple[tuple[str, pa.DataType, str], ...] = (
+    ("case_id", pa.string(), ""), ("series", pa.string(), ""),
+    ("component", pa.string(), ""), ("timeline", pa.string(), ""),
+    ("timeline_value", pa.float64(), "s for timeline t, 1 for iteration"),
+    ("value", pa.float64(), "given by the unit column"), ("unit", pa.string(), ""),
+    ("started_at", TIMESTAMP, "UTC"),
+)
 
+
+class StoreError(Exception):
+    """Results could not be written (full disk, read-only folder...): a user-readable message."""
+
+
+# ---------------------------------------------------------------- paths
 
 def results_dir(task: str, root: str | Path = DEFAULT_ROOT) -> Path:
-    """Directory of one task's dataset."""
+    """Folder of one task's results (holds one ``v<version>`` dataset per task version)."""
     return Path(root) / task
 
 
-def write_part(task: str, rows: list[dict[str, Any]], units: Mapping[str, str],
-               roles: Mapping[str, str], provenance: Mapping[str, Any],
-               root: str | Path = DEFAULT_ROOT) -> Path | None:
-    """Write rows as one new part file (atomically); returns its path (None if no rows)."""
-    if not rows:
-        return None
-    d = results_dir(task, root)
-    d.mkdir(parents=True, exist_ok=True)
-    df = _typed(pd.DataFrame(rows))
-    table = pa.Table.from_pandas(df, preserve_index=False)
-    meta = {
-        "units": {c: units.get(c, "") for c in df.columns},
-        "roles": {c: roles.get(c, "meta") for c in df.columns},
-        "provenance": dict(provenance),
-    }
-    table = table.replace_schema_metadata({**(table.schema.metadata or {}),
-                                           META_KEY: json.dumps(meta).encode()})
-    stamp = time.strftime("%Y%m%dT%H%M%S", time.gmtime())
-    name = f"part-{stamp}-{os.getpid()}-{next(_SEQ):05d}.parquet"
-    tmp = d / f".tmp-{name}"
-    pq.write_table(table, tmp)
-    os.replace(tmp, d / name)
-    return d / name
+def _kind_root(root: str | Path, kind: str) -> Path:
+    return Path(root) if kind == "results" else Path(root).parent / kind
 
 
-def _typed(df: pd.DataFrame) -> pd.DataFrame:
-    """Nullable dtypes where a column mixes values with missing ones (failed cases)."""
+def dataset_dir(task: str, version: str, root: str | Path = DEFAULT_ROOT,
+                kind: str = "results", table: str | None = None) -> Path:
+    """The folder of one dataset: ``kind`` is results, tables (with ``table``) or series."""
+    if not re.fullmatch(r"[A-Za-z0-9._+-]+", str(version)):
+        raise ValueError(f"task version {version!r}: only letters, digits and ._+- allowed")
+    base = _kind_root(root, kind) / task
+    return (base / table if table else base) / f"v{version}"
+
+
+def _versions(base: Path) -> list[Path]:
+    return sorted(p for p in base.glob("v*") if p.is_dir()) if base.is_dir() else []
+
+
+def _parts_in(d: Path) -> list[Path]:
+    return sorted(d.glob("part-*.parquet")) if d.is_dir() else []
+
+
+def _dataset_parts(base: Path, version: str | None) -> list[Path]:
+    """Parts of every (or one) version under a task/table folder, plus old flat parts."""
+    dirs = [base / f"v{version}"] if version is not None else _versions(base)
+    parts = [p for d in dirs for p in _parts_in(d)]
+    if version is None:
+        parts += _parts_in(base)  # layout before versioned datasets
+    return sorted(parts, key=lambda p: p.name)
+
+
+def _parts(task: str, root: str | Path, version: str | None = None) -> list[Path]:
+    return _dataset_parts(results_dir(task, root), version)
+
+
+# ---------------------------------------------------------------- schema contract
+
+def _param_type(ann: Any) -> pa.DataType:
+    origin, args = typing.get_origin(ann), typing.get_args(ann)
+    if origin is typing.Literal:
+        return _param_type(type(args[0]))
+    if origin in (tuple, list):
+        return pa.list_(_param_type(args[0]))
+    if origin in (typing.Union, types.UnionType):
+        return _param_type(next(a for a in args if a is not type(None)))
+    for py, name in ((bool, "bool"), (int, "int"), (float, "float"), (str, "str")):
+        if ann is py:
+            return _ARROW[name]
+    raise TypeError(f"no Parquet type for parameter annotation {ann!r}")
+
+
+def _field(name: str, typ: pa.DataType, unit: str, role: str) -> pa.Field:
+    return pa.field(name, typ, nullable=True,
+                    metadata={b"unit": unit.encode(), b"role": role.encode()})
+
+
+def contract_schema(params: type, outputs: Sequence[Output]) -> pa.Schema:
+    """The fixed Arrow schema of a task version: meta, param and declared output columns."""
+    fields = [_field(c, _META_TYPES[c], META_UNITS[c], "meta") for c in META_UNITS]
+    fields += [_field(c, pa.string(), "", "meta") for c in PROVENANCE_COLUMNS]
+    units = params.units()  # type: ignore[attr-defined]
+    for name, f in params.model_fields.items():  # type: ignore[attr-defined]
+        fields.append(_field(name, _param_type(f.annotation), units[name], "param"))
+    taken = {f.name for f in fields}
+    clash = sorted(o.name for o in outputs if o.name in taken)
+    if clash:
+        raise ValueError(f"declared outputs clash with meta/param columns: {clash}")
+    fields += [_field(o.name, _ARROW[o.dtype], o.unit, "output") for o in outputs]
+    return pa.schema(fields)
+
+
+def _pandas_metadata(schema: pa.Schema) -> bytes:
+    """pandas metadata so plain ``pd.read_parquet`` restores nullable ints and bools."""
+    df = pa.Table.from_pylist([], schema=schema).to_pandas(types_mapper=_nullable)
+    return pa.Table.from_pandas(df, schema=schema, preserve_index=False).schema.metadata[
+        b"pandas"]
+
+
+def _nullable(t: pa.DataType) -> Any:
+    return {pa.int64(): pd.Int64Dtype(), pa.bool_(): pd.BooleanDtype()}.get(t)
+
+
+def _units_roles(schema: pa.Schema) -> tuple[dict[str, str], dict[str, str]]:
+    md = [(f.name, f.metadata or {}) for f in schema]
+    return ({n: m.get(b"unit", b"").decode() for n, m in md},
+            {n: m.get(b"role", b"meta").decode() for n, m in md})
+
+
+def _with_metadata(table: pa.Table, provenance: Mapping[str, Any],
+                   extra: Mapping[str, Any] | None = None) -> pa.Table:
+    units, roles = _units_roles(table.schema)
+    meta = {"units": units, "roles": roles, "provenance": dict(provenance), **(extra or {})}
+    md = {META_KEY: json.dumps(meta).encode(), b"pandas": _pandas_metadata(table.schema)}
+    return table.replace_schema_metadata(md)
+
+
+def rows_table(rows: Sequence[Mapping[str, Any]], schema: pa.Schema) -> pa.Table:
+    """Rows as a table of exactly ``schema`` (absent columns null)."""
+    return pa.Table.from_pylist(list(rows), schema=schema)
+
+
+def _inferred_table(rows: Sequence[Mapping[str, Any]], units: Mapping[str, str],
+                    roles: Mapping[str, str]) -> pa.Table:
+    """A table typed from its values (tasks without declared outputs)."""
+    df = pd.DataFrame(list(rows))
     if "started_at" in df:
         df["started_at"] = pd.to_datetime(df["started_at"], utc=True)
     for c in ("iterations", "nfev"):
@@ -77,57 +200,284 @@ def _typed(df: pd.DataFrame) -> pd.DataFrame:
             df[c] = df[c].astype("boolean")
         elif len(vals) and all(isinstance(v, int) and not isinstance(v, bool) for v in vals):
             df[c] = df[c].astype("Int64")
+    t = pa.Table.from_pandas(df, preserve_index=False)
+    return t.cast(pa.schema([_field(f.name, f.type, units.get(f.name, ""),
+                                    roles.get(f.name, "meta")) for f in t.schema]))
+
+
+def table_part(case_id: str, started_at: Any, columns: Mapping[str, np.ndarray],
+               units: Mapping[str, str]) -> pa.Table:
+    """One case's per-case table, keyed by ``case_id`` and ``row`` (types from its arrays)."""
+    n = len(next(iter(columns.values()))) if columns else 0
+    arrays = [pa.array(np.full(n, case_id, dtype=object), pa.string()),
+              pa.array(np.arange(n, dtype=np.int64)),
+              pa.array(np.full(n, started_at, dtype=object), TIMESTAMP)]
+    fields = [_field("case_id", pa.string(), "", "meta"), _field("row", pa.int64(), "1", "meta"),
+              _field("started_at", TIMESTAMP, "UTC", "meta")]
+    for k, v in columns.items():
+        a = pa.array(np.asarray(v))
+        if pa.types.is_integer(a.type):
+            a = a.cast(pa.int64())
+        elif pa.types.is_floating(a.type):
+            a = a.cast(pa.float64())
+        arrays.append(a)
+        fields.append(_field(k, a.type, units.get(k, ""), "output"))
+    return pa.Table.from_arrays(arrays, schema=pa.schema(fields))
+
+
+def series_part(case_id: str, started_at: Any, series: Mapping[str, Series]) -> pa.Table:
+    """A case's series as tidy rows (one per sample and component), built column-wise."""
+    cols: dict[str, list[np.ndarray]] = {f[0]: [] for f in SERIES_FIELDS}
+    for name, s in series.items():
+        n = len(s.x)
+        if s.values.ndim == 1:
+            comps: Sequence[str] = ("",)
+            vals = s.values
+        else:
+            k = s.values.shape[1]
+            comps = s.labels or (("x", "y", "z") if s.kind == "points3d"
+                                 else tuple(str(i) for i in range(k)))
+            vals = s.values.T.reshape(-1)  # component-major: each component contiguous
+        m = n * len(comps)
+        cols["series"].append(np.full(m, name, dtype=object))
+        cols["component"].append(np.repeat(np.asarray(comps, dtype=object), n))
+        cols["timeline"].append(np.full(m, s.axis, dtype=object))
+        cols["timeline_value"].append(np.tile(s.x, len(comps)))
+        cols["value"].append(np.asarray(vals, dtype=float))
+        cols["unit"].append(np.full(m, s.unit, dtype=object))
+    total = sum(len(a) for a in cols["value"])
+    cols["case_id"] = [np.full(total, case_id, dtype=object)]
+    cols["started_at"] = [np.full(total, started_at, dtype=object)]
+    schema = pa.schema([_field(n, t, u, "meta" if n in ("case_id", "started_at") else "output")
+                        for n, t, u in SERIES_FIELDS])
+    arrays = [pa.array(np.concatenate(cols[n]) if cols[n] else [], t)
+              for n, t, _ in SERIES_FIELDS]
+    return pa.Table.from_arrays(arrays, schema=schema)
+
+
+# ---------------------------------------------------------------- writing
+
+_HOST = re.sub(r"[^A-Za-z0-9.-]", "_", socket.gethostname() or "host")[:40]
+
+
+def part_name() -> str:
+    """A part file name no other writer can produce: UTC time, host, pid, random token."""
+    stamp = time.strftime("%Y%m%dT%H%M%S", time.gmtime())
+    return f"part-{stamp}-{_HOST}-{os.getpid()}-{secrets.token_hex(8)}.parquet"
+
+
+def _fsync_dir(d: Path) -> None:
+    try:
+        fd = os.open(d, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+def write_table(table: pa.Table, dest: Path) -> Path:
+    """Write a table as a new part in folder ``dest``: staged, fsynced, renamed, dir fsynced.
+
+    Raises StoreError (nothing left behind) if it cannot be written.
+    """
+    name = part_name()
+    staging = dest.parent / STAGING
+    tmp = staging / f"{name}.tmp"
+    try:
+        dest.mkdir(parents=True, exist_ok=True)
+        staging.mkdir(exist_ok=True)
+        with open(tmp, "wb") as f:
+            pq.write_table(table, f)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, dest / name)
+    except OSError as exc:
+        with contextlib.suppress(OSError):
+            tmp.unlink(missing_ok=True)
+        raise StoreError(f"cannot write {table.num_rows} row(s) to {dest}: "
+                         f"{exc.strerror or exc}") from exc
+    _fsync_dir(dest)
+    return dest / name
+
+
+def write_part(task: str, rows: list[dict[str, Any]], units: Mapping[str, str],
+               roles: Mapping[str, str], provenance: Mapping[str, Any],
+               root: str | Path = DEFAULT_ROOT, schema: pa.Schema | None = None,
+               version: str | None = None) -> Path | None:
+    """Write case rows of one task version as one new part; returns its path (None if none).
+
+    With ``schema`` (the task's contract) the part has exactly that schema; without, the
+    column types are inferred from the values. ``version`` defaults to the rows'
+    ``task_version``.
+    """
+    if not rows:
+        return None
+    version = str(version if version is not None else rows[0].get("task_version") or "0")
+    table = rows_table(rows, schema) if schema is not None else \
+        _inferred_table(rows, units, roles)
+    return write_table(_with_metadata(table, provenance), dataset_dir(task, version, root))
+
+
+# ---------------------------------------------------------------- reading
+
+def quarantine(path: Path, reason: str) -> Path | None:
+    """Move an unreadable part to ``<dataset parent>/_quarantine/<version>/`` with a warning."""
+    d = path.parent
+    qdir = (d.parent / QUARANTINE / d.name) if d.name.startswith("v") else d / QUARANTINE
+    dest: Path | None = qdir / path.name
+    try:
+        qdir.mkdir(parents=True, exist_ok=True)
+        os.replace(path, dest)  # type: ignore[arg-type]
+    except OSError:
+        dest = None
+    where = f"moved to {dest}" if dest else "could not be moved (left in place, ignored)"
+    warnings.warn(f"mechsweep: unreadable part file {path} ({reason}) {where}; its cases "
+                  "count as missing", RuntimeWarning, stacklevel=3)
+    return dest
+
+
+def _read(path: Path, columns: Sequence[str] | None = None,
+          filters: Any = None) -> pa.Table | None:
+    """A part's table (or some columns); None, after quarantining it, if it is unreadable."""
+    try:
+        schema = pq.read_schema(path)
+        if META_KEY not in (schema.metadata or {}) or "case_id" not in schema.names:
+            quarantine(path, "not a mechsweep part: no case_id column or metadata")
+            return None
+        cols = None if columns is None else [c for c in columns if c in schema.names]
+        return pq.read_table(path, columns=cols, filters=filters)
+    except (OSError, pa.ArrowException, ValueError) as exc:
+        if not path.exists():  # moved away by another reader meanwhile
+            return None
+        quarantine(path, f"{type(exc).__name__}: {exc}")
+        return None
+
+
+def _meta(t: pa.Table | pa.Schema) -> dict[str, Any]:
+    schema = t if isinstance(t, pa.Schema) else t.schema
+    return json.loads((schema.metadata or {}).get(META_KEY, b"{}"))
+
+
+def _frame(parts: Sequence[Path]) -> pd.DataFrame:
+    frames, units, roles = [], {}, {}
+    for p in parts:
+        t = _read(p)
+        if t is None:
+            continue
+        meta = _meta(t)
+        units.update(meta.get("units", {}))
+        roles.update(meta.get("roles", {}))
+        frames.append(t.to_pandas())
+    frames = [f for f in frames if not f.empty]
+    df = pd.concat(frames, ignore_index=True, sort=False) if frames else \
+        pd.DataFrame(columns=list(META_UNITS))
+    df.attrs["units"], df.attrs["roles"] = units, roles
     return df
 
 
-def _parts(task: str, root: str | Path) -> list[Path]:
-    d = results_dir(task, root)
-    return sorted(d.glob("part-*.parquet")) if d.is_dir() else []
+def stored_status(task: str, root: str | Path = DEFAULT_ROOT,
+                  version: str | None = None) -> dict[str, str]:
+    """Latest stored status per case_id (reads only case_id, status, started_at)."""
+    latest: dict[str, tuple[Any, str]] = {}
+    for p in _parts(task, root, version):
+        t = _read(p, columns=["case_id", "status", "started_at"])
+        if t is None:
+            continue
+        ids = t.column("case_id").to_pylist()
+        sts = t.column("status").to_pylist() if "status" in t.column_names else \
+            ["ok"] * len(ids)
+        when = t.column("started_at").to_pylist() if "started_at" in t.column_names else \
+            [None] * len(ids)
+        for cid, st, w in zip(ids, sts, when, strict=True):
+            old = latest.get(cid)
+            if old is None or (w is not None and (old[0] is None or w >= old[0])):
+                latest[cid] = (w, st)
+    return {k: v[1] for k, v in latest.items()}
 
 
 def stored_case_ids(task: str, root: str | Path = DEFAULT_ROOT) -> set[str]:
     """Case ids already stored for a task (reads only the case_id column)."""
     ids: set[str] = set()
     for p in _parts(task, root):
-        ids.update(pq.read_table(p, columns=["case_id"]).column(0).to_pylist())
+        t = _read(p, columns=["case_id"])
+        if t is not None:
+            ids.update(t.column("case_id").to_pylist())
     return ids
 
 
-def load_results(task: str, root: str | Path = DEFAULT_ROOT, latest: bool = True) -> pd.DataFrame:
-    """All stored rows of a task as a DataFrame (latest row per case_id unless latest=False).
-
-    Units and roles of the columns are in ``df.attrs["units"]`` and ``df.attrs["roles"]``.
-    """
-    frames, units, roles = [], {}, {}
-    for p in _parts(task, root):
-        t = pq.read_table(p)
-        meta = json.loads((t.schema.metadata or {}).get(META_KEY, b"{}"))
-        units.update(meta.get("units", {}))
-        roles.update(meta.get("roles", {}))
-        frames.append(t.to_pandas())
-    frames = [f for f in frames if not f.empty]
-    if not frames:
-        df = pd.DataFrame(columns=list(META_UNITS))
-    else:
-        df = pd.concat(frames, ignore_index=True, sort=False)
-    if latest and len(df):
-        df = (df.sort_values("started_at", kind="stable")
-                .drop_duplicates("case_id", keep="last")
-                .reset_index(drop=True))
-    df.attrs["units"] = units
-    df.attrs["roles"] = roles
+def _latest(df: pd.DataFrame) -> pd.DataFrame:
+    attrs = df.attrs
+    df = (df.sort_values("started_at", kind="stable").drop_duplicates("case_id", keep="last")
+          .reset_index(drop=True))
+    df.attrs = attrs
     return df
 
 
-def load_table(task: str, table: str, root: str | Path = DEFAULT_ROOT) -> pd.DataFrame:
+def load_results(task: str, root: str | Path = DEFAULT_ROOT, latest: bool = True,
+                 version: str | None = None) -> pd.DataFrame:
+    """Stored rows of a task (one ``version``, or all) as a DataFrame; latest row per case_id
+    unless latest=False. Units and roles are in ``df.attrs["units"]`` / ``["roles"]``."""
+    df = _frame(_parts(task, root, version))
+    return _latest(df) if latest and len(df) else df
+
+
+def _latest_run(df: pd.DataFrame, keys: Sequence[str]) -> pd.DataFrame:
+    """Only the rows of each case's newest run."""
+    attrs = df.attrs
+    newest = df.groupby("case_id")["started_at"].transform("max")
+    df = (df[df["started_at"] == newest].drop_duplicates(list(keys), keep="last")
+          .reset_index(drop=True))
+    df.attrs = attrs
+    return df
+
+
+def load_table(task: str, table: str, root: str | Path = DEFAULT_ROOT,
+               version: str | None = None) -> pd.DataFrame:
     """A task's per-case table (e.g. a Pareto front): one row per entry, with ``case_id`` and
-    ``row``; for each case only the rows of its latest run."""
-    df = load_results(f"{task}/{table}", root, latest=False)
+    ``row``; for each case only the rows of its latest run. ``root``: the results folder."""
+    parts = _dataset_parts(_kind_root(root, "tables") / task / table, version)
+    if version is None:
+        parts += _parts_in(results_dir(task, root) / table)  # layout before this one
+    df = _frame(parts)
     if len(df):
-        newest = df.groupby("case_id")["started_at"].transform("max")
-        df = (df[df["started_at"] == newest].drop_duplicates(["case_id", "row"], keep="last")
-              .sort_values(["case_id", "row"]).reset_index(drop=True))
+        attrs = df.attrs
+        df = _latest_run(df, ["case_id", "row"]).sort_values(["case_id", "row"]) \
+            .reset_index(drop=True)
+        df.attrs = attrs
     return df
+
+
+def table_names(task: str, root: str | Path = DEFAULT_ROOT) -> list[str]:
+    """Names of a task's per-case tables stored beside ``root`` (e.g. ``pareto``)."""
+    base = _kind_root(root, "tables") / task
+    names = {p.name for p in base.iterdir() if p.is_dir() and _dataset_parts(p, None)} \
+        if base.is_dir() else set()
+    old = results_dir(task, root)
+    if old.is_dir():
+        names |= {p.name for p in old.iterdir() if p.is_dir() and _parts_in(p)}
+    return sorted(names)
+
+
+def load_series(task: str, case_id: str | None = None, root: str | Path = DEFAULT_ROOT,
+                version: str | None = None) -> pd.DataFrame:
+    """A task's time series as tidy rows: case_id, series, component, timeline,
+    timeline_value (s, or iteration number), value, unit, started_at; for each case only its
+    latest run. ``root`` is the results folder (series live in ``<root>/../series``)."""
+    filters = [("case_id", "==", case_id)] if case_id is not None else None
+    frames = []
+    for p in _dataset_parts(_kind_root(root, "series") / task, version):
+        t = _read(p, filters=filters)
+        if t is not None and t.num_rows:
+            frames.append(t.to_pandas())
+    if not frames:
+        return pd.DataFrame(columns=[f[0] for f in SERIES_FIELDS])
+    df = pd.concat(frames, ignore_index=True)
+    newest = df.groupby("case_id")["started_at"].transform("max")
+    return df[df["started_at"] == newest].reset_index(drop=True)
 
 
 def tasks_in(root: str | Path = DEFAULT_ROOT) -> list[str]:
@@ -141,6 +491,10 @@ def read_metadata(task: str, root: str | Path = DEFAULT_ROOT) -> list[dict[str, 
     """Schema metadata (units, roles, provenance) of each part file, oldest first."""
     out = []
     for p in _parts(task, root):
-        md = pq.read_schema(p).metadata or {}
-        out.append(json.loads(md.get(META_KEY, b"{}")))
+        try:
+            schema = pq.read_schema(p)
+        except (OSError, pa.ArrowException) as exc:
+            quarantine(p, f"{type(exc).__name__}: {exc}")
+            continue
+        out.append(_meta(schema))
     return out

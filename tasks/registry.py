@@ -12,7 +12,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from tasks.params import Params
-from tasks.result import CaseResult, RunContext
+from tasks.result import CaseResult, Output, RunContext
 
 _MODULES: dict[str, str] = {
     "hydraulic_relief": "tasks.hydraulics.relief",
@@ -38,7 +38,10 @@ class TaskSpec:
 
     ``run(params, ctx)`` solves one case. ``run_batch(list_of_params, ctx)``, if given,
     solves many cases at once (vectorised) and returns one result per input, in order.
-    ``version`` enters every case_id: bump it when a change alters results.
+    ``version`` enters every case_id: bump it when a change alters results or
+    ``outputs``. ``outputs`` declares every scalar output (name, dtype, unit, nullable): the
+    columns of the task's results dataset; ``None`` leaves the columns undeclared (types
+    inferred per part file, for quick plug-ins only).
     """
 
     name: str
@@ -47,6 +50,7 @@ class TaskSpec:
     run: Callable[[Params, RunContext], CaseResult]
     run_batch: Callable[[Sequence[Params], RunContext], list[CaseResult]] | None = None
     doc: str = ""
+    outputs: tuple[Output, ...] | None = None
 
 
 def names() -> list[str]:

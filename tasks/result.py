@@ -18,6 +18,57 @@ STATUSES: tuple[str, ...] = ("ok", "not_converged", "infeasible", "failed")
 Scalar = float | int | bool | str
 
 SeriesKind = Literal["scalar", "points3d"]
+OutputType = Literal["float", "int", "bool", "str"]
+OUTPUT_TYPES: tuple[str, ...] = ("float", "int", "bool", "str")
+
+
+@dataclass(frozen=True)
+class Output:
+    """One declared scalar output of a task: a column of its results dataset.
+
+    ``dtype`` is the column type (``float`` also takes ints); ``unit`` its SI unit
+    (``"1"`` dimensionless, ``""`` text/flags). ``nullable=False`` means every ``ok``
+    case produces it; any output may be missing from a case that did not succeed.
+    """
+
+    name: str
+    dtype: OutputType
+    unit: str
+    nullable: bool = True
+    doc: str = ""
+
+    def __post_init__(self) -> None:
+        if self.dtype not in OUTPUT_TYPES:
+            raise ValueError(f"Output {self.name!r}: dtype {self.dtype!r} not in {OUTPUT_TYPES}")
+
+    def accepts(self, value: object) -> bool:
+        """Whether a value fits this column (ints fit a float column; bools fit only bool)."""
+        if self.dtype == "bool":
+            return isinstance(value, bool)
+        if isinstance(value, bool):
+            return False
+        if self.dtype == "float":
+            return isinstance(value, (int, float))
+        return isinstance(value, int if self.dtype == "int" else str)
+
+
+def check_outputs(outputs: tuple[Output, ...], res: CaseResult) -> str | None:
+    """Why a result breaks its task's output declaration (None if it keeps it)."""
+    declared = {o.name: o for o in outputs}
+    extra = sorted(set(res.scalars) - set(declared))
+    if extra:
+        return f"undeclared output(s) {extra}: add them to the task's outputs"
+    for k, v in res.scalars.items():
+        o = declared[k]
+        if not o.accepts(v):
+            return f"output {k!r} = {v!r} ({type(v).__name__}) is not of declared type {o.dtype}"
+        if res.units.get(k, o.unit) != o.unit:
+            return f"output {k!r} has unit {res.units[k]!r}, declared {o.unit!r}"
+    if res.status == "ok":
+        missing = sorted(o.name for o in outputs if not o.nullable and o.name not in res.scalars)
+        if missing:
+            return f"declared output(s) {missing} missing from an ok case"
+    return None
 
 
 @dataclass

@@ -9,7 +9,7 @@ import numpy as np
 
 from tasks.params import P, Params
 from tasks.registry import TaskSpec
-from tasks.result import CaseResult, RunContext, Series, Table
+from tasks.result import CaseResult, Output, RunContext, Series, Table
 
 
 class DemoParams(Params):
@@ -18,7 +18,9 @@ class DemoParams(Params):
     x: float = P(1.0, "m", "input", ge=-10.0, le=10.0)
     a: float = P(2.0, "1/m", "gain", gt=0.0, le=100.0)
     n: int = P(50, "1", "history length", ge=2, le=100000)
-    mode: Literal["ok", "raise", "not_converged", "sleep"] = P("ok", "", "behaviour")
+    mode: Literal["ok", "raise", "not_converged", "sleep", "extra", "undeclared", "badtype",
+                  "int_y"] = P("ok", "", "behaviour (extra: also the optional output z; "
+                                  "undeclared/badtype: break the output contract)")
     sleep_s: float = P(0.0, "s", "sleep in mode=sleep", ge=0.0, le=60.0)
 
 
@@ -34,8 +36,14 @@ def run(p: DemoParams, ctx: RunContext = RunContext()) -> CaseResult:
     status = "not_converged" if p.mode == "not_converged" else "ok"
     res = CaseResult(status=status, message="demo", iterations=p.n, nfev=p.n,
                      residual=abs(hist[-1] - y))
-    res.add("y", y, "m")
+    res.add("y", round(y) if p.mode == "int_y" else y, "m")
     res.add("y_positive", bool(y > 0), "")
+    if p.mode == "extra":
+        res.add("z", int(p.n), "1")
+    if p.mode == "undeclared":
+        res.add("q", 1.0, "m")
+    if p.mode == "badtype":
+        res.add("z", "three", "1")
     res.series["out/y"] = Series(x=t, values=hist, unit="m")
     res.series["out/both"] = Series(x=t, values=np.c_[hist, -hist], unit="m",
                                     labels=("plus", "minus"))
@@ -52,4 +60,9 @@ def run_batch(ps: list[DemoParams], ctx: RunContext = RunContext()) -> list[Case
     return [run(p, ctx) for p in ps]
 
 
-TASK = TaskSpec(name="demo", version="1", params=DemoParams, run=run, run_batch=run_batch)
+OUTPUTS = (Output("y", "float", "m", nullable=False, doc="a x^2"),
+           Output("y_positive", "bool", "", nullable=False, doc="y > 0"),
+           Output("z", "int", "1", doc="history length, only in mode=extra"))
+
+TASK = TaskSpec(name="demo", version="1", params=DemoParams, run=run, run_batch=run_batch,
+                outputs=OUTPUTS)

@@ -59,7 +59,7 @@ def test_parallel_equals_sequential(out, backend):
     a = load_results("demo", out / "seq" / "results")[cols].sort_values("case_id")
     b = load_results("demo", out / "par" / "results")[cols].sort_values("case_id")
     pd.testing.assert_frame_equal(a.reset_index(drop=True), b.reset_index(drop=True))
-    assert len(list((out / "par" / "results" / "demo").glob("part-*.parquet"))) > 1
+    assert len(list((out / "par" / "results" / "demo" / "v1").glob("part-*.parquet"))) > 1
 
 
 def test_vectorized_mode_same_rows(out):

@@ -1,0 +1,167 @@
+"""Schema contract: every Parquet reader sees what load_results sees; units as field metadata;
+outputs enforced; per-case tables and time series in their own datasets."""
+
+from dataclasses import replace
+
+import numpy as np
+import pandas as pd
+import pyarrow as pa
+import pyarrow.dataset as ds
+import pyarrow.parquet as pq
+import pytest
+
+from pipeline import load_series
+from pipeline.execute import ExecOptions, execute
+from pipeline.store import (
+    _nullable,
+    contract_schema,
+    dataset_dir,
+    load_results,
+    load_table,
+    tasks_in,
+)
+from pipeline.sweep import Study, expand
+from tasks.result import Output
+from tests.pipeline import demo_task
+
+
+def _opts(out, **kw):
+    return ExecOptions(results_root=out / "results", recordings_root=out / "recordings",
+                       progress=False, backend="sequential", record=False, **kw)
+
+
+def _two_runs(out):
+    """Run 1: plain cases; run 2: other options (mode=extra adds the optional output z)."""
+    base = [{"label": "boom", "mode": "raise"}]
+    execute(expand(Study("a", "demo", cases=base, grid={"x": [0.5, 1.0]})), _opts(out))
+    execute(expand(Study("b", "demo", params={"mode": "extra"}, grid={"x": [1.5, 2.0]})),
+            _opts(out))
+
+
+@pytest.fixture
+def two_versions(out, monkeypatch):
+    """Dataset of demo v1 (two runs) and demo v2 (outputs changed: one more column)."""
+    _two_runs(out)
+    v2 = replace(demo_task.TASK, version="2",
+                 outputs=demo_task.OUTPUTS + (Output("w", "float", "s", doc="never set"),))
+    monkeypatch.setattr(demo_task, "TASK", v2)
+    execute(expand(Study("c", "demo", grid={"x": [3.0, 4.0, 5.0]})), _opts(out))
+    return out / "results"
+
+
+def _as_contract(t: pa.Table, schema: pa.Schema) -> pd.DataFrame:
+    """A reader's table cast to the contract's types, as pandas, rows in case_id order."""
+    plain = pa.schema([pa.field(f.name, f.type) for f in schema])
+    df = t.select(plain.names).cast(plain).to_pandas(types_mapper=_nullable)
+    return df.sort_values("case_id").reset_index(drop=True)
+
+
+@pytest.mark.parametrize("version", ["1", "2"])
+def test_every_reader_returns_what_load_results_returns(two_versions, version, monkeypatch):
+    duckdb = pytest.importorskip("duckdb")
+    pl = pytest.importorskip("polars")
+    root = two_versions
+    d = dataset_dir("demo", version, root)
+    want = load_results("demo", root, latest=False, version=version)
+    assert len(want) == (5 if version == "1" else 3)
+    spec = demo_task.TASK if version == "2" else replace(demo_task.TASK, outputs=(
+        demo_task.OUTPUTS))
+    schema = contract_schema(spec.params, spec.outputs)
+    assert list(want.columns) == schema.names
+    readers = {
+        "pandas": pa.Table.from_pandas(pd.read_parquet(d), preserve_index=False),
+        "pyarrow.dataset": ds.dataset(d).to_table(),
+        "duckdb": duckdb.sql(f"SELECT * FROM read_parquet('{d}/**/*.parquet')").arrow(),
+        "polars": pl.read_parquet(d).to_arrow(),
+    }
+    expected = want.sort_values("case_id").reset_index(drop=True)
+    for name, t in readers.items():
+        if not isinstance(t, pa.Table):  # duckdb may hand back a record batch reader
+            t = t.read_all()
+        assert t.column_names == schema.names, name
+        got = _as_contract(t, schema)
+        pd.testing.assert_frame_equal(got, expected, check_dtype=False, obj=name)
+    assert pd.read_parquet(d).dtypes.to_dict() == want.dtypes.to_dict()
+
+
+def test_old_version_rows_stay_readable(two_versions):
+    root = two_versions
+    both = load_results("demo", root)
+    assert set(both.task_version) == {"1", "2"} and len(both) == 8
+    assert "w" in both and both.loc[both.task_version == "2", "w"].isna().all()
+    assert tasks_in(root) == ["demo"]
+
+
+def test_parts_share_one_schema_with_units_as_field_metadata(two_versions):
+    d = dataset_dir("demo", "1", two_versions)
+    parts = sorted(d.glob("part-*.parquet"))
+    assert len(parts) >= 2
+    schemas = [pq.read_schema(p) for p in parts]
+    assert all(s.equals(schemas[0], check_metadata=False) for s in schemas)
+    assert all([f.metadata for f in s] == [f.metadata for f in schemas[0]] for s in schemas)
+    pa.unify_schemas(schemas)  # never a type clash between parts
+    s = schemas[0]
+    assert all(b"unit" in (f.metadata or {}) for f in s)
+    assert s.field("y").metadata[b"unit"] == b"m" and s.field("x").metadata[b"unit"] == b"m"
+    assert s.field("wall_time_s").metadata[b"unit"] == b"s"
+    assert s.field("y").type == pa.float64() and s.field("z").type == pa.int64()
+    assert s.field("y_positive").type == pa.bool_() and s.field("n").type == pa.int64()
+    assert s.field("z").metadata[b"role"] == b"output"
+
+
+def test_contract_breaks_fail_the_case_and_ints_fit_float_columns(out):
+    cases = expand(Study("s", "demo", cases=[{"label": m, "mode": m} for m in
+                                             ("undeclared", "badtype", "int_y")]))
+    s = execute(cases, _opts(out))
+    assert s.counts["failed"] == 2 and s.counts["ok"] == 1
+    df = load_results("demo", out / "results").set_index("label")
+    assert "undeclared output(s) ['q']" in df.at["undeclared", "message"]
+    assert "'z' = 'three' (str) is not of declared type int" in df.at["badtype", "message"]
+    assert pd.isna(df.at["badtype", "y"]) and "q" not in df
+    assert df.at["int_y", "status"] == "ok" and df.at["int_y", "y"] == 2.0
+    assert load_table("demo", "front", out / "results").case_id.nunique() == 1
+
+
+def test_tables_are_their_own_dataset_outside_the_task_folder(out):
+    cases = expand(Study("s", "demo", grid={"x": [1.0, 2.0]}))
+    execute(cases, _opts(out))
+    d = dataset_dir("demo", "1", out / "results", "tables", "front")
+    assert d == out / "tables" / "demo" / "front" / "v1"
+    t = load_table("demo", "front", out / "results")
+    got = pd.read_parquet(d).sort_values(["case_id", "row"]).reset_index(drop=True)
+    pd.testing.assert_frame_equal(got, t, check_dtype=False)
+    assert t.attrs["units"]["yk"] == "m" and len(t) == 6
+    assert pq.read_schema(next(d.glob("part-*.parquet"))).field("yk").metadata[b"unit"] == b"m"
+    # the task's dataset holds case rows only
+    assert len(pd.read_parquet(dataset_dir("demo", "1", out / "results"))) == 2
+
+
+def test_series_round_trip_equals_what_the_task_returned(out):
+    cases = expand(Study("s", "demo", params={"n": 7}, grid={"x": [1.5, 0.5]}))
+    execute(cases, _opts(out))
+    case = cases[0]
+    df = load_series("demo", case_id=case.case_id, root=out / "results")
+    assert set(df.case_id) == {case.case_id}
+    res = demo_task.run(case.params)
+    assert set(df.series) == set(res.series)
+    for name, s in res.series.items():
+        part = df[df.series == name]
+        assert set(part.unit) == {s.unit} and set(part.timeline) == {s.axis}
+        comps = [""] if s.values.ndim == 1 else list(s.labels or ("x", "y", "z"))
+        assert sorted(set(part.component)) == sorted(comps)
+        for j, comp in enumerate(comps):
+            c = part[part.component == comp]
+            np.testing.assert_array_equal(c.timeline_value.to_numpy(), s.x)
+            want = s.values if s.values.ndim == 1 else s.values[:, j]
+            np.testing.assert_array_equal(c.value.to_numpy(), want)
+    assert set(load_series("demo", root=out / "results").case_id) == {c.case_id for c in cases}
+    # a forced rerun stores the series again; load_series gives the latest run only
+    execute(cases, _opts(out, force=True))
+    again = load_series("demo", case_id=case.case_id, root=out / "results")
+    assert len(again) == len(df)
+
+
+def test_store_series_off_writes_no_series(out):
+    execute(expand(Study("s", "demo", grid={"x": [1.0]})), _opts(out, store_series=False))
+    assert not (out / "series").exists()
+    assert load_series("demo", root=out / "results").empty
