@@ -458,7 +458,8 @@ def table_names(task: str, root: str | Path = DEFAULT_ROOT) -> list[str]:
         if base.is_dir() else set()
     old = results_dir(task, root)
     if old.is_dir():
-        names |= {p.name for p in old.iterdir() if p.is_dir() and _parts_in(p)}
+        names |= {p.name for p in old.iterdir() if p.is_dir() and _parts_in(p)
+                  and not re.fullmatch(r"v\d.*", p.name)}
     return sorted(names)
 
 
