@@ -32,6 +32,7 @@ from collections.abc import Sequence
 import numpy as np
 from pydantic import model_validator
 
+from tasks.apt.outputs import APT_STATIC_OUTPUTS
 from tasks.params import P, Params
 from tasks.registry import TaskSpec
 from tasks.result import CaseResult, RunContext
@@ -268,4 +269,5 @@ def run(p: AptStaticParams, ctx: RunContext = RunContext()) -> CaseResult:
 
 TASK = TaskSpec(name="apt_static", version="1", params=AptStaticParams, run=run,
                 run_batch=run_batch,
-                doc="APT facility static power balance and regulation diagrams (eqs. 1-15)")
+                doc="APT facility static power balance and regulation diagrams (eqs. 1-15)",
+                outputs=APT_STATIC_OUTPUTS)

@@ -27,6 +27,7 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import root
 
 from tasks.apt import shaft as sh
+from tasks.apt.outputs import APT_TROLLEY_OUTPUTS
 from tasks.apt.trolley_model import (
     DEL,
     N_DOF,
@@ -473,4 +474,5 @@ def run(p: AptTrolleyParams, ctx: RunContext = RunContext()) -> CaseResult:
 
 
 TASK = TaskSpec(name="apt_trolley", version="3", params=AptTrolleyParams, run=run,
-                doc="APT trolley reduced multibody model (9 DOF, Fiala tyres, bearings)")
+                doc="APT trolley reduced multibody model (9 DOF, Fiala tyres, bearings)",
+                outputs=APT_TROLLEY_OUTPUTS)

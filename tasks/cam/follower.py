@@ -24,6 +24,7 @@ from pydantic import model_validator
 from scipy.optimize import brentq
 
 from tasks.cam.follower_model import FollowerPhysics, Simulation, simulate
+from tasks.cam.outputs import CAM_FOLLOWER_OUTPUTS
 from tasks.cam.profiles import CircularArcCam, geometry_problem
 from tasks.params import P, Params
 from tasks.registry import TaskSpec
@@ -362,4 +363,5 @@ def _add_drive_outputs(res: CaseResult, p: CamFollowerParams, sim: Simulation,
 
 
 TASK = TaskSpec(name="cam_follower", version="1", params=CamFollowerParams, run=run,
-                doc="LARM cam test-bed (fig. 7, eq. 17-18) with unilateral contact")
+                doc="LARM cam test-bed (fig. 7, eq. 17-18) with unilateral contact",
+                outputs=CAM_FOLLOWER_OUTPUTS)

@@ -8,6 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from tasks.cam.measurements import DesignData
+from tasks.cam.outputs import CAM_IDENTIFY_OUTPUTS
 from tasks.cam.procedure import TUNABLE, Settings, identify
 from tasks.cam.testbed import hidden_truth, measure
 from tasks.params import P, Params
@@ -146,4 +147,5 @@ _EST_UNITS = {"c_T_logdec": "N*m*s/rad", "c_T_half_power": "N*m*s/rad",
               "k_c_frequency_match": "N/m", "frequency_match_runs": "1"}
 
 TASK = TaskSpec(name="cam_identify", version="3", params=CamIdentifyParams, run=run,
-                doc="8-step lumped-parameter identification on virtual experiments")
+                doc="8-step lumped-parameter identification on virtual experiments",
+                outputs=CAM_IDENTIFY_OUTPUTS)

@@ -12,6 +12,7 @@ import numpy as np
 from pydantic import model_validator
 
 from tasks.cam.indexing_model import IndexingPhysics, post, simulate_indexing
+from tasks.cam.outputs import CAM_INDEXING_OUTPUTS
 from tasks.cam.profiles import IndexingLaw
 from tasks.params import P, Params
 from tasks.registry import TaskSpec
@@ -137,4 +138,5 @@ def run(p: CamIndexingParams, ctx: RunContext = RunContext()) -> CaseResult:
 
 
 TASK = TaskSpec(name="cam_indexing", version="2", params=CamIndexingParams, run=run,
-                doc="Brescia indexing cam with backlash and motor (fig. 4, eq. 14-15)")
+                doc="Brescia indexing cam with backlash and motor (fig. 4, eq. 14-15)",
+                outputs=CAM_INDEXING_OUTPUTS)

@@ -34,6 +34,7 @@ from tasks.hydraulics.elements import (
     turbulent,
 )
 from tasks.hydraulics.newton import single_case, solve_root
+from tasks.hydraulics.outputs import HYDRAULIC_CIRCUIT_OUTPUTS
 from tasks.hydraulics.pseudo_dynamic import solve_pseudo_dynamic
 from tasks.hydraulics.pseudo_transient import solve_pseudo_transient
 from tasks.params import P, Params
@@ -340,4 +341,5 @@ def run_batch(ps: Sequence[CircuitParams], ctx: RunContext = RunContext()
 
 TASK = TaskSpec(name="hydraulic_circuit", version="1", params=CircuitParams, run=run,
                 run_batch=run_batch,
-                doc="Five-capacity circuit (seed paper sec. 5): pump, VLP, SV, RQ2, St")
+                doc="Five-capacity circuit (seed paper sec. 5): pump, VLP, SV, RQ2, St",
+                outputs=HYDRAULIC_CIRCUIT_OUTPUTS)

@@ -26,6 +26,7 @@ from scipy.optimize import brentq
 from tasks.hydraulics.batch import dispatch
 from tasks.hydraulics.elements import laminar_turbulent, relief_valve
 from tasks.hydraulics.newton import single_case, solve_root
+from tasks.hydraulics.outputs import HYDRAULIC_RELIEF_OUTPUTS
 from tasks.hydraulics.pseudo_dynamic import solve_pseudo_dynamic
 from tasks.hydraulics.pseudo_transient import solve_pseudo_transient
 from tasks.params import P, Params
@@ -314,4 +315,5 @@ def run_batch(ps: Sequence[ReliefParams], ctx: RunContext = RunContext()) -> lis
 
 TASK = TaskSpec(name="hydraulic_relief", version="2", params=ReliefParams, run=run,
                 run_batch=run_batch,
-                doc="Simplified hydraulic system (seed paper sec. 4): St orifice, VLP, user")
+                doc="Simplified hydraulic system (seed paper sec. 4): St orifice, VLP, user",
+                outputs=HYDRAULIC_RELIEF_OUTPUTS)

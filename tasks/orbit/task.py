@@ -46,6 +46,7 @@ from tasks.orbit.dynamics import (
     min_peak_thrust,
     nonlinear_rhs,
 )
+from tasks.orbit.outputs import ORBIT_TRANSFER_OUTPUTS
 from tasks.orbit.transcription import (
     ElementIntegrator,
     Grid,
@@ -453,4 +454,5 @@ def _run(p: OrbitParams, ctx: RunContext) -> CaseResult:
 
 
 TASK = TaskSpec(name="orbit_transfer", version="2", params=OrbitParams, run=run,
-                doc="Low-thrust relative orbit transfer: multiple shooting + barrier method")
+                doc="Low-thrust relative orbit transfer: multiple shooting + barrier method",
+                outputs=ORBIT_TRANSFER_OUTPUTS)

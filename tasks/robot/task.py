@@ -20,6 +20,7 @@ from tasks.result import CaseResult, RunContext, Series, Table
 from tasks.robot.kinematics import forward
 from tasks.robot.objectives import CON_NAMES, OBJ_NAMES, Evaluation, evaluate
 from tasks.robot.optimize import non_dominated, pareto_front, solve_scalarized
+from tasks.robot.outputs import ROBOT_DESIGN_OUTPUTS
 from tasks.robot.params import RobotParams
 from tasks.robot.trajectory import joint_travel, min_time, profile
 
@@ -198,4 +199,5 @@ def run(p: RobotParams, ctx: RunContext = RunContext()) -> CaseResult:  # noqa: 
 
 
 TASK = TaskSpec(name="robot_design", version="1", params=RobotParams, run=run,
-                doc="4R SIDEMAR service robot: multi-objective optimal design (eqs. 1-22)")
+                doc="4R SIDEMAR service robot: multi-objective optimal design (eqs. 1-22)",
+                outputs=ROBOT_DESIGN_OUTPUTS)
