@@ -74,7 +74,7 @@ def test_kill_minus_9_loses_nothing_stored(out):
                          stderr=subprocess.DEVNULL, start_new_session=True)
     deadline = time.time() + 60
     d = out / "results" / "demo"
-    while time.time() < deadline and len(list(d.glob("part-*.parquet"))) < 3:
+    while time.time() < deadline and len(list(d.glob("**/part-*.parquet"))) < 3:
         time.sleep(0.05)
     os.killpg(p.pid, signal.SIGKILL)
     p.wait()
