@@ -12,6 +12,14 @@ b (Omega_set - omega_m), see :mod:`tasks.cam.follower_model`) instead of a const
 the run follows the cam angle (n_revs revolutions or a stall) and reports the shaft-speed
 ratio, the continuous-motion flag and, optionally, the lowest set speed with continuous
 motion (``find_low_limit``), the paper's ~100 rpm actuator limit (sec. 6.2).
+
+``model`` selects the equations: ``two_dof`` (default) is the fig. 7 model, eq. 17-18, whose
+dofs are the follower translation y_rfs and, with the compliant camshaft, the cam rotation
+(the fig. 1 layout, its massless follower and ground springs in series with the contact);
+``five_dof_gap`` is the fig. 2 model (:mod:`tasks.cam.five_dof`: spring, follower, roller
+and cam masses, cam rotation, roller-pin clearance g_f, Table II cam mass m_c), at constant
+motor speed; it reports the same follower/contact outputs plus the pin and cam-bearing
+quantities and the 2-dof equivalents of its chain.
 """
 
 from __future__ import annotations
@@ -23,6 +31,7 @@ import numpy as np
 from pydantic import model_validator
 from scipy.optimize import brentq
 
+from tasks.cam.five_dof import FiveDofPhysics, FiveDofRun, equivalents, simulate5
 from tasks.cam.follower_model import FollowerPhysics, Simulation, simulate
 from tasks.cam.profiles import CircularArcCam, geometry_problem
 from tasks.params import P, Params
@@ -77,6 +86,32 @@ class CamFollowerParams(Params):
     onset_scan_step_rpm: float = P(25.0, "rpm", "onset search: coarse scan step", gt=0.1,
                                    le=500.0)
     onset_xtol_rpm: float = P(0.5, "rpm", "onset search: brentq tolerance", gt=1e-4, le=50.0)
+    model: Literal["two_dof", "five_dof_gap"] = P(
+        "two_dof", "", "equations: two_dof = fig. 7 model, eq. 17-18 (follower translation + "
+        "cam rotation through k_T); five_dof_gap = fig. 2 model (spring, follower, roller "
+        "and cam masses, cam rotation, roller-pin gap; equations F2-1..F2-9 of "
+        "tasks/cam/five_dof.py); there c_rfs is the spring damper c_s and k_c, c_c are "
+        "unused (k_r, c_r, k_f, k_g replace them)")
+    m_c: float = P(0.374, "kg", "five_dof_gap: cam mass m_c (Table II)", gt=0.0, le=100.0)
+    k_sf: float = P(5.0e7, "N/m", "five_dof_gap: spring-seat stiffness between spring mass "
+                    "and follower (chosen: steel retainer on a 20 mm shoulder)", gt=1e3, le=1e12)
+    c_sf: float = P(50.0, "N*s/m", "five_dof_gap: spring-seat damping (chosen: ratio ~0.03)",
+                    ge=0.0, le=1e6)
+    k_f: float = P(1.6e8, "N/m", "five_dof_gap: follower stem + roller pin k_f (chosen: eq. 1 "
+                   "EA/L, steel, d = 10 mm, L = 100 mm)", gt=1e3, le=1e12)
+    c_f: float = P(100.0, "N*s/m", "five_dof_gap: follower structural damping c_f (chosen: "
+                   "ratio 0.02 of the roller-on-stem mode)", ge=0.0, le=1e6)
+    pin_gap: float = P(20.0e-6, "m", "five_dof_gap: gap g_f, total radial clearance of the "
+                       "roller pin (chosen: needle bearing, C3 class)", ge=0.0, le=1e-3)
+    k_r: float = P(2.5e7, "N/m", "five_dof_gap: roller + pin bearing + line contact k_r "
+                   "(chosen; with k_f, k_g the series stiffness is 1.04e7 ~ Table II k_c)",
+                   gt=1e3, le=1e12)
+    c_r: float = P(0.0, "N*s/m", "five_dof_gap: roller-cam contact damping (fig. 2 draws "
+                   "none)", ge=0.0, le=1e6)
+    k_g: float = P(2.0e7, "N/m", "five_dof_gap: ground stiffness k_g of the cam (camshaft "
+                   "bending + bearings + frame; chosen)", gt=1e3, le=1e12)
+    c_g: float = P(270.0, "N*s/m", "five_dof_gap: ground damping c_g (chosen: ratio 0.05 of "
+                   "the cam-on-ground mode)", ge=0.0, le=1e6)
     drive: Literal["constant_speed", "dc_motor"] = P(
         "constant_speed", "", "camshaft drive: constant motor speed (the paper's model of "
         "fig. 7) or an open-loop armature-controlled DC gearmotor, T_m = b (Omega_set - "
@@ -113,6 +148,10 @@ class CamFollowerParams(Params):
             raise ValueError("onset_lo_rpm must be below onset_hi_rpm")
         if self.low_lo_rpm >= self.low_hi_rpm:
             raise ValueError("low_lo_rpm must be below low_hi_rpm")
+        if self.model == "five_dof_gap" and (self.drive != "constant_speed"
+                                              or not self.compliant_camshaft):
+            raise ValueError("model = 'five_dof_gap' needs drive = 'constant_speed' and "
+                             "compliant_camshaft = true (fig. 2 has the camshaft k_T, J_c)")
         if self.find_low_limit and self.drive != "dc_motor":
             raise ValueError("find_low_limit needs drive = 'dc_motor' (a constant-speed "
                              "drive never stalls)")
@@ -135,6 +174,15 @@ class CamFollowerParams(Params):
             compliant_shaft=self.compliant_camshaft, cam=self.cam(), drive=self.drive,
             motor_gain=self.motor_gain, J_m=self.motor_inertia)
 
+    def physics5(self) -> FiveDofPhysics:
+        """Fig. 2 physics (five_dof_gap)."""
+        return FiveDofPhysics(
+            m_s=self.m_s, m_f=self.m_f, m_r=self.m_r, m_c=self.m_c, k_s=self.k_s,
+            c_s=self.c_rfs, preload=self.spring_preload, k_sf=self.k_sf, c_sf=self.c_sf,
+            k_f=self.k_f, c_f=self.c_f, gap=self.pin_gap, k_r=self.k_r, c_r=self.c_r,
+            k_g=self.k_g, c_g=self.c_g, mu_guide=self.mu_guide, v_reg=self.friction_v_reg,
+            gravity=self.gravity, k_T=self.k_T, c_T=self.c_T, J_c=self.J_c, cam=self.cam())
+
 
 def omega_of(speed_rpm: float) -> float:
     """Camshaft speed in rad/s from rpm."""
@@ -146,6 +194,8 @@ def run_speed(p: CamFollowerParams, speed_rpm: float, active_only: bool = False)
     ``active_only`` only the lift event: from 0.1 rad before the rise to 1 rad after the
     return (the base-circle dwell starts and ends at static equilibrium)."""
     Om = omega_of(speed_rpm)
+    if p.model == "five_dof_gap":
+        return run_speed5(p, speed_rpm, active_only)
     if p.drive == "dc_motor":   # follow the cam angle; the time is only a limit
         if active_only:
             th0 = math.pi - p.cam().rise_angle - 0.1
@@ -163,14 +213,26 @@ def run_speed(p: CamFollowerParams, speed_rpm: float, active_only: bool = False)
                     sample_rate=p.sample_rate, rtol=p.rtol)
 
 
-def last_rev(sim: Simulation, speed_rpm: float) -> np.ndarray:
+def run_speed5(p: CamFollowerParams, speed_rpm: float, active_only: bool = False
+               ) -> FiveDofRun:
+    """As :func:`run_speed` for the fig. 2 model (constant motor speed)."""
+    Om = omega_of(speed_rpm)
+    if active_only:
+        psi = p.cam().rise_angle
+        return simulate5(p.physics5(), Om, (2.0 * psi + 1.1) / Om,
+                         theta0=math.pi - psi - 0.1, sample_rate=p.sample_rate, rtol=p.rtol)
+    return simulate5(p.physics5(), Om, p.n_revs * 2.0 * math.pi / Om, theta0=0.0,
+                     sample_rate=p.sample_rate, rtol=p.rtol)
+
+
+def last_rev(sim: Simulation | FiveDofRun, speed_rpm: float) -> np.ndarray:
     """Mask of the samples in the last revolution."""
     if not sim.t.size:
         return np.zeros(0, bool)
     return sim.t > sim.t[-1] - 60.0 / speed_rpm
 
 
-def contact_margin(sim: Simulation, speed_rpm: float, k_c: float) -> float:
+def contact_margin(sim: Simulation | FiveDofRun, speed_rpm: float, k_c: float) -> float:
     """Continuous loss indicator (N): min contact force over the last revolution (or the
     whole run if shorter) if contact holds, else -k_c * (largest sampled gap), so the
     onset is its zero."""
@@ -179,7 +241,10 @@ def contact_margin(sim: Simulation, speed_rpm: float, k_c: float) -> float:
     lost = any(t >= T0 for t in sim.loss_times)
     if not lost:
         return float(sim.contact_force[m].min())
-    gap = np.where(sim.in_contact[m], 0.0, sim.y[m] - sim.s[m])
+    if isinstance(sim, FiveDofRun):   # roller off the moving cam profile
+        gap = np.where(sim.in_contact[m], 0.0, sim.y_r[m] - sim.y_c[m] - sim.s[m])
+    else:
+        gap = np.where(sim.in_contact[m], 0.0, sim.y[m] - sim.s[m])
     return -max(float(k_c * gap.max()), 1e-9)
 
 
@@ -193,7 +258,8 @@ def find_onset(p: CamFollowerParams) -> tuple[float, int, str]:
     def g(rpm: float) -> float:
         nonlocal count
         count += 1
-        return contact_margin(run_speed(p, rpm, active_only=True), rpm, p.k_c)
+        k = p.k_r if p.model == "five_dof_gap" else p.k_c
+        return contact_margin(run_speed(p, rpm, active_only=True), rpm, k)
 
     lo = p.onset_lo_rpm
     g_lo = g(lo)
@@ -257,6 +323,8 @@ def find_low_limit(p: CamFollowerParams) -> tuple[float, int, str]:
 
 def run(p: CamFollowerParams, ctx: RunContext = RunContext()) -> CaseResult:
     """Simulate the cam-follower at ``p.speed_rpm`` (see module doc)."""
+    if p.model == "five_dof_gap":
+        return run_five(p)
     sim = run_speed(p, p.speed_rpm)
     if sim.status != "ok" and sim.t.size < 2:
         return CaseResult.failure(sim.message, "failed")
@@ -331,6 +399,65 @@ def run(p: CamFollowerParams, ctx: RunContext = RunContext()) -> CaseResult:
             res.series["cam/shaft_twist"] = Series(t, sim.motor_angle - sim.theta, "rad")
     elif p.compliant_camshaft:
         res.series["cam/shaft_twist"] = Series(t, Om * (t + 0.0) - sim.theta, "rad")
+    return res
+
+
+def run_five(p: CamFollowerParams) -> CaseResult:
+    """The fig. 2 model at ``p.speed_rpm``: outputs over the last revolution."""
+    sim = run_speed5(p, p.speed_rpm)
+    if sim.status != "ok" and sim.t.size < 2:
+        return CaseResult.failure(sim.message, "failed")
+    Om = omega_of(p.speed_rpm)
+    m = last_rev(sim, p.speed_rpm)
+    T0 = sim.t[-1] - 60.0 / p.speed_rpm
+    kin = p.cam().lift_array(sim.theta)[2] * Om ** 2
+    losses = [t for t in sim.loss_times if t >= T0]
+    impacts = [v for t, v in zip(sim.impact_times, sim.impact_speeds, strict=True) if t >= T0]
+    flight = ~sim.in_contact[m]
+    res = CaseResult(status=sim.status, message=sim.message or
+                     f"fig. 2 model: {len(sim.loss_times)} contact losses, {sim.nfev} rhs "
+                     "evaluations", nfev=sim.nfev,
+                     iterations=len(sim.loss_times) + len(sim.impact_times),
+                     residual=abs(sim.energy_error))
+    eq = equivalents(p.physics5())
+    res.add("period", 60.0 / p.speed_rpm, "s")
+    res.add("camshaft_speed", Om, "rad/s")
+    res.add("peak_follower_acc", float(np.abs(sim.a[m]).max()), "m/s^2")
+    res.add("max_follower_acc", float(sim.a[m].max()), "m/s^2")
+    res.add("min_follower_acc", float(sim.a[m].min()), "m/s^2")
+    res.add("max_kinematic_acc", float(kin[m].max()), "m/s^2")
+    res.add("min_kinematic_acc", float(kin[m].min()), "m/s^2")
+    res.add("min_contact_force", float(sim.contact_force[m].min()), "N")
+    res.add("max_contact_force", float(sim.contact_force[m].max()), "N")
+    res.add("max_follower_lift", float(sim.y[m].max()), "m")
+    res.add("contact_lost", bool(losses), "")
+    res.add("n_contact_losses", len(losses), "1")
+    res.add("first_loss_time", float(losses[0] - T0) if losses else float("nan"), "s")
+    res.add("flight_time", float(flight.sum() / p.sample_rate), "s")
+    res.add("max_gap", float(np.where(flight, sim.y_r[m] - sim.y_c[m] - sim.s[m], 0.0)
+                             .max()), "m")
+    res.add("max_impact_speed", float(max(impacts)) if impacts else 0.0, "m/s")
+    res.add("energy_balance_error", sim.energy_error / sim.energy_scale, "1")
+    res.add("pin_opened", bool(sim.pin_open[m].any()), "")
+    res.add("max_pin_force", float(sim.pin_force[m].max()), "N")
+    res.add("max_cam_displacement", float(np.abs(sim.y_c[m]).max()), "m")
+    res.add("contact_mode_hz", eq["contact_mode_hz"], "Hz")
+    res.add("k_c_series_equiv", eq["k_c_series"], "N/m")
+    res.add("k_c_modal_equiv", eq["k_c_modal"], "N/m")
+    if p.find_onset:
+        onset, n_sim, note = find_onset(p)
+        res.add("onset_speed_rpm", onset, "rpm")
+        res.add("onset_simulations", n_sim, "1")
+        res.message += f"; onset search: {note} ({n_sim} simulations)"
+    t = sim.t
+    res.series["follower/lift"] = Series(t, np.c_[sim.y, sim.s], "m", labels=("y", "s_cam"))
+    res.series["follower/acceleration"] = Series(t, np.c_[sim.a, kin], "m/s^2",
+                                                 labels=("a", "s''Omega^2"))
+    res.series["contact/force"] = Series(t, np.c_[sim.contact_force, sim.pin_force], "N",
+                                         labels=("cam_roller", "roller_pin"))
+    res.series["contact/in_contact"] = Series(t, sim.in_contact.astype(float), "1")
+    res.series["cam/translation"] = Series(t, sim.y_c, "m")
+    res.series["cam/shaft_twist"] = Series(t, Om * t - sim.theta, "rad")
     return res
 
 

@@ -1,15 +1,30 @@
 """Task ``cam_identify``: the paper's 8-step lumped-parameter identification (section 5)
 on virtual experiments. A hidden true LARM system (drawn from ``seed``) is read by virtual
 instruments with relative noise ``noise_level``; the procedure (tasks.cam.procedure) gets
-only those readings; afterwards this task scores the result against the hidden truth."""
+only those readings; afterwards this task scores the result against the hidden truth and
+by the prediction error of the identified model at a hold-out speed.
+
+``truth_model = "two_dof"``: the 'real' system is the same fig. 7 model that the procedure
+fits (a self-consistency check of the fit, not evidence that the procedure identifies a
+real transmission). ``truth_model = "five_dof_gap"``: the 'real' system is the fig. 2 model
+(5 dof, cam mass, roller-pin gap; tasks.cam.five_dof), so the fitted 2-dof parameters are
+compared with the richer model's equivalents (series and modal, see
+:func:`tasks.cam.five_dof.equivalents`) and the hold-out error includes the model gap."""
 
 from __future__ import annotations
 
+import math
+from typing import Literal
+
 import numpy as np
 
+from tasks.cam import damping as dmp
+from tasks.cam.five_dof import equivalents, physics5_of
 from tasks.cam.measurements import DesignData
 from tasks.cam.procedure import TUNABLE, Settings, identify
+from tasks.cam.record_model import simulate_record
 from tasks.cam.testbed import hidden_truth, measure
+from tasks.cam.testbed_gap import cam_of, element_view, hidden_truth5, measure5
 from tasks.params import P, Params
 from tasks.registry import TaskSpec
 from tasks.result import CaseResult, RunContext, Series
@@ -18,6 +33,14 @@ from tasks.result import CaseResult, RunContext, Series
 class CamIdentifyParams(Params):
     """Virtual identification experiment of the LARM cam test-bed (fig. 6-8)."""
 
+    truth_model: Literal["two_dof", "five_dof_gap"] = P(
+        "two_dof", "", "model of the 'real' test-bed: two_dof = the fig. 7 model the "
+        "procedure fits (self-consistency check only), five_dof_gap = the fig. 2 model "
+        "(5 dof, cam mass, roller-pin gap): identification across a model gap")
+    holdout_speed_rpm: float = P(195.0, "rpm", "hold-out record speed, used by neither the "
+                                 "fit nor the validation: the identified model's prediction "
+                                 "error there is reported (chosen: near the jump, where "
+                                 "the models differ most)", ge=60.0, le=400.0)
     seed: int = P(1, "1", "seed of the hidden true parameters and of the noise", ge=0,
                   le=2**31 - 1)
     spread: float = P(0.2, "1", "hidden truth = Table II nominal * (1 + spread*U(-1,1))",
@@ -65,10 +88,19 @@ DESIGN = DesignData(base_radius=0.040, lift=0.010, nose_radius=0.015, flank_radi
 
 def run(p: CamIdentifyParams, ctx: RunContext = RunContext()) -> CaseResult:
     """Make the virtual measurements, identify, score against the hidden truth."""
-    truth = hidden_truth(p.seed, p.spread)
+    gap = p.truth_model == "five_dof_gap"
     try:
-        ms = measure(truth, DESIGN, p.noise_level, p.seed, p.test_speed_rpm,
-                     p.validation_speed_rpm, p.sample_rate, p.testbed_rtol)
+        if gap:
+            v5 = hidden_truth5(p.seed, p.spread)
+            tv = element_view(v5, DESIGN)
+            ms = measure5(v5, DESIGN, p.noise_level, p.seed, p.test_speed_rpm,
+                          p.validation_speed_rpm, p.holdout_speed_rpm, p.sample_rate,
+                          p.testbed_rtol)
+        else:
+            tv = hidden_truth(p.seed, p.spread).values
+            ms = measure(hidden_truth(p.seed, p.spread), DESIGN, p.noise_level, p.seed,
+                         p.test_speed_rpm, p.validation_speed_rpm, p.sample_rate,
+                         p.testbed_rtol, p.holdout_speed_rpm)
     except ValueError as exc:
         return CaseResult.failure(f"virtual experiment failed: {exc}")
     st = Settings(n_tuned=p.n_tuned, epsilon=p.epsilon, noise_margin=p.noise_margin,
@@ -81,7 +113,6 @@ def run(p: CamIdentifyParams, ctx: RunContext = RunContext()) -> CaseResult:
         rep = identify(ms, st)          # sees the measurements only
     except ValueError as exc:
         return CaseResult.failure(f"identification step failed: {exc}")
-    tv = truth.values
     status = "ok" if rep.accepted else "not_converged"
     msg = (f"Delta_rms {rep.delta_initial:.3g} -> {rep.delta_final:.3g} m/s^2 "
            f"(epsilon {rep.epsilon_eff:.3g}); tuned {', '.join(rep.tuned_names) or 'none'}")
@@ -125,6 +156,36 @@ def run(p: CamIdentifyParams, ctx: RunContext = RunContext()) -> CaseResult:
         res.add(f"est_{k}", float(v), _EST_UNITS.get(k, "1"))
     res.add("c_T_true_for_damping_check", tv["c_T"], "N*m*s/rad")
     res.add("c_rfs_true_for_damping_check", tv["c_rfs"], "N*s/m")
+    # hold-out speed: prediction of the measured follower acceleration by the identified
+    # (and, for comparison, the untuned step-4) model; relative = rms error / rms signal
+    ho = ms.holdout
+    assert ho is not None
+    rate = 1.0 / (ho.t[1] - ho.t[0])
+    a_meas = ho.accel
+    sig = float(np.sqrt(np.mean(a_meas ** 2)))
+    preds = {}
+    for tag, vals in (("", rep.final), ("_initial", rep.initial)):
+        _, a_mod, _, st_ho = simulate_record(vals, DESIGN, ho.speed_rpm, rate, p.rtol)
+        n = min(a_mod.size, a_meas.size)
+        d = math.sqrt(dmp.calibration_error(a_meas[:n], a_mod[:n])) if st_ho == "ok" \
+            else float("nan")
+        preds[tag] = a_mod[:n]
+        res.add(f"holdout_delta_rms{tag}", d, "m/s^2")
+        res.add(f"holdout_rel_error{tag}", d / sig, "1")
+    res.add("holdout_speed", ho.speed_rpm, "rpm")
+    res.add("holdout_signal_rms", sig, "m/s^2")
+    res.add("holdout_noise_rms", float(np.std(a_meas[: ho.dwell_samples])), "m/s^2")
+    if gap:
+        eq = equivalents(physics5_of(v5, cam_of(DESIGN), DESIGN.gravity))
+        res.add("m_c_true", v5["m_c"], "kg")
+        res.add("contact_mode_hz_true", eq["contact_mode_hz"], "Hz")
+        res.add("contact_mode_zeta_true", eq["contact_mode_zeta"], "1")
+        res.add("k_c_series_equiv", eq["k_c_series"], "N/m")
+        res.add("k_c_modal_equiv", eq["k_c_modal"], "N/m")
+        res.add("c_c_modal_equiv", eq["c_c_modal"], "N*s/m")
+        res.add("k_c_gap_error_series", rep.final["k_c"] / eq["k_c_series"] - 1.0, "1")
+        res.add("k_c_gap_error_modal", rep.final["k_c"] / eq["k_c_modal"] - 1.0, "1")
+        res.add("c_c_gap_error_modal", rep.final["c_c"] / eq["c_c_modal"] - 1.0, "1")
     it = np.arange(len(rep.history_delta), dtype=float)
     res.series["identification/delta_rms"] = Series(it, rep.history_delta, "m/s^2",
                                                     axis="iteration")
@@ -136,6 +197,10 @@ def run(p: CamIdentifyParams, ctx: RunContext = RunContext()) -> CaseResult:
     res.series["acceleration/record"] = Series(
         rep.t, np.c_[rep.a_measured, rep.a_initial, rep.a_final], "m/s^2",
         labels=("measured", "initial model", "tuned model"))
+    n = min(preds[""].size, preds["_initial"].size)
+    res.series["acceleration/holdout"] = Series(
+        ho.t[:n], np.c_[a_meas[:n], preds["_initial"][:n], preds[""][:n]], "m/s^2",
+        labels=("measured", "initial model", "tuned model"))
     return res
 
 
@@ -145,5 +210,5 @@ _EST_UNITS = {"c_T_logdec": "N*m*s/rad", "c_T_half_power": "N*m*s/rad",
               "oil_viscosity": "Pa*s", "c_c_eq2": "N*s/m", "c_c_eq3": "N*s/m",
               "k_c_frequency_match": "N/m", "frequency_match_runs": "1"}
 
-TASK = TaskSpec(name="cam_identify", version="3", params=CamIdentifyParams, run=run,
+TASK = TaskSpec(name="cam_identify", version="4", params=CamIdentifyParams, run=run,
                 doc="8-step lumped-parameter identification on virtual experiments")

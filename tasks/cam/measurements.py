@@ -58,3 +58,5 @@ class Measurements:
     t_water: float                     # s, same for water
     test: Record                       # identification record (step 6)
     validation: Record                 # second speed, for validation only
+    holdout: Record | None = None      # third speed, never shown to the procedure's fit or
+                                       # validation: scored by the task (prediction error)

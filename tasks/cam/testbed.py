@@ -6,6 +6,7 @@ identification procedure never sees the truth object."""
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -45,10 +46,21 @@ def _decay(m: float, k: float, c: float, x0: float, t: np.ndarray) -> np.ndarray
     return x0 * np.exp(-z * wn * t) * (np.cosh(s * t) + z * wn / s * np.sinh(s * t))
 
 
+RecordFn = Callable[[float], tuple[np.ndarray, np.ndarray, int, str]]
+
+
 def measure(truth: Truth, design: DesignData, noise: float, seed: int, test_speed_rpm: float,
-            validation_speed_rpm: float, sample_rate: float, rtol: float) -> Measurements:
+            validation_speed_rpm: float, sample_rate: float, rtol: float,
+            holdout_speed_rpm: float | None = None, record: RecordFn | None = None
+            ) -> Measurements:
     """Run every virtual experiment on the hidden system. ``noise`` is the relative noise
-    of each instrument (std / signal scale); the scale reads to 0.1 g."""
+    of each instrument (std / signal scale); the scale reads to 0.1 g.
+
+    ``truth`` gives the lumped parameters that the bench experiments (scale, statics,
+    decays, sweep) read. ``record(speed_rpm) -> (t, a, dwell samples, status)`` makes the
+    follower accelerometer records (default: the fig. 7 model with the truth values; the
+    model-gap experiment passes the fig. 2 model). The hold-out record (if a speed is
+    given) is drawn after the others, so their noise does not depend on it."""
     v = truth.values
     rng = np.random.default_rng(10_000 + seed)
     m = v["m_f"] + v["m_r"] + v["m_s"]
@@ -78,9 +90,17 @@ def measure(truth: Truth, design: DesignData, noise: float, seed: int, test_spee
     t_water = 51.0 + 0.1 * rng.standard_normal()
     t_oil = 6.0 * 51.0 + 0.1 * rng.standard_normal()
     # step 6: accelerometer records on the test-bed
+    if record is None:
+        def record(rpm: float) -> tuple[np.ndarray, np.ndarray, int, str]:
+            return simulate_record(v, design, rpm, sample_rate, rtol)
     recs = []
-    for rpm in (test_speed_rpm, validation_speed_rpm):
-        t, a, n_dw, _ = simulate_record(v, design, rpm, sample_rate, rtol)
+    speeds = [test_speed_rpm, validation_speed_rpm]
+    if holdout_speed_rpm is not None:
+        speeds.append(holdout_speed_rpm)
+    for rpm in speeds:
+        t, a, n_dw, status = record(rpm)
+        if status == "failed" or t.size < 10:
+            raise ValueError(f"test-bed record at {rpm:g} rpm: run {status}")
         rms = float(np.sqrt(np.mean(a ** 2)))
         th0, _ = record_window(design)
         recs.append(Record(rpm, th0, t, noisy(a, rms), n_dw))
@@ -90,4 +110,4 @@ def measure(truth: Truth, design: DesignData, noise: float, seed: int, test_spee
         shaft_torques=torques, shaft_twists=twists, torsion_decay_t=t_tor,
         torsion_decay_x=x_tor, torsion_sweep_w=w_sw, torsion_sweep_amp=amp,
         spring_decay_t=t_sp, spring_decay_x=x_sp, t_oil=t_oil, t_water=t_water,
-        test=recs[0], validation=recs[1])
+        test=recs[0], validation=recs[1], holdout=recs[2] if len(recs) > 2 else None)
