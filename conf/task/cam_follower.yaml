@@ -43,6 +43,21 @@
 #   * Criterion: continuous motion = the cam reaches the end angle with no speed reversal
 #     within stall_time_factor nominal periods; motion_margin = min cam speed / set speed
 #     (> 0) or minus the uncovered angle fraction (< 0); its zero is low_limit_rpm.
+# - Model (model: two_dof, default) is the fig. 7 model of eq. 17-18; with the compliant
+#   camshaft its dofs are the follower translation y_rfs and the cam rotation theta (the
+#   fig. 1 layout: its follower k_2 and ground k_3 springs are massless, in series with the
+#   contact, so they appear only through k_c). model: five_dof_gap is the fig. 2 model
+#   (tasks/cam/five_dof.py, equations F2-1..F2-9, ours: the paper prints none): spring mass
+#   m_s, follower m_f, roller m_r, cam mass m_c = 0.374 kg (Table II) on a ground spring,
+#   cam rotation through k_T; c_rfs is then the spring damper c_s to the frame (the only
+#   damper to the frame, Table II value), k_c and c_c are unused. Its unpublished
+#   elements (chosen, see each line): the spring seat k_sf, c_sf (not drawn in fig. 2, needed
+#   for y_s to be a dof), stem k_f (eq. 1, EA/L), roller contact k_r, ground k_g, c_g, and
+#   the gap g_f read as the roller-pin radial clearance, a dead band in the form of eq. 15.
+#   k_r and k_g are chosen so that the series stiffness 1/(1/k_f + 1/k_r + 1/k_g) is
+#   1.04e7 N/m, Table II's k_c; the cam mass on k_g lowers the contact mode to 723 Hz,
+#   whose 2-dof equivalent is k_c = 7.9e6 N/m. With the calibrated 22 N preload the first
+#   contact loss of the fig. 2 model is at 200.6 rpm (fig. 7 model: 203.9 rpm).
 speed_rpm: 176.0            # rpm, camshaft speed; paper sec. 6.2 (176 rpm, 0.34 s/rev)
 m_f: 0.325                  # kg, follower mass, Table II
 m_r: 0.040                  # kg, roller mass, Table II
@@ -72,6 +87,17 @@ onset_lo_rpm: 100.0         # rpm, onset search lower end
 onset_hi_rpm: 300.0         # rpm, onset search upper end
 onset_scan_step_rpm: 25.0   # rpm, coarse scan step before brentq
 onset_xtol_rpm: 0.5         # rpm, brentq tolerance
+model: two_dof             # two_dof (fig. 7, eq. 17-18) | five_dof_gap (fig. 2, eq. F2-1..F2-9)
+m_c: 0.374                  # kg, five_dof_gap: cam mass, Table II
+k_sf: 5.0e+7                # N/m, five_dof_gap: spring seat (steel retainer on a 20 mm shoulder); chosen
+c_sf: 50.0                  # N*s/m, five_dof_gap: seat damping (ratio ~0.03 of the m_s seat mode); chosen
+k_f: 1.6e+8                 # N/m, five_dof_gap: follower stem + pin, eq. 1 EA/L (steel, d 10 mm, L 100 mm); chosen
+c_f: 100.0                  # N*s/m, five_dof_gap: follower structural damping (ratio 0.02 of the roller-on-stem mode); chosen
+pin_gap: 2.0e-5             # m, five_dof_gap: gap g_f, roller-pin radial clearance (needle bearing, C3); chosen
+k_r: 2.5e+7                 # N/m, five_dof_gap: roller + pin bearing + line contact; chosen (series stiffness = Table II k_c)
+c_r: 0.0                    # N*s/m, five_dof_gap: roller-cam contact damping; fig. 2 draws none
+k_g: 2.0e+7                 # N/m, five_dof_gap: ground (camshaft bending + bearings + frame); chosen
+c_g: 270.0                  # N*s/m, five_dof_gap: ground damping (ratio 0.05 of the cam-on-ground mode); chosen
 drive: constant_speed       # constant_speed (fig. 7 model) | dc_motor (open-loop DC gearmotor)
 motor_gain: 0.0135          # N*m*s/rad, dc_motor: torque-speed slope b = k_t k_e / R at the camshaft; calibrated (see top)
 motor_inertia: 6.5e-4       # kg*m^2, dc_motor: rotor + gearbox inertia at the camshaft; chosen (see top)

@@ -14,6 +14,17 @@
 # (k_c, c_c, mu_guide, c_rfs, k_s, k_T) with scipy least_squares on log-parameters.
 # epsilon: the paper's 0.2 m/s^2 (sec. 6.2), but never below 1.2 x the accelerometer noise
 # rms that the procedure estimates on the dwell part of the record (the noise floor).
+#
+# truth_model: two_dof (default) makes the 'real' system the same fig. 7 model that the
+# procedure fits: a self-consistency check of the fit (method check), not evidence that the
+# procedure identifies a real transmission. five_dof_gap makes it the fig. 2 model (5 dof,
+# Table II cam mass, roller-pin gap; values of conf/task/cam_follower.yaml five_dof_gap
+# lines, each scaled by the same spread): the fitted 2-dof parameters are then compared with
+# the richer model's equivalents (k_c: series 1/(1/k_f+1/k_r+1/k_g) and modal, the k_c whose
+# 2-dof contact mode has the 5-dof contact-mode frequency; c_c: modal damping ratio), and
+# the prediction error at holdout_speed_rpm (used by neither fit nor validation) is reported.
+truth_model: two_dof         # two_dof (self-consistency) | five_dof_gap (model gap)
+holdout_speed_rpm: 195.0     # rpm, hold-out record speed; chosen (near the jump)
 seed: 1                      # 1, hidden truth and noise seed
 spread: 0.2                  # 1, hidden truth spread about nominal
 noise_level: 0.01            # 1, relative instrument noise

@@ -120,6 +120,7 @@ def run(p: CamIndexingParams, ctx: RunContext = RunContext()) -> CaseResult:
     res.add("max_M1", float(np.abs(d["M1"][m]).max()), "N*m")
     res.add("max_M2", float(np.abs(d["M2"][m]).max()), "N*m")
     res.add("backlash_impacts", len(imp1), "1")
+    res.add("backlash_crossed", bool(imp1), "")   # the reducer dead band g1 is traversed
     res.add("max_backlash_impact_speed", float(max(imp1)) if imp1 else 0.0, "rad/s")
     res.add("dwell_position_error",
             float(np.abs(d["x2"][dwell]).max()) if dwell.any() else float("nan"), "rad")
@@ -136,5 +137,5 @@ def run(p: CamIndexingParams, ctx: RunContext = RunContext()) -> CaseResult:
     return res
 
 
-TASK = TaskSpec(name="cam_indexing", version="2", params=CamIndexingParams, run=run,
+TASK = TaskSpec(name="cam_indexing", version="3", params=CamIndexingParams, run=run,
                 doc="Brescia indexing cam with backlash and motor (fig. 4, eq. 14-15)")

@@ -1,6 +1,8 @@
 """Benchmark of the cam tasks: prints ``name: ratio`` lines, each a wall time divided by a
 baseline measured in the same process (solve_ivp DOP853 on a linear oscillator covering the
-same number of contact periods as one revolution at 176 rpm, without events)."""
+same number of contact periods as one revolution at 176 rpm, without events).
+``five_dof_lift_176rpm`` is the fig. 2 model over one lift event (its stiffest element, the
+roller on its stem at ~11 kHz, sets the step)."""
 
 from __future__ import annotations
 
@@ -36,6 +38,8 @@ def main() -> None:
     p = CamFollowerParams()
     print(f"follower_rev_176rpm: {_best(lambda: run_speed(p, 176.0)) / base:.2f}")
     print(f"follower_lift_250rpm_jumps: {_best(lambda: run_speed(p, 250.0, True)) / base:.2f}")
+    p5 = CamFollowerParams(model="five_dof_gap")
+    print(f"five_dof_lift_176rpm: {_best(lambda: run_speed(p5, 176.0, True), 1) / base:.2f}")
     q = CamIndexingParams(n_cycles=1)
     print(f"indexing_cycle_1500rpm: {_best(lambda: run_indexing(q), 1) / base:.2f}")
 

@@ -98,3 +98,24 @@ def test_equivalents_follow_their_definitions():
     eq0 = equivalents(physics5_of(v, CAM))
     k_sr = 1.0 / (1 / ph.k_f + 1 / ph.k_r)
     assert eq0["k_c_modal"] == pytest.approx(k_sr, rel=0.05)
+
+
+def test_nominal_values_are_the_task_defaults():
+    """The fig. 2 truth of cam_identify uses the cam_follower five_dof_gap defaults."""
+    from tasks.cam.follower import CamFollowerParams
+
+    p = CamFollowerParams()
+    alias = {"c_s": "c_rfs", "gap": "pin_gap"}
+    for k, v in FIVE_DOF_NOMINAL.items():
+        assert getattr(p, alias.get(k, k)) == v, k
+
+
+def test_five_dof_rejects_dc_drive_and_rigid_shaft():
+    from pydantic import ValidationError
+
+    from tasks.cam.follower import CamFollowerParams
+
+    with pytest.raises(ValidationError, match="five_dof_gap"):
+        CamFollowerParams(model="five_dof_gap", drive="dc_motor")
+    with pytest.raises(ValidationError, match="compliant_camshaft"):
+        CamFollowerParams(model="five_dof_gap", compliant_camshaft=False)
