@@ -17,13 +17,13 @@ CAM_FOLLOWER_OUTPUTS: tuple[Output, ...] = (
     Output('min_kinematic_acc', 'float', 'm/s^2', nullable=False),
     Output('min_contact_force', 'float', 'N', nullable=False),
     Output('max_contact_force', 'float', 'N', nullable=False),
-    Output('max_guide_friction', 'float', 'N', nullable=False),
-    Output('max_pressure_angle', 'float', 'rad', nullable=False),
+    Output('max_guide_friction', 'float', 'N'),
+    Output('max_pressure_angle', 'float', 'rad'),
     Output('max_follower_lift', 'float', 'm', nullable=False),
     Output('contact_lost', 'bool', '', nullable=False),
     Output('n_contact_losses', 'int', '1', nullable=False),
     Output('first_loss_time', 'float', 's', nullable=False),
-    Output('first_loss_cam_angle', 'float', 'rad', nullable=False),
+    Output('first_loss_cam_angle', 'float', 'rad'),
     Output('flight_time', 'float', 's', nullable=False),
     Output('max_gap', 'float', 'm', nullable=False),
     Output('max_impact_speed', 'float', 'm/s', nullable=False),
@@ -44,6 +44,13 @@ CAM_FOLLOWER_OUTPUTS: tuple[Output, ...] = (
     Output('stall_cam_angle', 'float', 'rad'),
     Output('low_limit_rpm', 'float', 'rpm'),
     Output('low_limit_simulations', 'int', '1'),
+    # fig. 2 model (model: five_dof_gap) only
+    Output('pin_opened', 'bool', ''),
+    Output('max_pin_force', 'float', 'N'),
+    Output('max_cam_displacement', 'float', 'm'),
+    Output('contact_mode_hz', 'float', 'Hz'),
+    Output('k_c_series_equiv', 'float', 'N/m'),
+    Output('k_c_modal_equiv', 'float', 'N/m'),
 )
 
 CAM_INDEXING_OUTPUTS: tuple[Output, ...] = (
@@ -58,6 +65,7 @@ CAM_INDEXING_OUTPUTS: tuple[Output, ...] = (
     Output('max_motor_speed', 'float', 'rad/s', nullable=False),
     Output('max_slip_ratio', 'float', '1', nullable=False),
     Output('motor_pull_out', 'bool', '', nullable=False),
+    Output('backlash_crossed', 'bool', '', nullable=False),
     Output('max_motor_torque', 'float', 'N*m', nullable=False),
     Output('min_motor_torque', 'float', 'N*m', nullable=False),
     Output('max_M1', 'float', 'N*m', nullable=False),
@@ -145,3 +153,23 @@ CAM_IDENTIFY_OUTPUTS += tuple(
     Output(f"{k}_{what}", "float", "1") for k in _IDENTIFIED
     for what in ("rel_std", "misfit_change"))
 CAM_IDENTIFY_OUTPUTS += tuple(Output(f"est_{k}", "float", u) for k, u in _ESTIMATES)
+CAM_IDENTIFY_OUTPUTS += (
+    # hold-out speed prediction (every case)
+    Output("holdout_delta_rms", "float", "m/s^2"),
+    Output("holdout_delta_rms_initial", "float", "m/s^2"),
+    Output("holdout_rel_error", "float", "1"),
+    Output("holdout_rel_error_initial", "float", "1"),
+    Output("holdout_speed", "float", "rpm"),
+    Output("holdout_signal_rms", "float", "m/s^2"),
+    Output("holdout_noise_rms", "float", "m/s^2"),
+    # identification across the model gap (truth_model: five_dof_gap) only
+    Output("m_c_true", "float", "kg"),
+    Output("contact_mode_hz_true", "float", "Hz"),
+    Output("contact_mode_zeta_true", "float", "1"),
+    Output("k_c_series_equiv", "float", "N/m"),
+    Output("k_c_modal_equiv", "float", "N/m"),
+    Output("c_c_modal_equiv", "float", "N*s/m"),
+    Output("k_c_gap_error_series", "float", "1"),
+    Output("k_c_gap_error_modal", "float", "1"),
+    Output("c_c_gap_error_modal", "float", "1"),
+)
