@@ -37,21 +37,49 @@
 #  * HIC = 7246: head effective mass 4.4 kg (ISO/TS 15066 skull/forehead),
 #    K_cov = 3.16e6 N/m at the start; omega_std = 1.266 rad/s gives v_ee = 0.758 m/s and
 #    HIC = 7242.
-#  * R_human = 0.74 m (adult shoulder-to-grip reach; also the reach of the paper's optimum),
-#    M_desired = 5.5 kg (about half the start, as the paper's optimum), dS_design = 0.5 mm,
-#    HIC_design = 100 (the safety limit), t_straight = 1.3e-2 s (paper sec. 4).
-#  * eps_abs = 3e-3 smooths |1 - r| in f1, f2: with 1e-3 the w1 = 20 problem was so stiff at
-#    R = R_human that SLSQP's path (and its end) changed with the BLAS thread count.
-#  * Bounds: L in [100, 500] mm and A >= 0.14 cm^2 are the values at which the paper's
-#    optimum sits (L1 = 500, L2 = 100 mm, A3 = 0.14 cm^2); A <= 60 cm^2 (chosen).
+#
+# Targets, bounds and weights of the optimisation (issue 13: none of them is taken from the
+# paper's optimum; tests/tasks/robot/test_consistency.py guards that no target or bound
+# equals a Table I/II optimum value). What the paper's text says, and what we chose:
+#  * R_human: sec. 3.1, eq. 2: "R_human stands for the maximum reach of the human arm";
+#    sec. 3: "it is advisable to use human behavior as benchmark". No number. We take the
+#    shoulder-grip length (acromion to the centre of a gripped rod, elbow and wrist
+#    straight) of British men aged 19-65, 50th percentile: 665 mm (Pheasant, Bodyspace,
+#    dimension 25; 5th-95th percentile 610-715 mm).
+#  * M_desired: sec. 3.2, eq. 5: "M_d is the desired overall mass of the same robot". No
+#    number. Human benchmark again: the mass of a human arm, upper arm + forearm + hand =
+#    0.028 + 0.016 + 0.006 = 0.050 of body mass (Dempster's segment fractions as tabulated
+#    by Winter, Biomechanics and Motor Control of Human Movement) for the 73 kg reference
+#    man of ICRP 89: 3.65 kg. It is below the 4.6 kg of motors and components, so f2 rewards
+#    every gram saved (a pure lightweight criterion).
+#  * L_min, L_max: sec. 3.1, eqs. 3-4: "the upper and lower bound of link lengths must be
+#    given as manufacturing constraints". No numbers. L_min = 50 mm (a link carries the two
+#    housings of its joints, ~25 mm each for 40-50 mm gearmotors); L_max = R_human (no single
+#    link longer than the whole target reach).
+#  * A_min: sec. 3.2, eq. 7: "A_imin is the minimum acceptable cross section area ... This
+#    value depends on manufacturing constraints". No number. A_min = 0.5027 cm^2, an 8 mm
+#    solid rod: the thinnest whole-mm aluminium rod whose bending stress under the sec. 4
+#    force (10 N per axis, |F| = 17.3 N) at a 0.3 m lever, 32 M/(pi d^3) = 103 MPa, stays
+#    below half the 6061-T6 yield (276/2 = 138 MPa; a 7 mm rod gives 154 MPa).
+#    A_max = 60 cm^2 (chosen, above the start's 50.27 cm^2).
+#  * HIC_max = HIC_design = 100 with v_max = 2 m/s: sec. 3.5, "for a maximum velocity in the
+#    end-effector of 2 m/s the HIC value must be less than 100".
+#  * t_straight = 1.3e-2 s: sec. 4, "assuming t_straight as equal to 1,3.10^-2 sec".
+#  * wrench 10 N per axis: sec. 4, "a wrench ... whose x, y, z components are equal to 10N".
+#  * dS_design = 0.5 mm: eq. 8's "design compliant displacements", no number; chosen.
+#  * weights: the paper publishes none; equal weights, fixed a priori (not tuned).
+#  * eps_abs = 3e-3 smooths |1 - r| in f1, f2 (a kink at R = R_human is stiff for SLSQP).
+#  * wall = 0: solid round links, as the Table I start areas (80 and 40 mm rods); tubes
+#    (wall > 0) are used only for the beam-stiffness bound of the paper's optimum.
 
-mode: scalarized            # evaluate | scalarized (paper, SLSQP) | pareto (NSGA-II)
+mode: scalarized            # evaluate | scalarized (SLSQP) | pareto (NSGA-II) | paper_check
 L_init: [0.221, 0.202, 0.221, 0.202]           # m, Table I initial guess
 A_init: [50.27e-4, 12.57e-4, 50.27e-4, 12.57e-4]  # m^2, Table I initial guess
-L_min: 0.10                 # m, eq. 4 (Table I optimum L2 on it)
-L_max: 0.50                 # m, eq. 3 (Table I optimum L1 on it)
-A_min: 0.14e-4              # m^2, eq. 7 (Table I optimum A3 on it)
+L_min: 0.05                 # m, eq. 4, chosen: two joint housings
+L_max: 0.665                # m, eq. 3, chosen: = R_human
+A_min: 5.027e-5             # m^2, eq. 7, chosen: 8 mm rod (strength)
 A_max: 60.0e-4              # m^2, chosen manufacturing limit
+wall: 0.0                   # m, 0 = solid rods, > 0 = tube wall
 E: 69.0e+9                  # Pa, aluminium 6061-T6
 rho: 2700.0                 # kg/m^3, aluminium 6061-T6
 m_motor: [1.5, 1.5, 0.6, 0.6]   # kg, calibrated: M_T(start) = 11.97 kg
@@ -61,8 +89,8 @@ q_min_deg: [-90.0, 54.0, 54.0, 54.0]   # deg, calibrated: R_robot(start) = 599.1
 q_max_deg: [90.0, 150.0, 150.0, 150.0]  # deg, chosen
 n_workspace: 5              # 1, grid points per joint of the workspace scan (625 postures)
 wrench: 10.0                # N, each force component on H (sec. 4)
-R_human: 0.74               # m, human arm reach (eq. 2)
-M_desired: 5.5              # kg, desired mass (eq. 5)
+R_human: 0.665              # m, eq. 2: shoulder-grip length, men P50 (Pheasant)
+M_desired: 3.65             # kg, eq. 5: human arm, 0.050 x 73 kg
 dS_design: 0.5e-3           # m, design displacement per axis (eq. 8)
 t_straight: 1.3e-2          # s, paper sec. 4
 HIC_design: 100.0           # 1, eq. 16 design value
@@ -80,11 +108,11 @@ v_max: 2.0                  # m/s, sec. 3.5
 kappa_floor: 1.0e-9         # 1, eq. 10 floor on det(C)/(tr C/3)^3
 eps_abs: 3.0e-3             # 1, smoothing of |.| in f1, f2 (see header)
 scalarization: weighted_sum # weighted_sum | min_max
-weights: [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]   # 1, w1..w7 (paper does not publish them)
+weights: [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]   # 1, w1..w7: equal, a priori (paper: none)
 solver: SLSQP               # SLSQP | trust-constr (scipy)
 n_starts: 1                 # 1, solver starts (1 = Table I start only, as the paper)
 restarts: 3                 # 1, warm restarts when the solver stops short of KKT
-max_iter: 300               # 1, SLSQP iterations (paper: < 100)
+max_iter: 600               # 1, solver iterations over all restarts (paper: < 100)
 ftol: 1.0e-14               # 1, SLSQP tolerance (trust-constr: xtol, gtol = sqrt)
 kkt_tol: 1.0e-3             # 1, relative KKT residual accepted
 seed: 1                     # 1, RNG seed (NSGA-II, extra starts)

@@ -7,25 +7,31 @@ Eq. 22: K_cov = max of the diagonal of the last link's lumped *beam* stiffness m
 without the actuator. In the lumped model (fig. 3, eq. 21) the beam springs are the bending
 ones; in the link frame the beam matrix is diag(3EI/L^3, 3EI/L^3) for the two transverse
 directions (cantilever tip stiffness), I = A^2/(4 pi) for the solid round section, so
-K_cov = 3 E I / L^3 ("bending", default). The alternative reading that also counts the
-axial spring E A / L (which then always dominates) is kept as "axial".
+K_cov = 3 E I / L^3 ("bending", default; tubes via the wall field). The alternative
+reading that also counts the axial spring E A / L (which then always dominates) is kept as "axial".
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from tasks.robot.kinematics import second_moment
+
 C_HIC = 2.0 * (2.0 / np.pi) ** 1.5
 
 
-def k_cover(L4: float, A4: float, E4: float, model: str = "bending"
+def k_cover(L4: float, A4: float, E4: float, model: str = "bending", wall: float = 0.0
             ) -> tuple[float, float, float]:
-    """K_cov (N/m) of eq. 22 and its derivatives dK/dL4 (N/m^2), dK/dA4 (N/m^3)."""
+    """K_cov (N/m) of eq. 22 and its derivatives dK/dL4 (N/m^2), dK/dA4 (N/m^3).
+
+    ``wall`` (m): 0 for a solid last link, else its tube wall (kinematics.second_moment).
+    """
     k_ax = E4 * A4 / L4
-    k_b = 3.0 * E4 * A4**2 / (4.0 * np.pi * L4**3)
+    I, dI = second_moment(np.array([A4]), wall)
+    k_b = float(3.0 * E4 * I[0] / L4**3)
     if model == "axial" and k_ax >= k_b:
         return k_ax, -k_ax / L4, k_ax / A4
-    return k_b, -3.0 * k_b / L4, 2.0 * k_b / A4
+    return k_b, -3.0 * k_b / L4, float(k_b * dI[0] / I[0])
 
 
 def hic(k_cov: float, m_robot: float, m_oper: float, v: float) -> float:

@@ -85,21 +85,44 @@ class Springs:
     k_beam: np.ndarray
 
 
-def springs(L: np.ndarray, A: np.ndarray, E: np.ndarray, k_motor: np.ndarray) -> Springs:
-    """Lumped stiffnesses of eqs. 20-21 for solid round links.
+def second_moment(A: np.ndarray, wall: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """Second moment of area I (m^4) of round sections of area A (m^2) and dI/dA (m^2).
+
+    wall = 0: solid rod, I = A^2 / (4 pi). wall > 0: round tube of that wall thickness (m),
+    outer radius r_o = (A / (pi wall) + wall) / 2, r_i = r_o - wall,
+    I = (A / 4) (r_o^2 + r_i^2); an area below pi wall^2 cannot be a tube and is a solid rod
+    (both formulas agree at A = pi wall^2).
+    """
+    A = np.asarray(A, dtype=float)
+    I_s, dI_s = A**2 / (4.0 * np.pi), A / (2.0 * np.pi)
+    if wall <= 0.0:
+        return I_s, dI_s
+    ro = 0.5 * (A / (np.pi * wall) + wall)
+    ri = ro - wall
+    I_t = 0.25 * A * (ro**2 + ri**2)
+    dI_t = 0.25 * (ro**2 + ri**2) + 0.25 * (ro + ri) ** 2
+    tube = np.pi * wall**2 < A
+    return np.where(tube, I_t, I_s), np.where(tube, dI_t, dI_s)
+
+
+def springs(L: np.ndarray, A: np.ndarray, E: np.ndarray, k_motor: np.ndarray,
+            wall: float = 0.0) -> Springs:
+    """Lumped stiffnesses of eqs. 20-21 for round links (solid, or tubes of ``wall`` m).
 
     Axial k_i = E_i A_i / L_i. Bending about the joint axis: the rotational spring
     (N m/rad) that gives a cantilever's tip deflection F L^3 / (3 E I) under a tip force,
-    k_beam = 3 E I / L, with I = A^2 / (4 pi) (solid circular section, as the Table I
-    areas are those of 80 mm and 40 mm rods). Eq. 21: 1/k_T = 1/k_beam + 1/k_motor.
+    k_beam = 3 E I / L, with I from :func:`second_moment` (default solid circular section,
+    as the Table I areas are those of 80 mm and 40 mm rods). Eq. 21:
+    1/k_T = 1/k_beam + 1/k_motor.
     """
+    I, dI = second_moment(A, wall)
     inv_k = L / (E * A)
-    inv_kb = 4.0 * np.pi * L / (3.0 * E * A**2)
+    inv_kb = L / (3.0 * E * I)
     return Springs(
         inv_kT=inv_kb + 1.0 / k_motor,
         inv_k=inv_k,
         dinv_kT_dL=inv_kb / L,
-        dinv_kT_dA=-2.0 * inv_kb / A,
+        dinv_kT_dA=-inv_kb * dI / I,
         dinv_k_dL=1.0 / (E * A),
         dinv_k_dA=-inv_k / A,
         k_beam=1.0 / inv_kb,

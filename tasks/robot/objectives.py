@@ -71,6 +71,7 @@ class Model:
     kappa_floor: float
     eps_abs: float
     kcov_model: str = "bending"  # eq. 22 reading, see hic.k_cover
+    wall: float = 0.0            # m, tube wall of the links (0: solid rods)
     workspace: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -121,7 +122,7 @@ def evaluate(x: np.ndarray, m: Model, grad: bool = True) -> Evaluation:
     info["mass_links"] = float(np.sum(m.rho * A * L))
 
     # f3-f5 compliant displacements over the workspace (eqs. 8-9, 18-21)
-    sp = springs(L, A, m.E, m.k_motor)
+    sp = springs(L, A, m.E, m.k_motor, m.wall)
     pose = forward(m.workspace, L)
     C = compliance(pose, sp)
     dS = C @ m.wrench
@@ -183,7 +184,7 @@ def evaluate(x: np.ndarray, m: Model, grad: bool = True) -> Evaluation:
     info["t_path_limit"] = float(("velocity", "acceleration", "jerk").index(what))
 
     # f7 HIC (eqs. 15-16, 22) at the standard end-effector speed v = omega_std R
-    kc, dkc_dL4, dkc_dA4 = hicm.k_cover(L[3], A[3], m.E[3], m.kcov_model)
+    kc, dkc_dL4, dkc_dA4 = hicm.k_cover(L[3], A[3], m.E[3], m.kcov_model, m.wall)
     v = m.omega_std * R
     H = hicm.hic(kc, M, m.m_oper, v)
     a_k, a_m, a_v = hicm.hic_log_partials(M, m.m_oper)

@@ -33,9 +33,10 @@ WEIGHT7 = _vec(7, ge=0.0, le=1e3)
 class RobotParams(Params):
     """SIDEMAR two-module 4R arm: design evaluation, scalarised optimum or Pareto front."""
 
-    mode: Literal["evaluate", "scalarized", "pareto"] = P(
+    mode: Literal["evaluate", "scalarized", "pareto", "paper_check"] = P(
         "scalarized", "", "evaluate the start design only, solve the paper's scalarised "
-        "problem (SLSQP), or compute the Pareto front (pymoo NSGA-II)")
+        "problem (SLSQP), compute the Pareto front (pymoo NSGA-II), or check the paper's "
+        "Tables I-II against its eq. 15 and a beam model (tasks/robot/consistency.py)")
     # design: start point (Table I initial guess) and bounds (eqs. 3, 4, 7)
     L_init: LEN4 = P((0.221, 0.202, 0.221, 0.202), "m",
                    "link lengths L1..L4 of the start design, each in (0, 2] "
@@ -43,15 +44,20 @@ class RobotParams(Params):
     A_init: AREA4 = P((50.27e-4, 12.57e-4, 50.27e-4, 12.57e-4), "m^2",
                     "cross-section areas A1..A4 of the start design, each in (0, 0.05] "
                     "(Table I, initial guess)")
-    L_min: float = P(0.10, "m", "lower link-length bound (eq. 4); Table I optimum L2=100 mm "
-                     "sits on it", gt=0.0, le=2.0)
-    L_max: float = P(0.50, "m", "upper link-length bound (eq. 3); Table I optimum L1=500 mm "
-                     "sits on it", gt=0.0, le=2.0)
-    A_min: float = P(0.14e-4, "m^2", "minimum cross-section area (eq. 7); Table I optimum "
-                     "A3=0.14 cm^2 sits on it", gt=0.0, le=0.05)
+    L_min: float = P(0.05, "m", "lower link-length bound (eq. 4; chosen: two joint housings "
+                     "of ~25 mm each per link)", gt=0.0, le=2.0)
+    L_max: float = P(0.665, "m", "upper link-length bound (eq. 3; chosen: no link longer than "
+                     "the human reach R_human)", gt=0.0, le=2.0)
+    A_min: float = P(5.027e-5, "m^2", "minimum cross-section area (eq. 7; chosen: 8 mm solid "
+                     "rod, the thinnest whole-mm rod whose bending stress under the sec. 4 "
+                     "force |F| = 17.3 N at 0.3 m stays below half the 6061-T6 yield)",
+                     gt=0.0, le=0.05)
     A_max: float = P(60.0e-4, "m^2", "maximum cross-section area (manufacturing, chosen: "
                      "87 mm rod, above the Table I start)", gt=0.0, le=0.05)
     # material and components (eq. 6, 20-21)
+    wall: float = P(0.0, "m", "link section: 0 = solid round rods (Table I start areas are "
+                    "80/40 mm rods), > 0 = round tubes of this wall thickness",
+                    ge=0.0, le=0.02)
     E: float = P(69.0e9, "Pa", "Young's modulus of the links (aluminium 6061-T6, chosen)",
                  gt=1e8, le=5e11)
     rho: float = P(2700.0, "kg/m^3", "link density (aluminium 6061-T6, chosen)",
@@ -73,15 +79,19 @@ class RobotParams(Params):
     wrench: float = P(10.0, "N", "each component of the force on H (sec. 4: 10 N)",
                       gt=0.0, le=1e4)
     # normalisation values of the objectives
-    R_human: float = P(0.74, "m", "human arm reach (eq. 2; shoulder-to-grip reach of an "
-                       "adult, chosen; Table II optimum reaches 739.2 mm)", gt=0.05, le=3.0)
-    M_desired: float = P(5.5, "kg", "desired robot mass (eq. 5; chosen: about half the "
-                         "start, Table II optimum 5.48 kg)", gt=0.0, le=500.0)
+    R_human: float = P(0.665, "m", "maximum reach of the human arm (eq. 2): shoulder-grip "
+                       "length, British men 19-65, 50th percentile (Pheasant, Bodyspace)",
+                       gt=0.05, le=3.0)
+    M_desired: float = P(3.65, "kg", "desired robot mass (eq. 5): mass of a human arm, 0.050 "
+                         "of body mass (Dempster/Winter segment fractions) x 73 kg (ICRP "
+                         "reference man)", gt=0.0, le=500.0)
     dS_design: float = P(0.5e-3, "m", "design compliant displacement, each axis (eq. 8, "
+                         "unpublished; "
                          "chosen)", gt=0.0, le=1.0)
     t_straight: float = P(1.3e-2, "s", "straight-line reference time (sec. 4: 1.3e-2 s)",
                           gt=0.0, le=100.0)
-    HIC_design: float = P(100.0, "1", "design HIC of eq. 16 (chosen = the safety limit)",
+    HIC_design: float = P(100.0, "1", "design HIC of eq. 16 (sec. 3.5: 'HIC ... must be less "
+                        "than 100' at 2 m/s; chosen = that limit)",
                           gt=0.0, le=1e6)
     # trajectory (eqs. 11-14)
     q_ref_deg: ANGLE4 = P((0.0, 90.0, 90.0, 90.0), "deg", "reference posture of the task move, "
@@ -112,7 +122,8 @@ class RobotParams(Params):
     scalarization: Literal["weighted_sum", "min_max"] = P(
         "weighted_sum", "", "sum of w_i f_i/f_i(start), or max of w_i f_i/f_i(start)")
     weights: WEIGHT7 = P((1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0), "1", "objective weights w1..w7, "
-                         "each in [0, 1000], not all 0 (paper: unpublished)")
+                         "each in [0, 1000], not all 0 (paper: unpublished; equal weights "
+                         "a priori)")
     solver: Literal["SLSQP", "trust-constr"] = P(
         "SLSQP", "", "scipy gradient-based constrained solver of the scalarised problem")
     n_starts: int = P(1, "1", "solver starts: 1 = the Table I start only (paper); more add "
@@ -120,7 +131,8 @@ class RobotParams(Params):
                       ge=1, le=100)
     restarts: int = P(3, "1", "warm restarts of the solver when it stops short of a KKT "
                       "point", ge=0, le=20)
-    max_iter: int = P(300, "1", "SLSQP iteration limit (paper: < 100 iterations)",
+    max_iter: int = P(600, "1", "solver iteration limit over all restarts (paper: < 100 "
+                      "iterations; ours creeps along the kinks of the max-type f3-f6)",
                       ge=1, le=10000)
     ftol: float = P(1e-14, "1", "SLSQP tolerance on the scalarised objective (trust-constr: "
                     "xtol, with gtol = sqrt(ftol))", gt=0.0, le=1.0)
@@ -142,7 +154,7 @@ class RobotParams(Params):
         if any(not lo <= q <= hi for lo, q, hi in
                zip(self.q_min_deg, self.q_ref_deg, self.q_max_deg, strict=True)):
             raise ValueError("q_ref_deg must lie within [q_min_deg, q_max_deg]")
-        if self.mode != "evaluate" and not (
+        if self.mode not in ("evaluate", "paper_check") and not (
                 all(self.L_min <= v <= self.L_max for v in self.L_init)
                 and all(self.A_min <= v <= self.A_max for v in self.A_init)):
             raise ValueError("L_init/A_init must lie within [L_min, L_max]/[A_min, A_max] "
@@ -177,4 +189,4 @@ class RobotParams(Params):
             a_max=np.full(4, self.a_max), j_max=np.full(4, self.j_max),
             degree=self.poly_degree, m_oper=self.m_oper, omega_std=self.omega_std,
             HIC_max=self.HIC_max, v_max=self.v_max, kappa_floor=self.kappa_floor,
-            eps_abs=self.eps_abs, kcov_model=self.kcov_model)
+            eps_abs=self.eps_abs, kcov_model=self.kcov_model, wall=self.wall)

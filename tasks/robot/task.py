@@ -7,7 +7,10 @@ Seed paper: "A multi-objective optimization design for a 4R service robot" (IJMC
   scalarized  the paper's scalarised problem solved by SLSQP from the start design, with the
               per-iteration history of objectives, constraints and design (figs. 4-6) and a
               KKT check at the optimum;
-  pareto      NSGA-II Pareto front (pymoo), plus the scalarised optimum located on it.
+  pareto      NSGA-II Pareto front (pymoo), plus the scalarised optimum located on it;
+  paper_check the paper's Tables I-II against its own eq. 15 (HIC of the optimum scaled from
+              the start, for our readings and the infimum over all readings) and against
+              the beam stiffness of its optimum links (tasks/robot/consistency.py).
 """
 
 from __future__ import annotations
@@ -17,6 +20,7 @@ from joblib import Parallel, delayed
 
 from tasks.registry import TaskSpec
 from tasks.result import CaseResult, RunContext, Series, Table
+from tasks.robot import consistency as cons
 from tasks.robot.kinematics import forward
 from tasks.robot.objectives import CON_NAMES, OBJ_NAMES, Evaluation, evaluate
 from tasks.robot.optimize import non_dominated, pareto_front, solve_scalarized
@@ -136,14 +140,40 @@ def _scalarized(p: RobotParams, res_init: Evaluation, ctx: RunContext
     res.add("hic_ratio", e.info["hic"] / res_init.info["hic"], "1")
     res.add("reach_ratio", e.info["reach"] / res_init.info["reach"], "1")
     res.add("t_path_ratio", e.info["t_path"] / res_init.info["t_path"], "1")
+    # directions of Table II (start -> optimum), for qualitative rows
+    res.add("reach_increased", bool(e.info["reach"] > res_init.info["reach"]), "")
+    res.add("mass_reduced", bool(e.info["mass"] < res_init.info["mass"]), "")
+    res.add("hic_reduced", bool(e.info["hic"] < res_init.info["hic"]), "")
+    res.add("t_path_reduced", bool(e.info["t_path"] < res_init.info["t_path"]), "")
     evals = [evaluate(h, m, grad=False) for h in sol.history]
     _history_series(res, sol.history, sol.F_history, evals)
     _trajectory_series(res, p, sol.x)
     return res, sol.x, e.f
 
 
+def _paper_check(p: RobotParams) -> CaseResult:
+    """Eq. 15 scaling of the paper's own HIC and the beam deflection of its optimum links."""
+    res = CaseResult(status="ok", message="paper Tables I-II checked against eq. 15 and "
+                     "a cantilever beam model")
+    ours = cons.paper_hic_scaled(p.m_oper, p.kcov_model, "motor_speed")
+    low = cons.paper_hic_scaled_min()
+    res.add("hic_eq15_scaled", ours.hic, "1")
+    res.add("hic_eq15_k_factor", ours.k_factor, "1")
+    res.add("hic_eq15_m_factor", ours.m_factor, "1")
+    res.add("hic_eq15_v_factor", ours.v_factor, "1")
+    res.add("hic_eq15_scaled_min", low.hic, "1")
+    L, A = np.array(cons.TABLE_I_OPT["L"]), np.array(cons.TABLE_I_OPT["A"])
+    for tag, wall in (("solid", 0.0), ("tube", p.wall)):
+        d = cons.cantilever_deflection(p.wrench, L, A, p.E, wall)
+        res.add(f"cantilever_max_{tag}", float(d.max()), "m")
+        res.add(f"cantilever_link_{tag}", int(np.argmax(d)) + 1, "1")
+    return res
+
+
 def run(p: RobotParams, ctx: RunContext = RunContext()) -> CaseResult:  # noqa: B008
     """Solve one case of the 4R design task (see the module docstring)."""
+    if p.mode == "paper_check":
+        return _paper_check(p)
     m = p.model()
     x0 = p.x_init()
     try:
@@ -197,5 +227,5 @@ def run(p: RobotParams, ctx: RunContext = RunContext()) -> CaseResult:  # noqa: 
     return res
 
 
-TASK = TaskSpec(name="robot_design", version="1", params=RobotParams, run=run,
+TASK = TaskSpec(name="robot_design", version="2", params=RobotParams, run=run,
                 doc="4R SIDEMAR service robot: multi-objective optimal design (eqs. 1-22)")

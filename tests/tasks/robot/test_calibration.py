@@ -61,7 +61,7 @@ def test_bad_input_messages() -> None:
     with pytest.raises(ParamError, match="L_init"):
         RobotParams.from_mapping({"L_init": [0.2, -0.1, 0.2, 0.2]})
     with pytest.raises(ParamError, match="L_min"):
-        RobotParams.from_mapping({"L_min": 0.6})
+        RobotParams.from_mapping({"L_min": 0.7})
     with pytest.raises(ParamError, match="q_ref_deg"):
         RobotParams.from_mapping({"q_ref_deg": [0.0, 10.0, 90.0, 90.0]})
     with pytest.raises(ParamError, match="weights"):
@@ -69,6 +69,6 @@ def test_bad_input_messages() -> None:
     with pytest.raises(ParamError, match="omega_std"):
         RobotParams.from_mapping({"omega_std": -1.0})
     with pytest.raises(ParamError, match="L_init/A_init"):
-        RobotParams.from_mapping({"L_init": [0.05, 0.2, 0.2, 0.2]})
+        RobotParams.from_mapping({"L_init": [0.04, 0.2, 0.2, 0.2]})
     # evaluating a design outside the bounds is allowed
-    RobotParams.from_mapping({"mode": "evaluate", "L_init": [0.05, 0.2, 0.2, 0.2]})
+    RobotParams.from_mapping({"mode": "evaluate", "L_init": [0.04, 0.2, 0.2, 0.2]})
