@@ -2,8 +2,10 @@
 # (SLSQP, weighted sum) for 7 weight vectors crossed with lower (eq. 4) and upper (eq. 3)
 # link-length bounds, 7 x 3 x 2 = 42 cases, ~3-20 s each (~4 min on 2 cores).
 # Weight vectors: equal; reach emphasised 5x and 20x; mass, stiffness (f3-f5), time and
-# safety emphasised 5x each. With the default bounds most optima sit on L_min (short links
-# are stiff and slow the tip, which the HIC constraint rewards), so L_min is swept too.
+# safety emphasised 5x each. A sensitivity sweep: no row compares these optima with the
+# paper (its weights are unpublished; the headline optimum uses equal weights a priori).
+# Most optima sit near L_min (short links are stiff and slow the tip, which the HIC
+# constraint rewards), so L_min is swept too.
 defaults:
   - /task@params: robot_design
   - _self_
