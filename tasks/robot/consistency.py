@@ -98,9 +98,10 @@ def cantilever_deflection(F: float, L: np.ndarray, A: np.ndarray, E: float,
                           wall: float = 0.0) -> np.ndarray:
     """Tip deflection F L^3 / (3 E I) (m) of each link alone, clamped, under a tip force F (N).
 
-    In the series spring model (eqs. 18-21) every link's compliance adds to the others', so
-    wherever the force has a component F perpendicular to a link at its tip the tip point
-    of that link moves at least this much.
+    In the series spring model (eqs. 18-21) the other springs only add compliance, and link
+    i's bending spring 3EI/L_i alone moves H by F r^2 L_i/(3EI) for a force component F
+    along z_i x (H - o_i), r = |z_i x (H - o_i)|: in every posture with r >= L_i (e.g. the
+    links after i not folded back) H moves at least this much.
     """
     I, _ = second_moment(np.asarray(A, dtype=float), wall)
     return F * np.asarray(L, dtype=float) ** 3 / (3.0 * E * I)

@@ -152,7 +152,10 @@ def _scalarized(p: RobotParams, res_init: Evaluation, ctx: RunContext
 
 
 def _paper_check(p: RobotParams) -> CaseResult:
-    """Eq. 15 scaling of the paper's own HIC and the beam deflection of its optimum links."""
+    """Eq. 15 scaling of the paper's own HIC and the beam deflection of its optimum links.
+
+    cantilever_*_tube use tubes of wall ``p.wall`` (equal to the solid values if wall = 0).
+    """
     res = CaseResult(status="ok", message="paper Tables I-II checked against eq. 15 and "
                      "a cantilever beam model")
     ours = cons.paper_hic_scaled(p.m_oper, p.kcov_model, "motor_speed")
