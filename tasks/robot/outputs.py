@@ -97,4 +97,19 @@ ROBOT_DESIGN_OUTPUTS: tuple[Output, ...] = (
     Output('pareto_f5_dz_min', 'float', '1'),
     Output('pareto_f6_time_min', 'float', '1'),
     Output('pareto_f7_hic_min', 'float', '1'),
+    # directions of the optimum against the start (scalarised and Pareto modes)
+    Output('reach_increased', 'bool', ''),
+    Output('mass_reduced', 'bool', ''),
+    Output('hic_reduced', 'bool', ''),
+    Output('t_path_reduced', 'bool', ''),
+    # mode paper_check: the paper against its own eq. 15, and the beam bound
+    Output('hic_eq15_scaled', 'float', '1'),
+    Output('hic_eq15_k_factor', 'float', '1'),
+    Output('hic_eq15_m_factor', 'float', '1'),
+    Output('hic_eq15_v_factor', 'float', '1'),
+    Output('hic_eq15_scaled_min', 'float', '1'),
+    Output('cantilever_max_solid', 'float', 'm'),
+    Output('cantilever_link_solid', 'int', '1'),
+    Output('cantilever_max_tube', 'float', 'm'),
+    Output('cantilever_link_tube', 'int', '1'),
 )
