@@ -6,6 +6,10 @@
 # label without its sub-grid suffix (for hue). Series figures: `ylog` (true, or a list of
 # series names) draws a symmetric-log axis, linear below `linthresh`. Axis units come from the
 # dataset; `xscale`/`yscale` with an explicit label only change the display unit.
+# `experiment`: the conf/experiment file that produces the figure's rows (paper = the main
+# job); a figure whose selected rows cannot show anything (none stored, fewer than half of its
+# `study`'s cases, one point per line, a heatmap on one row) is replaced by a note naming
+# `python -m pipeline experiment=<experiment>`. Page intros may use `code` spans.
 pages:
   hydraulics:
     title: "Pseudo-dynamic simulation method solving hydraulic stationary problems"
@@ -17,6 +21,7 @@ pages:
       `experiment=hydraulic_valve_map` for the sweep figures.
     figures:
       - name: fig03_10_histories
+        experiment: paper
         title: "Simplified system: pseudo-time histories (figures 3-10)"
         kind: series
         task: hydraulic_relief
@@ -28,6 +33,8 @@ pages:
         ylabels: {"pressure/p_C1": "p_C1 [MPa]", "flow": "Q_st, Q_vlp [l/s]"}
         size: [8, 6]
       - name: qu_sweep_pressure
+        experiment: hydraulic_qu
+        study: hydraulic_relief_qu
         title: "Simplified system: stationary p_C1 against user flow"
         kind: lines
         task: hydraulic_relief
@@ -40,6 +47,8 @@ pages:
         yscale: 1.0e-6
         ylabel: "p_C1 [MPa]"
       - name: qu_sweep_flows
+        experiment: hydraulic_qu
+        study: hydraulic_relief_qu
         title: "Simplified system: stationary flows against user flow"
         kind: lines
         task: hydraulic_relief
@@ -51,6 +60,7 @@ pages:
         yscale: 1000.0
         ylabel: "flow [l/s]"
       - name: valve_map_success
+        experiment: hydraulic_valve_map
         title: "Valve map: success rate of each solver over Q_n1 x XSV x a_St"
         kind: bar
         task: hydraulic_circuit
@@ -60,6 +70,7 @@ pages:
         agg: ok_rate
         ylabel: "fraction of cases converged"
       - name: valve_map_cost
+        experiment: hydraulic_valve_map
         title: "Valve map: mean residual evaluations per solver (converged cases)"
         kind: bar
         task: hydraulic_circuit
@@ -69,6 +80,7 @@ pages:
         agg: mean
         ylabel: "mean nfev"
       - name: valve_map_newton_hybr
+        experiment: hydraulic_valve_map
         title: "Valve map: Newton (hybr) success fraction over a_St, on (XSV, Q_n1)"
         kind: heatmap
         task: hydraulic_circuit
@@ -84,6 +96,7 @@ pages:
         ylabel: "Q_n1 [l/s]"
         vlabel: "fraction converged"
       - name: valve_map_pd_cost
+        experiment: hydraulic_valve_map
         title: "Valve map: log10 steps of the explicit pseudo-dynamic method (a_St = 1)"
         kind: heatmap
         task: hydraulic_circuit
@@ -99,6 +112,7 @@ pages:
         ylabel: "Q_n1 [l/s]"
         vlabel: "log10 nfev"
       - name: valve_map_p_n1
+        experiment: hydraulic_valve_map
         title: "Valve map: stationary p_n1 (pseudo-transient, a_St = 1)"
         kind: heatmap
         task: hydraulic_circuit
@@ -115,6 +129,7 @@ pages:
         yscale: 1000.0
         ylabel: "Q_n1 [l/s]"
       - name: fig14_15_circuit
+        experiment: paper
         title: "Circuit, fig14-15 SV shut, St shut: pseudo-time histories (figures 14-15)"
         kind: series
         task: hydraulic_circuit
@@ -125,6 +140,7 @@ pages:
         ylabels: {"pressure": "pressure [MPa]", "flow": "flow [l/s]"}
         size: [9, 6]
       - name: fig16_17_circuit
+        experiment: paper
         title: "Circuit, fig16-17 SV open, St shut: pseudo-time histories (figures 16-17)"
         kind: series
         task: hydraulic_circuit
@@ -135,6 +151,7 @@ pages:
         ylabels: {"pressure": "pressure [MPa]", "flow": "flow [l/s]"}
         size: [9, 6]
       - name: fig18_19_circuit
+        experiment: paper
         title: "Circuit, fig18-19 SV shut, St open: pseudo-time histories (figures 18-19)"
         kind: series
         task: hydraulic_circuit
@@ -145,6 +162,7 @@ pages:
         ylabels: {"pressure": "pressure [MPa]", "flow": "flow [l/s]"}
         size: [9, 6]
       - name: fig20_21_circuit
+        experiment: paper
         title: "Circuit, fig20-21 SV open, St open: pseudo-time histories (figures 20-21)"
         kind: series
         task: hydraulic_circuit
@@ -155,6 +173,7 @@ pages:
         ylabels: {"pressure": "pressure [MPa]", "flow": "flow [l/s]"}
         size: [9, 6]
       - name: fig22_23_circuit
+        experiment: paper
         title: "Circuit, fig22-23 Q_n1=2 l/s: pseudo-time histories (figures 22-23)"
         kind: series
         task: hydraulic_circuit
@@ -177,6 +196,7 @@ pages:
       `python -m pipeline experiment=orbit_thrust_limit` for the thrust-limit sweep.
     figures:
       - name: fig06_trajectory
+        experiment: paper
         title: "Relative trajectories, circular reference (figures 6, 8, 9)"
         kind: path3d
         task: orbit_transfer
@@ -186,6 +206,7 @@ pages:
         axes: ["x radial [m]", "y along-track [m]", "z cross-track [m]"]
         size: [8, 7]
       - name: fig07_trajectory
+        experiment: paper
         title: "Relative trajectories, eccentric reference (figures 7-9)"
         kind: path3d
         task: orbit_transfer
@@ -195,6 +216,7 @@ pages:
         axes: ["x radial [m]", "y along-track [m]", "z cross-track [m]"]
         size: [8, 7]
       - name: thrust_histories
+        experiment: paper
         title: "Thrust components and magnitude against the 2 mN limit"
         kind: series
         task: orbit_transfer
@@ -202,6 +224,7 @@ pages:
         series: ["thrust/u", "mass/m"]
         size: [8, 6]
       - name: fig10_multirev
+        experiment: paper
         title: "Size x10 in one and in four periods: thrust and mass (figures 9-10)"
         kind: series
         task: orbit_transfer
@@ -209,6 +232,7 @@ pages:
         series: ["thrust/u", "mass/m"]
         size: [8, 6]
       - name: barrier_history
+        experiment: paper
         title: "Barrier method per outer iteration (limit active case)"
         kind: series
         task: orbit_transfer
@@ -218,6 +242,7 @@ pages:
         linthresh: 1.0e-12
         size: [8, 8]
       - name: thrust_limit
+        experiment: orbit_thrust_limit
         title: "J / J_unconstrained - 1 against the margin U_max / U* - 1 (none feasible below 0)"
         kind: lines
         task: orbit_transfer
@@ -229,6 +254,7 @@ pages:
         logy: true
         linthresh: 1.0e-9
       - name: nodes_cost
+        experiment: orbit_nodes
         title: "Node-count sweep: cost J against the number of phases N"
         kind: lines
         task: orbit_transfer
@@ -238,6 +264,7 @@ pages:
         hue: label_base
         marker: "o"
       - name: nodes_size
+        experiment: orbit_nodes
         title: "Node-count sweep: NLP variables against N"
         kind: lines
         task: orbit_transfer
@@ -255,6 +282,7 @@ pages:
       (figures 5-8) and `experiment=apt_profile` (speed sweep on the sinusoidal track).
     figures:
       - name: fig05_power
+        experiment: apt_regulation
         title: "Power per trolley against speed, no slip (figure 5)"
         kind: lines
         task: apt_static
@@ -265,6 +293,7 @@ pages:
         yscale: 1.0e-3
         ylabel: "power per trolley [kW]"
       - name: fig06_alpha_max
+        experiment: apt_regulation
         title: "Maximum sideslip angle against speed at full motor power (figure 6)"
         kind: lines
         task: apt_static
@@ -273,6 +302,7 @@ pages:
         x: v
         y: alpha_max_deg
       - name: fig07_v_max
+        experiment: apt_regulation
         title: "Maximum speed against sideslip angle (figure 7, Cardano eqs. 13-15)"
         kind: lines
         task: apt_static
@@ -281,6 +311,7 @@ pages:
         x: alpha_deg
         y: v_max
       - name: fig08_arm_force
+        experiment: apt_regulation
         title: "Arm axial force at full motor power (figure 8)"
         kind: lines
         task: apt_static
@@ -291,6 +322,7 @@ pages:
         yscale: 1.0e-3
         ylabel: "force [kN]"
       - name: regulation_margin
+        experiment: apt_regulation
         title: "Power margin eta_t P_mot - P_tot of the four trolleys (regulation map)"
         kind: heatmap
         task: apt_static
@@ -303,12 +335,14 @@ pages:
         contour: 0.0
         status: [ok, infeasible]
       - name: fig10_flat_3deg
+        experiment: paper
         title: "Wheel loads and side forces, flat road, 3 deg sideslip (figure 10)"
         kind: series
         task: apt_trolley
         labels: ["fig10 flat 3deg"]
         series: ["wheel/load", "wheel/side_force"]
       - name: fig11_tie_rod_history
+        experiment: paper
         title: "Tie-rod force while the sideslip is applied (figure 11)"
         kind: series
         task: apt_trolley
@@ -317,6 +351,7 @@ pages:
         series: ["steering/tie_rod_force", "wheel/sideslip"]
         size: [8, 6]
       - name: fig11_tie_rod
+        experiment: paper
         title: "Tie-rod force against static sideslip (figure 11)"
         kind: lines
         task: apt_trolley
@@ -326,6 +361,7 @@ pages:
         y: tie_rod_force_static
         marker: "o"
       - name: fig12_bearings
+        experiment: paper
         title: "Largest bearing force against bearing stiffness, 0.2 mm rail misfit (figure 12)"
         kind: bar
         task: apt_trolley
@@ -333,6 +369,7 @@ pages:
         x: K_b
         y: bearing_force_max_static
       - name: fig13_steer
+        experiment: paper
         title: "Tyre steer angle against tie-rod displacement (figure 13)"
         kind: lines
         task: apt_trolley
@@ -342,6 +379,7 @@ pages:
         y: steer_angle_deg
         marker: "o"
       - name: fig14_shaft_torques
+        experiment: paper
         title: "Central-shaft torques of the four trolleys, ground frame, sine left track (figure 14)"
         kind: series
         task: apt_trolley
@@ -350,6 +388,7 @@ pages:
         series: ["shaft/torque"]
         size: [8, 6]
       - name: fig15_17_wheels
+        experiment: paper
         title: "Left track sinusoidal, 10 km/h: independent arms vs stiff bar (figures 15-17)"
         kind: series
         task: apt_trolley
@@ -357,6 +396,7 @@ pages:
         series: ["wheel/load", "wheel/displacement"]
         size: [8, 6]
       - name: profile_sweep
+        experiment: apt_profile
         title: "Wheel-load oscillation against speed on the sinusoidal track"
         kind: lines
         task: apt_trolley
@@ -369,6 +409,7 @@ pages:
         yscale: 1.0e-3
         ylabel: "load amplitude [kN]"
       - name: profile_ratio
+        experiment: apt_profile
         title: "Right/left wheel-load oscillation ratio against speed"
         kind: lines
         task: apt_trolley
@@ -389,6 +430,7 @@ pages:
       sweep figures.
     figures:
       - name: follower_histories
+        experiment: paper
         title: "Follower acceleration and contact force, 120 / 176 / 250 rpm (figure 8)"
         kind: series
         task: cam_follower
@@ -396,6 +438,7 @@ pages:
         series: ["follower/acceleration", "contact/force", "follower/lift"]
         size: [8, 7]
       - name: speed_sweep_acc
+        experiment: cam_speeds
         title: "Peak follower acceleration against camshaft speed"
         kind: lines
         task: cam_follower
@@ -405,6 +448,7 @@ pages:
         ylabel: "acceleration [m/s^2]"
         marker: "o"
       - name: speed_sweep_contact
+        experiment: cam_speeds
         title: "Minimum contact force against camshaft speed (jump where it reaches 0)"
         kind: lines
         task: cam_follower
@@ -413,6 +457,7 @@ pages:
         y: min_contact_force
         marker: "o"
       - name: drive_speed_sweep
+        experiment: cam_speeds
         title: "DC gearmotor drive: cam speed dip and motion margin against set speed (stall below ~100 rpm)"
         kind: lines
         task: cam_follower
@@ -422,6 +467,7 @@ pages:
         ylabel: "ratio [1]"
         marker: "o"
       - name: indexing_histories
+        experiment: paper
         title: "Indexing cam: platform acceleration and motor speed, with and without backlash"
         kind: series
         task: cam_indexing
@@ -429,6 +475,7 @@ pages:
         series: ["platform/acceleration", "motor/speed"]
         size: [8, 5]
       - name: indexing_peaks
+        experiment: cam_speeds
         title: "Indexing cam: platform acceleration peak against motor speed"
         kind: lines
         task: cam_indexing
@@ -438,6 +485,7 @@ pages:
         hue: added_inertia
         marker: "o"
       - name: identify_errors
+        experiment: cam_identify_sweep
         title: "Identification: largest tuned-parameter error against noise level"
         kind: lines
         task: cam_identify
@@ -448,6 +496,7 @@ pages:
         hue: n_tuned
         marker: "o"
       - name: identify_history
+        experiment: paper
         title: "Identification: calibration error Delta per iteration"
         kind: series
         task: cam_identify
@@ -463,6 +512,7 @@ pages:
       weight and bound sweeps and the Pareto front.
     figures:
       - name: fig04_objectives
+        experiment: paper
         title: "Normalised objectives per SLSQP iteration, reach weight 20 (figure 4)"
         kind: series
         task: robot_design
@@ -473,6 +523,7 @@ pages:
         linthresh: 0.01
         size: [9, 7]
       - name: fig05_constraints
+        experiment: paper
         title: "Constraints per iteration (figure 5)"
         kind: series
         task: robot_design
@@ -480,6 +531,7 @@ pages:
         labels: ["optimum, reach weight 20", "optimum, equal weights"]
         series: ["constraints"]
       - name: fig06_design
+        experiment: paper
         title: "Design variables per iteration (figure 6)"
         kind: series
         task: robot_design
@@ -488,6 +540,7 @@ pages:
         series: ["design/lengths", "design/areas"]
         size: [8, 6]
       - name: pareto_mass_hic
+        experiment: robot_weights
         title: "Pareto front (NSGA-II): mass against HIC objective, coloured by reach objective"
         kind: scatter
         task: robot_design
@@ -497,6 +550,7 @@ pages:
         y: f7_hic
         hue: f1_reach
       - name: pareto_reach_time
+        experiment: robot_weights
         title: "Pareto front (NSGA-II): reach against path-time objective"
         kind: scatter
         task: robot_design

@@ -35,19 +35,29 @@ cases:
      sideslip_deg: 0.0, wavelength: 2.5132741228718345}          # m, 2 pi R / 25
   - {label: "fig14 sine left, vertical tyre force only", profile: sine_left,
      sideslip_deg: 0.0, profile_slope_force: false}             # no road-slope force
+# Kinds: the static loads and the sideslip are inputs; the suspension (k_s, c_s) is fitted to
+# the paper's statement that the right wheel is not affected (fig. 16); the arm-force row
+# compares two models of ours.
 paper:
   - {case: "fig10 flat 3deg", column: Fz_sum_static, paper: 120000.0, unit: N, rtol: 1.0e-9,
-     source: "sec. 3", note: "120 kN static load, carried by the tyres only"}
+     kind: by_construction, source: "sec. 3 (120 kN static load per trolley)",
+     note: "vertical equilibrium: the tyres carry W_tot (input), the bearings nothing"}
   - {case: "fig10 flat 3deg", column: Fz_left_static, paper: 60000.0, unit: N, rtol: 0.01,
-     source: "sec. 3, fig. 10", note: "half the static load per wheel on a flat road"}
+     kind: by_construction,
+     source: "not in the paper: W_tot / 2 from sec. 3 (fig. 10 is a plot, no number in the text)",
+     note: "symmetry on a flat road; the 0.1 % left-right difference is the load transfer of the side force"}
   - {case: "fig10 flat 3deg", column: sideslip_static_deg, paper: 3.0, unit: deg, atol: 1.0e-6,
-     source: "fig. 10", note: "tie-rod travel solved for the 3 deg sideslip"}
+     kind: by_construction, source: "sec. 5, text on fig. 10 (constant 3 deg sideslip)",
+     note: "input: the tie-rod travel is solved for the 3 deg target"}
   - {case: "fig10 flat 3deg", column: arm_axial_force_static, paper: 51330.0, unit: N,
-     rtol: 0.15, source: "eq. 1 (apt_static at 10 km/h, 3 deg)",
-     note: "MB vs static check the paper asks for; Fiala is 10 % below the linear eq. 2"}
+     rtol: 0.15, kind: prediction,
+     source: "not in the paper: our apt_static eq. 1 at 10 km/h and 3 deg (sec. 2 asks for this MB vs static check)",
+     note: "MB model (Fiala tyre) against the linear eq. 2; Fiala is 10 % below it at 3 deg"}
   - {case: "fig15-16 sine left, independent arms", column: Fz_amp_ratio_right_left, paper: 0.0,
-     unit: "1", atol: 0.25, source: "fig. 16",
-     note: "paper: right wheel not affected (qualitative); ours a small fraction"}
+     unit: "1", atol: 0.25, kind: calibrated,
+     source: "sec. 5, text on fig. 16 (right wheel 'not affected'; read as ratio 0)",
+     note: "k_s = 60 kN/m and c_s = 8 kN s/m chosen so the 1.11 Hz excitation lies well above the 0.52 Hz heave mode and the bearings carry the roll moment"}
   - {case: "fig17 sine left, stiff bar", column: Fz_amp_ratio_right_left, paper: 1.0,
-     unit: "1", atol: 0.5, source: "fig. 17",
-     note: "paper: both wheels oscillate continuously (qualitative, same order)"}
+     unit: "1", atol: 0.25, kind: qualitative,
+     source: "not in the paper: 1 reads 'both wheels oscillate continuously' (sec. 5, fig. 17)",
+     note: "regime: with the stiff bar (5e7 N/m, ours) the right wheel oscillates as much as the left"}

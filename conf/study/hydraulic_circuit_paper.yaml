@@ -17,20 +17,31 @@ cases:
      c_A: 1.0e-13, c_B: 1.0e-13}
   - {label: "fig20-21 SV open, St open", Q_n1: 1.0e-3, XSV: 5.0e-4, a_St: 1.0}
   - {label: "fig22-23 Q_n1=2 l/s", Q_n1: 2.0e-3, XSV: 5.0e-4, a_St: 1.0}
+# Kinds: the paper publishes p* and the operating points only; the SV (W_sv, R_ab), the RQ2
+# setting (RQ_sm) and the St resistances were chosen so that the five figure cases behave as
+# the paper describes (conf/task/hydraulic_circuit.yaml), so the regimes are calibrated and
+# the flows follow from continuity.
 paper:
   - {case: "fig14-15 SV shut, St shut", column: Q_vlp, paper: 1.0e-3, unit: m^3/s,
-     rtol: 1.0e-2, source: "sec. 5, figs 14-15", note: "all pump flow through the VLP (ours: minus 0.7 % SV null leakage)"}
+     rtol: 1.0e-2, kind: by_construction, source: "sec. 5, text on figs 14-15",
+     note: "continuity with SV and St shut: Q_vlp = Q_n1 (input) minus the 0.7 % SV null leakage (G_leak, ours)"}
   - {case: "fig14-15 SV shut, St shut", column: Q_st, paper: 0.0, unit: m^3/s, atol: 1.0e-12,
-     source: "sec. 5, figs 14-15", note: "St shut"}
+     kind: by_construction, source: "sec. 5, text on figs 14-15", note: "St shut: a_St = 0 is an input"}
   - {case: "fig16-17 SV open, St shut", column: vlp_open, paper: true, unit: "",
-     source: "sec. 5, figs 16-17", note: "SV takes only part of the flow"}
+     kind: calibrated, source: "sec. 5, text on figs 16-17",
+     note: "W_sv and R_ab fitted so the open SV passes 0.6 l/s at 20 MPa, below the 1 l/s pump flow"}
   - {case: "fig18-19 SV shut, St open", column: Q_vlp, paper: 0.0, unit: m^3/s, atol: 1.0e-12,
-     source: "sec. 5, figs 18-19", note: "p_n1 below p*, VLP shut"}
+     kind: calibrated, source: "sec. 5, text on figs 18-19",
+     note: "St resistances RL_st, RQ_st chosen so the RQ2-St branch passes 1 l/s at about 11 MPa < p*"}
   - {case: "fig18-19 SV shut, St open", column: rq2_regulating, paper: false, unit: "",
-     source: "sec. 5, figs 18-19", note: "1 l/s below the RQ2 setting"}
+     kind: calibrated, source: "sec. 5, text on figs 18-19",
+     note: "RQ_sm fitted to an RQ2 setting of 1.1 l/s, between the paper's 1 and 2 l/s"}
   - {case: "fig18-19 SV shut, St open", column: Q_st, paper: 1.0e-3, unit: m^3/s,
-     rtol: 1.0e-2, source: "sec. 5, figs 18-19", note: "all flow through RQ2-St (ours: minus 0.3 % SV null leakage)"}
+     rtol: 1.0e-2, kind: by_construction, source: "sec. 5, text on figs 18-19",
+     note: "continuity with VLP and SV shut: Q_st = Q_n1 (input) minus 0.3 % SV null leakage"}
   - {case: "fig20-21 SV open, St open", column: Q_vlp, paper: 0.0, unit: m^3/s, atol: 1.0e-12,
-     source: "sec. 5, figs 20-21", note: "flow split between SV and St, no VLP action"}
-  - {case: "fig22-23 Q_n1=2 l/s", column: vlp_open, paper: true, unit: "",
-     source: "sec. 5, figs 22-23", note: "the VLP drains part of the 2 l/s"}
+     kind: calibrated, source: "sec. 5, text on figs 20-21",
+     note: "implied by the St sizing chosen for figs 18-19 (RL_st, RQ_st): the open SV adds a parallel branch, which can only lower p_n1"}
+  - {case: "fig22-23 Q_n1=2 l/s", column: vlp_open, paper: true, unit: "", kind: calibrated,
+     source: "sec. 5, text on figs 22-23",
+     note: "follows from the fitted RQ2 setting (RQ_sm, 1.1 l/s) and SV flow (W_sv, R_ab, 0.6 l/s at 20 MPa): 2 l/s exceeds what the branches pass at p*"}
