@@ -23,15 +23,18 @@ from pipeline.paper_table import (
 )
 
 CSS = """
-body{font-family:system-ui,-apple-system,'Segoe UI',sans-serif;max-width:1180px;margin:1.5em auto;
+body{font-family:system-ui,-apple-system,'Segoe UI',sans-serif;max-width:1260px;margin:1.5em auto;
  padding:0 1em;color:#222;line-height:1.45}
 h1{font-size:1.6em;margin-bottom:.3em}h2{font-size:1.2em;margin-top:1.6em;
  border-bottom:1px solid #ddd;padding-bottom:.2em}
 a{color:#1a5fb4}nav{font-size:small;margin-bottom:1em}
 code{background:#f2f2f2;padding:1px 4px;border-radius:3px;font-size:.92em}
-table{border-collapse:collapse;font-size:12.5px;margin:.5em 0}
+table{border-collapse:collapse;font-size:12px;margin:.5em 0}
 td,th{border:1px solid #d4d4d4;padding:3px 6px;vertical-align:top;text-align:left}
 th{background:#f4f4f4}td.num{text-align:right;white-space:nowrap}
+td.c-source{min-width:10em}td.c-note{min-width:16em}
+.scroll{overflow-x:auto}
+td.c-tolerance,td.c-verdict{white-space:nowrap}
 tr.v-match td{background:#eaf7ea}tr.v-miss td{background:#fbe6e6}
 tr.v-calibrated td{background:#eef2fb}tr.v-by-construction td{background:#f3f3f3}
 tr.v-consistent td{background:#f4f8ea}tr.v-unclassified td{background:#fff7df}
@@ -113,8 +116,12 @@ def _page(key: str, page: Mapping[str, Any], results_root: Path, recordings_root
     if page.get("intro"):
         md += [str(page["intro"]), ""]
         body.append(f"<p>{inline_html(str(page['intro']))}</p>")
-    studies = set(page.get("studies") or [])
-    t = table[table["study"].isin(studies)] if table is not None and len(table) else None
+    order = {s: i for i, s in enumerate(page.get("studies") or [])}
+    studies = set(order)
+    t = None
+    if table is not None and len(table):  # the page's studies in their listed order
+        t = table[table["study"].isin(studies)]
+        t = t.iloc[t["study"].map(order).argsort(kind="stable")]
     figures = []
     for spec in page.get("figures") or []:
         try:

@@ -311,8 +311,10 @@ def format_table(df: pd.DataFrame, columns: Sequence[str] | None = None,
 # Renderings of the paper table: values with units, verdicts, Markdown and HTML.
 # ---------------------------------------------------------------------------------------
 
-PAGE_COLUMNS = ["case", "column", "paper", "ours", "diff", "rel_diff", "tolerance", "kind",
-                "verdict", "source", "note"]
+PAGE_COLUMNS = ["case", "column", "paper", "ours", "rel_diff", "tolerance", "kind", "verdict",
+                "source", "note"]
+FULL_COLUMNS = ["study", "case", "column", "paper", "ours", "diff", "rel_diff", "tolerance",
+                "kind", "verdict", "status", "source", "note"]
 
 
 def display_rows(table: pd.DataFrame, columns: Sequence[str]) -> list[dict[str, str]]:
@@ -338,7 +340,7 @@ def display_rows(table: pd.DataFrame, columns: Sequence[str]) -> list[dict[str, 
 
 def paper_table_markdown(table: pd.DataFrame, columns: Sequence[str] | None = None) -> str:
     """The paper table as Markdown, values with units."""
-    cols = list(columns or ["study", *PAGE_COLUMNS])
+    cols = list(columns or FULL_COLUMNS)
     cols = [c for c in cols if c in table.columns]
     lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
     for cells in display_rows(table, cols):
@@ -366,7 +368,7 @@ def paper_table_html(table: pd.DataFrame, columns: Sequence[str] | None = None) 
     """The paper table as an HTML table; each row coloured by its verdict."""
     import html
 
-    cols = list(columns or ["study", *PAGE_COLUMNS])
+    cols = list(columns or FULL_COLUMNS)
     cols = [c for c in cols if c in table.columns]
     head = "".join(f"<th>{html.escape(c)}</th>" for c in cols)
     body = []
@@ -376,8 +378,8 @@ def paper_table_html(table: pd.DataFrame, columns: Sequence[str] | None = None) 
         for c in cols:
             text = html_unit_text(cells[c]) if c in ("paper", "ours", "diff") \
                 else inline_html(cells[c])
-            num = " class='num'" if c in ("paper", "ours", "diff", "rel_diff") else ""
-            tds.append(f"<td{num}>{text}</td>")
+            num = " num" if c in ("paper", "ours", "diff", "rel_diff") else ""
+            tds.append(f"<td class='c-{c}{num}'>{text}</td>")
         body.append(f"<tr class='{cls}'>" + "".join(tds) + "</tr>")
-    return ("<table class='paper'><thead><tr>" + head + "</tr></thead><tbody>"
-            + "\n".join(body) + "</tbody></table>")
+    return ("<div class='scroll'><table class='paper'><thead><tr>" + head
+            + "</tr></thead><tbody>" + "\n".join(body) + "</tbody></table></div>")

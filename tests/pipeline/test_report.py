@@ -183,12 +183,13 @@ def test_pages_with_every_figure_kind(tmp_path):
     assert "no results of task nothing_stored are stored" in html
     assert "Paper vs ours" in page and "Paper vs ours" in html
     # numbers to 4 significant digits with units; no raw floats, no literal backticks
-    assert "2 MPa" in html and "0.6608 Pa" in html and "2000000.66079" not in html
+    full = (out / "report" / "paper_table.html").read_text()
+    assert "2 MPa" in html and "+3.3e-05 %" in html and "0.6608 Pa" in full
+    assert "2000000.66079" not in html + full
     assert "`" not in html and "<code>python -m pipeline experiment=demo_exp</code>" in html
     index = (out / "report" / "index.html").read_text()
     assert "href='demo/index.html'" in index and "6 of 11 figures drawn" in index
     assert "by kind: calibrated 1" in index and "href='paper_table.html'" in index
-    assert (out / "report" / "paper_table.html").exists()
     assert "- [Demo](demo/index.md)" in (out / "report" / "index.md").read_text()
 
 
