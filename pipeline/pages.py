@@ -27,7 +27,7 @@ body{font-family:system-ui,-apple-system,'Segoe UI',sans-serif;max-width:1260px;
  padding:0 1em;color:#222;line-height:1.45}
 h1{font-size:1.6em;margin-bottom:.3em}h2{font-size:1.2em;margin-top:1.6em;
  border-bottom:1px solid #ddd;padding-bottom:.2em}
-a{color:#1a5fb4}nav{font-size:small;margin-bottom:1em}
+body.wide{max-width:none}a{color:#1a5fb4}nav{font-size:small;margin-bottom:1em}
 code{background:#f2f2f2;padding:1px 4px;border-radius:3px;font-size:.92em}
 table{border-collapse:collapse;font-size:12px;margin:.5em 0}
 td,th{border:1px solid #d4d4d4;padding:3px 6px;vertical-align:top;text-align:left}
@@ -83,9 +83,10 @@ def not_drawn_text(fig: FigureOutcome, output_dir: str | Path | None) -> str:
                and str(output_dir) not in ("outputs", "outputs/") else "`."))
 
 
-def _document(title: str, body: list[str], nav: str = "") -> str:
+def _document(title: str, body: list[str], nav: str = "", wide: bool = False) -> str:
     return ("<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
-            f"<title>{html.escape(title)}</title><style>{CSS}</style></head><body>"
+            f"<title>{html.escape(title)}</title><style>{CSS}</style></head>"
+            + ("<body class='wide'>" if wide else "<body>")
             + (f"<nav>{nav}</nav>" if nav else "") + "\n".join(body) + "</body></html>\n")
 
 
@@ -213,11 +214,15 @@ def build_pages(pages: Mapping[str, Mapping[str, Any]], results_root: str | Path
     out.mkdir(parents=True, exist_ok=True)
     (out / "index.md").write_text("\n".join(md_index) + "\n")
     (out / "index.html").write_text(_document("mechsweep report", html_index))
-    if table is not None and len(table):
+    if table is not None and len(table):  # in the pages' study order, then the others
+        order = {s: i for i, s in enumerate(
+            s for page in pages.values() for s in page.get("studies") or [])}
+        full = table.iloc[table["study"].map(lambda s: order.get(s, len(order)))
+                          .argsort(kind="stable")]
         (out / "paper_table.html").write_text(_document(
-            "Paper vs ours", ["<h1>Paper vs ours</h1>", _counts_html(table),
-                              paper_table_html(table), _legend_html()],
-            "<a href='index.html'>&larr; all papers</a>"))
+            "Paper vs ours", ["<h1>Paper vs ours</h1>", _counts_html(full),
+                              paper_table_html(full), _legend_html()],
+            "<a href='index.html'>&larr; all papers</a>", wide=True))
     return written
 
 

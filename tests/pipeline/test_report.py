@@ -242,3 +242,19 @@ def test_report_cli_accepts_output_dir_override(tmp_path):
     r = subprocess.run([sys.executable, "-m", "pipeline", "report", "outdir=x"], cwd=ROOT,
                        capture_output=True, text=True, timeout=60)
     assert r.returncode != 0 and "unknown argument 'outdir'" in r.stderr
+
+
+def test_study_case_ids_compose_the_study_file_without_the_app():
+    from pipeline.figures import study_case_ids
+    from tests.conftest import DEMO_CONF
+
+    study = Study("demo_paper", "demo", params={"a": 3.0},
+                  cases=[{"label": "x1", "x": 1.0}, {"label": "x2", "x": 2.0},
+                         {"label": "boom", "mode": "raise"}],
+                  grid={"x": {"start": -1.0, "stop": 1.0, "num": 5}})
+    ids = study_case_ids("demo_paper", (str(DEMO_CONF),))
+    assert ids == {c.case_id for c in expand(study)} and len(ids) == 7
+    r = subprocess.run([sys.executable, "-c", "import sys, pipeline.report; "
+                        "print('pipeline.app' in sys.modules)"], cwd=ROOT,
+                       capture_output=True, text=True, timeout=60)
+    assert r.stdout.strip() == "False", r.stderr  # no import cycle with the app
