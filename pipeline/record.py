@@ -1,24 +1,49 @@
-"""rerun recordings: one ``.rrd`` per case, series sent with the columnar API.
+"""rerun recordings: one ``.rrd`` per case, one ``.rbl`` blueprint per series layout.
 
-Series named ``group/name`` are logged at entity ``group/name``; the blueprint shows one
-time-series view per group (and a 3-D view for point paths), so a file opens on sensible
-plots. Files are written to a temporary name and renamed when complete.
+Series named ``group/name`` are logged at entity ``/group/name`` on their own timeline
+(``t``, a duration in s, or ``iteration``, a sequence); the case's metadata is a text
+document at ``/case``. A case's file is written in one pass with rerun's chunk API
+(``Chunk.from_record_batch`` + ``LazyChunkStream.write_rrd``: no recording stream, no
+threads), to a temporary name renamed when complete.
+
+The blueprint (which views, their names and timelines) depends only on the task and the
+layout of its series (names, units, timelines, columns), so it is built once per layout
+and saved beside the recordings as ``<task>/blueprint-<layout>.rbl``; open a case with
+``python -m pipeline.record FILE.rrd`` (which passes the matching ``.rbl`` to the viewer)
+or ``rerun FILE.rrd DIR/blueprint-<layout>.rbl``. Blueprint rules: one unit per view (a
+group with series in m and N becomes two views), each view holds series of one timeline,
+the time panel opens on ``t`` when the case has time histories, and views whose data
+lives on another timeline (a solver's ``iteration``) are also drawn as static bar charts
+so they are never empty; the case's metadata is a text view.
 """
 
 from __future__ import annotations
 
+import errno
+import hashlib
 import os
-from collections.abc import Mapping
+import re
+import secrets
+import socket
+import subprocess
+import sys
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import rerun as rr
-import rerun.blueprint as rrb
+import pyarrow as pa
 
 from tasks.result import Series
 
 DEFAULT_ROOT = Path("outputs") / "recordings"
 APP_ID = "mechsweep"
+STALE_TMP_S = 600.0
+"""A temporary file older than this (s), or left by a dead process of this host, is removed."""
+
+_HOST = socket.gethostname().replace("@", "_")
+_TMP_RE = re.compile(r"^\.tmp-(\d+)-[0-9a-f]+@([^@]*)@")
 
 
 def recording_path(task: str, case_id: str, root: str | Path = DEFAULT_ROOT) -> Path:
@@ -26,57 +51,434 @@ def recording_path(task: str, case_id: str, root: str | Path = DEFAULT_ROOT) -> 
     return Path(root) / task / f"{case_id}.rrd"
 
 
-def _index(s: Series) -> rr.TimeColumn:
-    if s.axis == "t":
-        return rr.TimeColumn("t", duration=s.x)
-    return rr.TimeColumn(s.axis, sequence=np.rint(s.x).astype(np.int64))
+def app_id(task: str) -> str:
+    """The rerun application id of a task's recordings (one blueprint per application)."""
+    return f"{APP_ID}_{task}"
 
 
-def _blueprint(series: Mapping[str, Series]) -> rrb.Blueprint:
-    groups: dict[str, None] = {}
-    spatial: list[str] = []
+# --- layout and blueprint ---------------------------------------------------------------
+
+@dataclass(frozen=True)
+class ViewSpec:
+    """One view of a blueprint: its kind, title, timeline and entity paths."""
+
+    kind: str  # "timeseries", "bars" (static copy of a secondary timeline), "3d", "text"
+    name: str
+    timeline: str | None
+    entities: tuple[str, ...]
+    unit: str = ""
+
+
+def _layout_key(series: Mapping[str, Series]) -> tuple:
+    return tuple((n, s.kind, s.unit, s.axis, 1 if s.values.ndim == 1 else s.values.shape[1],
+                  s.labels) for n, s in series.items())
+
+
+def _group(name: str) -> str:
+    return name.split("/", 1)[0]
+
+
+def _leaf(name: str) -> str:
+    return name.rsplit("/", 1)[-1]
+
+
+def _unit_text(unit: str) -> str:
+    return unit if unit else "-"
+
+
+def primary_timeline(series: Mapping[str, Series]) -> str:
+    """The timeline the viewer opens on: ``t`` if any series is a time history."""
+    axes = [s.axis for s in series.values()]
+    return "t" if "t" in axes else axes[0]
+
+
+def _view_keys(series: Mapping[str, Series]) -> dict[tuple[str, str, str], list[str]]:
+    """Scalar series grouped into views: (group, unit, timeline) -> series names."""
+    keys: dict[tuple[str, str, str], list[str]] = {}
+    for name, s in series.items():
+        if s.kind != "points3d":
+            keys.setdefault((_group(name), s.unit, s.axis), []).append(name)
+    return keys
+
+
+def view_specs(series: Mapping[str, Series]) -> list[ViewSpec]:
+    """The views of a case's blueprint, in display order (see the module docstring)."""
+    primary = primary_timeline(series)
+    keys = _view_keys(series)
+    per_group: dict[str, int] = {}
+    for g, _, _ in keys:
+        per_group[g] = per_group.get(g, 0) + 1
+    views: list[ViewSpec] = [ViewSpec("text", "case", None, ("/case",))]
     for name, s in series.items():
         if s.kind == "points3d":
-            spatial.append(name)
+            views.append(ViewSpec("3d", f"{name} [{_unit_text(s.unit)}]", s.axis,
+                                  (f"/{name}", f"/{name}_path"), s.unit))
+    secondary: list[ViewSpec] = []
+    for (g, unit, axis), names in keys.items():
+        title = f"{g} [{_unit_text(unit)}]"
+        if per_group[g] > 1 and any(n != g for n in names):
+            title += ": " + ", ".join(_leaf(n) for n in names)
+        if axis == primary:
+            views.append(ViewSpec("timeseries", title, axis, tuple(f"/{n}" for n in names),
+                                  unit))
+        else:  # a time series view plots only the active timeline: bars work on any
+            secondary.append(ViewSpec("bars", f"{title} vs {axis}", axis,
+                                      tuple(f"/{n}" for n in names), unit))
+    return views + secondary
+
+
+def _legend_names(name: str, s: Series, shared: bool) -> list[str]:
+    """Plotted names with the unit; a labelled series sharing its view is prefixed."""
+    if s.labels:
+        names = [f"{_leaf(name)} {lb}" if shared else lb for lb in s.labels]
+    else:
+        names = [_leaf(name)]
+    return [f"{n} [{s.unit}]" for n in names] if s.unit else names
+
+
+def _bar_entities(name: str, s: Series, shared: bool) -> list[tuple[str, str]]:
+    """(entity, legend name) of the static bar charts drawn for a secondary-timeline series."""
+    names = _legend_names(name, s, shared)
+    if s.values.ndim == 1:
+        return [(f"/bars/{name}", names[0])]
+    return [(f"/bars/{name}/{n.split(' [')[0].replace(' ', '_')}", n) for n in names]
+
+
+_TAB_VIEWS = 9
+
+
+def build_blueprint(series: Mapping[str, Series]):  # -> rrb.Blueprint
+    """The rerun blueprint for one series layout (import of rerun deferred: it is slow).
+
+    Up to 9 views share one grid; more are split into tabs of at most 9, by group.
+    """
+    import rerun.blueprint as rrb
+
+    bars = _bars_of(series)
+    views = []
+    for v in view_specs(series):
+        if v.kind == "text":
+            made = rrb.TextDocumentView(origin="/case", name=v.name)
+        elif v.kind == "3d":
+            made = rrb.Spatial3DView(origin="/", name=v.name, contents=list(v.entities))
+        elif v.kind == "timeseries":
+            made = rrb.TimeSeriesView(origin="/", name=v.name, contents=list(v.entities))
         else:
-            groups.setdefault(name.split("/")[0], None)
-    views: list[rrb.View] = [rrb.Spatial3DView(origin="/", name=n,
-                                               contents=[f"/{n}", f"/{n}_path"])
-                             for n in spatial]
-    for g in groups:
-        views.append(rrb.TimeSeriesView(origin=f"/{g}", name=g, contents=["$origin/**"]))
-    return rrb.Blueprint(rrb.Grid(*views), collapse_panels=True)
+            ents = [e for ent in v.entities for e, _ in bars[ent.lstrip("/")]]
+            made = rrb.BarChartView(origin="/", name=v.name, contents=ents)
+        views.append((v, made))
+    if len(views) <= _TAB_VIEWS:
+        root = rrb.Grid(*(m for _, m in views))
+    else:
+        tabs, cur = [], []
+        for v, m in views:
+            if len(cur) == _TAB_VIEWS:
+                tabs.append(cur)
+                cur = []
+            cur.append((v, m))
+        tabs.append(cur)
+        root = rrb.Tabs(*(rrb.Grid(*(m for _, m in t), name=_tab_name([v for v, _ in t]))
+                          for t in tabs))
+    return rrb.Blueprint(root, rrb.TimePanel(timeline=primary_timeline(series)),
+                         collapse_panels=True)
+
+
+def _tab_name(views: list[ViewSpec]) -> str:
+    groups: list[str] = []
+    for v in views:
+        g = v.name.split(" [")[0] if v.kind != "text" else "case"
+        if g not in groups:
+            groups.append(g)
+    return ", ".join(groups)
+
+
+def _bars_of(series: Mapping[str, Series]) -> dict[str, list[tuple[str, str]]]:
+    primary = primary_timeline(series)
+    keys = _view_keys(series)
+    shared = {n for names in keys.values() if len(names) > 1 for n in names}
+    return {n: _bar_entities(n, s, n in shared) for n, s in series.items()
+            if s.kind == "scalar" and s.axis != primary}
+
+
+@dataclass
+class _Layout:
+    key_hash: str
+    names_chunks: list  # static SeriesLines chunks, reused by every case of the layout
+    bars: dict[str, list[tuple[str, str]]]  # series -> bar-chart entities (secondary axes)
+    blueprint_written: set[Path]
+
+
+_LAYOUTS: dict[tuple[str, tuple], _Layout] = {}
+_BLUEPRINT_VERSION = 1  # bump when build_blueprint changes: a new .rbl name
+_MAX_LAYOUTS = 256
+
+
+def _layout(task: str, series: Mapping[str, Series]) -> _Layout:
+    key = (task, _layout_key(series))
+    lay = _LAYOUTS.get(key)
+    if lay is None:
+        if len(_LAYOUTS) >= _MAX_LAYOUTS:
+            _LAYOUTS.pop(next(iter(_LAYOUTS)))
+        digest = hashlib.blake2b(repr((_BLUEPRINT_VERSION, key)).encode(),
+                                 digest_size=5).hexdigest()
+        bars = _bars_of(series)
+        lay = _Layout(digest, _names_chunks(series), bars, set())
+        _LAYOUTS[key] = lay
+    return lay
+
+
+def blueprint_path(task: str, series: Mapping[str, Series],
+                   root: str | Path = DEFAULT_ROOT) -> Path:
+    """Where the blueprint of this task's series layout is saved."""
+    return Path(root) / task / f"blueprint-{_layout(task, series).key_hash}.rbl"
+
+
+# --- arrow columns ----------------------------------------------------------------------
+
+def _meta(entity: str, archetype: str, component: str, ctype: str) -> dict[bytes, bytes]:
+    return {b"rerun:kind": b"data", b"rerun:entity_path": entity.encode(),
+            b"rerun:archetype": f"rerun.archetypes.{archetype}".encode(),
+            b"rerun:component": f"{archetype}:{component}".encode(),
+            b"rerun:component_type": f"rerun.components.{ctype}".encode()}
+
+
+def _field(entity: str, archetype: str, component: str, ctype: str,
+           typ: pa.DataType) -> pa.Field:
+    return pa.field(f"{entity}:{archetype}:{component}", typ,
+                    metadata=_meta(entity, archetype, component, ctype))
+
+
+_F32x3 = pa.list_(pa.field("item", pa.float32(), nullable=False), 3)
+_POINTS = pa.list_(_F32x3)
+_STRIPS = pa.list_(pa.list_(pa.field("item", _F32x3, nullable=False)))
+
+
+def _scalars(values: np.ndarray) -> pa.Array:
+    n = values.shape[0]
+    k = 1 if values.ndim == 1 else values.shape[1]
+    offsets = pa.array(np.arange(0, n * k + 1, k, dtype=np.int32))
+    return pa.ListArray.from_arrays(offsets, pa.array(values.reshape(-1), pa.float64()))
+
+
+def _positions(values: np.ndarray) -> pa.Array:
+    flat = pa.array(np.ascontiguousarray(values, dtype=np.float32).reshape(-1))
+    pts = pa.FixedSizeListArray.from_arrays(flat, type=_F32x3)
+    offsets = pa.array(np.arange(values.shape[0] + 1, dtype=np.int32))
+    return pa.ListArray.from_arrays(offsets, pts, type=_POINTS)
+
+
+def _strings(items: Sequence[str]) -> pa.Array:
+    return pa.array([list(items)], pa.list_(pa.string()))
+
+
+def _index(axis: str, x: np.ndarray) -> tuple[pa.Field, pa.Array]:
+    meta = {b"rerun:kind": b"index", b"rerun:index_name": axis.encode()}
+    if axis == "t":
+        ns = np.rint(x * 1e9).astype(np.int64)
+        return pa.field(axis, pa.duration("ns"), metadata=meta), pa.array(ns, pa.duration("ns"))
+    return (pa.field(axis, pa.int64(), metadata=meta),
+            pa.array(np.rint(x).astype(np.int64), pa.int64()))
+
+
+def _static_chunks(fields: list[pa.Field], arrays: list[pa.Array]) -> list:
+    from rerun.chunk import Chunk
+
+    if not fields:
+        return []
+    return Chunk.from_record_batch(pa.RecordBatch.from_arrays(arrays, schema=pa.schema(fields)),
+                                   index=None)
+
+
+def _names_chunks(series: Mapping[str, Series]) -> list:
+    shared = {n for names in _view_keys(series).values() if len(names) > 1 for n in names}
+    fields, arrays = [], []
+    for name, s in series.items():
+        if s.kind != "scalar":
+            continue
+        names = _legend_names(name, s, name in shared)
+        ent = f"/{name}"
+        fields.append(_field(ent, "SeriesLines", "names", "Name", pa.list_(pa.string())))
+        arrays.append(_strings(names))
+    return _static_chunks(fields, arrays)
+
+
+def _case_chunks(series: Mapping[str, Series], lay: _Layout,
+                 text: str | None) -> list:
+    """Per-case chunks: one temporal chunk set per shared timeline column, one static set."""
+    from rerun.chunk import Chunk
+
+    groups: list[tuple[str, np.ndarray, list[tuple[str, Series]]]] = []
+    for name, s in series.items():
+        for axis, x, members in groups:
+            if axis == s.axis and x.shape == s.x.shape and np.array_equal(x, s.x):
+                members.append((name, s))
+                break
+        else:
+            groups.append((s.axis, s.x, [(name, s)]))
+    chunks: list = []
+    for axis, x, members in groups:
+        f_idx, a_idx = _index(axis, x)
+        fields, arrays = [f_idx], [a_idx]
+        for name, s in members:
+            ent = f"/{name}"
+            if s.kind == "points3d":
+                fields.append(_field(ent, "Points3D", "positions", "Position3D", _POINTS))
+                arrays.append(_positions(s.values))
+            else:
+                fields.append(_field(ent, "Scalars", "scalars", "Scalar",
+                                     pa.list_(pa.float64())))
+                arrays.append(_scalars(s.values))
+        batch = pa.RecordBatch.from_arrays(arrays, schema=pa.schema(fields))
+        chunks += Chunk.from_record_batch(batch, index=axis)
+    fields, arrays = [], []
+    if text is not None:
+        fields.append(_field("/case", "TextDocument", "text", "Text", pa.list_(pa.string())))
+        arrays.append(_strings([text]))
+    for name, s in series.items():
+        if s.kind == "points3d":
+            pts = _positions(s.values).values  # (n,) fixed-size lists
+            strip = pa.ListArray.from_arrays(pa.array([0, len(pts)], pa.int32()), pts,
+                                             type=_STRIPS.value_type)
+            fields.append(_field(f"/{name}_path", "LineStrips3D", "strips", "LineStrip3D",
+                                 _STRIPS))
+            arrays.append(pa.ListArray.from_arrays(pa.array([0, 1], pa.int32()), strip,
+                                                   type=_STRIPS))
+        ents = lay.bars.get(name, ())
+        for k, (ent, _) in enumerate(ents):
+            v = s.values if s.values.ndim == 1 else s.values[:, k]
+            for comp, arr in _bar_arrays(v, s.x, k, len(ents)):
+                ctype = {"widths": "Length", "color": "Color"}.get(comp, "TensorData")
+                fields.append(_field(ent, "BarChart", comp, ctype, arr.type))
+                arrays.append(arr)
+    return chunks + _static_chunks(fields, arrays) + lay.names_chunks
+
+
+_PALETTE = [0x1F77B4FF, 0xFF7F0EFF, 0x2CA02CFF, 0xD62728FF, 0x9467BDFF, 0x8C564BFF,
+            0xE377C2FF, 0x7F7F7FFF, 0xBCBD22FF, 0x17BECFFF]  # tab10, RGBA
+
+
+def _bar_arrays(values: np.ndarray, x: np.ndarray, k: int, n: int
+                ) -> list[tuple[str, pa.Array]]:
+    """Bar-chart components of column k of n: bars side by side, each 0.8/n of a step wide."""
+    import rerun as rr
+
+    step = float(np.min(np.diff(x))) if len(x) > 1 and np.all(np.diff(x) > 0) else 1.0
+    w = 0.8 * step / n
+    xk = np.asarray(x, dtype=float) + (k - (n - 1) / 2) * w
+    bar = rr.BarChart(np.asarray(values, dtype=np.float64), abscissa=xk,
+                      widths=np.full(len(x), w, dtype=np.float32),
+                      color=_PALETTE[k % len(_PALETTE)])
+    out = []
+    for b in bar.as_component_batches():
+        arr = b.as_arrow_array()
+        row = pa.ListArray.from_arrays(pa.array([0, len(arr)], pa.int32()), arr)
+        out.append((b.component_descriptor().component.split(":")[-1], row))
+    return out
+
+
+# --- files ------------------------------------------------------------------------------
+
+def _tmp_name(final: Path) -> Path:
+    return final.with_name(f".tmp-{os.getpid()}-{secrets.token_hex(4)}@{_HOST}@{final.name}")
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    except OSError as exc:
+        return exc.errno != errno.ESRCH
+    return True
+
+
+def clean_stale_tmp(folder: Path, max_age_s: float = STALE_TMP_S) -> list[Path]:
+    """Remove ``.tmp-*`` files in ``folder`` left by dead writers of this host or older
+    than ``max_age_s`` (s); returns the removed paths."""
+    removed = []
+    now = time.time()
+    try:
+        entries = list(os.scandir(folder))
+    except FileNotFoundError:
+        return removed
+    for e in entries:
+        if not e.name.startswith(".tmp-"):
+            continue
+        m = _TMP_RE.match(e.name)
+        dead = m is not None and m.group(2) == _HOST and not _pid_alive(int(m.group(1)))
+        try:
+            old = now - e.stat().st_mtime > max_age_s
+            if dead or old:
+                os.unlink(e.path)
+                removed.append(Path(e.path))
+        except FileNotFoundError:
+            pass
+    return removed
+
+
+_CLEANED: set[Path] = set()
+
+
+def _prepare_folder(folder: Path) -> None:
+    if folder in _CLEANED:
+        return
+    folder.mkdir(parents=True, exist_ok=True)
+    clean_stale_tmp(folder)
+    if len(_CLEANED) > 1024:
+        _CLEANED.clear()
+    _CLEANED.add(folder)
+
+
+def _atomic_write(path: Path, write) -> None:
+    """Call ``write(tmp)`` then rename tmp to ``path``; the temporary never survives a failure."""
+    tmp = _tmp_name(path)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+def _ensure_blueprint(task: str, series: Mapping[str, Series], lay: _Layout,
+                      folder: Path) -> Path:
+    path = folder / f"blueprint-{lay.key_hash}.rbl"
+    if folder not in lay.blueprint_written:
+        if not path.exists():
+            bp = build_blueprint(series)
+            _atomic_write(path, lambda tmp: bp.save(app_id(task), tmp))
+        lay.blueprint_written.add(folder)
+    return path
 
 
 def write_recording(task: str, case_id: str, series: Mapping[str, Series],
                     properties: Mapping[str, str] | None = None,
-                    root: str | Path = DEFAULT_ROOT) -> Path | None:
-    """Write a case's series to ``<root>/<task>/<case_id>.rrd``; None if no series."""
+                    root: str | Path = DEFAULT_ROOT, *, blueprint: bool = True) -> Path | None:
+    """Write a case's series to ``<root>/<task>/<case_id>.rrd``; None if no series.
+
+    ``properties`` (task, label, status, ...) become the text shown in the ``case`` view.
+    With ``blueprint`` (default) the layout's ``blueprint-<layout>.rbl`` is saved beside it
+    once. Stale temporary files of dead writers in the folder are removed on the first
+    write of this process into it.
+    """
     if not series:
         return None
+    from rerun.chunk import LazyChunkStream
+
     path = recording_path(task, case_id, root)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".tmp-{os.getpid()}-{path.name}")
-    rec = rr.RecordingStream(APP_ID, recording_id=case_id, send_properties=False)
-    rec.save(tmp, default_blueprint=_blueprint(series))
-    if properties:
-        rec.log("case", rr.TextDocument("\n".join(f"{k}: {v}" for k, v in properties.items())),
-                static=True)
-    for name, s in series.items():
-        idx = [_index(s)]
-        if s.kind == "points3d":
-            rec.send_columns(name, indexes=idx, columns=rr.Points3D.columns(positions=s.values))
-            rec.log(f"{name}_path", rr.LineStrips3D([s.values]), static=True)
-        else:
-            rec.send_columns(name, indexes=idx, columns=rr.Scalars.columns(scalars=s.values))
-            names = list(s.labels) if s.labels else [name.split("/")[-1]]
-            if s.unit:
-                names = [f"{n} [{s.unit}]" for n in names]
-            rec.log(name, rr.SeriesLines(names=names), static=True)
-    rec.flush()
-    rec.disconnect()
-    del rec
-    os.replace(tmp, path)
+    folder = path.parent
+    _prepare_folder(folder)
+    lay = _layout(task, series)
+    lines = [f"{k}: {v}" for k, v in (properties or {}).items()]
+    lines.append(f"case_id: {case_id}")
+    if blueprint:
+        bp = _ensure_blueprint(task, series, lay, folder)
+        lines.append(f"blueprint: {bp.name}")
+    chunks = _case_chunks(series, lay, "\n".join(lines))
+    _atomic_write(path, lambda tmp: LazyChunkStream.from_iter(chunks).write_rrd(
+        tmp, application_id=app_id(task), recording_id=case_id))
     return path
 
 
@@ -85,19 +487,23 @@ def read_recording(path: str | Path) -> dict[str, dict[str, np.ndarray]]:
 
     Scalar series come back as (n,) or (n, k) float arrays, point series as (n, 3);
     duration timelines in seconds. Scalar series also carry ``"names"``: their plotted
-    names with the unit, e.g. ``["Q_st [m^3/s]", "Q_vlp [m^3/s]"]``.
+    names with the unit, e.g. ``["Q_st [m^3/s]", "Q_vlp [m^3/s]"]``. The case's text is
+    under ``"case"`` as ``{"text": np.array([text])}``.
     """
     import rerun.chunk as rch
 
     out: dict[str, dict[str, list]] = {}
     names: dict[str, list[str]] = {}
-    for chunk in rch.RrdReader(str(path)).store().stream():
+    texts: dict[str, str] = {}
+    for chunk in rch.RrdReader(str(path)).stream():
         batch = chunk.to_record_batch().to_pydict()
         ent = chunk.entity_path.lstrip("/")
         if chunk.is_static:
             for k, v in batch.items():
                 if k.endswith(":names") and v:
-                    names[ent] = list(v[0])
+                    names[ent] = list(v[-1])
+                elif k.endswith("TextDocument:text") and v:
+                    texts[ent] = v[-1][0] if isinstance(v[-1], list) else v[-1]
             continue
         data_cols = [k for k in batch if k.endswith(":scalars") or k.endswith(":positions")]
         if not data_cols:
@@ -123,4 +529,38 @@ def read_recording(path: str | Path) -> dict[str, dict[str, np.ndarray]]:
             result[ent][k] = arr
         if ent in names:
             result[ent]["names"] = np.asarray(names[ent])
+    for ent, text in texts.items():
+        result.setdefault(ent, {})["text"] = np.asarray([text])
     return result
+
+
+def recording_blueprint(path: str | Path) -> Path | None:
+    """The ``.rbl`` blueprint named in a recording's case text, if it exists beside it."""
+    text = read_recording(path).get("case", {}).get("text")
+    if text is None:
+        return None
+    m = re.search(r"^blueprint: (\S+)$", str(text[0]), flags=re.M)
+    bp = Path(path).parent / m.group(1) if m else None
+    return bp if bp is not None and bp.exists() else None
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m pipeline.record FILE.rrd [...] [rerun options]``: open recordings in the
+    rerun viewer with their blueprints."""
+    args = list(sys.argv[1:] if argv is None else argv)
+    if not args or args[0] in ("-h", "--help"):
+        print(main.__doc__)
+        return 0
+    extra = []
+    for a in args:
+        if a.endswith(".rrd") and Path(a).exists():
+            bp = recording_blueprint(a)
+            if bp is not None and str(bp) not in extra:
+                extra.append(str(bp))
+    exe = Path(sys.executable).with_name("rerun")
+    cmd = [str(exe) if exe.exists() else "rerun", *args, *extra]
+    return subprocess.call(cmd)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
