@@ -169,27 +169,27 @@ def build_blueprint(series: Mapping[str, Series]):  # -> rrb.Blueprint
         views.append((v, made))
     if len(views) <= _TAB_VIEWS:
         root = rrb.Grid(*(m for _, m in views))
-    else:
-        tabs, cur = [], []
+    else:  # whole groups per tab, at most 9 views per tab unless one group has more
+        blocks: dict[str, list] = {}
         for v, m in views:
-            if len(cur) == _TAB_VIEWS:
-                tabs.append(cur)
-                cur = []
-            cur.append((v, m))
-        tabs.append(cur)
+            blocks.setdefault(_view_group(v), []).append((v, m))
+        tabs: list[list] = [[]]
+        for block in blocks.values():
+            if tabs[-1] and len(tabs[-1]) + len(block) > _TAB_VIEWS:
+                tabs.append([])
+            tabs[-1].extend(block)
         root = rrb.Tabs(*(rrb.Grid(*(m for _, m in t), name=_tab_name([v for v, _ in t]))
                           for t in tabs))
     return rrb.Blueprint(root, rrb.TimePanel(timeline=primary_timeline(series)),
                          collapse_panels=True)
 
 
+def _view_group(v: ViewSpec) -> str:
+    return "case" if v.kind == "text" else _group(v.entities[0].lstrip("/"))
+
+
 def _tab_name(views: list[ViewSpec]) -> str:
-    groups: list[str] = []
-    for v in views:
-        g = v.name.split(" [")[0] if v.kind != "text" else "case"
-        if g not in groups:
-            groups.append(g)
-    return ", ".join(groups)
+    return ", ".join(dict.fromkeys(_view_group(v) for v in views))
 
 
 def _bars_of(series: Mapping[str, Series]) -> dict[str, list[tuple[str, str]]]:

@@ -1,0 +1,204 @@
+"""Recordings: series round trip, readable blueprints (one unit and one timeline per view,
+case text), one blueprint per layout, no temporary file survives."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from rerun.chunk import LazyChunkStream, RrdReader
+
+from pipeline import record
+from tasks.result import Series
+
+PROPS = {"task": "demo", "label": "x=1", "status": "ok", "message": "converged"}
+
+
+def _series() -> dict[str, Series]:
+    t = np.linspace(0.0, 0.5, 41)
+    it = np.arange(7.0)
+    return {
+        "wheel/load": Series(t, np.c_[np.sin(t), np.cos(t)], "N", labels=("L", "R")),
+        "wheel/side_force": Series(t, 3.0 * t, "N"),
+        "wheel/displacement": Series(t, 1e-3 * t**2, "m"),
+        "chassis/heave": Series(t, -t, "m"),
+        "trajectory/path": Series(t, np.c_[t, 2 * t, t**2], "m", kind="points3d"),
+        "solver/residual": Series(it, 10.0 ** -it, "1", axis="iteration"),
+        "solver/x": Series(it, np.c_[it, it**2], "m", axis="iteration", labels=("a", "b")),
+    }
+
+
+def _blueprint(rbl: Path) -> tuple[list[dict], str]:
+    """(views as {class, name, contents}, time panel timeline) read from a saved .rbl."""
+    reader = RrdReader(rbl)
+    (store,) = reader.blueprints()
+    views: dict[str, dict] = {}
+    timeline = ""
+    for ch in reader.stream(store=store):
+        d = ch.to_record_batch().to_pydict()
+        path = ch.entity_path
+        if path.startswith("/view/") and path.endswith("/ViewContents"):
+            views.setdefault(path.split("/")[2], {})["contents"] = d["ViewContents:query"][-1]
+        elif path.startswith("/view/"):
+            v = views.setdefault(path.split("/")[2], {})
+            v["class"] = d["ViewBlueprint:class_identifier"][-1]
+            v["name"] = d["ViewBlueprint:display_name"][-1]
+        elif path == "/time_panel" and d.get("TimePanelBlueprint:timeline"):
+            timeline = d["TimePanelBlueprint:timeline"][-1]
+            timeline = timeline[0] if isinstance(timeline, list) else timeline
+    for v in views.values():  # components may come as one-element lists
+        for k in ("class", "name"):
+            if isinstance(v[k], list):
+                v[k] = v[k][0]
+    return list(views.values()), timeline
+
+
+def test_roundtrip_of_every_series_kind(tmp_path):
+    series = _series()
+    path = record.write_recording("demo", "c1", series, PROPS, root=tmp_path)
+    assert path == record.recording_path("demo", "c1", tmp_path) and path.exists()
+    rec = record.read_recording(path)
+    for name, s in series.items():
+        got = rec[name]
+        rtol = 1e-6 if s.kind == "points3d" else 0.0  # positions are float32 in rerun
+        np.testing.assert_allclose(got["values"], s.values, rtol=rtol, atol=0.0)
+        np.testing.assert_allclose(got[s.axis], s.x, atol=1e-9)  # durations in whole ns
+    assert list(rec["wheel/load"]["names"]) == ["load L [N]", "load R [N]"]
+    assert list(rec["chassis/heave"]["names"]) == ["heave [m]"]
+
+
+def test_case_metadata_is_a_text_document(tmp_path):
+    path = record.write_recording("demo", "c1", _series(), PROPS, root=tmp_path)
+    text = str(record.read_recording(path)["case"]["text"][0])
+    for k, v in PROPS.items():
+        assert f"{k}: {v}" in text
+    assert "case_id: c1" in text
+    bp = record.recording_blueprint(path)
+    assert bp is not None and bp.parent == path.parent and f"blueprint: {bp.name}" in text
+    views, _ = _blueprint(bp)
+    assert any(v["class"] == "TextDocument" and v["contents"] == ["$origin/**"]
+               for v in views)
+
+
+def test_blueprint_one_unit_and_one_timeline_per_view(tmp_path):
+    series = _series()
+    path = record.write_recording("demo", "c1", series, PROPS, root=tmp_path)
+    views, timeline = _blueprint(record.recording_blueprint(path))
+    assert timeline == "t"  # the case has time histories: the viewer opens on t
+    by_entity = {f"/{n}": s for n, s in series.items()}
+    plots = [v for v in views if v["class"] == "TimeSeries"]
+    # the wheel group holds N and m series: two views, each of one unit, named with it
+    wheel = sorted((v for v in plots if "/wheel/" in v["contents"][0]),
+                   key=lambda v: len(v["contents"]))
+    assert [set(v["contents"]) for v in wheel] == [{"/wheel/displacement"},
+                                                  {"/wheel/load", "/wheel/side_force"}]
+    assert wheel[0]["name"].startswith("wheel [m]") and wheel[1]["name"].startswith("wheel [N]")
+    for v in plots:
+        units = {by_entity[e].unit for e in v["contents"]}
+        axes = {by_entity[e].axis for e in v["contents"]}
+        assert len(units) == 1 and f"[{units.pop()}]" in v["name"]
+        assert axes == {"t"}  # a time series view only shows the active timeline
+    # iteration-timeline data are static bar charts, so the views are never empty
+    bars = [v for v in views if v["class"] == "BarChart"]
+    assert sorted(e for v in bars for e in v["contents"]) == [
+        "/bars/solver/residual", "/bars/solver/x/a", "/bars/solver/x/b"]
+    assert all("vs iteration" in v["name"] for v in bars)
+    rec = RrdReader(path)
+    static = {ch.entity_path for ch in rec.stream() if ch.is_static}
+    assert {"/bars/solver/residual", "/bars/solver/x/a", "/case"} <= static
+    (space,) = [v for v in views if v["class"] == "3D"]
+    assert set(space["contents"]) == {"/trajectory/path", "/trajectory/path_path"}
+
+
+def test_iteration_only_case_opens_on_iteration(tmp_path):
+    it = np.arange(5.0)
+    series = {"pressure/p": Series(it, it, "Pa", axis="iteration"),
+              "flow": Series(it, np.c_[it, it], "m^3/s", axis="iteration", labels=("a", "b"))}
+    path = record.write_recording("demo", "c2", series, PROPS, root=tmp_path)
+    views, timeline = _blueprint(record.recording_blueprint(path))
+    assert timeline == "iteration"
+    assert sorted(v["name"] for v in views if v["class"] == "TimeSeries") == [
+        "flow [m^3/s]", "pressure [Pa]"]
+    assert not [v for v in views if v["class"] == "BarChart"]
+
+
+def test_many_views_go_to_tabs_by_group(tmp_path):
+    t = np.linspace(0.0, 1.0, 5)
+    series = {f"g{i}/{u}": Series(t, t, u) for i in range(4) for u in ("m", "N", "rad")}
+    path = record.write_recording("demo", "c3", series, PROPS, root=tmp_path)
+    views, _ = _blueprint(record.recording_blueprint(path))
+    assert len([v for v in views if v["class"] == "TimeSeries"]) == 12
+    reader = RrdReader(record.recording_blueprint(path))
+    names = [ch.to_record_batch().to_pydict()["ContainerBlueprint:display_name"][-1]
+             for ch in reader.stream(store=reader.blueprints()[0])
+             if "ContainerBlueprint:display_name" in ch.to_record_batch().schema.names]
+    flat = sorted(n[0] if isinstance(n, list) else n for n in names)
+    assert flat == ["case, g0, g1", "g2, g3"]  # 7 and 6 views: no group cut in two
+
+
+def test_blueprint_built_once_per_layout(tmp_path, monkeypatch):
+    calls = []
+    real = record.build_blueprint
+    monkeypatch.setattr(record, "build_blueprint", lambda s: calls.append(1) or real(s))
+    monkeypatch.setattr(record, "_LAYOUTS", {})
+    series = _series()
+    for i in range(4):
+        record.write_recording("demo", f"c{i}", series, PROPS, root=tmp_path)
+    other = {"only/one": Series(np.arange(3.0), np.ones(3), "s")}
+    record.write_recording("demo", "d0", other, PROPS, root=tmp_path)
+    record.write_recording("demo", "d1", other, PROPS, root=tmp_path)
+    assert len(calls) == 2
+    assert len(list((tmp_path / "demo").glob("blueprint-*.rbl"))) == 2
+    # a second process (empty cache) reuses the saved .rbl instead of rebuilding it
+    monkeypatch.setattr(record, "_LAYOUTS", {})
+    record.write_recording("demo", "c9", series, PROPS, root=tmp_path)
+    assert len(calls) == 2
+
+
+def _dead_pid() -> int:
+    p = subprocess.Popen([sys.executable, "-c", "pass"])
+    p.wait()
+    return p.pid
+
+
+def test_stale_temp_files_are_cleaned_on_next_write(tmp_path, monkeypatch):
+    monkeypatch.setattr(record, "_CLEANED", set())
+    folder = tmp_path / "demo"
+    folder.mkdir()
+    host = record._HOST
+    dead = folder / f".tmp-{_dead_pid()}-0a1b2c3d@{host}@x.rrd"
+    old = folder / f".tmp-{os.getpid()}-0a1b2c3e@{host}@y.rrd"  # live pid but too old
+    legacy = folder / ".tmp-12345-z.rrd"  # the former name scheme, old
+    fresh = folder / f".tmp-{os.getpid()}-0a1b2c3f@{host}@z.rrd"  # being written now
+    other_host = folder / f".tmp-{_dead_pid()}-0a1b2c40@not-{host}@w.rrd"
+    for p in (dead, old, legacy, fresh, other_host):
+        p.write_bytes(b"partial")
+    past = time.time() - 2 * record.STALE_TMP_S
+    os.utime(old, (past, past))
+    os.utime(legacy, (past, past))
+    record.write_recording("demo", "c1", _series(), PROPS, root=tmp_path)
+    left = {p.name for p in folder.iterdir() if p.name.startswith(".tmp-")}
+    assert left == {fresh.name, other_host.name}  # another host's pid cannot be checked
+
+
+def test_failed_write_leaves_no_temp_file(tmp_path, monkeypatch):
+    def broken(self, path, **kw):
+        Path(path).write_bytes(b"half a file")
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(LazyChunkStream, "write_rrd", broken)
+    with pytest.raises(OSError, match="No space left"):
+        record.write_recording("demo", "c1", _series(), PROPS, root=tmp_path)
+    names = [p.name for p in (tmp_path / "demo").iterdir()]
+    assert not [n for n in names if n.startswith(".tmp-")]
+    assert "c1.rrd" not in names
+
+
+def test_no_series_writes_nothing(tmp_path):
+    assert record.write_recording("demo", "c1", {}, PROPS, root=tmp_path) is None
+    assert not (tmp_path / "demo").exists()
