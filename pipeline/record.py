@@ -97,7 +97,9 @@ def _view_keys(series: Mapping[str, Series]) -> dict[tuple[str, str, str], list[
     keys: dict[tuple[str, str, str], list[str]] = {}
     for name, s in series.items():
         if s.kind != "points3d":
-            keys.setdefault((_group(name), s.unit, s.axis), []).append(name)
+            # dimensionless series (unit "1") are of different kinds: one view each
+            g = name if s.unit == "1" else _group(name)
+            keys.setdefault((g, s.unit, s.axis), []).append(name)
     return keys
 
 
@@ -105,9 +107,6 @@ def view_specs(series: Mapping[str, Series]) -> list[ViewSpec]:
     """The views of a case's blueprint, in display order (see the module docstring)."""
     primary = primary_timeline(series)
     keys = _view_keys(series)
-    per_group: dict[str, int] = {}
-    for g, _, _ in keys:
-        per_group[g] = per_group.get(g, 0) + 1
     views: list[ViewSpec] = [ViewSpec("text", "case", None, ("/case",))]
     for name, s in series.items():
         if s.kind == "points3d":
@@ -115,9 +114,10 @@ def view_specs(series: Mapping[str, Series]) -> list[ViewSpec]:
                                   (f"/{name}", f"/{name}_path"), s.unit))
     secondary: list[ViewSpec] = []
     for (g, unit, axis), names in keys.items():
-        title = f"{g} [{_unit_text(unit)}]"
-        if per_group[g] > 1 and any(n != g for n in names):
-            title += ": " + ", ".join(_leaf(n) for n in names)
+        if names == [g]:  # a series of its own view (dimensionless, or ungrouped)
+            title = f"{g} [{_unit_text(unit)}]"
+        else:
+            title = f"{g} [{_unit_text(unit)}]: {', '.join(_leaf(n) for n in names)}"
         if axis == primary:
             views.append(ViewSpec("timeseries", title, axis, tuple(f"/{n}" for n in names),
                                   unit))
@@ -141,7 +141,9 @@ def _bar_entities(name: str, s: Series, shared: bool) -> list[tuple[str, str]]:
     names = _legend_names(name, s, shared)
     if s.values.ndim == 1:
         return [(f"/bars/{name}", names[0])]
-    return [(f"/bars/{name}/{n.split(' [')[0].replace(' ', '_')}", n) for n in names]
+    labels = s.labels or tuple(f"c{i}" for i in range(s.values.shape[1]))
+    return [(f"/bars/{name}/{re.sub(r'[^A-Za-z0-9_.-]', '_', lb)}", n)
+            for lb, n in zip(labels, names, strict=True)]
 
 
 _TAB_VIEWS = 9
@@ -154,7 +156,12 @@ def build_blueprint(series: Mapping[str, Series]):  # -> rrb.Blueprint
     """
     import rerun.blueprint as rrb
 
+    import rerun as rr
+
     bars = _bars_of(series)
+    # the whole history, not a window around the time cursor
+    whole = rrb.TimeAxis(view_range=rr.TimeRange(start=rrb.TimeRangeBoundary.infinite(),
+                                                 end=rrb.TimeRangeBoundary.infinite()))
     views = []
     for v in view_specs(series):
         if v.kind == "text":
@@ -162,7 +169,8 @@ def build_blueprint(series: Mapping[str, Series]):  # -> rrb.Blueprint
         elif v.kind == "3d":
             made = rrb.Spatial3DView(origin="/", name=v.name, contents=list(v.entities))
         elif v.kind == "timeseries":
-            made = rrb.TimeSeriesView(origin="/", name=v.name, contents=list(v.entities))
+            made = rrb.TimeSeriesView(origin="/", name=v.name, contents=list(v.entities),
+                                      axis_x=whole)
         else:
             ents = [e for ent in v.entities for e, _ in bars[ent.lstrip("/")]]
             made = rrb.BarChartView(origin="/", name=v.name, contents=ents)
@@ -180,8 +188,9 @@ def build_blueprint(series: Mapping[str, Series]):  # -> rrb.Blueprint
             tabs[-1].extend(block)
         root = rrb.Tabs(*(rrb.Grid(*(m for _, m in t), name=_tab_name([v for v, _ in t]))
                           for t in tabs))
-    return rrb.Blueprint(root, rrb.TimePanel(timeline=primary_timeline(series)),
-                         collapse_panels=True)
+    panel = rrb.TimePanel(timeline=primary_timeline(series), state="collapsed",
+                          play_state="paused")
+    return rrb.Blueprint(root, panel, collapse_panels=True)
 
 
 def _view_group(v: ViewSpec) -> str:
@@ -209,7 +218,7 @@ class _Layout:
 
 
 _LAYOUTS: dict[tuple[str, tuple], _Layout] = {}
-_BLUEPRINT_VERSION = 1  # bump when build_blueprint changes: a new .rbl name
+_BLUEPRINT_VERSION = 2  # bump when build_blueprint changes: a new .rbl name
 _MAX_LAYOUTS = 256
 
 

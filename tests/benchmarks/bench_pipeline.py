@@ -3,7 +3,10 @@
 Prints `name: value` lines, all measured in this process:
 (a) pipeline overhead per case on a 1000-case sweep of the cheapest case (scipy root on the
     simplified hydraulic system), recording on and off, as a ratio to the bare task calls;
-(b) parallel efficiency of 2 loky workers vs 1 on 200 heavier cases (small pseudo-time step).
+    the cost of recordings alone (on minus off, per case; target <= 2 ms) and on / off;
+(b) memory of a process writing recordings: RSS after 200 and after 2,000 recordings of
+    12-series cases (flat means no leak), and the .tmp-* files left behind (must be 0);
+(c) parallel efficiency of 2 loky workers vs 1 on 200 heavier cases (small pseudo-time step).
 """
 
 from __future__ import annotations
@@ -15,9 +18,13 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
+import numpy as np  # noqa: E402
+
+from pipeline import record  # noqa: E402
 from pipeline.execute import ExecOptions, execute  # noqa: E402
 from pipeline.sweep import Study, expand  # noqa: E402
 from tasks import registry  # noqa: E402
+from tasks.result import Series  # noqa: E402
 
 
 def _opts(root: Path, **kw) -> ExecOptions:
@@ -33,19 +40,54 @@ def bare(cases) -> float:
     return time.perf_counter() - t0
 
 
+def rss_mb() -> float:
+    """Resident set size of this process, MB (Linux /proc)."""
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1]) / 1024.0
+    return float("nan")
+
+
+def recording_memory(root: Path, n: int = 2000) -> tuple[float, float, int]:
+    """RSS (MB) after 200 and after n recordings of a 12-series case, and .tmp files left."""
+    t = np.linspace(0.0, 1.0, 400)
+    series = {f"g{i % 4}/s{i}": Series(t, np.c_[np.sin(i * t), np.cos(i * t)],
+                                       ("m", "N", "rad")[i % 3], labels=("a", "b"))
+              for i in range(12)}
+    props = {"task": "bench", "label": "", "status": "ok", "message": ""}
+    after_200 = 0.0
+    for k in range(n):
+        record.write_recording("bench", f"case{k:05d}", series, props, root=root)
+        if k == 199:
+            after_200 = rss_mb()
+    return after_200, rss_mb(), len(list(root.rglob(".tmp-*")))
+
+
 def main() -> None:
     cheap = expand(Study("bench", "hydraulic_relief", params={"solver": "newton_hybr"},
                          grid={"Q_u": {"start": -0.002, "stop": 0.005, "num": 1000}}))
     t_bare = bare(cheap)
     print(f"cheap_case_bare_ms: {1e3 * t_bare / len(cheap):.3f}")
+    wall = {}
     with tempfile.TemporaryDirectory() as d:
         for rec in (False, True):
             root = Path(d) / f"rec{int(rec)}"
             s = execute(cheap, _opts(root, backend="sequential", record=rec))
+            wall[rec] = s.wall_time_s
             per = (s.wall_time_s - t_bare) / len(cheap)
             print(f"overhead_per_case_ms_record_{'on' if rec else 'off'}: {1e3 * per:.3f}")
             print(f"pipeline_vs_bare_ratio_record_{'on' if rec else 'off'}: "
                   f"{s.wall_time_s / t_bare:.2f}")
+        left = len(list((Path(d) / "rec1").rglob(".tmp-*")))
+    print(f"recording_overhead_ms_per_case: {1e3 * (wall[True] - wall[False]) / len(cheap):.3f}")
+    print(f"pipeline_record_on_vs_off_ratio: {wall[True] / wall[False]:.2f}")
+    print(f"recording_tmp_files_left: {left}")
+    with tempfile.TemporaryDirectory() as d:
+        m200, m2000, left = recording_memory(Path(d))
+    print(f"recording_writer_rss_mb_after_200: {m200:.1f}")
+    print(f"recording_writer_rss_mb_after_2000: {m2000:.1f}")
+    print(f"recording_writer_rss_2000_vs_200_ratio: {m2000 / m200:.3f}")
+    print(f"recording_memory_tmp_files_left: {left}")
     heavy = expand(Study("bench", "hydraulic_relief",
                          params={"solver": "pseudo_dynamic", "dt": 1.0e-4},
                          grid={"Q_u": {"start": -0.002, "stop": 0.005, "num": 200}}))

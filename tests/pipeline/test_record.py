@@ -29,6 +29,7 @@ def _series() -> dict[str, Series]:
         "chassis/heave": Series(t, -t, "m"),
         "trajectory/path": Series(t, np.c_[t, 2 * t, t**2], "m", kind="points3d"),
         "solver/residual": Series(it, 10.0 ** -it, "1", axis="iteration"),
+        "solver/mu": Series(it, 1.0 / (it + 1.0), "1", axis="iteration"),
         "solver/x": Series(it, np.c_[it, it**2], "m", axis="iteration", labels=("a", "b")),
     }
 
@@ -105,8 +106,9 @@ def test_blueprint_one_unit_and_one_timeline_per_view(tmp_path):
         assert axes == {"t"}  # a time series view only shows the active timeline
     # iteration-timeline data are static bar charts, so the views are never empty
     bars = [v for v in views if v["class"] == "BarChart"]
-    assert sorted(e for v in bars for e in v["contents"]) == [
-        "/bars/solver/residual", "/bars/solver/x/a", "/bars/solver/x/b"]
+    assert sorted(sorted(v["contents"]) for v in bars) == [
+        ["/bars/solver/mu"], ["/bars/solver/residual"],  # dimensionless: one view each
+        ["/bars/solver/x/a", "/bars/solver/x/b"]]
     assert all("vs iteration" in v["name"] for v in bars)
     rec = RrdReader(path)
     static = {ch.entity_path for ch in rec.stream() if ch.is_static}
@@ -123,7 +125,7 @@ def test_iteration_only_case_opens_on_iteration(tmp_path):
     views, timeline = _blueprint(record.recording_blueprint(path))
     assert timeline == "iteration"
     assert sorted(v["name"] for v in views if v["class"] == "TimeSeries") == [
-        "flow [m^3/s]", "pressure [Pa]"]
+        "flow [m^3/s]", "pressure [Pa]: p"]
     assert not [v for v in views if v["class"] == "BarChart"]
 
 
