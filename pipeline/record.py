@@ -154,9 +154,8 @@ def build_blueprint(series: Mapping[str, Series]):  # -> rrb.Blueprint
 
     Up to 9 views share one grid; more are split into tabs of at most 9, by group.
     """
-    import rerun.blueprint as rrb
-
     import rerun as rr
+    import rerun.blueprint as rrb
 
     bars = _bars_of(series)
     # the whole history, not a window around the time cursor
@@ -427,17 +426,20 @@ def clean_stale_tmp(folder: Path, max_age_s: float = STALE_TMP_S) -> list[Path]:
     return removed
 
 
-_CLEANED: set[Path] = set()
+_CLEANED: dict[Path, float] = {}
+_RECLEAN_S = 60.0  # a long-lived writer re-checks a folder at most this often (s)
 
 
 def _prepare_folder(folder: Path) -> None:
-    if folder in _CLEANED:
+    now = time.monotonic()
+    last = _CLEANED.get(folder)
+    if last is not None and now - last < _RECLEAN_S:
         return
     folder.mkdir(parents=True, exist_ok=True)
     clean_stale_tmp(folder)
     if len(_CLEANED) > 1024:
         _CLEANED.clear()
-    _CLEANED.add(folder)
+    _CLEANED[folder] = now
 
 
 def _atomic_write(path: Path, write) -> None:
@@ -553,22 +555,29 @@ def recording_blueprint(path: str | Path) -> Path | None:
     return bp if bp is not None and bp.exists() else None
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """``python -m pipeline.record FILE.rrd [...] [rerun options]``: open recordings in the
-    rerun viewer with their blueprints."""
-    args = list(sys.argv[1:] if argv is None else argv)
-    if not args or args[0] in ("-h", "--help"):
-        print(main.__doc__)
-        return 0
-    extra = []
+def viewer_command(args: Sequence[str]) -> list[str]:
+    """The rerun viewer command for recordings (and options) ``args``, with the blueprint
+    of each recording appended once."""
+    extra: list[str] = []
     for a in args:
         if a.endswith(".rrd") and Path(a).exists():
             bp = recording_blueprint(a)
             if bp is not None and str(bp) not in extra:
                 extra.append(str(bp))
     exe = Path(sys.executable).with_name("rerun")
-    cmd = [str(exe) if exe.exists() else "rerun", *args, *extra]
-    return subprocess.call(cmd)
+    return [str(exe) if exe.exists() else "rerun", *args, *extra]
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Open recordings in the rerun viewer with their blueprints.
+
+    Usage: python -m pipeline.record FILE.rrd [FILE.rrd ...] [rerun options]
+    """
+    args = list(sys.argv[1:] if argv is None else argv)
+    if not args or args[0] in ("-h", "--help"):
+        print(main.__doc__)
+        return 0
+    return subprocess.call(viewer_command(args))
 
 
 if __name__ == "__main__":

@@ -45,7 +45,7 @@ def _blueprint(rbl: Path) -> tuple[list[dict], str]:
         path = ch.entity_path
         if path.startswith("/view/") and path.endswith("/ViewContents"):
             views.setdefault(path.split("/")[2], {})["contents"] = d["ViewContents:query"][-1]
-        elif path.startswith("/view/"):
+        elif path.startswith("/view/") and path.count("/") == 2:
             v = views.setdefault(path.split("/")[2], {})
             v["class"] = d["ViewBlueprint:class_identifier"][-1]
             v["name"] = d["ViewBlueprint:display_name"][-1]
@@ -169,7 +169,7 @@ def _dead_pid() -> int:
 
 
 def test_stale_temp_files_are_cleaned_on_next_write(tmp_path, monkeypatch):
-    monkeypatch.setattr(record, "_CLEANED", set())
+    monkeypatch.setattr(record, "_CLEANED", {})
     folder = tmp_path / "demo"
     folder.mkdir()
     host = record._HOST
@@ -204,3 +204,13 @@ def test_failed_write_leaves_no_temp_file(tmp_path, monkeypatch):
 def test_no_series_writes_nothing(tmp_path):
     assert record.write_recording("demo", "c1", {}, PROPS, root=tmp_path) is None
     assert not (tmp_path / "demo").exists()
+
+
+def test_viewer_command_adds_the_blueprint_once(tmp_path):
+    series = _series()
+    a = record.write_recording("demo", "a", series, PROPS, root=tmp_path)
+    b = record.write_recording("demo", "b", series, PROPS, root=tmp_path)
+    cmd = record.viewer_command([str(a), str(b), "--renderer", "vulkan"])
+    assert Path(cmd[0]).name == "rerun"
+    assert cmd[1:] == [str(a), str(b), "--renderer", "vulkan",
+                       str(record.recording_blueprint(a))]
