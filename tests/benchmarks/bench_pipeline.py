@@ -4,6 +4,8 @@ Prints `name: value` lines, all measured in this process:
 (a) pipeline overhead per case on a 1000-case sweep of the cheapest case (scipy root on the
     simplified hydraulic system), recording on and off, as a ratio to the bare task calls;
     the cost of recordings alone (on minus off, per case; target <= 2 ms) and on / off;
+    the recording writer alone vs the former way (a RecordingStream per case, blueprint
+    built and embedded per case), a ratio that holds on a loaded machine;
 (b) memory of a process writing recordings: RSS after 200 and after 2,000 recordings of
     12-series cases (flat means no leak), and the .tmp-* files left behind (must be 0);
 (c) parallel efficiency of 2 loky workers vs 1 on 200 heavier cases (small pseudo-time step).
@@ -63,6 +65,28 @@ def recording_memory(root: Path, n: int = 2000) -> tuple[float, float, int]:
     return after_200, rss_mb(), len(list(root.rglob(".tmp-*")))
 
 
+def stream_reference(cases, results, root: Path) -> float:
+    """Seconds to write the same recordings the former way (reference for a loaded machine):
+    one RecordingStream per case saving to a file with its blueprint built and embedded."""
+    import rerun as rr
+
+    t0 = time.perf_counter()
+    for c, r in zip(cases, results, strict=True):
+        path = root / f"{c.case_id}.rrd"
+        rec = rr.RecordingStream(record.app_id(c.task), recording_id=c.case_id,
+                                 send_properties=False)
+        rec.save(path, default_blueprint=record.build_blueprint(r.series))
+        rec.log("case", rr.TextDocument(f"task: {c.task}"), static=True)
+        for name, s in r.series.items():
+            idx = [rr.TimeColumn(s.axis, sequence=np.rint(s.x).astype(np.int64))
+                   if s.axis != "t" else rr.TimeColumn("t", duration=s.x)]
+            rec.send_columns(name, indexes=idx, columns=rr.Scalars.columns(scalars=s.values))
+        rec.flush()
+        rec.disconnect()
+        del rec
+    return time.perf_counter() - t0
+
+
 def main() -> None:
     cheap = expand(Study("bench", "hydraulic_relief", params={"solver": "newton_hybr"},
                          grid={"Q_u": {"start": -0.002, "stop": 0.005, "num": 1000}}))
@@ -82,6 +106,17 @@ def main() -> None:
     print(f"recording_overhead_ms_per_case: {1e3 * (wall[True] - wall[False]) / len(cheap):.3f}")
     print(f"pipeline_record_on_vs_off_ratio: {wall[True] / wall[False]:.2f}")
     print(f"recording_tmp_files_left: {left}")
+    sub = cheap[:200]
+    results = [registry.get(c.task).run(c.params) for c in sub]
+    with tempfile.TemporaryDirectory() as d:
+        t0 = time.perf_counter()
+        for c, r in zip(sub, results, strict=True):
+            record.write_recording(c.task, c.case_id, r.series, {"task": c.task}, root=d)
+        t_new = time.perf_counter() - t0
+        t_ref = stream_reference(sub, results, Path(d))
+    print(f"recording_write_ms_per_case: {1e3 * t_new / len(sub):.3f}")
+    print(f"recording_stream_reference_ms_per_case: {1e3 * t_ref / len(sub):.3f}")
+    print(f"recording_write_vs_stream_reference_ratio: {t_new / t_ref:.3f}")
     with tempfile.TemporaryDirectory() as d:
         m200, m2000, left = recording_memory(Path(d))
     print(f"recording_writer_rss_mb_after_200: {m200:.1f}")
