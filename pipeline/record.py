@@ -11,10 +11,12 @@ layout of its series (names, units, timelines, columns), so it is built once per
 and saved beside the recordings as ``<task>/blueprint-<layout>.rbl``; open a case with
 ``python -m pipeline.record FILE.rrd`` (which passes the matching ``.rbl`` to the viewer)
 or ``rerun FILE.rrd DIR/blueprint-<layout>.rbl``. Blueprint rules: one unit per view (a
-group with series in m and N becomes two views), each view holds series of one timeline,
-the time panel opens on ``t`` when the case has time histories, and views whose data
-lives on another timeline (a solver's ``iteration``) are also drawn as static bar charts
-so they are never empty; the case's metadata is a text view.
+group with series in m and N becomes two views; dimensionless series get a view each),
+each view holds series of one timeline, the time panel opens on ``t`` when the case has
+time histories, and series on another timeline (a solver's ``iteration``) are drawn as
+static bar charts against it, so no view is empty (rerun 0.41 plots a time series only
+against the one active timeline); the case's metadata is a text view; more than 9 views
+are split into tabs, whole groups per tab.
 """
 
 from __future__ import annotations
