@@ -410,6 +410,10 @@ def execute(cases: Sequence[Case], opts: ExecOptions) -> RunSummary:
         summary.stored_counts = dict(Counter(stored[c.case_id] for c in skip))
         skipped = {c.case_id for c in skip}
         todo = [c for c in todo if c.case_id not in skipped]
+    for task in {c.task for c in todo}:  # a task whose contract cannot be built: before work
+        spec = registry.get(task)
+        if spec.outputs is not None:
+            _schema(spec.params, spec.outputs)
     if todo:
         check_writable(opts.results_root)
     writer = _Writer(opts, summary)

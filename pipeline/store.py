@@ -121,6 +121,8 @@ def _parts(task: str, root: str | Path, version: str | None = None) -> list[Path
 
 def _param_type(ann: Any) -> pa.DataType:
     origin, args = typing.get_origin(ann), typing.get_args(ann)
+    if origin is typing.Annotated:
+        return _param_type(args[0])
     if origin is typing.Literal:
         return _param_type(type(args[0]))
     if origin in (tuple, list):
