@@ -227,9 +227,16 @@ def table_part(case_id: str, started_at: Any, columns: Mapping[str, np.ndarray],
     return pa.Table.from_arrays(arrays, schema=pa.schema(fields))
 
 
+def _const_str(value: str, n: int) -> pa.Array:
+    """n copies of one string, built from buffers (pa.repeat goes element by element)."""
+    b = value.encode()
+    offsets = np.arange(n + 1, dtype=np.int32) * len(b)
+    return pa.StringArray.from_buffers(n, pa.py_buffer(offsets), pa.py_buffer(b * n))
+
+
 def series_part(case_id: str, started_at: Any, series: Mapping[str, Series]) -> pa.Table:
     """A case's series as tidy rows (one per sample and component), built column-wise."""
-    cols: dict[str, list[np.ndarray]] = {f[0]: [] for f in SERIES_FIELDS}
+    cols: dict[str, list[pa.Array]] = {f[0]: [] for f in SERIES_FIELDS}
     for name, s in series.items():
         n = len(s.x)
         if s.values.ndim == 1:
@@ -241,20 +248,19 @@ def series_part(case_id: str, started_at: Any, series: Mapping[str, Series]) -> 
                                  else tuple(str(i) for i in range(k)))
             vals = s.values.T.reshape(-1)  # component-major: each component contiguous
         m = n * len(comps)
-        cols["series"].append(np.full(m, name, dtype=object))
-        cols["component"].append(np.repeat(np.asarray(comps, dtype=object), n))
-        cols["timeline"].append(np.full(m, s.axis, dtype=object))
-        cols["timeline_value"].append(np.tile(s.x, len(comps)))
-        cols["value"].append(np.asarray(vals, dtype=float))
-        cols["unit"].append(np.full(m, s.unit, dtype=object))
+        cols["series"].append(_const_str(name, m))
+        cols["component"] += [_const_str(c, n) for c in comps]
+        cols["timeline"].append(_const_str(s.axis, m))
+        cols["timeline_value"].append(pa.array(np.tile(s.x, len(comps)), pa.float64()))
+        cols["value"].append(pa.array(np.asarray(vals, dtype=float), pa.float64()))
+        cols["unit"].append(_const_str(s.unit, m))
     total = sum(len(a) for a in cols["value"])
-    cols["case_id"] = [np.full(total, case_id, dtype=object)]
-    cols["started_at"] = [np.full(total, started_at, dtype=object)]
+    cols["case_id"] = [_const_str(case_id, total)]
+    cols["started_at"] = [pa.repeat(pa.scalar(started_at, TIMESTAMP), total)]
     schema = pa.schema([_field(n, t, u, "meta" if n in ("case_id", "started_at") else "output")
                         for n, t, u in SERIES_FIELDS])
-    arrays = [pa.array(np.concatenate(cols[n]) if cols[n] else [], t)
-              for n, t, _ in SERIES_FIELDS]
-    return pa.Table.from_arrays(arrays, schema=schema)
+    arrays = [pa.chunked_array(cols[n], t) for n, t, _ in SERIES_FIELDS]
+    return pa.Table.from_arrays(arrays, schema=schema).combine_chunks()
 
 
 # ---------------------------------------------------------------- writing
