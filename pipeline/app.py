@@ -35,7 +35,6 @@ from pipeline.sweep import (  # noqa: F401 - studies_from_config, study_names re
 from tasks.result import STATUSES
 
 CONF_DIR = str(paths.CONF_DIR)
-paths.register_resolvers()
 
 # The one list of statuses a user may name (fail_on, retry): the task statuses and the
 # pipeline's own `timeout` (a case stopped by its time limit).

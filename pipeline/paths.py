@@ -41,3 +41,6 @@ def register_resolvers() -> None:
 
     if not OmegaConf.has_resolver("run_token"):
         OmegaConf.register_new_resolver("run_token", run_token, use_cache=True)
+
+
+register_resolvers()  # whoever composes conf/ (app, report, tests) can resolve hydra.run.dir

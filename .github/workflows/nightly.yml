@@ -32,3 +32,21 @@ jobs:
             outputs/nightly/loky/report/
             outputs/nightly/loky/recordings/
           if-no-files-found: warn
+  install-py313:
+    # The wheel installs on Python 3.13 (outside the checkout) and runs one case from an
+    # empty folder (tests/pipeline/test_install.py); the default suite passes there too.
+    runs-on: ubuntu-latest
+    timeout-minutes: 60
+    steps:
+      - uses: actions/checkout@v4
+        with:
+          fetch-depth: 0
+      - uses: actions/setup-python@v5
+        with:
+          python-version: "3.13"
+      - name: install from the lock file on 3.13
+        run: python -m venv .venv && .venv/bin/pip install -e ".[test]" -c constraints.txt
+      - name: wheel into a fresh 3.13 venv, one case from an empty folder
+        run: .venv/bin/python -m pytest -m slow tests/pipeline/test_install.py
+      - name: default suite on 3.13
+        run: .venv/bin/python -m pytest

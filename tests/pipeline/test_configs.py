@@ -1,17 +1,16 @@
 """Every config composes, every study expands, and task yamls equal the Params defaults."""
 
-from pathlib import Path
 
 import pytest
 import yaml
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
-from pipeline.app import CONF_DIR, studies_from_config, study_names
-from pipeline.sweep import expand_all
+from pipeline.paths import CONF_DIR
+from pipeline.sweep import expand_all, studies_from_config, study_names
 from tasks import registry
 
-CONF = Path(CONF_DIR)
+CONF = CONF_DIR
 TASK_FILES = sorted((CONF / "task").glob("*.yaml"))
 EXPERIMENTS = sorted(p.stem for p in (CONF / "experiment").glob("*.yaml"))
 
@@ -34,7 +33,7 @@ def test_every_registered_task_has_a_config():
 
 @pytest.mark.parametrize("name", EXPERIMENTS)
 def test_experiment_composes_and_expands(name):
-    with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         cfg = compose(config_name="config", overrides=[f"experiment={name}"],
                       return_hydra_config=True)
     choices = OmegaConf.to_container(cfg.hydra.runtime.choices)
@@ -55,3 +54,35 @@ def test_paper_experiment_includes_every_headline_study():
     included = {next(iter(d.values())) for d in paper["defaults"] if isinstance(d, dict)}
     headline = {p.stem for p in (CONF / "study").glob("*_paper.yaml")}
     assert headline <= included
+
+
+def test_app_keeps_study_parsing_names():
+    """report.py and old callers import these from pipeline.app; they live in sweep.py."""
+    from pipeline import app, sweep
+
+    assert app.studies_from_config is sweep.studies_from_config
+    assert app.study_names is sweep.study_names
+    assert str(CONF_DIR) == app.CONF_DIR
+
+
+def test_sweep_does_not_import_app_or_report():
+    import subprocess
+    import sys
+
+    code = ("import sys, pipeline.sweep, pipeline.paths; "
+            "print(sorted(m for m in sys.modules if m in ('pipeline.app', 'pipeline.report')))")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       cwd=CONF.parent, check=True)
+    assert r.stdout.strip() == "[]"
+
+
+def test_study_keys_come_from_the_study_type():
+    from dataclasses import fields
+
+    from pipeline.sweep import STUDY_KEYS, Study, SweepError
+
+    assert set(STUDY_KEYS) == {f.name for f in fields(Study)} - {"name"}
+    with pytest.raises(SweepError, match=r"unknown keys \['grdi'\]"):
+        studies_from_config({"studies": {"s": {"task": "demo", "grdi": {}}}}, None)
+    with pytest.raises(SweepError, match="grid must be a mapping"):
+        studies_from_config({"studies": {"s": {"task": "demo", "grid": [1]}}}, None)
