@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import os
 import sys
+import time
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, Literal
@@ -280,15 +281,15 @@ class SummaryCallback(Callback):
         _write_exit_code(int(job["code"]), None)
 
     def on_multirun_start(self, config: DictConfig, **kwargs: Any) -> None:
-        """Remove job summaries a previous multirun left in the same sweep folder."""
-        sweep = Path(str(config.hydra.sweep.dir))
-        for p in sweep.glob(f"**/{JOB_SUMMARY}"):
-            p.unlink()
+        """Note the start: job files older than it (a reused sweep folder) are not ours."""
+        self._started = time.time() - 1.0
 
     def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
         """Aggregate every job's summary, print it, record the exit code."""
         sweep = Path(str(config.hydra.sweep.dir))
-        jobs = [json.loads(p.read_text()) for p in sweep.glob(f"**/{JOB_SUMMARY}")]
+        started = getattr(self, "_started", 0.0)
+        jobs = [json.loads(p.read_text()) for p in sweep.glob(f"**/{JOB_SUMMARY}")
+                if p.stat().st_mtime >= started]
         jobs.sort(key=lambda j: int(j.get("num", 0)))
         total = aggregate(jobs)
         if not jobs:  # no job reported: something outside the jobs went wrong
