@@ -6,6 +6,7 @@ import pytest
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
+from pipeline import paths
 from pipeline.app import CONF_DIR, check_config, options_from_config
 from pipeline.execute import ExecOptions
 from pipeline.sweep import (
@@ -138,3 +139,14 @@ def test_strict_switch_on_the_command_line_is_one_line_error(out):
     assert not (out / "results").exists()
     r = cli(out, "task=demo", "+grid.x={start:0,stop:1,num:1e9}")
     assert r.returncode == 2 and "more than max_cases" in r.stderr
+
+
+def test_parallel_schema_maps_onto_exec_options_and_every_preset_passes():
+    from pipeline.app import ParallelConfig
+
+    assert set(ParallelConfig.model_fields) <= set(ExecOptions.__dataclass_fields__)
+    presets = sorted(p.stem for p in (paths.CONF_DIR / "parallel").glob("*.yaml"))
+    assert "loky" in presets
+    for name in presets:
+        opts = options_from_config(composed("task=demo", f"parallel={name}"))
+        assert isinstance(opts, ExecOptions)
