@@ -58,11 +58,12 @@ def test_wheel_installs_into_fresh_venv_and_runs_from_empty_folder(tmp_path):
     env_dir = tmp_path / "venv"
     venv.create(env_dir, with_pip=True)
     py = env_dir / "bin" / "python"
+    # nothing of the checkout on the path (PYTHONPATH would make pip see it as installed)
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "MECHSWEEP_TASKS")}
     _run([str(py), "-m", "pip", "install", "-q", str(whl), "-c", str(ROOT / "constraints.txt")],
-         cwd=tmp_path)
+         cwd=tmp_path, env=env)
     empty = tmp_path / "empty"
     empty.mkdir()
-    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "MECHSWEEP_TASKS")}
     r = _run([str(py), "-c", "import pipeline.paths as p; print(p.CONF_DIR)"], cwd=empty,
              env=env)
     assert Path(r.stdout.strip()).is_relative_to(env_dir), "configs come from the install"
