@@ -6,14 +6,13 @@ vectorised code) inside a case; when cases run sequentially, a task may use proc
 
 from __future__ import annotations
 
-import contextlib
 import os
 import platform
 import subprocess
 import sys
 import time
 import traceback
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from functools import cache
@@ -21,11 +20,11 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from joblib import Parallel, delayed, parallel_config
+from joblib import Parallel, delayed
 from tqdm.auto import tqdm
 
+from pipeline import backends, store
 from pipeline import record as recorder
-from pipeline import store
 from pipeline.sweep import Case
 from tasks import registry
 from tasks.result import STATUSES, CaseResult, RunContext
@@ -215,28 +214,13 @@ def _workers(opts: ExecOptions) -> int:
 
 
 def _work(unit: list[Case], opts: ExecOptions, ctx: RunContext) -> list[Finished]:
+    backends.pin_threads()  # same BLAS threads wherever the unit runs
     if len(unit) > 1:
         return run_batch(unit, opts, ctx)
     return [run_case(unit[0], opts, ctx)]
 
 
-@contextlib.contextmanager
-def _backend(opts: ExecOptions) -> Iterator[None]:
-    if opts.backend != "dask":
-        yield
-        return
-    from dask.distributed import Client, LocalCluster  # optional extra: mechsweep[dask]
-
-    if opts.dask_address:
-        client = Client(opts.dask_address)
-    else:
-        client = Client(LocalCluster(n_workers=_workers(opts), threads_per_worker=1,
-                                     processes=True, dashboard_address=None))
-    try:
-        with parallel_config(backend="dask"):
-            yield
-    finally:
-        client.close()
+_backend = backends.backend  # Dask client / LocalCluster; nothing for the others
 
 
 class _Writer:

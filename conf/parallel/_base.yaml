@@ -1,0 +1,8 @@
+# Keys shared by every parallel preset (each preset lists this file first in its defaults
+# and states only what differs). Not meant to be chosen itself: pick loky, threads, ...
+n_jobs: 2          # workers (negative: joblib count, -1 = all cores); dask: LocalCluster size
+backend: loky      # sequential | threading | loky | multiprocessing | dask
+mode: cases        # cases: one case per work unit; vectorized: task run_batch where available
+batch_cases: 5000  # vectorized mode: at most this many cases per batch
+inner_n_jobs: 1    # workers a task may use inside one case (shooting segments, ...)
+dask_address: null # dask: scheduler address tcp://host:8786; null starts a LocalCluster
