@@ -184,3 +184,45 @@ def test_local_cluster_logs_when_asked(tmp_path):
                            timeout=300, env={**os.environ, backends.VERBOSE_ENV: verbose})
         assert r.returncode == 0 and "OK 3" in r.stdout, r.stderr
         assert (" INFO " in r.stderr) == bool(verbose), r.stderr
+
+
+@pytest.mark.parametrize("preset", ["slurm", "slurm_local"])
+def test_launcher_presets_compose_on_the_plugin_schema(preset):
+    pytest.importorskip("hydra_plugins.hydra_submitit_launcher")
+    from hydra import compose, initialize_config_dir
+
+    from pipeline.app import CONF_DIR
+
+    with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+        cfg = compose(config_name="config", return_hydra_config=True,
+                      overrides=[f"hydra/launcher={preset}", "task=hydraulic_relief",
+                                 "hydra.launcher.timeout_min=30"])
+    launcher = cfg.hydra.launcher
+    kind = "SlurmLauncher" if preset == "slurm" else "LocalLauncher"
+    assert launcher._target_.endswith(kind)
+    assert launcher.timeout_min == 30 and launcher.cpus_per_task == 2 and launcher.mem_gb == 4
+    if preset == "slurm":
+        assert launcher.partition is None and launcher.array_parallelism == 64
+    with (pytest.raises(Exception, match="timeout_min"),  # the plugin schema types the fields
+          initialize_config_dir(config_dir=CONF_DIR, version_base="1.3")):
+            compose(config_name="config", overrides=[f"hydra/launcher={preset}",
+                                                      "hydra.launcher.timeout_min=soon"])
+
+
+@pytest.mark.slow
+def test_multirun_through_submitit_local_stores_every_job(out):
+    """The Slurm code path without Slurm: hydra/launcher=slurm_local runs each job as a
+    submitit subprocess; both jobs' cases land in the one store."""
+    pytest.importorskip("hydra_plugins.hydra_submitit_launcher")
+    from tests.conftest import ROOT
+
+    r = subprocess.run([sys.executable, "-m", "pipeline", "-m", "hydra/launcher=slurm_local",
+                        "task=hydraulic_relief", "task.Q_u=0.0,0.001", f"output_dir={out}",
+                        "progress=false",
+                        "record=false", "parallel=sequential"],
+                       cwd=ROOT, capture_output=True, text=True, timeout=300,
+                       env=os.environ.copy())
+    assert r.returncode == 0, r.stderr
+    df = load_results("hydraulic_relief", out / "results", latest=False)
+    assert sorted(df.Q_u) == [0.0, 0.001] and set(df.status) == {"ok"}
+    assert df.worker_pid.nunique() == 2  # one submitit process per job
