@@ -86,8 +86,16 @@ def _assert_same(ref: dict[str, pd.DataFrame], got: dict[str, pd.DataFrame], mod
         b = got[task]
         assert list(a.columns) == list(b.columns), (mode, task)
         for col in a.columns:  # exact: bit-identical floats, NaN == NaN
-            pd.testing.assert_series_equal(a[col], b[col], check_exact=True,
-                                           obj=f"{mode}: {task}.{col}")
+            x, y = _numeric_like(a[col], b[col])
+            pd.testing.assert_series_equal(x, y, check_exact=True, obj=f"{mode}: {task}.{col}")
+
+
+def _numeric_like(x: pd.Series, y: pd.Series) -> tuple[pd.Series, pd.Series]:
+    """A float column read back as object (a part file in which it was all None, e.g. the
+    residual of evaluate-only robot cases) compares as float: same values, other grouping."""
+    if x.dtype != y.dtype and "float64" in (x.dtype, y.dtype):
+        return x.astype("float64"), y.astype("float64")
+    return x, y
 
 
 def _compare(cases: list, tmp: Path, modes: list[str]) -> None:
