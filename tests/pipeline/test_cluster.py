@@ -16,6 +16,7 @@ import threading
 import time
 from pathlib import Path
 
+import pandas as pd
 import pytest
 
 pytest.importorskip("distributed")
@@ -24,6 +25,7 @@ from pipeline import backends  # noqa: E402
 from pipeline.execute import ExecOptions, execute  # noqa: E402
 from pipeline.store import load_results  # noqa: E402
 from pipeline.sweep import Study, expand  # noqa: E402
+from tests.pipeline.test_backends import _numeric_like  # noqa: E402
 
 
 def _free_port() -> int:
@@ -79,6 +81,7 @@ def _opts(out: Path, **kw) -> ExecOptions:
                        progress=False, record=False, backend="dask", n_jobs=2, **kw)
 
 
+@pytest.mark.slow
 def test_cluster_rows_equal_sequential(cluster, out):
     cases = expand(Study("s", "demo", cases=[{"label": "boom", "mode": "raise"}],
                          grid={"x": {"start": -2.0, "stop": 2.0, "num": 7}}))
@@ -89,7 +92,8 @@ def test_cluster_rows_equal_sequential(cluster, out):
     a = load_results("demo", out / "seq")[cols].sort_values("case_id", ignore_index=True)
     b = load_results("demo", out / "dask" / "results")[cols].sort_values("case_id",
                                                                           ignore_index=True)
-    assert a.equals(b)
+    for col in cols:  # exact, a float column read back as object compares as float
+        pd.testing.assert_series_equal(*_numeric_like(a[col], b[col]), check_exact=True)
     assert (load_results("demo", out / "dask" / "results").worker_pid != os.getpid()).all()
 
 
