@@ -17,27 +17,14 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from pipeline import store
+from pipeline import paths, store
 
 MIN_STUDY_FRACTION = 0.5  # a sweep figure needs at least this share of its study's cases
 
 
 def conf_dir() -> Path:
-    """The config folder (the repository's conf/, or one shipped inside the package)."""
-    here = Path(__file__).resolve().parent
-    for cand in (here / "conf", here.parent / "conf"):
-        if (cand / "config.yaml").exists():
-            return cand
-    raise FileNotFoundError(f"no conf/config.yaml next to {here}")
-
-
-def _studies_from_config() -> Any:
-    """``studies_from_config`` from pipeline.sweep, else (older layout) from pipeline.app."""
-    try:
-        from pipeline.sweep import studies_from_config  # type: ignore[attr-defined]
-    except ImportError:  # compat: until study parsing has moved into sweep.py
-        from pipeline.app import studies_from_config
-    return studies_from_config
+    """The config folder (the repository's conf/, or the copy shipped inside the package)."""
+    return paths.CONF_DIR
 
 
 @functools.cache
@@ -51,7 +38,7 @@ def study_case_ids(study: str, searchpath: tuple[str, ...] = ()) -> frozenset[st
     from hydra import compose, initialize_config_dir
     from omegaconf import OmegaConf
 
-    from pipeline.sweep import expand_all
+    from pipeline.sweep import expand_all, studies_from_config
 
     overrides = [f"+study@studies.{study}={study}"]
     if searchpath:
@@ -60,7 +47,7 @@ def study_case_ids(study: str, searchpath: tuple[str, ...] = ()) -> frozenset[st
     with initialize_config_dir(config_dir=str(conf_dir()), version_base="1.3"):
         cfg = compose(config_name="config", overrides=overrides)
     plain = OmegaConf.to_container(cfg, resolve=True)
-    studies = _studies_from_config()(plain, None, {study: study})
+    studies = studies_from_config(plain, None, {study: study})
     return frozenset(c.case_id for c in expand_all(studies))
 
 

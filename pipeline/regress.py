@@ -27,12 +27,12 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from pipeline import store
+from pipeline import paths, store
 from pipeline.report import format_table
 
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_BASELINES = ROOT / "tests" / "baselines"
-DEFAULT_TOLERANCES = ROOT / "conf" / "regress" / "tolerances.yaml"
+DEFAULT_TOLERANCES = paths.CONF_DIR / "regress" / "tolerances.yaml"
 # Never compared: they change from run to run by nature.
 VOLATILE = {"wall_time_s", "started_at", "worker_pid", "code_version", "numpy_version",
             "scipy_version", "python_version", "host", "message", "study", "label"}
