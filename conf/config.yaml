@@ -9,6 +9,7 @@ defaults:
   - override hydra/help: mechsweep
 
 output_dir: outputs     # results/, recordings/, report/, hydra/ go below this folder
+store_series: true      # also write every time history as tidy Parquet (outputs/series/)
 record: true            # write one rerun .rrd per case (false for big sweeps)
 resume: true            # skip cases whose case_id is already stored
 force: false            # recompute (and re-store) every case

@@ -26,7 +26,9 @@ from omegaconf import DictConfig, OmegaConf
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from pipeline import paths, report
+from pipeline.backends import BackendError
 from pipeline.execute import BACKENDS, MODES, ExecOptions, RunSummary, execute
+from pipeline.store import StoreError
 from pipeline.sweep import (  # noqa: F401 - studies_from_config, study_names re-exported
     SweepError,
     expand_all,
@@ -37,9 +39,8 @@ from tasks.result import STATUSES
 
 CONF_DIR = str(paths.CONF_DIR)
 
-# The one list of statuses a user may name (fail_on, retry): the task statuses and the
-# pipeline's own `timeout` (a case stopped by its time limit).
-STATUS_NAMES: tuple[str, ...] = tuple(dict.fromkeys((*STATUSES, "timeout")))
+# The one list of statuses a user may name (fail_on, retry): the statuses a case can have.
+STATUS_NAMES: tuple[str, ...] = STATUSES
 StatusName = Literal[STATUS_NAMES]  # type: ignore[valid-type]
 
 JOB_SUMMARY = "mechsweep_job.json"      # one per Hydra job, in the job's folder
@@ -58,6 +59,9 @@ class ParallelConfig(BaseModel):
     batch_cases: int | None = Field(None, description="vectorized mode: cases per batch")
     inner_n_jobs: int | None = Field(None, description="workers a task may use in a case")
     dask_address: str | None = None
+    verbose: bool | None = Field(None, description="dask: distributed's INFO logs")
+    dask_timeout_s: float | None = Field(None, description="dask: s to reach the scheduler")
+    dask_workers_timeout_s: float | None = Field(None, description="dask: s to wait for a worker")
 
 
 class RunConfig(BaseModel):
@@ -67,6 +71,7 @@ class RunConfig(BaseModel):
 
     output_dir: str
     record: bool
+    store_series: bool
     resume: bool
     force: bool
     progress: bool
@@ -117,15 +122,11 @@ def check_config(cfg: Mapping[str, Any]) -> RunConfig:
 def options_from_config(cfg: Mapping[str, Any]) -> ExecOptions:
     """Execution options from the ``parallel`` group and the top-level switches."""
     rc = check_config(cfg)
-    out = Path(rc.output_dir)
-    extra: dict[str, Any] = {}
-    if "retry" in ExecOptions.__dataclass_fields__:
-        extra["retry"] = tuple(rc.retry)
-    elif rc.retry:
-        raise SweepError("retry: this build's executor cannot recompute stored statuses")
+    out = Path(rc.output_dir).resolve()  # absolute: remote (Dask) workers write below it too
     return ExecOptions(
-        **rc.parallel.model_dump(exclude_none=True), **extra,
-        record=rc.record, resume=rc.resume, force=rc.force, progress=rc.progress,
+        **rc.parallel.model_dump(exclude_none=True), retry=tuple(rc.retry),
+        record=rc.record, store_series=rc.store_series, resume=rc.resume, force=rc.force,
+        progress=rc.progress,
         flush_every=rc.flush_every, flush_seconds=rc.flush_seconds,
         results_root=out / "results", recordings_root=out / "recordings",
     ).checked()
@@ -137,7 +138,7 @@ def _counts_text(counts: Mapping[str, int], nonzero: bool = False) -> str:
 
 def print_summary(summary: RunSummary, table_text: str | None) -> None:
     """Counts per status, skipped cases (with their stored statuses) and the paper table."""
-    stored = {k: v for k, v in getattr(summary, "stored_counts", {}).items() if v}
+    stored = {k: v for k, v in summary.stored_counts.items() if v}
     print(f"\nmechsweep: ran {summary.n_run} case(s) in {summary.wall_time_s:.1f} s "
           f"({_counts_text(summary.counts)}); skipped {summary.skipped} already stored"
           + (f" ({_counts_text(stored)})" if stored else "")
@@ -152,7 +153,7 @@ def exit_code(summary: RunSummary, fail_on: set[str]) -> tuple[int, int]:
     Covered cases are the ones run now and the ones skipped because they are stored
     (``RunSummary.stored_counts``, their latest stored status).
     """
-    stored = getattr(summary, "stored_counts", {})
+    stored = summary.stored_counts
     bad = sum(n for s, n in summary.counts.items() if s in fail_on)
     bad += sum(n for s, n in stored.items() if s in fail_on)
     return (130 if summary.interrupted else (1 if bad else 0)), bad
@@ -169,19 +170,27 @@ def run(cfg: dict[str, Any], choices: Mapping[str, Any]) -> dict[str, Any]:
     except (SweepError, ValueError, TypeError) as exc:
         print(f"mechsweep: error: {exc}", file=sys.stderr)
         return {**job, "code": 2, "error": str(exc)}
-    summary = execute(cases, opts)
+    try:
+        summary = execute(cases, opts)
+    except BackendError as exc:
+        print(f"mechsweep: error: {exc}", file=sys.stderr)
+        return {**job, "code": 2, "error": str(exc)}
+    except StoreError as exc:
+        print(f"mechsweep: error: {exc}", file=sys.stderr)
+        return {**job, "code": 1, "error": str(exc)}
     table = report.paper_table(studies, cases, summary.rows, opts.results_root)
     text = None
     if len(table):
         out = Path(cfg["output_dir"]) / "report"
         report.save_paper_table(table, out)
-        text = report.format_table(table, report.SHORT_COLUMNS)
+        text = report.summary_counts(table) + "\n\n" + report.format_table(
+            table, report.SHORT_COLUMNS)
     print_summary(summary, text)
     fail_on = set(cfg.get("fail_on") or [])
     code, bad = exit_code(summary, fail_on)
     if bad:
         print(f"mechsweep: {bad} case(s) with status in {sorted(fail_on)}", file=sys.stderr)
-    stored = dict(getattr(summary, "stored_counts", {}))
+    stored = dict(summary.stored_counts)
     return {**job, "code": code, "counts": dict(summary.counts), "stored_counts": stored,
             "skipped": summary.skipped, "n_run": summary.n_run, "bad": bad,
             "interrupted": summary.interrupted}

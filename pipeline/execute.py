@@ -62,6 +62,9 @@ class ExecOptions:
     results_root: Path = store.DEFAULT_ROOT
     recordings_root: Path = recorder.DEFAULT_ROOT
     dask_address: str | None = None
+    verbose: bool = False
+    dask_timeout_s: float = 3.0
+    dask_workers_timeout_s: float = 60.0
     retry: tuple[str, ...] = ()
 
     def checked(self) -> ExecOptions:
@@ -77,8 +80,10 @@ class ExecOptions:
                 raise ValueError(f"parallel.{name} = {v!r}: must be an integer >= {lo}"
                                  + (" (or a negative joblib count)" if lo < 0 else "")
                                  + ", not 0")
-        if not self.flush_seconds > 0:
-            raise ValueError(f"flush_seconds = {self.flush_seconds!r}: must be > 0")
+        for name in ("flush_seconds", "dask_timeout_s", "dask_workers_timeout_s"):
+            if not getattr(self, name) > 0:
+                where = name if name == "flush_seconds" else f"parallel.{name}"
+                raise ValueError(f"{where} = {getattr(self, name)!r} s: must be > 0")
         if isinstance(self.retry, str) or not all(isinstance(r, str) for r in self.retry):
             raise ValueError(f"retry = {self.retry!r}: must be a list of statuses {STATUSES}")
         bad = [r for r in self.retry if r not in STATUSES]
@@ -403,14 +408,16 @@ def execute(cases: Sequence[Case], opts: ExecOptions) -> RunSummary:
     writer = _Writer(opts, summary)
     units = _chunks(todo, opts)
     n_workers = min(_workers(opts), max(1, len(units)))
-    in_processes = n_workers > 1 and opts.backend in ("loky", "multiprocessing", "dask")
+    remote = opts.backend == "dask" and bool(opts.dask_address)  # a cluster: always use it
+    in_processes = (n_workers > 1 or remote) and \
+        opts.backend in ("loky", "multiprocessing", "dask")
     ctx = RunContext(inner_n_jobs=opts.inner_n_jobs,
                      inner_prefer="threads" if in_processes else "processes")
     stopped: StoreError | None = None
     bar = tqdm(total=len(todo), disable=not opts.progress or not todo, unit="case",
                file=sys.stderr, dynamic_ncols=True)
     try:
-        if n_workers <= 1:
+        if n_workers <= 1 and not remote:
             results: Any = (_work(u, opts, ctx) for u in units)
             _drain(results, writer, bar)
         else:

@@ -49,7 +49,10 @@ class PaperRow:
     kind: str | None = None
 
     def __post_init__(self) -> None:
-        if self.kind is not None and self.kind not in ROW_KINDS:
+        if self.kind is None:
+            raise TypeError(f"paper row {self.case!r}/{self.column!r}: no kind; give one of "
+                            f"{ROW_KINDS}")
+        if self.kind not in ROW_KINDS:
             raise TypeError(f"paper row {self.case!r}/{self.column!r}: kind = {self.kind!r}; "
                             f"allowed {ROW_KINDS}")
 

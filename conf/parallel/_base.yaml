@@ -6,3 +6,6 @@ mode: cases        # cases: one case per work unit; vectorized: task run_batch w
 batch_cases: 5000  # vectorized mode: at most this many cases per batch
 inner_n_jobs: 1    # workers a task may use inside one case (shooting segments, ...)
 dask_address: null # dask: scheduler address tcp://host:8786; null starts a LocalCluster
+verbose: false     # dask: distributed's INFO logs (also MECHSWEEP_DASK_VERBOSE=1)
+dask_timeout_s: 3.0           # dask: time (s) to reach the scheduler before a one-line error
+dask_workers_timeout_s: 60.0  # dask: time (s) to wait for the first worker

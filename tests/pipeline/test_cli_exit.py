@@ -112,4 +112,4 @@ def test_retry_recomputes_only_listed_statuses(out):
 
 
 def test_retry_statuses_come_from_the_one_list():
-    assert set(STATUS_NAMES) >= {"ok", "failed", "not_converged", "infeasible", "timeout"}
+    assert set(STATUS_NAMES) == {"ok", "failed", "not_converged", "infeasible"}

@@ -71,19 +71,16 @@ def test_bad_switches_name_the_key(override, text):
 
 
 def test_statuses_listed_in_error():
-    with pytest.raises(SweepError, match="allowed: ok, not_converged, infeasible, failed, "
-                                         "timeout"):
+    with pytest.raises(SweepError, match="allowed: ok, not_converged, infeasible, failed\\)"):
         check_config(composed("task=demo", "fail_on=[faild]"))
 
 
 def test_retry_config_is_validated_and_mapped():
     cfg = composed("task=demo", "retry=[failed,not_converged]")
     assert check_config(cfg).retry == ["failed", "not_converged"]
-    if "retry" in ExecOptions.__dataclass_fields__:
-        assert options_from_config(cfg).retry == ("failed", "not_converged")  # type: ignore
-    else:  # before the executor knows retry, asking for it is an error, not ignored
-        with pytest.raises(SweepError, match="retry"):
-            options_from_config(cfg)
+    assert options_from_config(cfg).retry == ("failed", "not_converged")
+    with pytest.raises(SweepError, match="unknown status"):
+        check_config(composed("task=demo", "retry=[faild]"))
     assert options_from_config(composed("task=demo")).force is False  # retry=[] is fine
 
 

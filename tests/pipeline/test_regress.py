@@ -20,15 +20,15 @@ def _rewrite(df, res, new):
     """Store edited task rows under ``new``, with the per-case tables of ``res`` unchanged."""
     import shutil
 
-    from pipeline.store import results_dir, write_part
+    from pipeline.store import write_part
 
     write_part("demo", df.to_dict("records"), df.attrs["units"], df.attrs["roles"], {}, new)
-    shutil.copytree(results_dir("demo/front", res), results_dir("demo/front", new))
+    shutil.copytree(res.parent / "tables", new.parent / "tables")
 
 
 @pytest.fixture
 def blessed(tmp_path):
-    res, base = tmp_path / "res", tmp_path / "base"
+    res, base = tmp_path / "res" / "results", tmp_path / "base"
     _run(res)
     table, _ = regress(res, base, Tolerances(), bless=True, calib=1.0)
     assert list(table.kind) == ["no baseline", "no baseline"]  # the task and its table
@@ -42,11 +42,12 @@ def test_rerun_and_reorder_are_not_drifts(blessed, tmp_path):
     _run(res)  # a second run appends rows: latest per case is compared
     table, _ = regress(res, base, Tolerances(), calib=1.0)
     assert table.empty
-    other = tmp_path / "other"
+    other = tmp_path / "other" / "results"
     cases = _run(other)
-    execute(list(reversed(cases)), ExecOptions(results_root=tmp_path / "rev", progress=False,
+    rev = tmp_path / "rev" / "results"
+    execute(list(reversed(cases)), ExecOptions(results_root=rev, progress=False,
                                                record=False, backend="sequential"))
-    assert regress(tmp_path / "rev", base, Tolerances(), calib=1.0)[0].empty
+    assert regress(rev, base, Tolerances(), calib=1.0)[0].empty
 
 
 def test_injected_parameter_change_caught_with_case_and_column(blessed, tmp_path):
@@ -58,7 +59,7 @@ def test_injected_parameter_change_caught_with_case_and_column(blessed, tmp_path
 
     df = load_results("demo", res)
     df.loc[df.label == "x=1", "y"] *= 1.001
-    new = tmp_path / "new"
+    new = tmp_path / "new" / "results"
     _rewrite(df, res, new)
     table, _ = regress(new, base, Tolerances(), calib=1.0)
     assert len(table) == 1
@@ -70,8 +71,8 @@ def test_injected_parameter_change_caught_with_case_and_column(blessed, tmp_path
 
 def test_changed_param_gives_missing_and_extra_cases(blessed, tmp_path):
     _, base = blessed
-    _run(tmp_path / "new", a=2.5)
-    table, _ = regress(tmp_path / "new", base, Tolerances(), calib=1.0)
+    _run(tmp_path / "new" / "results", a=2.5)
+    table, _ = regress(tmp_path / "new" / "results", base, Tolerances(), calib=1.0)
     kinds = set(table.kind)
     assert kinds == {"missing case", "extra case"}
     cases, entries = table[table.task == "demo"], table[table.task == "demo/front"]
@@ -87,7 +88,7 @@ def test_tolerance_boundary(blessed, tmp_path):
     df = load_results("demo", res)
     y0 = float(df.loc[df.label == "x=1", "y"].iloc[0])
     df.loc[df.label == "x=1", "y"] = y0 + 0.01
-    new = tmp_path / "new"
+    new = tmp_path / "new" / "results"
     _rewrite(df, res, new)
     at = Tolerances(tasks={"demo": {"columns": {"y": {"atol": 0.0100001}}}})
     below = Tolerances(tasks={"demo": {"columns": {"y": {"atol": 0.0099999}}}})
@@ -106,7 +107,7 @@ def test_status_compared_exactly_and_schema_change(blessed, tmp_path):
     df.loc[df.label == "x=0.5", "status"] = "not_converged"
     df["z_new"] = 1.0
     df.attrs["roles"]["z_new"] = "output"
-    new = tmp_path / "new"
+    new = tmp_path / "new" / "results"
     _rewrite(df, res, new)
     t = regress(new, base, Tolerances(), calib=1.0)[0]
     assert set(zip(t.kind, t.column, strict=True)) == {("value", "status"),
@@ -118,15 +119,15 @@ def test_cli_exit_codes_and_report(blessed, tmp_path):
     rep = tmp_path / "rep"
     assert main(["--results", str(res), "--baselines", str(base), "--report", str(rep),
                  "--tolerances", str(tmp_path / "none.yaml")]) == 0
-    _run(tmp_path / "new", a=2.5)
-    assert main(["--results", str(tmp_path / "new"), "--baselines", str(base),
+    _run(tmp_path / "new" / "results", a=2.5)
+    assert main(["--results", str(tmp_path / "new" / "results"), "--baselines", str(base),
                  "--report", str(rep), "--tolerances", str(tmp_path / "none.yaml")]) == 1
     assert "missing case" in (rep / "drift.md").read_text()
     assert (rep / "drift.parquet").exists()
-    assert main(["--results", str(tmp_path / "new"), "--baselines", str(base),
+    assert main(["--results", str(tmp_path / "new" / "results"), "--baselines", str(base),
                  "--report", str(rep), "--bless", "--tolerances",
                  str(tmp_path / "none.yaml")]) == 0
-    assert main(["--results", str(tmp_path / "new"), "--baselines", str(base),
+    assert main(["--results", str(tmp_path / "new" / "results"), "--baselines", str(base),
                  "--report", str(rep), "--tolerances", str(tmp_path / "none.yaml")]) == 0
 
 
@@ -136,12 +137,12 @@ def test_equal_infinities_are_not_drifts(blessed, tmp_path):
 
     df = load_results("demo", res)
     df["y"] = float("inf")
-    inf = tmp_path / "inf"
+    inf = tmp_path / "inf" / "results"
     _rewrite(df, res, inf)
     regress(inf, base, Tolerances(), bless=True, calib=1.0)
     assert regress(inf, base, Tolerances(), calib=1.0)[0].empty
     df["y"] = -float("inf")
-    neg = tmp_path / "neg"
+    neg = tmp_path / "neg" / "results"
     _rewrite(df, res, neg)
     assert set(regress(neg, base, Tolerances(), calib=1.0)[0].column) == {"y"}
 
@@ -151,17 +152,20 @@ def test_per_case_table_change_caught_with_entry_and_column(blessed, tmp_path):
     import pyarrow as pa
     import pyarrow.parquet as pq
 
-    from pipeline.store import load_table, results_dir
+    from pipeline.store import dataset_dir, load_table
 
     res, base = blessed
     assert regress(res, base, Tolerances(), calib=1.0)[0].empty
     df = load_table("demo", "front", res)
     row = df[(df.row == 2)].iloc[0]
     df.loc[(df.case_id == row.case_id) & (df.row == 2), "yk"] *= 1.01
-    d = results_dir("demo/front", res)
+    d = dataset_dir("demo", "1", res, "tables", "front")
+    meta = pq.read_schema(next(d.glob("part-*.parquet"))).metadata  # a mechsweep part
     for p in d.glob("part-*.parquet"):
         p.unlink()
-    pq.write_table(pa.Table.from_pandas(df, preserve_index=False), d / "part-x.parquet")
+    t = pa.Table.from_pandas(df, preserve_index=False)
+    t = t.replace_schema_metadata({**t.schema.metadata, b"mechsweep": meta[b"mechsweep"]})
+    pq.write_table(t, d / "part-x.parquet")
     table, _ = regress(res, base, Tolerances(), calib=1.0)
     assert len(table) == 1
     hit = table.iloc[0]

@@ -56,18 +56,15 @@ def test_kinds_and_verdicts(tmp_path):
         {"paper": 2.0, "rtol": 1e-12, "kind": "by_construction", "source": "eq. 3"},
         {"paper": 2.05, "rtol": 0.05, "kind": "prediction",
          "source": "Not in the paper: our closed form"},
-        {"paper": 2.0, "rtol": 0.5},
     )
     t = _table(s, tmp_path)
     assert list(t["verdict"]) == ["match", "miss", "calibrated", "miss", "by construction",
-                                  "consistent", "unclassified"]
-    assert list(t["kind"])[-1] == "unclassified"
+                                  "consistent"]
     # `within` is the tolerance check of prediction / qualitative rows only
-    assert list(t["within"]) == [True, False, None, None, None, True, None]
+    assert list(t["within"]) == [True, False, None, None, None, True]
     text = summary_counts(t)
-    assert "prediction 3, calibrated 2, by_construction 1, unclassified 1" in text
-    assert "match 1, consistent 1, calibrated 1, by construction 1, miss 2, unclassified 1" \
-        in text
+    assert "prediction 3, calibrated 2, by_construction 1" in text
+    assert "match 1, consistent 1, calibrated 1, by construction 1, miss 2" in text
     # the calibrated row that holds and the "not in the paper" row are not matched predictions
     assert "predictions matched (prediction + qualitative rows on values the paper states): " \
         "1 of 2" in text

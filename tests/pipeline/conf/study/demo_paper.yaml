@@ -10,5 +10,7 @@ cases:
 grid:
   x: {start: -1.0, stop: 1.0, num: 5}
 paper:
-  - {case: x1, column: y, paper: 3.0, unit: m, rtol: 1.0e-9, source: "closed form"}
-  - {case: x2, column: y, paper: 12.5, unit: m, atol: 0.1, source: "off on purpose"}
+  - {case: x1, column: y, paper: 3.0, unit: m, rtol: 1.0e-9, source: "closed form",
+     kind: by_construction}
+  - {case: x2, column: y, paper: 12.5, unit: m, atol: 0.1, source: "off on purpose",
+     kind: prediction}
