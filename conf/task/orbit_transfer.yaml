@@ -9,16 +9,24 @@
 # mu_{k+1} = b mu_k with 0.25 < b < 1 (eq. 33).
 #
 # Not published, chosen here:
-#  * relative-orbit family: at phase 0 / pericentre x = rho, x' = 0, y = 0, z = rho tan(incl),
-#    z' = 0, y' from eq. 7 (CW) or eq. 13 (eccentric); plane contains the along-track axis.
-#    With rho = 100 m the unconstrained minimum-energy 0 -> 30 deg transfer needs 1.82 mN peak
-#    (issue 4: "about 1.8 mN"), 0 -> 45 deg 3.16 mN ("about 3.2 mN"), and rho 10 -> 100 m in one
-#    period 1.14 mN ("about 1.1 mN"): this family reproduces the issue's reference figures.
+#  * relative-orbit family (size_measure radial_amplitude, the default): at phase 0 /
+#    pericentre x = rho, x' = 0, y = 0, z = rho tan(incl), z' = 0, y' from eq. 7 (CW) or
+#    eq. 13 (eccentric); plane contains the along-track axis. The paper names the size of its
+#    figs 9-10 orbits "the radius of the ground projection" (sec. 4) and prints no sizes, so
+#    two more readings exist: along_track_amplitude (along-track semi-axis rho, same tilt) and
+#    ground_projection_radius (circular ground projection of fig. 2: along-track and
+#    cross-track amplitudes rho, radial rho/2; CW only, tilt fields do not apply). phase_deg
+#    moves the start and end point along the orbits (CW only). The "about 1.8 / 1.1 / 0.17 mN"
+#    figures of issue 4 are not in the paper (it prints only plots).
 #  * fixed start point for orbit initialisation: 100 m behind the reference, at rest (a CW
 #    equilibrium).
-#  * grid N = 8 phases x M = 2 elements, p = 3 Gauss-Legendre control nodes (quadratic thrust
-#    per element), 4 RK4 steps per element: 256 NLP variables ("hundreds", paper conclusions);
-#    J agrees with the analytic Gramian optimum to ~1e-10 when the limit is inactive.
+#  * grid N = 8 phases x M = 2 elements, 4 RK4 steps per element; control_basis
+#    piecewise_linear: the thrust is linear in each element between its two end nodes, so the
+#    node bound |u| <= U_MAX implies eq. 37 at every instant (convexity of the norm along a
+#    segment). 208 NLP variables ("hundreds", paper conclusions); J is within 4e-5 of the
+#    analytic Gramian optimum when the limit is inactive (0 -> 30 deg). The paper's Lagrange
+#    polynomials on Gauss nodes (lagrange_gauss, p = 3) bound the thrust only at the nodes:
+#    0 -> 35 deg then flies 2.0245 mN between nodes, and such a case is not ok.
 #  * barrier settings (scaled problem: cost J / (U_MAX^2 T), c = kappa (1 - |u|^2/U_MAX^2)):
 #    mu0 = 1e-2, b = 0.3, mu_final = 1e-7 (duality gap mu * nodes ~ 5e-6 of the scaled cost),
 #    kappa = 10 so that the tanh branch of eq. 32 saturates inside the feasible set;
@@ -50,10 +58,12 @@ model: cw                    # "", cw (eq. 5, circular, time) or ltv (eq. 10, ec
 ref_a_m: 7378000.0           # m, reference semi-major axis (Table I, circular)
 ref_e: 0.0                   # 1, reference eccentricity (Table I, circular)
 start_kind: orbit            # "", orbit (rho0, incl0) or point (start_point_m, at rest; fig. 8)
-rho0_m: 100.0                # m, radial amplitude of the start orbit (chosen, issue 4)
+size_measure: radial_amplitude  # "", what rho0_m/rho1_m measure: radial_amplitude | along_track_amplitude | ground_projection_radius
+phase_deg: 0.0               # deg, phase on the orbits where the transfer starts and ends (CW only)
+rho0_m: 100.0                # m, size of the start orbit in the size_measure reading (chosen, issue 4)
 incl0_deg: 0.0               # deg, tilt of the start orbit plane about the along-track axis
 start_point_m: [0.0, -100.0, 0.0]  # m, fixed start position (chosen: CW equilibrium 100 m behind)
-rho1_m: 100.0                # m, radial amplitude of the target orbit
+rho1_m: 100.0                # m, size of the target orbit in the size_measure reading
 incl1_deg: 30.0              # deg, tilt of the target orbit plane (fig. 6 inclination change)
 revolutions: 1.0             # 1, duration in reference periods (paper: 1; fig. 10: 4)
 mass0_kg: 100.0              # kg, initial mass (paper sec. 4)
@@ -61,7 +71,8 @@ isp_s: 4000.0                # s, specific impulse (paper sec. 4)
 thrust_max_N: 0.002          # N, thrust limit U_MAX (eq. 37; paper: 2 mN)
 n_phases: 8                  # 1, N phases (eq. 16; chosen)
 n_elements: 2                # 1, M elements per phase (eq. 16; chosen)
-control_nodes: 3             # 1, p Lagrange nodal values per element (eq. 25-27; chosen)
+control_basis: piecewise_linear  # "", piecewise_linear (eq. 37 at every instant) | lagrange_gauss (paper eq. 25-27, nodes only)
+control_nodes: 2             # 1, p nodal values per element (2 for piecewise_linear; eq. 25-27)
 rk4_steps: 4                 # 1, fixed RK4 steps per element (sec. 3.1.1; chosen)
 segment_mode: rk4_matrices   # "", rk4_matrices (RK4 map as precomputed matrices) | vectorized | threads | processes | sequential
 gradient: exact              # "", exact (RK4 map derivative) | fd (central differences)
@@ -72,6 +83,7 @@ barrier_mu0: 0.01            # 1, initial barrier weight (chosen)
 barrier_b: 0.3               # 1, mu_{k+1} = b mu_k (eq. 33, 0.25 < b < 1; chosen)
 barrier_mu_final: 1.0e-7     # 1, last barrier weight (chosen)
 barrier_mu_max: 1000.0       # 1, largest weight tried while infeasible (our addition)
+restoration: true            # "", exterior-penalty feasibility restoration before giving up (our addition; false: paper's barrier alone)
 ineq_scale: 10.0             # 1, kappa in c = kappa (1 - |u|^2/U_MAX^2) (chosen)
 state_var_scale: 100.0       # 1, beta: state variables X / (beta x_scale) (chosen: fewer SQP iterations)
 max_outer: 40                # 1, maximum barrier iterations

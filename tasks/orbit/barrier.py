@@ -63,7 +63,9 @@ class SparseBarrierProblem(BarrierProblem, Protocol):
     n_eq: int
     eq_jac_pattern: tuple[np.ndarray, np.ndarray]  # (rows, cols) of dh/dz's nonzeros
     ineq_cols: np.ndarray  # (n_ineq, b): the variables constraint i depends on
-    # optional: kkt_order, a permutation of [z; lam] that makes the KKT matrix banded
+    # optional: kkt_order, a permutation of [z; lam] that makes the KKT matrix banded;
+    # cost_hess_blocks() -> (cols (nb, b), values (nb, b, b)) or None: the constant
+    # off-diagonal part of the cost Hessian (the Hessian is diag + these blocks)
 
     def eq_jac_values(self, z: np.ndarray) -> np.ndarray: ...
     def ineq_grad_blocks(self, z: np.ndarray) -> np.ndarray: ...
@@ -148,6 +150,26 @@ class BarrierResult:
     n_outer: int = 0
     n_inner: int = 0
     best_violation: float = math.inf
+    restoration_used: bool = False  # the feasibility restoration (our addition) ran
+
+
+def cost_hess_blocks(prob: BarrierProblem) -> tuple[np.ndarray, np.ndarray] | None:
+    """The problem's off-diagonal cost-Hessian blocks (cols, values), or None."""
+    f = getattr(prob, "cost_hess_blocks", None)
+    return None if f is None else f()
+
+
+def cost_hessian_sparse(prob: BarrierProblem) -> csr_matrix:
+    """Constant cost Hessian: its diagonal plus the optional off-diagonal blocks."""
+    H = diags(prob.cost_hess_diag()).tocsr()
+    blk = cost_hess_blocks(prob)
+    if blk is not None:
+        cols, vals = blk
+        b = cols.shape[1]
+        r = np.broadcast_to(cols[:, :, None], cols.shape + (b,)).ravel()
+        c = np.broadcast_to(cols[:, None, :], cols.shape + (b,)).ravel()
+        H = H + csr_matrix((vals.ravel(), (r, c)), shape=(prob.n, prob.n))
+    return H
 
 
 def solve_subproblem(prob: BarrierProblem, z: np.ndarray, mu: float, kind: str,
@@ -167,8 +189,10 @@ def solve_subproblem(prob: BarrierProblem, z: np.ndarray, mu: float, kind: str,
         p0, p1, _ = phi(c)
         return F + mu * float(np.sum(p0)), g + mu * (prob.ineq_jac(x).T @ p1)
 
+    H_cost = cost_hessian_sparse(prob).toarray() if opt.engine != "newton" else None
+
     def hess(x: np.ndarray) -> np.ndarray:
-        H = np.diag(prob.cost_hess_diag())
+        H = H_cost.copy()
         if kind == "none":
             return H
         c = prob.ineq(x)
@@ -193,8 +217,10 @@ def solve_subproblem(prob: BarrierProblem, z: np.ndarray, mu: float, kind: str,
         def eq_jac(x: np.ndarray) -> csr_matrix:
             return eq_jac_csr(sp, x)
 
+        H_sp = cost_hessian_sparse(sp)
+
         def hess_fn(x: np.ndarray) -> csr_matrix:
-            H = diags(sp.cost_hess_diag())
+            H = H_sp
             if kind == "none":
                 return csr_matrix(H)
             c = sp.ineq(x)
@@ -255,8 +281,17 @@ class _KKTAssembler:
         b = ic.shape[1]
         hr = np.broadcast_to(ic[:, :, None], ic.shape + (b,)).ravel()
         hc = np.broadcast_to(ic[:, None, :], ic.shape + (b,)).ravel()
-        rows = np.concatenate([np.arange(n), hr, n + jr, jc])
-        cols = np.concatenate([np.arange(n), hc, jc, n + jr])
+        blk = cost_hess_blocks(prob)
+        self.cost_vals = np.zeros(0)
+        cr = cc = np.zeros(0, dtype=np.int64)
+        if blk is not None:  # constant off-diagonal cost blocks
+            bc, bv = blk
+            bb = bc.shape[1]
+            cr = np.broadcast_to(bc[:, :, None], bc.shape + (bb,)).ravel()
+            cc = np.broadcast_to(bc[:, None, :], bc.shape + (bb,)).ravel()
+            self.cost_vals = np.asarray(bv, dtype=float).ravel()
+        rows = np.concatenate([np.arange(n), hr, cr, n + jr, jc])
+        cols = np.concatenate([np.arange(n), hc, cc, jc, n + jr])
         N = n + m
         order = getattr(prob, "kkt_order", None)  # band-friendly order of [z; lam], if any
         self.order = None if order is None else np.asarray(order)
@@ -274,7 +309,7 @@ class _KKTAssembler:
 
     def matrix(self, hdiag: np.ndarray, hblocks: np.ndarray, jvals: np.ndarray) -> csc_matrix:
         """KKT matrix from the diagonal, the constraint blocks (nc, b, b) and A's values."""
-        vals = np.concatenate([hdiag, hblocks.ravel(), jvals, jvals])
+        vals = np.concatenate([hdiag, hblocks.ravel(), self.cost_vals, jvals, jvals])
         data = np.bincount(self.map, weights=vals, minlength=self.nnz)
         return csc_matrix((data, self.indices, self.indptr), shape=(self.N, self.N))
 
@@ -317,6 +352,7 @@ def newton_subproblem(prob: SparseBarrierProblem, z: np.ndarray, mu: float, kind
     phi = _phi_fn(kind, mu)
     kkt = _assembler(prob)
     hdiag_cost = prob.cost_hess_diag()
+    blk = cost_hess_blocks(prob)
     icols = np.asarray(prob.ineq_cols)
     n = prob.n
     h_tol = 0.1 * opt.eq_tol
@@ -352,8 +388,12 @@ def newton_subproblem(prob: SparseBarrierProblem, z: np.ndarray, mu: float, kind
         except RuntimeError as exc:  # singular KKT matrix
             return z, nit, False, f"KKT factorisation failed: {exc}"
         dz, lam = sol[:n], sol[n:]
-        dec = float(Hd @ dz**2 + mu * p2 @ np.einsum("ib,ib->i", G, dz[icols]) ** 2) \
-            if barrier else float(Hd @ dz**2)
+        dec = float(Hd @ dz**2)
+        if barrier:
+            dec += float(mu * p2 @ np.einsum("ib,ib->i", G, dz[icols]) ** 2)
+        if blk is not None:
+            dzb = dz[blk[0]]
+            dec += float(np.einsum("ki,kij,kj->", dzb, blk[1], dzb))
         rho = max(rho, 1.1 * float(np.max(np.abs(lam), initial=0.0)))
         alpha = 1.0
         if kind == "log":  # fraction to the boundary: stay strictly inside
@@ -442,6 +482,7 @@ def barrier_solve(prob: BarrierProblem, z0: np.ndarray, opt: BarrierOptions,
     best_z = z
     at_cap = 0
     restored = False
+    restore_ran = False
     status: Literal["ok", "not_converged", "infeasible"] = "not_converged"
     message = f"barrier method stopped after {opt.max_outer} outer iterations"
     prev: tuple[float, np.ndarray] | None = None  # (mu, z) of the log subproblem before
@@ -482,6 +523,7 @@ def barrier_solve(prob: BarrierProblem, z0: np.ndarray, opt: BarrierOptions,
             if mu >= opt.mu_max:
                 at_cap += 1
                 if at_cap >= 2:
+                    restore_ran = restore_ran or opt.restore
                     z_r, n_r, rec, found = (_restore(prob, best_z, mu, opt, cost_scale)
                                             if opt.restore else (best_z, 0, [], False))
                     n_inner += n_r
@@ -502,4 +544,5 @@ def barrier_solve(prob: BarrierProblem, z0: np.ndarray, opt: BarrierOptions,
             message = f"time limit {opt.time_limit:.0f} s reached after {k + 1} outer iterations"
             break
     return BarrierResult(z=z, status=status, message=message, history=hist,
-                         n_outer=len(hist), n_inner=n_inner, best_violation=best_viol)
+                         n_outer=len(hist), n_inner=n_inner, best_violation=best_viol,
+                         restoration_used=restore_ran)

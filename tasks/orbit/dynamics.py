@@ -129,6 +129,43 @@ def cw_bounded_centred_state(n: float, rho: float, incl: float) -> np.ndarray:
     return np.array([x, y, z, vx, vy, 0.0])
 
 
+SIZE_MEASURES = ("radial_amplitude", "along_track_amplitude", "ground_projection_radius")
+
+
+def cw_amplitudes(rho: float, incl: float, measure: str) -> tuple[float, float]:
+    """Radial and cross-track amplitudes (a_x, a_z) in m of a centred CW relative orbit.
+
+    ``measure`` says what the size ``rho`` (m) is: ``radial_amplitude`` (a_x = rho),
+    ``along_track_amplitude`` (the along-track semi-axis 2 a_x = rho), both with the plane
+    tilted by ``incl`` (rad) about the along-track axis (a_z = a_x tan(incl)), or
+    ``ground_projection_radius`` (the projection on the local horizontal y-z plane, fig. 2,
+    is a circle of radius rho: along-track 2 a_x = rho and cross-track a_z = rho; ``incl``
+    does not apply).
+    """
+    if measure == "radial_amplitude":
+        return rho, rho * np.tan(incl)
+    if measure == "along_track_amplitude":
+        return 0.5 * rho, 0.5 * rho * np.tan(incl)
+    if measure == "ground_projection_radius":
+        return 0.5 * rho, rho
+    raise ValueError(f"size_measure={measure!r}: allowed {SIZE_MEASURES}")
+
+
+def cw_relative_orbit_state(n: float, rho: float, incl: float,
+                            measure: str = "radial_amplitude",
+                            phase: float = 0.0) -> np.ndarray:
+    """CW state (m, m/s) at phase ``phase`` (rad) of a centred bounded relative orbit.
+
+    x = a_x cos(a), y = -2 a_x sin(a), z = a_z cos(a) with a = phase + n t and the
+    amplitudes of :func:`cw_amplitudes`: eq. 7 (no drift) and eq. 8 (centred) hold at
+    every phase. Phase 0 is the radial maximum (x = a_x, y = 0).
+    """
+    ax, az = cw_amplitudes(rho, incl, measure)
+    c, s = np.cos(phase), np.sin(phase)
+    return np.array([ax * c, -2.0 * ax * s, az * c, -ax * n * s, -2.0 * ax * n * c,
+                     -az * n * s])
+
+
 def cw_drift_rate(x0: np.ndarray, n: float) -> float:
     """Along-track secular drift (m/s) of eq. 6: -(3 vy0 + 6 n x0); zero iff eq. 7 holds."""
     return float(-(3.0 * x0[4] + 6.0 * n * x0[0]))
@@ -209,6 +246,31 @@ def ltv_periodic_state(e: float, rho: float, incl: float) -> np.ndarray:
     rhs = -Mi[:, 0] * rho
     sol, *_ = np.linalg.lstsq(Mi[:, [1, 3]], rhs, rcond=None)
     return np.array([rho, sol[0], rho * np.tan(incl), 0.0, sol[1], 0.0])
+
+
+@lru_cache(maxsize=64)
+def ltv_along_track_halfwidth(e: float) -> float:
+    """Half the along-track extent, (max y - min y) / 2, of the periodic orbit of
+    :func:`ltv_periodic_state` per metre of x(0) (2 on a circular reference)."""
+    th = np.linspace(0.0, 2.0 * np.pi, 2001)
+    y = ltv_stm_at(float(e), th)[:, 1, :] @ ltv_periodic_state(float(e), 1.0, 0.0)
+    return float(0.5 * (np.max(y) - np.min(y)))
+
+
+def ltv_relative_orbit_state(e: float, rho: float, incl: float,
+                             measure: str = "radial_amplitude") -> np.ndarray:
+    """Pericentre state of the periodic relative orbit of size ``rho`` (m) in ``measure``.
+
+    ``radial_amplitude``: x(0) = rho (:func:`ltv_periodic_state`); ``along_track_amplitude``:
+    half the along-track extent is rho (the paper's eccentric fig. 9 measure). The ground
+    projection radius is not defined on an eccentric reference (paper sec. 4).
+    """
+    if measure == "radial_amplitude":
+        return ltv_periodic_state(e, rho, incl)
+    if measure == "along_track_amplitude":
+        return ltv_periodic_state(e, rho / ltv_along_track_halfwidth(float(e)), incl)
+    raise ValueError(f"size_measure={measure!r} is not defined on the eccentric model "
+                     "(allowed: radial_amplitude, along_track_amplitude)")
 
 
 def ltv_to_time_velocity(ref: ReferenceOrbit, theta: np.ndarray | float,

@@ -2,9 +2,10 @@
 
 Only imported on request (benchmark, ``nlp_solver="ipopt_peer"``); needs the optional
 ``casadi`` package (pyproject extra ``peer``). Same variables (element start states incl.
-mass, Lagrange nodal thrusts), same fixed-step RK4 with the same stage data, same Gauss
-quadrature of J, same boundary conditions; the thrust limit enters IPOPT as the inequality
-|u|^2 / U_MAX^2 <= 1 at every control node (IPOPT's own primal-dual barrier).
+mass, nodal thrusts of the same control basis), same fixed-step RK4 with the same stage
+data, same quadrature of J, same boundary conditions; the thrust limit enters IPOPT as the
+inequality |u|^2 / U_MAX^2 <= 1 at every control node (IPOPT's own primal-dual barrier),
+which with piecewise-linear controls bounds the thrust at every instant.
 """
 
 from __future__ import annotations
@@ -61,8 +62,16 @@ def solve_ipopt(nlp: ShootingNLP, z0: np.ndarray, tol: float = 1e-10,
         eqs.append((ends[k] - X[k + 1]) / xs)
     eqs.append((ends[-1][:6] - ca.DM(nlp.x_final)) / xs[:6])
     v = z[nlp.nX:]
-    Wr = np.repeat(nlp.Wc * nlp.r, 3)
-    F = ca.sum1(ca.DM(Wr) * v**2)
+    # F = sum_k sum_ij Qs_kij v_ki . v_kj (the same quadrature as ours)
+    F = 0
+    for k in range(K):
+        for i in range(p):
+            vi = v[3 * (k * p + i):3 * (k * p + i) + 3]
+            F += float(nlp.Qs[k, i, i]) * ca.sumsqr(vi)
+            for j in range(i + 1, p):
+                if nlp.Qs[k, i, j] != 0.0:
+                    vj = v[3 * (k * p + j):3 * (k * p + j) + 3]
+                    F += 2.0 * float(nlp.Qs[k, i, j]) * ca.dot(vi, vj)
     r = nlp.r
     ineq = [r[i] * ca.sumsqr(v[3 * i:3 * i + 3]) for i in range(K * p)]
     G = ca.vertcat(*eqs, *ineq)

@@ -35,12 +35,12 @@ from tasks.orbit.barrier import BarrierOptions, BarrierResult, barrier_solve, so
 from tasks.orbit.dynamics import (
     G0,
     ReferenceOrbit,
-    cw_bounded_centred_state,
     cw_closed_form,
     cw_min_energy,
     cw_min_energy_thrust,
+    cw_relative_orbit_state,
     linearised_rhs,
-    ltv_periodic_state,
+    ltv_relative_orbit_state,
     ltv_stm_at,
     ltv_to_time_velocity,
     min_peak_thrust,
@@ -79,15 +79,28 @@ class OrbitParams(Params):
     start_kind: Literal["orbit", "point"] = P("orbit", "", "start on a relative orbit "
                                               "(rho0, incl0) or at rest at start_point_m "
                                               "(orbit initialisation, fig. 8)")
-    rho0_m: float = P(100.0, "m", "radial amplitude of the start relative orbit (chosen: "
-                      "~100 m orbits make the 2 mN limit matter, issue 4)", ge=0.0, le=1.0e4)
+    size_measure: Literal["radial_amplitude", "along_track_amplitude",
+                          "ground_projection_radius"] = P(
+        "radial_amplitude", "", "what rho0_m / rho1_m measure: the radial amplitude of an "
+        "orbit tilted by incl about the along-track axis, its along-track semi-axis (same "
+        "tilt), or the radius of a circular ground projection (fig. 2: along-track and "
+        "cross-track amplitudes rho, radial rho/2; the tilt fields do not apply; circular "
+        "reference only). The paper (sec. 4, figs 9-10) names the ground-projection radius "
+        "and prints no sizes")
+    phase_deg: float = P(0.0, "deg", "phase on the relative orbits where the transfer starts "
+                         "and ends (0: radial maximum, x = a_x, y = 0; the target is the "
+                         "point the target orbit would reach from this phase); CW only",
+                         ge=-360.0, le=360.0)
+    rho0_m: float = P(100.0, "m", "size of the start relative orbit, in the reading of "
+                      "size_measure (chosen: ~100 m orbits make the 2 mN limit matter, "
+                      "issue 4)", ge=0.0, le=1.0e4)
     incl0_deg: float = P(0.0, "deg", "tilt of the start orbit plane about the along-track "
                          "axis, in degrees", ge=-80.0, le=80.0)
     start_point_m: tuple[float, float, float] = P(
         (0.0, -100.0, 0.0), "m", "fixed start position (x, y, z), zero relative velocity "
         "(chosen: 100 m behind the reference, a CW equilibrium); each in [-1e4, 1e4] m")
-    rho1_m: float = P(100.0, "m", "radial amplitude of the target relative orbit", ge=0.0,
-                      le=1.0e4)
+    rho1_m: float = P(100.0, "m", "size of the target relative orbit, in the reading of "
+                      "size_measure", ge=0.0, le=1.0e4)
     incl1_deg: float = P(30.0, "deg", "tilt of the target orbit plane, in degrees (fig. 6: "
                          "inclination change)", ge=-80.0, le=80.0)
     revolutions: float = P(1.0, "1", "transfer duration in reference periods (paper: 1; "
@@ -100,8 +113,14 @@ class OrbitParams(Params):
                             gt=0.0, le=10.0)
     n_phases: int = P(8, "1", "N, phases of the multiple shooting grid (eq. 16)", ge=1, le=256)
     n_elements: int = P(2, "1", "M, elements per phase (eq. 16)", ge=1, le=64)
-    control_nodes: int = P(3, "1", "p, Lagrange nodal values per element (eq. 25-27); "
-                           "polynomial order p-1", ge=1, le=8)
+    control_basis: Literal["piecewise_linear", "lagrange_gauss"] = P(
+        "piecewise_linear", "", "thrust in each element: linear between its two ends (the "
+        "node bound then holds at every instant, eq. 37, by convexity of the norm), or the "
+        "paper's Lagrange polynomial through control_nodes Gauss points (eq. 25-27; bounded "
+        "only at the nodes: such a case is ok only if its dense peak is within the limit)")
+    control_nodes: int = P(2, "1", "p, nodal values per element (eq. 25-27): 2 for "
+                           "piecewise_linear; polynomial order p-1 for lagrange_gauss",
+                           ge=1, le=8)
     rk4_steps: int = P(4, "1", "fixed RK4 steps per element (paper sec. 3.1.1)", ge=1, le=200)
     segment_mode: Literal["rk4_matrices", "vectorized", "threads", "processes",
                           "sequential"] = P(
@@ -129,6 +148,10 @@ class OrbitParams(Params):
     barrier_mu_max: float = P(1.0e3, "1", "largest weight tried while infeasible before "
                               "declaring the request infeasible (our addition)", gt=0.0,
                               le=1e8)
+    restoration: bool = P(True, "", "when the modified barrier (eq. 32) leaves a violation "
+                          "at barrier_mu_max, run an exterior-penalty feasibility "
+                          "restoration before giving up (our addition; false: the paper's "
+                          "barrier alone)")
     ineq_scale: float = P(10.0, "1", "kappa in c = kappa (1 - |u|^2/U_MAX^2) (chosen: tanh "
                           "branch of eq. 32 saturates inside the feasible set)", gt=0.0,
                           le=1e4)
@@ -163,6 +186,25 @@ class OrbitParams(Params):
         if max(abs(c) for c in self.start_point_m) > 1.0e4:
             raise ValueError(f"start_point_m={self.start_point_m} m: each coordinate must lie "
                              "in [-1e4, 1e4] m (linearised relative dynamics)")
+        if self.control_basis == "piecewise_linear" and self.control_nodes != 2:
+            raise ValueError(f"control_nodes={self.control_nodes}: control_basis="
+                             "'piecewise_linear' has exactly 2 nodes per element (its ends); "
+                             "use control_basis='lagrange_gauss' for other counts")
+        if self.size_measure == "ground_projection_radius":
+            if self.model != "cw":
+                raise ValueError("size_measure='ground_projection_radius' needs model='cw': "
+                                 "on an eccentric reference no ground-projection radius is "
+                                 "defined (paper sec. 4); use along_track_amplitude")
+            for name, default in (("incl0_deg", 0.0), ("incl1_deg", 30.0)):
+                if getattr(self, name) != default:
+                    raise ValueError(
+                        f"{name}={getattr(self, name)} does not apply with size_measure="
+                        "'ground_projection_radius' (the circular ground projection fixes "
+                        f"the orbit plane, z = 2x); leave {name} at its default {default}")
+        if self.model != "cw" and self.phase_deg != 0.0:
+            raise ValueError(f"phase_deg={self.phase_deg}: the eccentric transfer starts at "
+                             "pericentre on the symmetric periodic orbit (paper sec. 4); "
+                             "phase_deg must be 0 with model='ltv'")
         if self.ref_a_m * (1.0 - self.ref_e) < 6.5e6:
             raise ValueError(f"ref_a_m={self.ref_a_m} and ref_e={self.ref_e} put the pericentre "
                              "below 6500 km")
@@ -175,10 +217,11 @@ def _setup(p: OrbitParams) -> dict:
     ref = ReferenceOrbit(p.ref_a_m, p.ref_e)
     model = LinearModel(p.model, ref)
     i0, i1 = math.radians(p.incl0_deg), math.radians(p.incl1_deg)
+    ph, sm = math.radians(p.phase_deg), p.size_measure
     if p.model == "cw":
         s0, sf = 0.0, p.revolutions * ref.period
-        x1 = cw_bounded_centred_state(ref.n, p.rho1_m, i1)
-        x0 = (cw_bounded_centred_state(ref.n, p.rho0_m, i0) if p.start_kind == "orbit"
+        x1 = cw_relative_orbit_state(ref.n, p.rho1_m, i1, sm, ph)
+        x0 = (cw_relative_orbit_state(ref.n, p.rho0_m, i0, sm, ph) if p.start_kind == "orbit"
               else np.r_[np.array(p.start_point_m), 0.0, 0.0, 0.0])
         vel = ref.n
 
@@ -186,8 +229,8 @@ def _setup(p: OrbitParams) -> dict:
             return np.stack([cw_closed_form(e, ref.n, s) for e in np.eye(6)], axis=-1)
     else:
         s0, sf = 0.0, 2.0 * math.pi * p.revolutions
-        x1 = ltv_periodic_state(ref.e, p.rho1_m, i1)
-        x0 = (ltv_periodic_state(ref.e, p.rho0_m, i0) if p.start_kind == "orbit"
+        x1 = ltv_relative_orbit_state(ref.e, p.rho1_m, i1, sm)
+        x0 = (ltv_relative_orbit_state(ref.e, p.rho0_m, i0, sm) if p.start_kind == "orbit"
               else np.r_[np.array(p.start_point_m), 0.0, 0.0, 0.0])
         vel = 1.0
 
@@ -228,6 +271,36 @@ def _min_peak(p: OrbitParams, S: dict, Phi_T: np.ndarray, x_final: np.ndarray) -
     w = w * S["model"].gain(s)
     d = x_final - Phi_T @ S["x0"]
     return min_peak_thrust(lam_map, w, d, p.mass0_kg)[0]
+
+
+def _min_peak_transcription(nlp: ShootingNLP, mass: float) -> float:
+    """Smallest peak nodal thrust (N) any control of this transcription needs (linear model).
+
+    The same minimum-norm duality as :func:`_min_peak`, on the transcription's own map
+    from nodal thrusts to the final state, x(T) = Phi x0 + sum_i G_i U_i (constant mass:
+    the RK4 sensitivities at U = 0). With piecewise-linear controls the nodal peak is the
+    peak at every instant, so a limit below this value is infeasible for the NLP.
+    """
+    X = np.tile(np.r_[nlp.x_init[:6], mass], (nlp.K, 1))
+    U = np.zeros((nlp.K, nlp.p, 3))
+    _, Sn = nlp.integrator(X, U, True)
+    P = np.eye(6)
+    G = np.empty((nlp.K, nlp.p, 6, 3))
+    for k in range(nlp.K - 1, -1, -1):
+        G[k] = (P @ Sn[k, :6, 7:]).reshape(6, nlp.p, 3).transpose(1, 0, 2)
+        P = P @ Sn[k, :6, :6]
+    d = nlp.x_final - P @ nlp.x_init[:6]
+    lam_map = mass * np.swapaxes(G.reshape(-1, 6, 3), 1, 2)  # (K p, 3, 6)
+    return min_peak_thrust(lam_map, np.ones(lam_map.shape[0]), d, mass)[0]
+
+
+def _peak_dense(grid: Grid, U: np.ndarray) -> float:
+    """Largest |u| (N) of the flown control: every element sampled at >= 33 points incl.
+    its ends (piecewise-linear controls peak at the ends, so this is exact for them)."""
+    m = int(min(257, max(33, 2**16 // grid.K)))
+    Lb = lagrange_basis(grid.sig, np.linspace(-1.0, 1.0, m))  # (m, p)
+    u = np.einsum("mj,kjc->kmc", Lb, U)
+    return float(np.sqrt(np.max(np.einsum("kmc,kmc->km", u, u))))
 
 
 def _control_at(grid: Grid, U: np.ndarray, s: np.ndarray) -> np.ndarray:
@@ -325,7 +398,7 @@ def build_problem(p: OrbitParams, ctx: RunContext = RunContext()) -> dict:
     """Setup, grid, NLP and barrier options of a case (also used by the peer/benchmark)."""
     S = _setup(p)
     grid = Grid(S["model"], S["s0"], S["sf"], p.n_phases, p.n_elements, p.control_nodes,
-                p.rk4_steps, p.isp_s * G0)
+                p.rk4_steps, p.isp_s * G0, basis=p.control_basis)
     mode = p.segment_mode
     note = ""
     if mode == "processes" and ctx.inner_prefer == "threads":
@@ -342,7 +415,8 @@ def build_problem(p: OrbitParams, ctx: RunContext = RunContext()) -> dict:
     opt = BarrierOptions(mu0=p.barrier_mu0, b=p.barrier_b, mu_final=p.barrier_mu_final,
                          mu_max=p.barrier_mu_max, max_outer=p.max_outer, engine=engine,
                          sub_maxiter=p.sqp_maxiter, sub_tol=p.sqp_tol, sub_tol_mu=p.sqp_tol_mu,
-                         eq_tol=p.defect_tol, time_limit=p.time_limit_s)
+                         eq_tol=p.defect_tol, time_limit=p.time_limit_s,
+                         restore=p.restoration)
     z_blend = _guess("blend", nlp, grid, S, Phi, p)
     return {"S": S, "grid": grid, "nlp": nlp, "opt": opt, "Phi": Phi, "x_final": x_final,
             "z_blend": z_blend, "note": note}
@@ -391,35 +465,52 @@ def _run(p: OrbitParams, ctx: RunContext) -> CaseResult:
     X, U = nlp.unpack(br.z)
     umag = np.linalg.norm(U, axis=2)
     J = nlp.J_of(br.z)
-    s_f = np.linspace(grid.s0, grid.sf, 64 * grid.K + 1)
-    peak_dense = float(np.max(np.linalg.norm(_control_at(grid, U, s_f), axis=1)))
-    message = br.message
+    peak_nodes = float(np.max(umag))
+    peak = _peak_dense(grid, U)
     U_min = _min_peak(p, S, Phi[-1], x_final)
-    if br.status == "infeasible":
+    U_min_h = _min_peak_transcription(nlp, p.mass0_kg)
+    status, message = br.status, br.message
+    mn = 1e3  # N -> mN in messages
+    if status == "ok" and peak > p.thrust_max_N * (1.0 + 1e-6):
+        status = "not_converged"
+        message = (f"the limit holds at the control nodes but not between them: the flown "
+                   f"thrust peaks at {peak * mn:.5g} mN > U_MAX = {p.thrust_max_N * mn:.4g} mN "
+                   f"(control_basis='{p.control_basis}' with {p.control_nodes} nodes bounds "
+                   f"the polynomial only at its nodes; piecewise_linear bounds it everywhere)"
+                   f" ({br.message})")
+    elif status == "infeasible":
         peak_best = p.thrust_max_N * math.sqrt(1.0 + br.best_violation / p.ineq_scale)
-        bound = ("below the smallest peak any control needs" if U_min > p.thrust_max_N else
-                 "NOT below the smallest peak any control needs: the transcription may be too "
-                 "coarse")
-        message = (f"infeasible with |u| <= {p.thrust_max_N * 1e3:.3g} mN in "
-                   f"{p.revolutions:g} period(s), {bound} ({U_min * 1e3:.4g} mN, minimum-norm "
-                   f"duality); the smallest peak thrust the barrier reached is "
-                   f"{peak_best * 1e3:.3g} mN ({br.message})")
-    res = CaseResult(status=br.status, message=message + note, iterations=br.n_inner,
+        how = ("the paper's modified barrier (eq. 32) alone" if not p.restoration else
+               "the modified barrier (eq. 32) and the restoration phase")
+        facts = (f"any control needs a peak of at least U* = {U_min * mn:.4g} mN (minimum-norm "
+                 f"duality, continuous time), this transcription's controls at least "
+                 f"{U_min_h * mn:.4g} mN; the returned point is the least violating one "
+                 f"{how} found (peak {peak_best * mn:.4g} mN), not a minimum-peak control")
+        if p.thrust_max_N > U_min_h * (1.0 + 1e-3):
+            status = "not_converged"
+            message = (f"no feasible point found with |u| <= {p.thrust_max_N * mn:.4g} mN by "
+                       f"{how}, although the transfer is feasible: {facts} ({br.message})")
+        else:
+            message = (f"infeasible with |u| <= {p.thrust_max_N * mn:.4g} mN in "
+                       f"{p.revolutions:g} period(s): {facts} ({br.message})")
+    res = CaseResult(status=status, message=message + note, iterations=br.n_inner,
                      nfev=nlp.n_integrations, residual=nlp.max_defect(br.z))
     ref = S["ref"]
     res.add("J_N2s", J, "N^2 s")
     res.add("J_unconstrained_N2s", J_unc, "N^2 s")
     res.add("J_excess_rel", J / J_unc - 1.0 if J_unc > 0 else 0.0, "1")
-    res.add("thrust_peak_N", float(np.max(umag)), "N")
-    res.add("thrust_peak_dense_N", peak_dense, "N")
+    res.add("thrust_peak_N", peak, "N")
+    res.add("thrust_peak_nodes_N", peak_nodes, "N")
     Uu = nlp.unpack(z_unc)[1]
-    res.add("thrust_peak_unconstrained_N", float(np.max(np.linalg.norm(Uu, axis=2))), "N")
-    res.add("thrust_limit_active", bool(np.max(umag) >= (1.0 - 1e-3) * p.thrust_max_N), "")
-    res.add("max_violation_rel", max(0.0, float(np.max(umag)) / p.thrust_max_N - 1.0), "1")
+    res.add("thrust_peak_unconstrained_N", _peak_dense(grid, Uu), "N")
+    res.add("thrust_limit_active", bool(peak >= (1.0 - 1e-3) * p.thrust_max_N), "")
+    res.add("max_violation_rel", max(0.0, peak / p.thrust_max_N - 1.0), "1")
     res.add("max_defect", nlp.max_defect(br.z), "1")
     res.add("max_continuity_defect", nlp.max_continuity_defect(br.z), "1")
     res.add("thrust_peak_min_N", U_min, "N")
+    res.add("thrust_peak_min_transcription_N", U_min_h, "N")
     res.add("thrust_margin_rel", p.thrust_max_N / U_min - 1.0 if U_min > 0 else math.inf, "1")
+    res.add("restoration_used", bool(br.restoration_used), "")
     if p.model == "cw":
         Jg, lam, _ = cw_min_energy(ref.n, S["x0"], x_final, S["sf"], p.mass0_kg)
         tt = np.linspace(0.0, S["sf"], 721)
@@ -442,7 +533,7 @@ def _run(p: OrbitParams, ctx: RunContext) -> CaseResult:
     res.add("sqp_iterations", br.n_inner, "1")
     res.add("best_violation_rel", br.best_violation / p.ineq_scale
             if math.isfinite(br.best_violation) else -1.0, "1")
-    if p.nonlinear_check and br.status != "infeasible":
+    if p.nonlinear_check and status != "infeasible":
         xf_si = x_final if p.model == "cw" else ltv_to_time_velocity(ref, S["sf"], x_final)
         nl, lin = _replay(p, S, grid, U)
         res.add("linear_miss_m", float(np.linalg.norm(lin[:3] - xf_si[:3])), "m")

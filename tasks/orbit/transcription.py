@@ -34,6 +34,7 @@ from tasks.orbit.dynamics import ReferenceOrbit, cw_matrix, ltv_matrix
 
 SegmentMode = Literal["rk4_matrices", "vectorized", "threads", "processes", "sequential"]
 Gradient = Literal["exact", "fd"]
+ControlBasis = Literal["piecewise_linear", "lagrange_gauss"]
 
 _RK4_C = (0.0, 0.5, 0.5, 1.0)
 _RK4_W = (1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0)
@@ -92,7 +93,14 @@ def lagrange_basis(nodes: np.ndarray, sigma: np.ndarray) -> np.ndarray:
 
 @dataclass
 class Grid:
-    """Element boundaries and everything precomputed at the RK4 stage points."""
+    """Element boundaries, control nodes, cost quadrature and the RK4 stage data.
+
+    ``basis``: ``piecewise_linear`` (p = 2 nodes at the element ends: the thrust is linear
+    in each element, so |u| <= U_MAX at the nodes implies it at every instant, by convexity
+    of the norm along a segment; eq. 37 holds exactly) or ``lagrange_gauss`` (the paper's
+    Lagrange polynomial of eq. 25-27 through p Gauss-Legendre points; a node bound does not
+    bound the polynomial between the nodes).
+    """
 
     model: LinearModel
     s0: float
@@ -102,14 +110,23 @@ class Grid:
     p: int
     steps: int
     isp_g0: float
+    basis: ControlBasis = "lagrange_gauss"
     bounds: np.ndarray = field(init=False)  # (K+1,) element boundaries in s
     sig: np.ndarray = field(init=False)  # (p,) control nodes on [-1, 1]
-    wq: np.ndarray = field(init=False)  # (p,) Gauss weights on [-1, 1]
 
     def __post_init__(self) -> None:
         K = self.n_phases * self.n_elements
         self.bounds = np.linspace(self.s0, self.sf, K + 1)
-        self.sig, self.wq = np.polynomial.legendre.leggauss(self.p)
+        if self.basis == "piecewise_linear":
+            if self.p != 2:
+                raise ValueError(f"control_nodes={self.p}: control_basis='piecewise_linear' "
+                                 "has exactly 2 nodes per element (its ends)")
+            self.sig = np.array([-1.0, 1.0])
+            # cost quadrature: 3 Gauss points (exact for |u|^2 of a linear u on CW)
+            self.sq, self.wq = np.polynomial.legendre.leggauss(3)
+        else:
+            self.sig, self.wq = np.polynomial.legendre.leggauss(self.p)
+            self.sq = self.sig  # quadrature on the nodes: eq. 21 (exact on CW, degree 2p-2)
         self.h_el = np.diff(self.bounds)  # (K,)
         hs = self.h_el / self.steps
         # stage points: (K, steps, 4)
@@ -121,10 +138,16 @@ class Grid:
         self.A_stage = np.ascontiguousarray(self.model.A(self.s_stage)[..., 3:, :])
         self.g_stage = self.model.gain(self.s_stage)
         self.cm_stage = self.model.dtds(self.s_stage) / self.isp_g0
-        # control nodes (K, p) in s and quadrature weights in time (s) for eq. 21
+        # control nodes (K, p) in s
         self.s_ctrl = (self.bounds[:-1, None]
                        + 0.5 * (self.sig[None, :] + 1.0) * self.h_el[:, None])
-        self.wt_ctrl = 0.5 * self.h_el[:, None] * self.wq[None, :] * self.model.dtds(self.s_ctrl)
+        # cost J = sum_k U_k^T (Q_k kron I3) U_k (eq. 21), Q_k (p, p) in s (time weights):
+        # Q_k = sum_q wt_q L(sigma_q) L(sigma_q)^T over the quadrature points of element k
+        s_q = self.bounds[:-1, None] + 0.5 * (self.sq[None, :] + 1.0) * self.h_el[:, None]
+        wt_q = 0.5 * self.h_el[:, None] * self.wq[None, :] * self.model.dtds(s_q)  # (K, nq)
+        Lq = lagrange_basis(self.sig, self.sq)  # (nq, p)
+        self.Q = np.einsum("kq,qi,qj->kij", wt_q, Lq, Lq)
+        self.t_total = float(np.sum(wt_q))  # duration (s) by the same quadrature
 
     @property
     def K(self) -> int:
@@ -435,10 +458,21 @@ class ShootingNLP:
         self.n = self.nX + self.nU
         self.n_eq = 7 * self.K + 6
         self.n_ineq = self.K * self.p
-        self.t_total = float(np.sum(g.wt_ctrl))
-        self.Wc = (g.wt_ctrl / self.t_total).ravel()  # (K*p,) weights of |U/u_max|^2 in F
-        self.us = self.u_max / np.sqrt(2.0 * self.Wc)  # (K*p,) N per unit variable
+        self.t_total = g.t_total
+        Qn = g.Q / self.t_total  # (K, p, p): F = sum_k U_k^T Qn_k U_k / u_max^2
+        dg = np.einsum("kii->ki", Qn)
+        self.us = self.u_max / np.sqrt(2.0 * dg.ravel())  # (K*p,) N per unit variable
         self.r = (self.us / self.u_max) ** 2  # |U_i/u_max|^2 = r_i |v_i|^2
+        usk = self.us.reshape(self.K, self.p) / self.u_max
+        self.Qs = Qn * usk[:, :, None] * usk[:, None, :]  # scaled: F = sum v_i.v_j Qs_ij
+        off = self.Qs - np.einsum("ki,ij->kij", np.einsum("kii->ki", self.Qs),
+                                  np.eye(self.p))
+        self._cost_blocks = None
+        if np.any(off != 0.0):  # non-diagonal quadrature (piecewise-linear controls)
+            nu = 3 * self.p
+            cols = self.nX + nu * np.arange(self.K)[:, None] + np.arange(nu)[None, :]
+            self._cost_blocks = (cols, 2.0 * np.einsum("kij,cd->kicjd", off, np.eye(3))
+                                 .reshape(self.K, nu, nu))
         self.zx = self.xs * self.state_var_scale
         self._jac_pattern()
 
@@ -485,17 +519,25 @@ class ShootingNLP:
     # ---- objective -----------------------------------------------------------------
     def cost(self, z: np.ndarray) -> tuple[float, np.ndarray]:
         """Scaled cost F and gradient."""
-        v = z[self.nX:].reshape(-1, 3)
-        F = float(np.sum(self.Wc * self.r * np.einsum("ic,ic->i", v, v)))
+        v = z[self.nX:].reshape(self.K, self.p, 3)
+        Qv = np.einsum("kij,kjc->kic", self.Qs, v)
+        F = float(np.einsum("kic,kic->", v, Qv))
         gr = np.zeros(self.n)
-        gr[self.nX:] = (2.0 * (self.Wc * self.r)[:, None] * v).ravel()
+        gr[self.nX:] = 2.0 * Qv.ravel()
         return F, gr
 
     def cost_hess_diag(self) -> np.ndarray:
         """Diagonal of the (constant) Hessian of F."""
         d = np.zeros(self.n)
-        d[self.nX:] = np.repeat(2.0 * self.Wc * self.r, 3)
+        d[self.nX:] = np.repeat(2.0 * np.einsum("kii->ki", self.Qs).ravel(), 3)
         return d
+
+    def cost_hess_blocks(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """Off-diagonal part of F's Hessian as blocks: (cols (K, 3p), values (K, 3p, 3p)).
+
+        None when the Hessian is diagonal (controls on the Gauss nodes).
+        """
+        return self._cost_blocks
 
     def J_of(self, z: np.ndarray) -> float:
         """Physical cost J (N^2 s)."""

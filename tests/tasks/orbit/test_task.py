@@ -241,4 +241,4 @@ def test_feasibility_boundary_matches_the_dual_bound(factor: float, status: str)
         assert s["thrust_peak_N"] <= factor * U_star * (1 + 1e-6)
         assert s["max_defect"] <= 1e-8
     else:
-        assert "below the smallest peak any control needs" in r.message
+        assert "any control needs a peak of at least U*" in r.message
