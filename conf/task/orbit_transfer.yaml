@@ -15,11 +15,10 @@
 #    figs 9-10 orbits "the radius of the ground projection" (sec. 4) and prints no sizes, so
 #    two more readings exist: along_track_amplitude (along-track semi-axis rho, same tilt) and
 #    ground_projection_radius (circular ground projection of fig. 2: along-track and
-#    cross-track amplitudes rho, radial rho/2; CW only, tilt fields do not apply). phase_deg
-#    moves the start and end point along the orbits (CW only). The "about 1.8 / 1.1 / 0.17 mN"
-#    figures of issue 4 are not in the paper (it prints only plots).
-#  * fixed start point for orbit initialisation: 100 m behind the reference, at rest (a CW
-#    equilibrium).
+#    cross-track amplitudes rho, radial rho/2; CW only, tilt fields do not apply).
+#    phase0_deg / phase1_deg move the start and end points along the orbits (CW only; with
+#    equal phases J does not depend on them, CW being time-invariant). The "about 1.8 / 1.1 /
+#    0.17 mN" figures of issue 4 are not in the paper (it prints only plots).
 #  * grid N = 8 phases x M = 2 elements, 4 RK4 steps per element; control_basis
 #    piecewise_linear: the thrust is linear in each element between its two end nodes, so the
 #    node bound |u| <= U_MAX implies eq. 37 at every instant (convexity of the norm along a
@@ -59,7 +58,8 @@ ref_a_m: 7378000.0           # m, reference semi-major axis (Table I, circular)
 ref_e: 0.0                   # 1, reference eccentricity (Table I, circular)
 start_kind: orbit            # "", orbit (rho0, incl0) or point (start_point_m, at rest; fig. 8)
 size_measure: radial_amplitude  # "", what rho0_m/rho1_m measure: radial_amplitude | along_track_amplitude | ground_projection_radius
-phase_deg: 0.0               # deg, phase on the orbits where the transfer starts and ends (CW only)
+phase0_deg: 0.0              # deg, phase on the start orbit where the transfer starts (0: x = a_x, y = 0; CW only)
+phase1_deg: 0.0              # deg, phase of the target point on the target orbit, counted at the start time (CW only)
 rho0_m: 100.0                # m, size of the start orbit in the size_measure reading (chosen, issue 4)
 incl0_deg: 0.0               # deg, tilt of the start orbit plane about the along-track axis
 start_point_m: [0.0, -100.0, 0.0]  # m, fixed start position (chosen: CW equilibrium 100 m behind)

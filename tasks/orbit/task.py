@@ -87,10 +87,14 @@ class OrbitParams(Params):
         "cross-track amplitudes rho, radial rho/2; the tilt fields do not apply; circular "
         "reference only). The paper (sec. 4, figs 9-10) names the ground-projection radius "
         "and prints no sizes")
-    phase_deg: float = P(0.0, "deg", "phase on the relative orbits where the transfer starts "
-                         "and ends (0: radial maximum, x = a_x, y = 0; the target is the "
-                         "point the target orbit would reach from this phase); CW only",
-                         ge=-360.0, le=360.0)
+    phase0_deg: float = P(0.0, "deg", "phase on the start orbit where the transfer starts "
+                          "(0: radial maximum, x = a_x, y = 0; x = a_x cos(phase), "
+                          "y = -2 a_x sin(phase)); CW only", ge=-360.0, le=360.0)
+    phase1_deg: float = P(0.0, "deg", "phase on the target orbit where the transfer ends, "
+                          "counted at the start time: the end state is the target orbit's "
+                          "state of that phase carried along the target orbit for the "
+                          "transfer duration (whole periods: the end phase); CW only",
+                          ge=-360.0, le=360.0)
     rho0_m: float = P(100.0, "m", "size of the start relative orbit, in the reading of "
                       "size_measure (chosen: ~100 m orbits make the 2 mN limit matter, "
                       "issue 4)", ge=0.0, le=1.0e4)
@@ -201,10 +205,11 @@ class OrbitParams(Params):
                         f"{name}={getattr(self, name)} does not apply with size_measure="
                         "'ground_projection_radius' (the circular ground projection fixes "
                         f"the orbit plane, z = 2x); leave {name} at its default {default}")
-        if self.model != "cw" and self.phase_deg != 0.0:
-            raise ValueError(f"phase_deg={self.phase_deg}: the eccentric transfer starts at "
-                             "pericentre on the symmetric periodic orbit (paper sec. 4); "
-                             "phase_deg must be 0 with model='ltv'")
+        for name in ("phase0_deg", "phase1_deg"):
+            if self.model != "cw" and getattr(self, name) != 0.0:
+                raise ValueError(f"{name}={getattr(self, name)}: the eccentric transfer "
+                                 "starts at pericentre on the symmetric periodic orbit (paper "
+                                 f"sec. 4); {name} must be 0 with model='ltv'")
         if self.ref_a_m * (1.0 - self.ref_e) < 6.5e6:
             raise ValueError(f"ref_a_m={self.ref_a_m} and ref_e={self.ref_e} put the pericentre "
                              "below 6500 km")
@@ -217,11 +222,11 @@ def _setup(p: OrbitParams) -> dict:
     ref = ReferenceOrbit(p.ref_a_m, p.ref_e)
     model = LinearModel(p.model, ref)
     i0, i1 = math.radians(p.incl0_deg), math.radians(p.incl1_deg)
-    ph, sm = math.radians(p.phase_deg), p.size_measure
+    ph0, ph1, sm = math.radians(p.phase0_deg), math.radians(p.phase1_deg), p.size_measure
     if p.model == "cw":
         s0, sf = 0.0, p.revolutions * ref.period
-        x1 = cw_relative_orbit_state(ref.n, p.rho1_m, i1, sm, ph)
-        x0 = (cw_relative_orbit_state(ref.n, p.rho0_m, i0, sm, ph) if p.start_kind == "orbit"
+        x1 = cw_relative_orbit_state(ref.n, p.rho1_m, i1, sm, ph1)
+        x0 = (cw_relative_orbit_state(ref.n, p.rho0_m, i0, sm, ph0) if p.start_kind == "orbit"
               else np.r_[np.array(p.start_point_m), 0.0, 0.0, 0.0])
         vel = ref.n
 
@@ -301,6 +306,24 @@ def _peak_dense(grid: Grid, U: np.ndarray) -> float:
     Lb = lagrange_basis(grid.sig, np.linspace(-1.0, 1.0, m))  # (m, p)
     u = np.einsum("mj,kjc->kmc", Lb, U)
     return float(np.sqrt(np.max(np.einsum("kmc,kmc->km", u, u))))
+
+
+def _min_peak_one_period(p: OrbitParams, S: dict) -> float:
+    """U* (N) of the same start and target orbits (and phases) in one reference period."""
+    one = p.model_copy(update={"revolutions": 1.0})
+    S1 = _setup(one)
+    Phi = S1["stm"](np.array([S1["s0"], S1["sf"]]))
+    return _min_peak(one, S1, Phi[-1], Phi[-1] @ S1["x1"])
+
+
+def _gramian(n: float, x0: np.ndarray, xf: np.ndarray, T: float,
+             p: OrbitParams) -> tuple[float, float, float]:
+    """CW minimum-energy optimum (constant mass): J (N^2 s), peak thrust (N), propellant (kg,
+    int |u| dt / (Isp g0), trapezoid on 720 intervals per period)."""
+    Jg, lam, _ = cw_min_energy(n, x0, xf, T, p.mass0_kg)
+    tt = np.linspace(0.0, T, int(720 * T * n / (2.0 * math.pi)) + 1)
+    mag = np.linalg.norm(cw_min_energy_thrust(n, lam, T, p.mass0_kg, tt), axis=1)
+    return Jg, float(np.max(mag)), float(np.trapezoid(mag, tt)) / (p.isp_s * G0)
 
 
 def _control_at(grid: Grid, U: np.ndarray, s: np.ndarray) -> np.ndarray:
@@ -511,13 +534,23 @@ def _run(p: OrbitParams, ctx: RunContext) -> CaseResult:
     res.add("thrust_peak_min_transcription_N", U_min_h, "N")
     res.add("thrust_margin_rel", p.thrust_max_N / U_min - 1.0 if U_min > 0 else math.inf, "1")
     res.add("restoration_used", bool(br.restoration_used), "")
+    # the same orbits (and phases) in one reference period: the paper's multi-revolution
+    # remark (sec. 4: over longer times "the fuel consumption will remain almost the same",
+    # "the required level of thrust could be considerably lower")
+    U_min_1 = U_min if p.revolutions == 1.0 else _min_peak_one_period(p, S)
+    res.add("thrust_peak_min_one_period_N", U_min_1, "N")
+    res.add("thrust_lower_than_one_period", bool(U_min < 0.5 * U_min_1), "")
     if p.model == "cw":
-        Jg, lam, _ = cw_min_energy(ref.n, S["x0"], x_final, S["sf"], p.mass0_kg)
-        tt = np.linspace(0.0, S["sf"], 721)
-        peak_g = float(np.max(np.linalg.norm(
-            cw_min_energy_thrust(ref.n, lam, S["sf"], p.mass0_kg, tt), axis=1)))
+        Jg, peak_g, prop_g = _gramian(ref.n, S["x0"], x_final, S["sf"], p)
         res.add("J_gramian_N2s", Jg, "N^2 s")
         res.add("thrust_peak_gramian_N", peak_g, "N")
+        res.add("propellant_gramian_kg", prop_g, "kg")
+        T1 = ref.period
+        xf1 = cw_closed_form(S["x1"], ref.n, T1)[0]
+        prop_1 = _gramian(ref.n, S["x0"], xf1, T1, p)[2]
+        res.add("propellant_gramian_one_period_kg", prop_1, "kg")
+        res.add("propellant_close_to_one_period",
+                bool(abs(prop_g / prop_1 - 1.0) <= 0.25) if prop_1 > 0 else True, "")
     # propellant and delta-v from the RK4 mass state and the quadrature
     s_all, x_all = _dense(grid, X, U)
     m_f = float(x_all[-1, 6])
@@ -543,5 +576,5 @@ def _run(p: OrbitParams, ctx: RunContext) -> CaseResult:
     return res
 
 
-TASK = TaskSpec(name="orbit_transfer", version="2", params=OrbitParams, run=run,
+TASK = TaskSpec(name="orbit_transfer", version="3", params=OrbitParams, run=run,
                 doc="Low-thrust relative orbit transfer: multiple shooting + barrier method")
