@@ -16,8 +16,9 @@
 #    two more readings exist: along_track_amplitude (along-track semi-axis rho, same tilt) and
 #    ground_projection_radius (circular ground projection of fig. 2: along-track and
 #    cross-track amplitudes rho, radial rho/2; CW only, tilt fields do not apply).
-#    phase0_deg / phase1_deg move the start and end points along the orbits (CW only; with
-#    equal phases J does not depend on them, CW being time-invariant). The "about 1.8 / 1.1 /
+#    phase0_deg / phase1_deg move the start and end points along the orbits (CW only; the
+#    paper states no phase: in-plane size changes cost more away from phase 0, e.g. 10 -> 100 m
+#    radial in one period J = 5.10e-3 N^2 s at 0 deg, 8.92e-3 at 90 deg). The "about 1.8 / 1.1 /
 #    0.17 mN" figures of issue 4 are not in the paper (it prints only plots).
 #  * grid N = 8 phases x M = 2 elements, 4 RK4 steps per element; control_basis
 #    piecewise_linear: the thrust is linear in each element between its two end nodes, so the

@@ -122,8 +122,9 @@ class Grid:
                 raise ValueError(f"control_nodes={self.p}: control_basis='piecewise_linear' "
                                  "has exactly 2 nodes per element (its ends)")
             self.sig = np.array([-1.0, 1.0])
-            # cost quadrature: 3 Gauss points (exact for |u|^2 of a linear u on CW)
-            self.sq, self.wq = np.polynomial.legendre.leggauss(3)
+            # cost quadrature: 5 Gauss points (exact for |u|^2 of a linear u on CW; on LTV
+            # the weight dt/dtheta varies within an element)
+            self.sq, self.wq = np.polynomial.legendre.leggauss(5)
         else:
             self.sig, self.wq = np.polynomial.legendre.leggauss(self.p)
             self.sq = self.sig  # quadrature on the nodes: eq. 21 (exact on CW, degree 2p-2)

@@ -14,10 +14,10 @@ ECC = ReferenceOrbit(26570.0e3, 0.7)
 
 
 def _nlp(kind: str, mode: str = "vectorized", gradient: str = "exact", n_jobs: int = 1,
-         p: int = 3) -> ShootingNLP:
+         p: int = 3, basis: str = "lagrange_gauss") -> ShootingNLP:
     ref = CIRC if kind == "cw" else ECC
     sf = ref.period if kind == "cw" else 2 * np.pi
-    g = Grid(LinearModel(kind, ref), 0.0, sf, 3, 2, p, 3, 4000 * G0)
+    g = Grid(LinearModel(kind, ref), 0.0, sf, 3, 2, p, 3, 4000 * G0, basis=basis)
     vel = ref.n if kind == "cw" else 1.0
     xs = np.array([100, 100, 100, 100 * vel, 100 * vel, 100 * vel, 100.0])
     integ = ElementIntegrator(g, mode=mode, n_jobs=n_jobs, gradient=gradient,
@@ -97,6 +97,32 @@ def test_gauss_quadrature_of_cost_is_exact_for_cw() -> None:
         u = Lb @ U[k]
         J_fine += 0.5 * g.h_el[k] * np.sum(wg * np.sum(u * u, axis=1))
     assert nlp.J_of(z) == pytest.approx(J_fine, rel=1e-12)
+
+
+@pytest.mark.parametrize("kind", ["cw", "ltv"])
+def test_piecewise_linear_cost_is_the_integral_of_the_flown_control(kind: str) -> None:
+    """Linear thrust between the element ends; J = int |u|^2 dt (exact on CW, 5-point
+    Gauss in true anomaly on LTV) and the Hessian diag + blocks is F's Hessian."""
+    from tasks.orbit.barrier import cost_hessian_sparse
+    from tasks.orbit.transcription import lagrange_basis
+
+    nlp = _nlp(kind, p=2, basis="piecewise_linear")
+    z = _point(nlp, seed=4)
+    _, U = nlp.unpack(z)
+    g = nlp.grid
+    xg, wg = np.polynomial.legendre.leggauss(40)
+    Lb = lagrange_basis(g.sig, xg)
+    np.testing.assert_allclose(Lb @ np.array([[1.0], [3.0]]), 2.0 + xg[:, None])  # linear
+    J_fine = 0.0
+    for k in range(g.K):
+        u = Lb @ U[k]
+        s_q = g.bounds[k] + 0.5 * (xg + 1.0) * g.h_el[k]
+        J_fine += 0.5 * g.h_el[k] * np.sum(wg * g.model.dtds(s_q) * np.sum(u * u, axis=1))
+    assert nlp.J_of(z) == pytest.approx(J_fine, rel=1e-12 if kind == "cw" else 1e-5)
+    H = cost_hessian_sparse(nlp).toarray()
+    F0, gr = nlp.cost(z)
+    assert pytest.approx(0.5 * z @ H @ z, rel=1e-12) == F0
+    np.testing.assert_allclose(gr, H @ z, rtol=1e-12, atol=1e-14)
 
 
 def test_mass_flow_matches_thrust_integral() -> None:
