@@ -1,9 +1,11 @@
-# How much thrust does a transfer need? Beyond the paper (answers the four-period 0.17 mN
-# question of issue 4): the thrust limit U_max (N) swept across the smallest feasible peak
-# U* of two transfers, U* from the minimum-norm duality on the linear model
-# (thrust_peak_min_N; 0.2305 mN for the four-period growth 10 -> 100 m, 2.481 mN for the
-# one-period 0 -> 45 deg tilt of a 100 m orbit). Below U* every case must come back
-# infeasible, above it ok, with J falling towards the unconstrained optimum as U_max grows.
+# How much thrust does a transfer need? Beyond the paper: the thrust limit U_max (N) swept
+# across the smallest feasible peak U* of two transfers, U* from the minimum-norm duality on the
+# linear model (thrust_peak_min_N; 0.2305 mN for the four-period growth 10 -> 100 m of the
+# radial amplitude, 2.481 mN for the one-period 0 -> 45 deg tilt of a 100 m orbit), and the
+# transcription's own bound U*_h >= U* (thrust_peak_min_transcription_N: its piecewise-linear
+# controls are a subset of all controls; 0.2344 mN and 2.481 mN on these grids). Below U*_h
+# every case must come back infeasible, above it ok, with J falling towards the unconstrained
+# optimum as U_max grows.
 defaults:
   - /task@params: orbit_transfer
   - _self_

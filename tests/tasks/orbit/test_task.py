@@ -160,7 +160,7 @@ def test_ipopt_peer_gives_the_same_optimum(active) -> None:  # noqa: ANN001
 
 
 @pytest.mark.parametrize("name", ["orbit_transfer_paper", "orbit_paper_full", "orbit_nodes",
-                                  "orbit_order"])
+                                  "orbit_order", "orbit_thrust_limit", "nightly_orbit"])
 def test_study_cases_validate(name: str) -> None:
     """Every case of the orbit studies is a valid OrbitParams; paper rows name real cases."""
     study = yaml.safe_load((ROOT / f"conf/study/{name}.yaml").read_text())
@@ -180,6 +180,11 @@ def test_study_cases_validate(name: str) -> None:
             OrbitParams.from_mapping({**base, key: v})
     for row in study.get("paper", []):
         assert row["case"] in labels
+        # issue 13: every row says what kind of agreement it is; the paper prints no numbers
+        assert row.get("kind") in ("prediction", "calibrated", "by_construction", "qualitative")
+        assert row.get("source")
+        if row["kind"] == "prediction":
+            assert row.get("rtol", 0.0) <= 0.25
 
 
 def test_fd_gradients_and_parallel_segments_reach_the_same_optimum(inactive) -> None:  # noqa: ANN001
