@@ -2,7 +2,8 @@
 
     python tests/benchmarks/bench_orbit.py [--quick]
 
-Prints ``name: ratio`` lines, all relative to a baseline measured in the same process:
+Prints ``name: ratio`` lines, all relative to a baseline measured in the same process
+(default control_basis piecewise_linear; n_var = N * 2 * (7 + 3 * 2) NLP variables):
 * ``orbit/<case>/N=<n>/wall_ours_over_ipopt``: our barrier method with its default
   engine (sqp_engine="newton": sparse KKT Newton steps) wall time over CasADi+IPOPT's
   solve time, same transcription and same start (``..._with_reference_solve`` adds the
@@ -37,6 +38,7 @@ except ImportError:  # pragma: no cover
 
 ECC = {"model": "ltv", "ref_a_m": 26570e3, "ref_e": 0.7, "rk4_steps": 16}
 CASES = {"circ_tilt30": {}, "circ_tilt35_active": {"incl1_deg": 35.0},
+         "circ_tilt38_active": {"incl1_deg": 38.0},
          "ecc_tilt30": ECC, "circ_init": {"start_kind": "point"}}
 
 
@@ -106,6 +108,7 @@ def main() -> None:
         for N in ((4, 8) if quick else (4, 8, 16, 32)):
             p = OrbitParams(**kw, n_phases=N, n_elements=2, nonlinear_check=False)
             tag = f"orbit/{name}/N={N}"
+            print(f"# {tag}: {N * 2 * (7 + 3 * p.control_nodes)} NLP variables")
             n_var = N * 2 * (7 + 3 * p.control_nodes)
             res = {}
             for eng in ("newton", "slsqp", "trust-constr"):
