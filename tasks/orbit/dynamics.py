@@ -311,6 +311,66 @@ def nonlinear_rhs(ref: ReferenceOrbit, Xt: np.ndarray, accel: np.ndarray) -> np.
     return np.array([vx, vy, vz, ax + accel[0], ay + accel[1], az + accel[2], thd])
 
 
+def reference_at(ref: ReferenceOrbit, t: np.ndarray) -> tuple[np.ndarray, np.ndarray,
+                                                                np.ndarray]:
+    """Reference radius r0 (m), theta_dot (rad/s) and theta_ddot (rad/s^2) at times t (s)
+    since pericentre (Kepler's equation)."""
+    th = np.asarray(ref.theta_of(np.asarray(t, dtype=float)), dtype=float)
+    r0 = np.asarray(ref.radius(th), dtype=float)
+    thd = np.asarray(ref.theta_dot(th), dtype=float)
+    thdd = -2.0 * np.asarray(ref.r_dot(th)) * thd / r0
+    return r0, thd, thdd
+
+
+def nonlinear_rhs_batch(mu: float, X: np.ndarray, u: np.ndarray, r0: np.ndarray,
+                        thd: np.ndarray, thdd: np.ndarray, cm: float | np.ndarray,
+                        jac: bool = False) -> tuple[np.ndarray, np.ndarray | None,
+                                                    np.ndarray | None]:
+    """Eq. 4 with thrust and mass flow for k states at once, in time.
+
+    X (k, 7) = [x, y, z, vx, vy, vz, m] (m, m/s, kg); u (k, 3) thrust (N) in the rotating
+    frame; r0, thd, thdd (k,) the reference radius, anomaly rate and its derivative; cm
+    (kg/s per N) = 1/(Isp g0). Returns dX/dt (k, 7) and, if ``jac``, d f/d X (k, 7, 7) and
+    d f/d u (k, 7, 3).
+    """
+    x, y, z = X[:, 0], X[:, 1], X[:, 2]
+    vx, vy = X[:, 3], X[:, 4]
+    m = X[:, 6]
+    Rx = r0 + x
+    rs2 = Rx * Rx + y * y + z * z
+    rs3 = rs2 * np.sqrt(rs2)
+    f = np.empty_like(X)
+    f[:, :3] = X[:, 3:6]
+    f[:, 3] = (2 * thd * vy + thdd * y + thd**2 * x + mu / r0**2 - mu * Rx / rs3
+               + u[:, 0] / m)
+    f[:, 4] = -2 * thd * vx - thdd * x + thd**2 * y - mu * y / rs3 + u[:, 1] / m
+    f[:, 5] = -mu * z / rs3 + u[:, 2] / m
+    un = np.sqrt(np.einsum("ki,ki->k", u, u))
+    f[:, 6] = -cm * un
+    if not jac:
+        return f, None, None
+    k = X.shape[0]
+    Jx = np.zeros((k, 7, 7))
+    Jx[:, 0, 3] = Jx[:, 1, 4] = Jx[:, 2, 5] = 1.0
+    R = np.stack([Rx, y, z], axis=1)
+    rs5 = rs3 * rs2
+    G = (-mu / rs3)[:, None, None] * np.eye(3) + (3 * mu / rs5)[:, None, None] * (
+        R[:, :, None] * R[:, None, :])
+    Jx[:, 3:6, 0:3] = G
+    Jx[:, 3, 0] += thd**2
+    Jx[:, 3, 1] += thdd
+    Jx[:, 3, 4] = 2 * thd
+    Jx[:, 4, 0] += -thdd
+    Jx[:, 4, 1] += thd**2
+    Jx[:, 4, 3] = -2 * thd
+    Jx[:, 3:6, 6] = -u / (m * m)[:, None]
+    Ju = np.zeros((k, 7, 3))
+    Ju[:, 3:6] = np.eye(3)[None] / m[:, None, None]
+    safe = np.where(un > 0.0, un, 1.0)
+    Ju[:, 6] = np.where(un[:, None] > 0.0, -np.asarray(cm)[..., None] * u / safe[:, None], 0.0)
+    return f, Jx, Ju
+
+
 def linearised_rhs(ref: ReferenceOrbit, Xt: np.ndarray, accel: np.ndarray) -> np.ndarray:
     """Eq. 4 linearised about the origin (small x, y, z), time domain; same layout."""
     x, y, z, vx, vy, vz, th = Xt

@@ -116,3 +116,42 @@ def test_nonlinear_error_is_second_order_in_size(ref: ReferenceOrbit) -> None:
         gaps.append(np.linalg.norm(out[0] - out[1]))
     assert 3.6 < gaps[1] / gaps[0] < 4.4
     assert gaps[0] < 1e-2 * 100.0
+
+
+def test_batched_nonlinear_rhs_and_its_jacobians() -> None:
+    """Eq. 4 batched: same as nonlinear_rhs (constant mass), Jacobians by central differences."""
+    from tasks.orbit.dynamics import (
+        G0,
+        nonlinear_rhs,
+        nonlinear_rhs_batch,
+        reference_at,
+    )
+
+    ref = ReferenceOrbit(26570.0e3, 0.7)
+    rng = np.random.default_rng(7)
+    k = 5
+    t = rng.uniform(0.0, ref.period, k)
+    X = np.c_[100 * rng.standard_normal((k, 3)), 0.1 * rng.standard_normal((k, 3)),
+              rng.uniform(90, 100, k)]
+    u = 2e-3 * rng.standard_normal((k, 3))
+    r0, thd, thdd = reference_at(ref, t)
+    cm = 1.0 / (4000 * G0)
+    f, Jx, Ju = nonlinear_rhs_batch(ref.mu, X, u, r0, thd, thdd, cm, jac=True)
+    th = ref.theta_of(t)
+    for i in range(k):
+        g = nonlinear_rhs(ref, np.r_[X[i, :6], th[i]], u[i] / X[i, 6])
+        np.testing.assert_allclose(f[i, :6], g[:6], rtol=1e-12, atol=1e-15)
+    assert np.allclose(f[:, 6], -cm * np.linalg.norm(u, axis=1))
+    for j in range(7):
+        d = np.zeros(7)
+        d[j] = 1e-3 * (1.0 if j != 6 else 10.0)
+        fp = nonlinear_rhs_batch(ref.mu, X + d, u, r0, thd, thdd, cm)[0]
+        fm = nonlinear_rhs_batch(ref.mu, X - d, u, r0, thd, thdd, cm)[0]
+        np.testing.assert_allclose(Jx[:, :, j], (fp - fm) / (2 * d[j]), rtol=1e-6,
+                                   atol=1e-12)
+    for j in range(3):
+        d = np.zeros(3)
+        d[j] = 1e-7
+        fp = nonlinear_rhs_batch(ref.mu, X, u + d, r0, thd, thdd, cm)[0]
+        fm = nonlinear_rhs_batch(ref.mu, X, u - d, r0, thd, thdd, cm)[0]
+        np.testing.assert_allclose(Ju[:, :, j], (fp - fm) / 2e-7, rtol=1e-6, atol=1e-12)
