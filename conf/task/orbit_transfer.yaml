@@ -54,7 +54,7 @@
 #    infeasible (bang-bang z thrust grows the z amplitude by at most (2/pi) a T / n = 80.6 m <
 #    100 m), so the "limit binds" case of the headline study is 0 -> 35 deg (needs 2.21 mN
 #    unconstrained, feasible with 2 mN).
-model: cw                    # "", cw (eq. 5, circular, time) or ltv (eq. 10, eccentric, true anomaly)
+model: cw                    # "", cw (eq. 5, circular, time) | ltv (eq. 10, eccentric, true anomaly) | nonlinear (eq. 4, time; warm start from its linearisation; eccentric needs ~64 rk4_steps for 1 cm)
 ref_a_m: 7378000.0           # m, reference semi-major axis (Table I, circular)
 ref_e: 0.0                   # 1, reference eccentricity (Table I, circular)
 start_kind: orbit            # "", orbit (rho0, incl0) or point (start_point_m, at rest; fig. 8)

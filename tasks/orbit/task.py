@@ -53,6 +53,7 @@ from tasks.orbit.transcription import (
     ShootingNLP,
     lagrange_basis,
     rk4_elements,
+    rk4_nonlinear,
 )
 from tasks.params import P, Params
 from tasks.registry import TaskSpec
@@ -69,9 +70,10 @@ except ImportError:  # pragma: no cover
 class OrbitParams(Params):
     """Relative orbit transfer with low thrust (seed paper sections 2-4)."""
 
-    model: Literal["cw", "ltv"] = P("cw", "", "relative dynamics: Clohessy-Wiltshire (eq. 5, "
-                                    "circular reference, time) or eccentric LTV (eq. 10, true "
-                                    "anomaly)")
+    model: Literal["cw", "ltv", "nonlinear"] = P(
+        "cw", "", "relative dynamics: Clohessy-Wiltshire (eq. 5, circular reference, time), "
+        "eccentric LTV (eq. 10, true anomaly), or the nonlinear two-body relative motion "
+        "(eq. 4, time, any reference eccentricity; warm-started from its linearisation)")
     ref_a_m: float = P(7378.0e3, "m", "reference semi-major axis (Table I: 7378 km circular, "
                        "26570 km eccentric)", ge=6.5e6, le=1.0e8)
     ref_e: float = P(0.0, "1", "reference eccentricity (Table I: 0 circular, 0.7 eccentric)",
@@ -194,8 +196,12 @@ class OrbitParams(Params):
             raise ValueError(f"control_nodes={self.control_nodes}: control_basis="
                              "'piecewise_linear' has exactly 2 nodes per element (its ends); "
                              "use control_basis='lagrange_gauss' for other counts")
+        if self.model == "nonlinear" and self.gradient != "exact":
+            raise ValueError("gradient='fd' is not available with model='nonlinear' (exact "
+                             "variational sensitivities only)")
+        circular = self.model == "cw" or (self.model == "nonlinear" and self.ref_e == 0.0)
         if self.size_measure == "ground_projection_radius":
-            if self.model != "cw":
+            if not circular:
                 raise ValueError("size_measure='ground_projection_radius' needs model='cw': "
                                  "on an eccentric reference no ground-projection radius is "
                                  "defined (paper sec. 4); use along_track_amplitude")
@@ -206,7 +212,7 @@ class OrbitParams(Params):
                         "'ground_projection_radius' (the circular ground projection fixes "
                         f"the orbit plane, z = 2x); leave {name} at its default {default}")
         for name in ("phase0_deg", "phase1_deg"):
-            if self.model != "cw" and getattr(self, name) != 0.0:
+            if not circular and getattr(self, name) != 0.0:
                 raise ValueError(f"{name}={getattr(self, name)}: the eccentric transfer "
                                  "starts at pericentre on the symmetric periodic orbit (paper "
                                  f"sec. 4); {name} must be 0 with model='ltv'")
@@ -223,7 +229,31 @@ def _setup(p: OrbitParams) -> dict:
     model = LinearModel(p.model, ref)
     i0, i1 = math.radians(p.incl0_deg), math.radians(p.incl1_deg)
     ph0, ph1, sm = math.radians(p.phase0_deg), math.radians(p.phase1_deg), p.size_measure
-    if p.model == "cw":
+    point = np.r_[np.array(p.start_point_m), 0.0, 0.0, 0.0]
+    if p.model == "nonlinear":  # eq. 4 in time; boundary orbits of the linear families
+        s0, sf = 0.0, p.revolutions * ref.period
+        if ref.e == 0.0:
+            x1 = cw_relative_orbit_state(ref.n, p.rho1_m, i1, sm, ph1)
+            x0 = cw_relative_orbit_state(ref.n, p.rho0_m, i0, sm, ph0)
+        else:
+            x1 = ltv_to_time_velocity(ref, 0.0, ltv_relative_orbit_state(ref.e, p.rho1_m, i1,
+                                                                         sm))
+            x0 = ltv_to_time_velocity(ref, 0.0, ltv_relative_orbit_state(ref.e, p.rho0_m, i0,
+                                                                         sm))
+        x0 = x0 if p.start_kind == "orbit" else point
+        vel = ref.n
+
+        def stm(s: np.ndarray) -> np.ndarray:  # linearisation at the reference, in time
+            if ref.e == 0.0:
+                return np.stack([cw_closed_form(e, ref.n, s) for e in np.eye(6)], axis=-1)
+            th = np.atleast_1d(np.asarray(ref.theta_of(np.asarray(s, dtype=float))))
+            uq, inv = np.unique(np.r_[0.0, th], return_inverse=True)
+            Pt = ltv_stm_at(ref.e, uq)[inv[1:]]
+            D = np.ones(th.shape + (6,))
+            D[..., 3:] = np.asarray(ref.theta_dot(th))[..., None]
+            D0 = np.r_[np.ones(3), np.full(3, 1.0 / ref.theta_dot(0.0))]
+            return D[..., :, None] * Pt * D0[None, :]
+    elif p.model == "cw":
         s0, sf = 0.0, p.revolutions * ref.period
         x1 = cw_relative_orbit_state(ref.n, p.rho1_m, i1, sm, ph1)
         x0 = (cw_relative_orbit_state(ref.n, p.rho0_m, i0, sm, ph0) if p.start_kind == "orbit"
@@ -246,6 +276,14 @@ def _setup(p: OrbitParams) -> dict:
     xs = np.array([L, L, L, L * vel, L * vel, L * vel, p.mass0_kg])
     return {"ref": ref, "model": model, "s0": s0, "sf": sf, "x0": x0, "x1": x1, "xs": xs,
             "stm": stm}
+
+
+def _coast(ref: ReferenceOrbit, x: np.ndarray, T: float) -> np.ndarray:
+    """State (m, m/s) after coasting T (s) from x under eq. 4 from pericentre (DOP853)."""
+    sol = solve_ivp(lambda t, y: nonlinear_rhs(ref, y, np.zeros(3)), (0.0, T), np.r_[x, 0.0],
+                    method="DOP853", rtol=1e-12, atol=1e-12 * max(1.0, float(np.max(np.abs(
+                        x[:3])))))
+    return sol.y[:6, -1]
 
 
 def _guess(kind: str, nlp: ShootingNLP, grid: Grid, S: dict, Phi: np.ndarray,
@@ -340,9 +378,14 @@ def _dense(grid: Grid, X: np.ndarray, U: np.ndarray) -> tuple[np.ndarray, np.nda
     Xc = X.copy()
     out = [X[:, None, :]]
     for st in range(grid.steps):
-        Xc, _ = rk4_elements(Xc, U, grid.A_stage[:, st:st + 1], grid.g_stage[:, st:st + 1],
-                             grid.cm_stage[:, st:st + 1], grid.hs, grid.L_stage[st:st + 1],
-                             sens=False)
+        if grid.ref_stage is not None:  # nonlinear dynamics
+            Xc, _ = rk4_nonlinear(Xc, U, grid.ref_stage[:, st:st + 1],
+                                  grid.cm_stage[:, st:st + 1], grid.hs,
+                                  grid.L_stage[st:st + 1], grid.model.ref.mu, False)
+        else:
+            Xc, _ = rk4_elements(Xc, U, grid.A_stage[:, st:st + 1], grid.g_stage[:, st:st + 1],
+                                 grid.cm_stage[:, st:st + 1], grid.hs, grid.L_stage[st:st + 1],
+                                 sens=False)
         out.append(Xc[:, None, :])
     traj = np.concatenate(out, axis=1)  # (K, S+1, 7)
     s = grid.bounds[:-1, None] + grid.hs[:, None] * np.arange(grid.steps + 1)[None, :]
@@ -373,7 +416,7 @@ def _replay(p: OrbitParams, S: dict, grid: Grid, U: np.ndarray) -> tuple[np.ndar
             out = np.empty(16)
             for j, rhs in ((0, nonlinear_rhs), (8, linearised_rhs)):
                 st = yy[j:j + 8]
-                s = t if p.model == "cw" else st[6]
+                s = st[6] if p.model == "ltv" else t
                 u = lagrange_basis(grid.sig, 2.0 * (s - b0) / hk - 1.0) @ Uk
                 out[j:j + 7] = rhs(ref, st[:7], u / st[7])
                 out[j + 7] = -math.sqrt(u @ u) / isp_g0
@@ -429,9 +472,12 @@ def build_problem(p: OrbitParams, ctx: RunContext = RunContext()) -> dict:
     integ = ElementIntegrator(grid, mode=mode, n_jobs=max(1, ctx.inner_n_jobs),
                               prefer=ctx.inner_prefer, gradient=p.gradient,
                               fd_dX=p.fd_step * S["xs"], fd_dU=p.fd_step * p.thrust_max_N)
+    if p.model == "nonlinear" and mode == "rk4_matrices":
+        note += " (segment_mode rk4_matrices is for the linear models: ran vectorized)"
     x_init = np.r_[S["x0"], p.mass0_kg]
     Phi = S["stm"](grid.bounds)
-    x_final = Phi[-1] @ S["x1"]
+    x_final = (Phi[-1] @ S["x1"] if p.model != "nonlinear"
+               else _coast(S["ref"], S["x1"], S["sf"]))
     nlp = ShootingNLP(grid, integ, x_init, x_final, p.thrust_max_N, S["xs"],
                       ineq_scale=p.ineq_scale, state_var_scale=p.state_var_scale)
     engine = p.sqp_engine
@@ -478,6 +524,13 @@ def _run(p: OrbitParams, ctx: RunContext) -> CaseResult:
     J_unc = nlp.J_of(z_unc)
     z0 = {"unconstrained": z_unc, "blend": z_blend}.get(
         p.initial_guess, _guess("drift", nlp, grid, S, Phi, p))
+    lin = None
+    if p.model == "nonlinear":  # warm start: the same NLP on eq. 4 linearised (issue 15)
+        lnlp = ShootingNLP(grid, ElementIntegrator(grid, linearised=True), nlp.x_init,
+                           nlp.x_final, p.thrust_max_N, S["xs"], ineq_scale=p.ineq_scale,
+                           state_var_scale=p.state_var_scale)
+        lin = barrier_solve(lnlp, z0, opt, cost_scale=cost_scale)
+        z0 = lin.z
     if p.nlp_solver == "ipopt_peer":
         br = _solve_peer(nlp, z0, opt)
         if br is None:
@@ -534,6 +587,11 @@ def _run(p: OrbitParams, ctx: RunContext) -> CaseResult:
     res.add("thrust_peak_min_transcription_N", U_min_h, "N")
     res.add("thrust_margin_rel", p.thrust_max_N / U_min - 1.0 if U_min > 0 else math.inf, "1")
     res.add("restoration_used", bool(br.restoration_used), "")
+    if lin is not None:
+        J_lin = lnlp.J_of(lin.z)
+        res.add("J_linearised_N2s", J_lin, "N^2 s")
+        res.add("J_linearisation_rel", J / J_lin - 1.0 if J_lin > 0 else 0.0, "1")
+        res.add("thrust_peak_linearised_N", _peak_dense(grid, lnlp.unpack(lin.z)[1]), "N")
     # the same orbits (and phases) in one reference period: the paper's multi-revolution
     # remark (sec. 4: over longer times "the fuel consumption will remain almost the same",
     # "the required level of thrust could be considerably lower")
@@ -567,7 +625,8 @@ def _run(p: OrbitParams, ctx: RunContext) -> CaseResult:
     res.add("best_violation_rel", br.best_violation / p.ineq_scale
             if math.isfinite(br.best_violation) else -1.0, "1")
     if p.nonlinear_check and status != "infeasible":
-        xf_si = x_final if p.model == "cw" else ltv_to_time_velocity(ref, S["sf"], x_final)
+        xf_si = (ltv_to_time_velocity(ref, S["sf"], x_final) if p.model == "ltv"
+                 else x_final)
         nl, lin = _replay(p, S, grid, U)
         res.add("linear_miss_m", float(np.linalg.norm(lin[:3] - xf_si[:3])), "m")
         res.add("nonlinear_miss_m", float(np.linalg.norm(nl[:3] - xf_si[:3])), "m")

@@ -30,7 +30,13 @@ from typing import Literal
 import numpy as np
 from joblib import Parallel, delayed
 
-from tasks.orbit.dynamics import ReferenceOrbit, cw_matrix, ltv_matrix
+from tasks.orbit.dynamics import (
+    ReferenceOrbit,
+    cw_matrix,
+    ltv_matrix,
+    nonlinear_rhs_batch,
+    reference_at,
+)
 
 SegmentMode = Literal["rk4_matrices", "vectorized", "threads", "processes", "sequential"]
 Gradient = Literal["exact", "fd"]
@@ -45,35 +51,55 @@ _RK4_W = (1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0)
 # --------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class LinearModel:
-    """CW (s = t, s) or eccentric LTV (s = theta, rad) relative dynamics with thrust."""
+    """CW (s = t, s), eccentric LTV (s = theta, rad) or nonlinear (eq. 4, s = t since
+    pericentre) relative dynamics with thrust. For ``nonlinear``, :meth:`A` is the
+    linearisation at the reference (in time), used for guesses and bounds only."""
 
-    kind: Literal["cw", "ltv"]
+    kind: Literal["cw", "ltv", "nonlinear"]
     ref: ReferenceOrbit
 
+    @property
+    def in_time(self) -> bool:
+        """True when s is time (CW, nonlinear)."""
+        return self.kind != "ltv"
+
     def A(self, s: np.ndarray) -> np.ndarray:
-        """State matrix (..., 6, 6) at s (eq. 5 or eq. 10)."""
+        """State matrix (..., 6, 6) at s (eq. 5, eq. 10, or eq. 4 linearised in time)."""
         s = np.asarray(s, dtype=float)
         if self.kind == "cw":
             return np.broadcast_to(cw_matrix(self.ref.n), s.shape + (6, 6))
+        if self.kind == "nonlinear":
+            r0, thd, thdd = reference_at(self.ref, s)
+            k = self.ref.mu / r0**3
+            A = np.zeros(s.shape + (6, 6))
+            A[..., 0, 3] = A[..., 1, 4] = A[..., 2, 5] = 1.0
+            A[..., 3, 0] = thd**2 + 2 * k
+            A[..., 3, 1] = thdd
+            A[..., 3, 4] = 2 * thd
+            A[..., 4, 0] = -thdd
+            A[..., 4, 1] = thd**2 - k
+            A[..., 4, 3] = -2 * thd
+            A[..., 5, 2] = -k
+            return A
         return ltv_matrix(self.ref.e, s)
 
     def gain(self, s: np.ndarray) -> np.ndarray:
-        """Factor turning a thrust acceleration (m/s^2) into d v/ds: 1 (CW), 1/theta_dot^2."""
+        """Factor turning a thrust acceleration (m/s^2) into d v/ds: 1 (time), 1/theta_dot^2."""
         s = np.asarray(s, dtype=float)
-        if self.kind == "cw":
+        if self.in_time:
             return np.ones_like(s)
         return 1.0 / self.ref.theta_dot(s) ** 2
 
     def dtds(self, s: np.ndarray) -> np.ndarray:
-        """dt/ds: 1 (CW) or 1/theta_dot (s/rad) for the LTV model (eq. 9)."""
+        """dt/ds: 1 (time) or 1/theta_dot (s/rad) for the LTV model (eq. 9)."""
         s = np.asarray(s, dtype=float)
-        if self.kind == "cw":
+        if self.in_time:
             return np.ones_like(s)
         return 1.0 / self.ref.theta_dot(s)
 
     def time(self, s: np.ndarray) -> np.ndarray:
         """Time (s) at s; for LTV measured from pericentre (Kepler)."""
-        return np.asarray(s, dtype=float) if self.kind == "cw" else self.ref.time_of(s)
+        return np.asarray(s, dtype=float) if self.in_time else self.ref.time_of(s)
 
 
 # --------------------------------------------------------------------------------------
@@ -139,6 +165,9 @@ class Grid:
         self.A_stage = np.ascontiguousarray(self.model.A(self.s_stage)[..., 3:, :])
         self.g_stage = self.model.gain(self.s_stage)
         self.cm_stage = self.model.dtds(self.s_stage) / self.isp_g0
+        self.ref_stage = None  # nonlinear: (r0, theta_dot, theta_ddot) at the stages
+        if self.model.kind == "nonlinear":
+            self.ref_stage = np.stack(reference_at(self.model.ref, self.s_stage), axis=-1)
         # control nodes (K, p) in s
         self.s_ctrl = (self.bounds[:-1, None]
                        + 0.5 * (self.sig[None, :] + 1.0) * self.h_el[:, None])
@@ -157,8 +186,12 @@ class Grid:
 
     def chunk(self, idx: np.ndarray) -> dict[str, np.ndarray]:
         """Stage data of the elements ``idx`` (for a worker)."""
-        return {"A": self.A_stage[idx], "g": self.g_stage[idx], "cm": self.cm_stage[idx],
-                "hs": self.hs[idx]}
+        d = {"A": self.A_stage[idx], "g": self.g_stage[idx], "cm": self.cm_stage[idx],
+             "hs": self.hs[idx]}
+        if self.ref_stage is not None:
+            d["ref"] = self.ref_stage[idx]
+            d["mu"] = np.array(self.model.ref.mu)
+        return d
 
 
 # --------------------------------------------------------------------------------------
@@ -239,6 +272,47 @@ def _rk4_augmented(X0: np.ndarray, U: np.ndarray, A: np.ndarray, g: np.ndarray,
             acc += hw[q] * kq
         Y = Y + acc
     return Y[:, :, 0].copy(), Y[:, :, 1:].copy()
+
+
+def rk4_nonlinear(X0: np.ndarray, U: np.ndarray, ref: np.ndarray, cm: np.ndarray,
+                  hs: np.ndarray, L: np.ndarray, mu: float,
+                  sens: bool) -> tuple[np.ndarray, np.ndarray | None]:
+    """Fixed-step RK4 of eq. 4 (time domain) for k elements, with exact sensitivities.
+
+    X0 (k,7); U (k,p,3) nodal thrusts (N); ref (k,S,4,3) = (r0, theta_dot, theta_ddot) at
+    the stages; cm (k,S,4); hs (k,) step (s); L (S,4,p). Returns X_end (k,7) and, if
+    ``sens``, d X_end / d[X0, U] (k, 7, 7 + 3p): the variational equations of the RK4 map
+    itself (same arithmetic as the state), as in :func:`_rk4_augmented`.
+    """
+    k, p = U.shape[0], U.shape[1]
+    X = X0.copy()
+    Y = None
+    if sens:
+        Y = np.zeros((k, 7, 7 + 3 * p))
+        Y[:, :, :7] = np.eye(7)
+        DU = np.einsum("sqj,cd->sqcjd", L, np.eye(3)).reshape(L.shape[0], 4, 3, 3 * p)
+    for st in range(L.shape[0]):
+        accX = np.zeros_like(X)
+        accY = None if Y is None else np.zeros_like(Y)
+        kX = kY = None
+        for q in range(4):
+            a = (_RK4_C[q] * hs)
+            Xq = X if q == 0 else X + a[:, None] * kX
+            u = L[st, q] @ U
+            r = ref[:, st, q]
+            f, Jx, Ju = nonlinear_rhs_batch(mu, Xq, u, r[:, 0], r[:, 1], r[:, 2],
+                                            cm[:, st, q], jac=sens)
+            kX = f
+            accX += (_RK4_W[q] * hs)[:, None] * kX
+            if Y is not None:
+                Yq = Y if q == 0 else Y + a[:, None, None] * kY
+                kY = Jx @ Yq
+                kY[:, :, 7:] += Ju @ DU[st, q]
+                accY += (_RK4_W[q] * hs)[:, None, None] * kY
+        X = X + accX
+        if Y is not None:
+            Y = Y + accY
+    return X, Y
 
 
 @dataclass
@@ -362,6 +436,9 @@ def _integrate_chunk(X0: np.ndarray, U: np.ndarray, data: dict[str, np.ndarray],
                      sens: bool, gradient: str, dX: np.ndarray,
                      dU: float) -> tuple[np.ndarray, np.ndarray | None]:
     """Worker body: one chunk of elements (module-level so processes can pickle it)."""
+    if "ref" in data:  # nonlinear dynamics (exact sensitivities only)
+        return rk4_nonlinear(X0, U, data["ref"], data["cm"], data["hs"], L, float(data["mu"]),
+                             sens)
     if not sens or gradient == "exact":
         return rk4_elements(X0, U, data["A"], data["g"], data["cm"], data["hs"], L, sens)
     Xe, _ = rk4_elements(X0, U, data["A"], data["g"], data["cm"], data["hs"], L, False)
@@ -379,12 +456,17 @@ class ElementIntegrator:
     gradient: Gradient = "exact"
     fd_dX: np.ndarray | None = None
     fd_dU: float = 1e-6
+    linearised: bool = False  # nonlinear grid: integrate its linearisation at the reference
 
     def __post_init__(self) -> None:
         K = self.grid.K
         g = self.grid
+        nonlin = g.ref_stage is not None and not self.linearised
+        if nonlin and self.gradient != "exact":
+            raise ValueError("gradient='fd' is not available for model='nonlinear'")
         self._maps = (RK4Matrices.build(g.A_stage, g.g_stage, g.cm_stage, g.hs, g.L_stage)
-                      if self.mode == "rk4_matrices" else None)
+                      if (self.mode == "rk4_matrices" and not nonlin) or self.linearised
+                      else None)
         if self.mode == "sequential":
             self._chunks = [np.array([i]) for i in range(K)]
         elif self.mode in ("threads", "processes"):
@@ -393,6 +475,9 @@ class ElementIntegrator:
         else:
             self._chunks = [np.arange(K)]
         self._data = [self.grid.chunk(c) for c in self._chunks]
+        if not nonlin:
+            for d in self._data:
+                d.pop("ref", None)
         if self.fd_dX is None:
             self.fd_dX = np.full(7, 1e-6)
         backend = "processes" if (self.mode == "processes" and self.prefer == "processes") \

@@ -1,0 +1,82 @@
+"""model: nonlinear (issue 15 item 1): eq. 4 transcribed by the same multiple shooting."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tasks.orbit.dynamics import G0, ReferenceOrbit, cw_relative_orbit_state
+from tasks.orbit.task import OrbitParams, run
+from tasks.orbit.transcription import ElementIntegrator, Grid, LinearModel, ShootingNLP
+from tasks.params import ParamError
+
+FAST = {"n_phases": 4, "n_elements": 2}
+
+
+def _nlp(e: float, mode: str = "vectorized", n_jobs: int = 1) -> ShootingNLP:
+    ref = ReferenceOrbit(7378e3 if e == 0.0 else 26570e3, e)
+    g = Grid(LinearModel("nonlinear", ref), 0.0, ref.period, 3, 2, 2, 6, 4000 * G0,
+             basis="piecewise_linear")
+    xs = np.array([100, 100, 100, 100 * ref.n, 100 * ref.n, 100 * ref.n, 100.0])
+    integ = ElementIntegrator(g, mode=mode, n_jobs=n_jobs)
+    x0 = np.r_[cw_relative_orbit_state(ref.n, 100.0, 0.3), 100.0]
+    return ShootingNLP(g, integ, x0, np.ones(6), 2e-3, xs, state_var_scale=10.0)
+
+
+def _point(nlp: ShootingNLP) -> np.ndarray:
+    rng = np.random.default_rng(3)
+    z = 0.01 * rng.standard_normal(nlp.n)
+    z[nlp.nX:] = 0.3 * rng.standard_normal(nlp.nU)
+    z[6:nlp.nX:7] = 1.0 / nlp.state_var_scale
+    return z
+
+
+@pytest.mark.parametrize("e", [0.0, 0.7])
+def test_nonlinear_jacobian_matches_central_differences(e: float) -> None:
+    nlp = _nlp(e)
+    z = _point(nlp)
+    Je = nlp.eq_jac(z)
+    Jf = np.empty_like(Je)
+    for i in range(nlp.n):
+        dz = np.zeros(nlp.n)
+        dz[i] = 1e-6
+        Jf[:, i] = (nlp.eq(z + dz) - nlp.eq(z - dz)) / 2e-6
+    assert np.max(np.abs(Je - Jf)) < 1e-6 * np.max(np.abs(Je))
+
+
+@pytest.mark.parametrize("mode,n_jobs", [("sequential", 1), ("threads", 2),
+                                         ("rk4_matrices", 1)])
+def test_nonlinear_segment_modes_give_the_same_map(mode: str, n_jobs: int) -> None:
+    ref = _nlp(0.0)
+    z = _point(ref)
+    other = _nlp(0.0, mode=mode, n_jobs=n_jobs)
+    np.testing.assert_allclose(other.eq(z), ref.eq(z), rtol=1e-13, atol=1e-13)
+    np.testing.assert_allclose(other.eq_jac(z), ref.eq_jac(z), rtol=1e-12, atol=1e-12)
+
+
+def test_tiny_orbit_nonlinear_optimum_equals_cw() -> None:
+    """A 1 m orbit: eq. 4 is CW to ~1e-6, so the optima agree within 1e-4."""
+    kw = dict(rho0_m=1.0, rho1_m=1.0, incl1_deg=35.0, **FAST, nonlinear_check=False)
+    cw = run(OrbitParams(model="cw", **kw))
+    nl = run(OrbitParams(model="nonlinear", **kw))
+    assert cw.status == "ok" and nl.status == "ok", nl.message
+    assert nl.scalars["J_N2s"] == pytest.approx(cw.scalars["J_N2s"], rel=1e-4)
+    assert nl.scalars["J_linearised_N2s"] == pytest.approx(cw.scalars["J_N2s"], rel=1e-9)
+
+
+def test_nonlinear_control_hits_the_target_when_replayed() -> None:
+    """100 m orbit, 0 -> 30 deg: the CW control misses by ~1 cm on eq. 4, ours by the RK4
+    error only (DOP853 replay)."""
+    cw = run(OrbitParams(model="cw"))
+    nl = run(OrbitParams(model="nonlinear"))
+    assert nl.status == "ok", nl.message
+    assert nl.scalars["nonlinear_miss_m"] <= 0.01
+    assert nl.scalars["nonlinear_miss_m"] < 0.2 * cw.scalars["nonlinear_miss_m"]
+    assert nl.scalars["thrust_peak_N"] <= 2e-3 * (1 + 1e-6)
+    assert abs(nl.scalars["J_linearisation_rel"]) < 1e-3
+    assert "ran vectorized" in nl.message
+
+
+def test_nonlinear_rejects_finite_differences() -> None:
+    with pytest.raises(ParamError, match="gradient"):
+        OrbitParams.from_mapping({"model": "nonlinear", "gradient": "fd"})
