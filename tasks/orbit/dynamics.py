@@ -129,6 +129,43 @@ def cw_bounded_centred_state(n: float, rho: float, incl: float) -> np.ndarray:
     return np.array([x, y, z, vx, vy, 0.0])
 
 
+SIZE_MEASURES = ("radial_amplitude", "along_track_amplitude", "ground_projection_radius")
+
+
+def cw_amplitudes(rho: float, incl: float, measure: str) -> tuple[float, float]:
+    """Radial and cross-track amplitudes (a_x, a_z) in m of a centred CW relative orbit.
+
+    ``measure`` says what the size ``rho`` (m) is: ``radial_amplitude`` (a_x = rho),
+    ``along_track_amplitude`` (the along-track semi-axis 2 a_x = rho), both with the plane
+    tilted by ``incl`` (rad) about the along-track axis (a_z = a_x tan(incl)), or
+    ``ground_projection_radius`` (the projection on the local horizontal y-z plane, fig. 2,
+    is a circle of radius rho: along-track 2 a_x = rho and cross-track a_z = rho; ``incl``
+    does not apply).
+    """
+    if measure == "radial_amplitude":
+        return rho, rho * np.tan(incl)
+    if measure == "along_track_amplitude":
+        return 0.5 * rho, 0.5 * rho * np.tan(incl)
+    if measure == "ground_projection_radius":
+        return 0.5 * rho, rho
+    raise ValueError(f"size_measure={measure!r}: allowed {SIZE_MEASURES}")
+
+
+def cw_relative_orbit_state(n: float, rho: float, incl: float,
+                            measure: str = "radial_amplitude",
+                            phase: float = 0.0) -> np.ndarray:
+    """CW state (m, m/s) at phase ``phase`` (rad) of a centred bounded relative orbit.
+
+    x = a_x cos(a), y = -2 a_x sin(a), z = a_z cos(a) with a = phase + n t and the
+    amplitudes of :func:`cw_amplitudes`: eq. 7 (no drift) and eq. 8 (centred) hold at
+    every phase. Phase 0 is the radial maximum (x = a_x, y = 0).
+    """
+    ax, az = cw_amplitudes(rho, incl, measure)
+    c, s = np.cos(phase), np.sin(phase)
+    return np.array([ax * c, -2.0 * ax * s, az * c, -ax * n * s, -2.0 * ax * n * c,
+                     -az * n * s])
+
+
 def cw_drift_rate(x0: np.ndarray, n: float) -> float:
     """Along-track secular drift (m/s) of eq. 6: -(3 vy0 + 6 n x0); zero iff eq. 7 holds."""
     return float(-(3.0 * x0[4] + 6.0 * n * x0[0]))
@@ -211,6 +248,31 @@ def ltv_periodic_state(e: float, rho: float, incl: float) -> np.ndarray:
     return np.array([rho, sol[0], rho * np.tan(incl), 0.0, sol[1], 0.0])
 
 
+@lru_cache(maxsize=64)
+def ltv_along_track_halfwidth(e: float) -> float:
+    """Half the along-track extent, (max y - min y) / 2, of the periodic orbit of
+    :func:`ltv_periodic_state` per metre of x(0) (2 on a circular reference)."""
+    th = np.linspace(0.0, 2.0 * np.pi, 2001)
+    y = ltv_stm_at(float(e), th)[:, 1, :] @ ltv_periodic_state(float(e), 1.0, 0.0)
+    return float(0.5 * (np.max(y) - np.min(y)))
+
+
+def ltv_relative_orbit_state(e: float, rho: float, incl: float,
+                             measure: str = "radial_amplitude") -> np.ndarray:
+    """Pericentre state of the periodic relative orbit of size ``rho`` (m) in ``measure``.
+
+    ``radial_amplitude``: x(0) = rho (:func:`ltv_periodic_state`); ``along_track_amplitude``:
+    half the along-track extent is rho (the paper's eccentric fig. 9 measure). The ground
+    projection radius is not defined on an eccentric reference (paper sec. 4).
+    """
+    if measure == "radial_amplitude":
+        return ltv_periodic_state(e, rho, incl)
+    if measure == "along_track_amplitude":
+        return ltv_periodic_state(e, rho / ltv_along_track_halfwidth(float(e)), incl)
+    raise ValueError(f"size_measure={measure!r} is not defined on the eccentric model "
+                     "(allowed: radial_amplitude, along_track_amplitude)")
+
+
 def ltv_to_time_velocity(ref: ReferenceOrbit, theta: np.ndarray | float,
                          X: np.ndarray) -> np.ndarray:
     """Convert [r, dr/dtheta] (m, m/rad) to [r, dr/dt] (m, m/s) using eq. 9."""
@@ -247,6 +309,66 @@ def nonlinear_rhs(ref: ReferenceOrbit, Xt: np.ndarray, accel: np.ndarray) -> np.
     ay = -2 * thd * vx - thdd * x + thd**2 * y - mu * y / rs3
     az = -mu * z / rs3
     return np.array([vx, vy, vz, ax + accel[0], ay + accel[1], az + accel[2], thd])
+
+
+def reference_at(ref: ReferenceOrbit, t: np.ndarray) -> tuple[np.ndarray, np.ndarray,
+                                                                np.ndarray]:
+    """Reference radius r0 (m), theta_dot (rad/s) and theta_ddot (rad/s^2) at times t (s)
+    since pericentre (Kepler's equation)."""
+    th = np.asarray(ref.theta_of(np.asarray(t, dtype=float)), dtype=float)
+    r0 = np.asarray(ref.radius(th), dtype=float)
+    thd = np.asarray(ref.theta_dot(th), dtype=float)
+    thdd = -2.0 * np.asarray(ref.r_dot(th)) * thd / r0
+    return r0, thd, thdd
+
+
+def nonlinear_rhs_batch(mu: float, X: np.ndarray, u: np.ndarray, r0: np.ndarray,
+                        thd: np.ndarray, thdd: np.ndarray, cm: float | np.ndarray,
+                        jac: bool = False) -> tuple[np.ndarray, np.ndarray | None,
+                                                    np.ndarray | None]:
+    """Eq. 4 with thrust and mass flow for k states at once, in time.
+
+    X (k, 7) = [x, y, z, vx, vy, vz, m] (m, m/s, kg); u (k, 3) thrust (N) in the rotating
+    frame; r0, thd, thdd (k,) the reference radius, anomaly rate and its derivative; cm
+    (kg/s per N) = 1/(Isp g0). Returns dX/dt (k, 7) and, if ``jac``, d f/d X (k, 7, 7) and
+    d f/d u (k, 7, 3).
+    """
+    x, y, z = X[:, 0], X[:, 1], X[:, 2]
+    vx, vy = X[:, 3], X[:, 4]
+    m = X[:, 6]
+    Rx = r0 + x
+    rs2 = Rx * Rx + y * y + z * z
+    rs3 = rs2 * np.sqrt(rs2)
+    f = np.empty_like(X)
+    f[:, :3] = X[:, 3:6]
+    f[:, 3] = (2 * thd * vy + thdd * y + thd**2 * x + mu / r0**2 - mu * Rx / rs3
+               + u[:, 0] / m)
+    f[:, 4] = -2 * thd * vx - thdd * x + thd**2 * y - mu * y / rs3 + u[:, 1] / m
+    f[:, 5] = -mu * z / rs3 + u[:, 2] / m
+    un = np.sqrt(np.einsum("ki,ki->k", u, u))
+    f[:, 6] = -cm * un
+    if not jac:
+        return f, None, None
+    k = X.shape[0]
+    Jx = np.zeros((k, 7, 7))
+    Jx[:, 0, 3] = Jx[:, 1, 4] = Jx[:, 2, 5] = 1.0
+    R = np.stack([Rx, y, z], axis=1)
+    rs5 = rs3 * rs2
+    G = (-mu / rs3)[:, None, None] * np.eye(3) + (3 * mu / rs5)[:, None, None] * (
+        R[:, :, None] * R[:, None, :])
+    Jx[:, 3:6, 0:3] = G
+    Jx[:, 3, 0] += thd**2
+    Jx[:, 3, 1] += thdd
+    Jx[:, 3, 4] = 2 * thd
+    Jx[:, 4, 0] += -thdd
+    Jx[:, 4, 1] += thd**2
+    Jx[:, 4, 3] = -2 * thd
+    Jx[:, 3:6, 6] = -u / (m * m)[:, None]
+    Ju = np.zeros((k, 7, 3))
+    Ju[:, 3:6] = np.eye(3)[None] / m[:, None, None]
+    safe = np.where(un > 0.0, un, 1.0)
+    Ju[:, 6] = np.where(un[:, None] > 0.0, -np.asarray(cm)[..., None] * u / safe[:, None], 0.0)
+    return f, Jx, Ju
 
 
 def linearised_rhs(ref: ReferenceOrbit, Xt: np.ndarray, accel: np.ndarray) -> np.ndarray:

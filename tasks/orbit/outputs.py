@@ -12,7 +12,6 @@ ORBIT_TRANSFER_OUTPUTS: tuple[Output, ...] = (
     Output('J_unconstrained_N2s', 'float', 'N^2 s', nullable=False),
     Output('J_excess_rel', 'float', '1', nullable=False),
     Output('thrust_peak_N', 'float', 'N', nullable=False),
-    Output('thrust_peak_dense_N', 'float', 'N', nullable=False),
     Output('thrust_peak_unconstrained_N', 'float', 'N', nullable=False),
     Output('thrust_limit_active', 'bool', '', nullable=False),
     Output('max_violation_rel', 'float', '1', nullable=False),
@@ -36,4 +35,18 @@ ORBIT_TRANSFER_OUTPUTS: tuple[Output, ...] = (
     Output('linear_miss_m', 'float', 'm'),
     Output('nonlinear_miss_m', 'float', 'm'),
     Output('nonlinear_miss_mps', 'float', 'm/s'),
+    # eq. 37 at every instant: node peak beside the dense peak; transcription's own bound
+    Output('thrust_peak_nodes_N', 'float', 'N'),
+    Output('thrust_peak_min_transcription_N', 'float', 'N'),
+    Output('restoration_used', 'bool', ''),
+    # multi-revolution transfers against their one-period references
+    Output('thrust_peak_min_one_period_N', 'float', 'N'),
+    Output('thrust_lower_than_one_period', 'bool', ''),
+    Output('propellant_gramian_kg', 'float', 'kg'),
+    Output('propellant_gramian_one_period_kg', 'float', 'kg'),
+    Output('propellant_close_to_one_period', 'bool', ''),
+    # model: nonlinear, against the same NLP on its linearisation
+    Output('J_linearised_N2s', 'float', 'N^2 s'),
+    Output('J_linearisation_rel', 'float', '1'),
+    Output('thrust_peak_linearised_N', 'float', 'N'),
 )

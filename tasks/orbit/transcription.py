@@ -30,10 +30,17 @@ from typing import Literal
 import numpy as np
 from joblib import Parallel, delayed
 
-from tasks.orbit.dynamics import ReferenceOrbit, cw_matrix, ltv_matrix
+from tasks.orbit.dynamics import (
+    ReferenceOrbit,
+    cw_matrix,
+    ltv_matrix,
+    nonlinear_rhs_batch,
+    reference_at,
+)
 
 SegmentMode = Literal["rk4_matrices", "vectorized", "threads", "processes", "sequential"]
 Gradient = Literal["exact", "fd"]
+ControlBasis = Literal["piecewise_linear", "lagrange_gauss"]
 
 _RK4_C = (0.0, 0.5, 0.5, 1.0)
 _RK4_W = (1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0)
@@ -44,35 +51,55 @@ _RK4_W = (1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0)
 # --------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class LinearModel:
-    """CW (s = t, s) or eccentric LTV (s = theta, rad) relative dynamics with thrust."""
+    """CW (s = t, s), eccentric LTV (s = theta, rad) or nonlinear (eq. 4, s = t since
+    pericentre) relative dynamics with thrust. For ``nonlinear``, :meth:`A` is the
+    linearisation at the reference (in time), used for guesses and bounds only."""
 
-    kind: Literal["cw", "ltv"]
+    kind: Literal["cw", "ltv", "nonlinear"]
     ref: ReferenceOrbit
 
+    @property
+    def in_time(self) -> bool:
+        """True when s is time (CW, nonlinear)."""
+        return self.kind != "ltv"
+
     def A(self, s: np.ndarray) -> np.ndarray:
-        """State matrix (..., 6, 6) at s (eq. 5 or eq. 10)."""
+        """State matrix (..., 6, 6) at s (eq. 5, eq. 10, or eq. 4 linearised in time)."""
         s = np.asarray(s, dtype=float)
         if self.kind == "cw":
             return np.broadcast_to(cw_matrix(self.ref.n), s.shape + (6, 6))
+        if self.kind == "nonlinear":
+            r0, thd, thdd = reference_at(self.ref, s)
+            k = self.ref.mu / r0**3
+            A = np.zeros(s.shape + (6, 6))
+            A[..., 0, 3] = A[..., 1, 4] = A[..., 2, 5] = 1.0
+            A[..., 3, 0] = thd**2 + 2 * k
+            A[..., 3, 1] = thdd
+            A[..., 3, 4] = 2 * thd
+            A[..., 4, 0] = -thdd
+            A[..., 4, 1] = thd**2 - k
+            A[..., 4, 3] = -2 * thd
+            A[..., 5, 2] = -k
+            return A
         return ltv_matrix(self.ref.e, s)
 
     def gain(self, s: np.ndarray) -> np.ndarray:
-        """Factor turning a thrust acceleration (m/s^2) into d v/ds: 1 (CW), 1/theta_dot^2."""
+        """Factor turning a thrust acceleration (m/s^2) into d v/ds: 1 (time), 1/theta_dot^2."""
         s = np.asarray(s, dtype=float)
-        if self.kind == "cw":
+        if self.in_time:
             return np.ones_like(s)
         return 1.0 / self.ref.theta_dot(s) ** 2
 
     def dtds(self, s: np.ndarray) -> np.ndarray:
-        """dt/ds: 1 (CW) or 1/theta_dot (s/rad) for the LTV model (eq. 9)."""
+        """dt/ds: 1 (time) or 1/theta_dot (s/rad) for the LTV model (eq. 9)."""
         s = np.asarray(s, dtype=float)
-        if self.kind == "cw":
+        if self.in_time:
             return np.ones_like(s)
         return 1.0 / self.ref.theta_dot(s)
 
     def time(self, s: np.ndarray) -> np.ndarray:
         """Time (s) at s; for LTV measured from pericentre (Kepler)."""
-        return np.asarray(s, dtype=float) if self.kind == "cw" else self.ref.time_of(s)
+        return np.asarray(s, dtype=float) if self.in_time else self.ref.time_of(s)
 
 
 # --------------------------------------------------------------------------------------
@@ -92,7 +119,14 @@ def lagrange_basis(nodes: np.ndarray, sigma: np.ndarray) -> np.ndarray:
 
 @dataclass
 class Grid:
-    """Element boundaries and everything precomputed at the RK4 stage points."""
+    """Element boundaries, control nodes, cost quadrature and the RK4 stage data.
+
+    ``basis``: ``piecewise_linear`` (p = 2 nodes at the element ends: the thrust is linear
+    in each element, so |u| <= U_MAX at the nodes implies it at every instant, by convexity
+    of the norm along a segment; eq. 37 holds exactly) or ``lagrange_gauss`` (the paper's
+    Lagrange polynomial of eq. 25-27 through p Gauss-Legendre points; a node bound does not
+    bound the polynomial between the nodes).
+    """
 
     model: LinearModel
     s0: float
@@ -102,14 +136,24 @@ class Grid:
     p: int
     steps: int
     isp_g0: float
+    basis: ControlBasis = "lagrange_gauss"
     bounds: np.ndarray = field(init=False)  # (K+1,) element boundaries in s
     sig: np.ndarray = field(init=False)  # (p,) control nodes on [-1, 1]
-    wq: np.ndarray = field(init=False)  # (p,) Gauss weights on [-1, 1]
 
     def __post_init__(self) -> None:
         K = self.n_phases * self.n_elements
         self.bounds = np.linspace(self.s0, self.sf, K + 1)
-        self.sig, self.wq = np.polynomial.legendre.leggauss(self.p)
+        if self.basis == "piecewise_linear":
+            if self.p != 2:
+                raise ValueError(f"control_nodes={self.p}: control_basis='piecewise_linear' "
+                                 "has exactly 2 nodes per element (its ends)")
+            self.sig = np.array([-1.0, 1.0])
+            # cost quadrature: 5 Gauss points (exact for |u|^2 of a linear u on CW; on LTV
+            # the weight dt/dtheta varies within an element)
+            self.sq, self.wq = np.polynomial.legendre.leggauss(5)
+        else:
+            self.sig, self.wq = np.polynomial.legendre.leggauss(self.p)
+            self.sq = self.sig  # quadrature on the nodes: eq. 21 (exact on CW, degree 2p-2)
         self.h_el = np.diff(self.bounds)  # (K,)
         hs = self.h_el / self.steps
         # stage points: (K, steps, 4)
@@ -121,10 +165,19 @@ class Grid:
         self.A_stage = np.ascontiguousarray(self.model.A(self.s_stage)[..., 3:, :])
         self.g_stage = self.model.gain(self.s_stage)
         self.cm_stage = self.model.dtds(self.s_stage) / self.isp_g0
-        # control nodes (K, p) in s and quadrature weights in time (s) for eq. 21
+        self.ref_stage = None  # nonlinear: (r0, theta_dot, theta_ddot) at the stages
+        if self.model.kind == "nonlinear":
+            self.ref_stage = np.stack(reference_at(self.model.ref, self.s_stage), axis=-1)
+        # control nodes (K, p) in s
         self.s_ctrl = (self.bounds[:-1, None]
                        + 0.5 * (self.sig[None, :] + 1.0) * self.h_el[:, None])
-        self.wt_ctrl = 0.5 * self.h_el[:, None] * self.wq[None, :] * self.model.dtds(self.s_ctrl)
+        # cost J = sum_k U_k^T (Q_k kron I3) U_k (eq. 21), Q_k (p, p) in s (time weights):
+        # Q_k = sum_q wt_q L(sigma_q) L(sigma_q)^T over the quadrature points of element k
+        s_q = self.bounds[:-1, None] + 0.5 * (self.sq[None, :] + 1.0) * self.h_el[:, None]
+        wt_q = 0.5 * self.h_el[:, None] * self.wq[None, :] * self.model.dtds(s_q)  # (K, nq)
+        Lq = lagrange_basis(self.sig, self.sq)  # (nq, p)
+        self.Q = np.einsum("kq,qi,qj->kij", wt_q, Lq, Lq)
+        self.t_total = float(np.sum(wt_q))  # duration (s) by the same quadrature
 
     @property
     def K(self) -> int:
@@ -133,8 +186,12 @@ class Grid:
 
     def chunk(self, idx: np.ndarray) -> dict[str, np.ndarray]:
         """Stage data of the elements ``idx`` (for a worker)."""
-        return {"A": self.A_stage[idx], "g": self.g_stage[idx], "cm": self.cm_stage[idx],
-                "hs": self.hs[idx]}
+        d = {"A": self.A_stage[idx], "g": self.g_stage[idx], "cm": self.cm_stage[idx],
+             "hs": self.hs[idx]}
+        if self.ref_stage is not None:
+            d["ref"] = self.ref_stage[idx]
+            d["mu"] = np.array(self.model.ref.mu)
+        return d
 
 
 # --------------------------------------------------------------------------------------
@@ -215,6 +272,47 @@ def _rk4_augmented(X0: np.ndarray, U: np.ndarray, A: np.ndarray, g: np.ndarray,
             acc += hw[q] * kq
         Y = Y + acc
     return Y[:, :, 0].copy(), Y[:, :, 1:].copy()
+
+
+def rk4_nonlinear(X0: np.ndarray, U: np.ndarray, ref: np.ndarray, cm: np.ndarray,
+                  hs: np.ndarray, L: np.ndarray, mu: float,
+                  sens: bool) -> tuple[np.ndarray, np.ndarray | None]:
+    """Fixed-step RK4 of eq. 4 (time domain) for k elements, with exact sensitivities.
+
+    X0 (k,7); U (k,p,3) nodal thrusts (N); ref (k,S,4,3) = (r0, theta_dot, theta_ddot) at
+    the stages; cm (k,S,4); hs (k,) step (s); L (S,4,p). Returns X_end (k,7) and, if
+    ``sens``, d X_end / d[X0, U] (k, 7, 7 + 3p): the variational equations of the RK4 map
+    itself (same arithmetic as the state), as in :func:`_rk4_augmented`.
+    """
+    k, p = U.shape[0], U.shape[1]
+    X = X0.copy()
+    Y = None
+    if sens:
+        Y = np.zeros((k, 7, 7 + 3 * p))
+        Y[:, :, :7] = np.eye(7)
+        DU = np.einsum("sqj,cd->sqcjd", L, np.eye(3)).reshape(L.shape[0], 4, 3, 3 * p)
+    for st in range(L.shape[0]):
+        accX = np.zeros_like(X)
+        accY = None if Y is None else np.zeros_like(Y)
+        kX = kY = None
+        for q in range(4):
+            a = (_RK4_C[q] * hs)
+            Xq = X if q == 0 else X + a[:, None] * kX
+            u = L[st, q] @ U
+            r = ref[:, st, q]
+            f, Jx, Ju = nonlinear_rhs_batch(mu, Xq, u, r[:, 0], r[:, 1], r[:, 2],
+                                            cm[:, st, q], jac=sens)
+            kX = f
+            accX += (_RK4_W[q] * hs)[:, None] * kX
+            if Y is not None:
+                Yq = Y if q == 0 else Y + a[:, None, None] * kY
+                kY = Jx @ Yq
+                kY[:, :, 7:] += Ju @ DU[st, q]
+                accY += (_RK4_W[q] * hs)[:, None, None] * kY
+        X = X + accX
+        if Y is not None:
+            Y = Y + accY
+    return X, Y
 
 
 @dataclass
@@ -338,6 +436,9 @@ def _integrate_chunk(X0: np.ndarray, U: np.ndarray, data: dict[str, np.ndarray],
                      sens: bool, gradient: str, dX: np.ndarray,
                      dU: float) -> tuple[np.ndarray, np.ndarray | None]:
     """Worker body: one chunk of elements (module-level so processes can pickle it)."""
+    if "ref" in data:  # nonlinear dynamics (exact sensitivities only)
+        return rk4_nonlinear(X0, U, data["ref"], data["cm"], data["hs"], L, float(data["mu"]),
+                             sens)
     if not sens or gradient == "exact":
         return rk4_elements(X0, U, data["A"], data["g"], data["cm"], data["hs"], L, sens)
     Xe, _ = rk4_elements(X0, U, data["A"], data["g"], data["cm"], data["hs"], L, False)
@@ -355,12 +456,17 @@ class ElementIntegrator:
     gradient: Gradient = "exact"
     fd_dX: np.ndarray | None = None
     fd_dU: float = 1e-6
+    linearised: bool = False  # nonlinear grid: integrate its linearisation at the reference
 
     def __post_init__(self) -> None:
         K = self.grid.K
         g = self.grid
+        nonlin = g.ref_stage is not None and not self.linearised
+        if nonlin and self.gradient != "exact":
+            raise ValueError("gradient='fd' is not available for model='nonlinear'")
         self._maps = (RK4Matrices.build(g.A_stage, g.g_stage, g.cm_stage, g.hs, g.L_stage)
-                      if self.mode == "rk4_matrices" else None)
+                      if (self.mode == "rk4_matrices" and not nonlin) or self.linearised
+                      else None)
         if self.mode == "sequential":
             self._chunks = [np.array([i]) for i in range(K)]
         elif self.mode in ("threads", "processes"):
@@ -369,6 +475,9 @@ class ElementIntegrator:
         else:
             self._chunks = [np.arange(K)]
         self._data = [self.grid.chunk(c) for c in self._chunks]
+        if not nonlin:
+            for d in self._data:
+                d.pop("ref", None)
         if self.fd_dX is None:
             self.fd_dX = np.full(7, 1e-6)
         backend = "processes" if (self.mode == "processes" and self.prefer == "processes") \
@@ -435,10 +544,21 @@ class ShootingNLP:
         self.n = self.nX + self.nU
         self.n_eq = 7 * self.K + 6
         self.n_ineq = self.K * self.p
-        self.t_total = float(np.sum(g.wt_ctrl))
-        self.Wc = (g.wt_ctrl / self.t_total).ravel()  # (K*p,) weights of |U/u_max|^2 in F
-        self.us = self.u_max / np.sqrt(2.0 * self.Wc)  # (K*p,) N per unit variable
+        self.t_total = g.t_total
+        Qn = g.Q / self.t_total  # (K, p, p): F = sum_k U_k^T Qn_k U_k / u_max^2
+        dg = np.einsum("kii->ki", Qn)
+        self.us = self.u_max / np.sqrt(2.0 * dg.ravel())  # (K*p,) N per unit variable
         self.r = (self.us / self.u_max) ** 2  # |U_i/u_max|^2 = r_i |v_i|^2
+        usk = self.us.reshape(self.K, self.p) / self.u_max
+        self.Qs = Qn * usk[:, :, None] * usk[:, None, :]  # scaled: F = sum v_i.v_j Qs_ij
+        off = self.Qs - np.einsum("ki,ij->kij", np.einsum("kii->ki", self.Qs),
+                                  np.eye(self.p))
+        self._cost_blocks = None
+        if np.any(off != 0.0):  # non-diagonal quadrature (piecewise-linear controls)
+            nu = 3 * self.p
+            cols = self.nX + nu * np.arange(self.K)[:, None] + np.arange(nu)[None, :]
+            self._cost_blocks = (cols, 2.0 * np.einsum("kij,cd->kicjd", off, np.eye(3))
+                                 .reshape(self.K, nu, nu))
         self.zx = self.xs * self.state_var_scale
         self._jac_pattern()
 
@@ -485,17 +605,25 @@ class ShootingNLP:
     # ---- objective -----------------------------------------------------------------
     def cost(self, z: np.ndarray) -> tuple[float, np.ndarray]:
         """Scaled cost F and gradient."""
-        v = z[self.nX:].reshape(-1, 3)
-        F = float(np.sum(self.Wc * self.r * np.einsum("ic,ic->i", v, v)))
+        v = z[self.nX:].reshape(self.K, self.p, 3)
+        Qv = np.einsum("kij,kjc->kic", self.Qs, v)
+        F = float(np.einsum("kic,kic->", v, Qv))
         gr = np.zeros(self.n)
-        gr[self.nX:] = (2.0 * (self.Wc * self.r)[:, None] * v).ravel()
+        gr[self.nX:] = 2.0 * Qv.ravel()
         return F, gr
 
     def cost_hess_diag(self) -> np.ndarray:
         """Diagonal of the (constant) Hessian of F."""
         d = np.zeros(self.n)
-        d[self.nX:] = np.repeat(2.0 * self.Wc * self.r, 3)
+        d[self.nX:] = np.repeat(2.0 * np.einsum("kii->ki", self.Qs).ravel(), 3)
         return d
+
+    def cost_hess_blocks(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """Off-diagonal part of F's Hessian as blocks: (cols (K, 3p), values (K, 3p, 3p)).
+
+        None when the Hessian is diagonal (controls on the Gauss nodes).
+        """
+        return self._cost_blocks
 
     def J_of(self, z: np.ndarray) -> float:
         """Physical cost J (N^2 s)."""
