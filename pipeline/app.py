@@ -166,6 +166,7 @@ def run(cfg: dict[str, Any], choices: Mapping[str, Any]) -> dict[str, Any]:
     try:
         opts = options_from_config(cfg)
         studies = studies_from_config(cfg, choices.get("task"), study_names(choices))
+        report.check_paper_rows(studies)  # a too wide prediction row stops before any work
         cases = expand_all(studies, max_cases=int(cfg["max_cases"]))
     except (SweepError, ValueError, TypeError) as exc:
         print(f"mechsweep: error: {exc}", file=sys.stderr)

@@ -76,7 +76,7 @@ paper:
   # ---- the paper's explicit statements (qualitative) ----
   - {case: "fig6 circular tilt 0-30 deg", column: n_nlp_variables, paper: 500, unit: "1",
      atol: 400, kind: qualitative, source: "paper conclusions: 'hundreds of variables'",
-     note: "a regime (100-900 variables), not a number"}
+     note: "reason: the paper states a range, not a number: hundreds = 100-900 variables"}
   - {case: "tilt 0-38 deg, barrier alone from the unconstrained start", column: status,
      paper: ok, kind: qualitative,
      source: "paper sec. 3.2.1 and conclusions: eq. 32 accepts an unfeasible initial guess",
