@@ -1,6 +1,6 @@
 """``python -m pipeline`` / ``mechsweep``: with no task or experiment chosen, run ``paper``.
 
-Subcommands (``regress``, ``nightly``, ``report``, ``compact``, ``describe``) go to their
+Subcommands (``regress``, ``nightly``, ``report``, ``describe``) go to their
 module's ``main(argv) -> int``; anything else is a Hydra run of :func:`pipeline.app.app`,
 whose exit code the summary callback writes into a temporary file read here.
 """
@@ -19,7 +19,6 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "regress": ("pipeline.regress", "main"),
     "nightly": ("pipeline.nightly", "main"),
     "report": ("pipeline.report", "main"),
-    "compact": ("pipeline.store", "compact_main"),
     "describe": ("pipeline.app", "describe"),
 }
 # Flags that only show something: no experiment is added for Hydra's help pages.

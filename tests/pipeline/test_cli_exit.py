@@ -7,12 +7,8 @@ from types import SimpleNamespace
 import pytest
 
 from pipeline.app import STATUS_NAMES, aggregate, exit_code, format_multirun
-from pipeline.execute import ExecOptions, RunSummary
 from pipeline.store import load_results
 from tests.pipeline.test_app import cli
-
-HAS_STORED_COUNTS = hasattr(RunSummary(), "stored_counts")
-HAS_RETRY = "retry" in ExecOptions.__dataclass_fields__
 
 
 def _sweep_summary(out):
@@ -90,8 +86,6 @@ def test_aggregate_takes_largest_code_and_sums_counts():
     assert "skipped 1 already stored (failed=1)" in text
 
 
-@pytest.mark.xfail(not HAS_STORED_COUNTS, strict=True,
-                   reason="needs RunSummary.stored_counts (store helper, issue 12 item 4)")
 def test_resumed_run_fails_on_stored_failed_case(out):
     r = cli(out, "experiment=demo_exp")
     assert r.returncode == 1
@@ -100,8 +94,6 @@ def test_resumed_run_fails_on_stored_failed_case(out):
     assert r.returncode == 1, "a stored failed case still fails the run"
 
 
-@pytest.mark.xfail(not HAS_RETRY, strict=True,
-                   reason="needs ExecOptions.retry (store helper, issue 12 item 5)")
 def test_retry_recomputes_only_listed_statuses(out):
     args = ["task=demo", "+grid.mode=[ok,raise,not_converged]", "record=false"]
     assert cli(out, *args).returncode == 1
