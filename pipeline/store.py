@@ -371,7 +371,9 @@ def _meta(t: pa.Table | pa.Schema) -> dict[str, Any]:
 
 
 def _frame(parts: Sequence[Path]) -> pd.DataFrame:
-    frames, units, roles = [], {}, {}
+    """Parts as one DataFrame, converted once from one Arrow table, so a column's dtype does
+    not depend on how rows were grouped into parts (an all-null part stays float)."""
+    tables, units, roles = [], {}, {}
     for p in parts:
         t = _read(p)
         if t is None:
@@ -379,10 +381,17 @@ def _frame(parts: Sequence[Path]) -> pd.DataFrame:
         meta = _meta(t)
         units.update(meta.get("units", {}))
         roles.update(meta.get("roles", {}))
-        frames.append(t.to_pandas())
-    frames = [f for f in frames if not f.empty]
-    df = pd.concat(frames, ignore_index=True, sort=False) if frames else \
-        pd.DataFrame(columns=list(META_UNITS))
+        if t.num_rows:
+            tables.append(t)
+    if tables:
+        try:
+            whole = pa.concat_tables(tables, promote_options="permissive")
+            df = whole.to_pandas(types_mapper=_nullable)
+        except (pa.ArrowInvalid, pa.ArrowTypeError):  # old parts of clashing types
+            df = pd.concat([t.to_pandas(types_mapper=_nullable) for t in tables],
+                           ignore_index=True, sort=False)
+    else:
+        df = pd.DataFrame(columns=list(META_UNITS))
     df.attrs["units"], df.attrs["roles"] = units, roles
     return df
 

@@ -103,9 +103,13 @@ def test_flag_off_reproduces_version_2(trolley_sim):
     kw = {**SINE, "t_settle": 3.0, "n_periods": 2}
     old = trolley_sim(**kw, profile_slope_force=False)[0].scalars
     for k, v in VERSION_2.items():
-        # tight, yet loose enough for another CPU's rounding through the adaptive Radau steps
-        # (the nightly baselines pin the exact values on the CI machine)
-        assert old[k] == pytest.approx(v, rel=1e-8, abs=1e-9 if "residual" in k else 0.0), k
+        # another CPU's rounding through the adaptive Radau steps (rtol 1e-8) moves these by
+        # up to 2.1e-6 relative (Fz_left_amp, measured between two x86-64 machines of this
+        # workplace on 2026-12-14); the nightly baselines pin the exact values per machine
+        if "residual" in k:  # an integration error, not a result: it must stay small
+            assert abs(old[k]) < 2e-6 and abs(v) < 2e-6, k
+            continue
+        assert old[k] == pytest.approx(v, rel=5e-5), k
     assert old["trolley_slope_power_mean"] == 0.0
     # and the slope force does change them (the drive fluctuation by far the most)
     new = trolley_sim(**kw)[0].scalars

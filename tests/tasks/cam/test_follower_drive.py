@@ -59,9 +59,11 @@ def test_constant_speed_drive_unchanged(case):
     assert math.isnan(s["first_loss_time"]) and math.isnan(s["first_loss_cam_angle"])
     assert set(s) == set(before) | {"first_loss_time", "first_loss_cam_angle"}
     for k, v in before.items():
-        # rel 1e-8: room for another CPU's rounding through the adaptive DOP853 steps (the
-        # nightly baselines pin the exact values); energy_balance_error is a residual: abs
-        assert s[k] == pytest.approx(v, rel=1e-8, abs=1e-9 if k == "energy_balance_error"
+        # rel 5e-5: another CPU's rounding through the adaptive DOP853 steps (rtol 1e-7)
+        # moves these peaks and minima: measured 9.2e-6 (min_contact_force, 176 rpm) between
+        # two x86-64 machines of this workplace on 2026-12-14 (the nightly baselines pin the
+        # exact values per machine); energy_balance_error is a residual: abs
+        assert s[k] == pytest.approx(v, rel=5e-5, abs=1e-6 if k == "energy_balance_error"
                                      else 1e-12), k
     assert not DRIVE_COLUMNS & set(s)
 
