@@ -188,7 +188,7 @@ pages:
     studies: [orbit_transfer_paper]
     intro: >-
       Clohessy-Wiltshire and eccentric (true-anomaly) relative dynamics, multiple shooting
-      with Lagrange-polynomial controls and RK4 elements, solved by the paper's barrier
+      with piecewise-linear controls (the paper's Lagrange polynomials as an option) and RK4 elements, solved by the paper's barrier
       method; each subproblem by Newton steps on the sparse KKT system. 100 kg, Isp 4000 s,
       |u| <= 2 mN. Every case also reports U*, the smallest peak thrust any control needs
       (minimum-norm duality on the linear model). Run
@@ -201,7 +201,7 @@ pages:
         kind: path3d
         task: orbit_transfer
         labels: ["fig6 circular tilt 0-30 deg", "fig6 circular tilt 0-35 deg (limit active)",
-                 "fig8 circular initialisation", "fig9 circular size x10"]
+                 "fig8 circular initialisation", "fig9 radial amplitude 10-100 m"]
         series: "trajectory/relative"
         axes: ["x radial [m]", "y along-track [m]", "z cross-track [m]"]
         size: [8, 7]
@@ -211,7 +211,7 @@ pages:
         kind: path3d
         task: orbit_transfer
         labels: ["fig7 eccentric tilt 0-30 deg", "fig8 eccentric initialisation",
-                 "fig9 eccentric size x10"]
+                 "fig9 eccentric along-track extent 10-100 m"]
         series: "trajectory/relative"
         axes: ["x radial [m]", "y along-track [m]", "z cross-track [m]"]
         size: [8, 7]
@@ -228,7 +228,7 @@ pages:
         title: "Size x10 in one and in four periods: thrust and mass (figures 9-10)"
         kind: series
         task: orbit_transfer
-        labels: ["fig9 circular size x10", "fig10 circular size x10 four periods"]
+        labels: ["fig9 radial amplitude 10-100 m", "fig10 radial amplitude 10-100 m four periods"]
         series: ["thrust/u", "mass/m"]
         size: [8, 6]
       - name: barrier_history
@@ -513,11 +513,11 @@ pages:
     figures:
       - name: fig04_objectives
         experiment: paper
-        title: "Normalised objectives per SLSQP iteration, reach weight 20 (figure 4)"
+        title: "Normalised objectives per SLSQP iteration, equal weights (figure 4)"
         kind: series
         task: robot_design
         status: [ok, infeasible, not_converged]
-        labels: ["optimum, reach weight 20", "optimum, equal weights"]
+        labels: ["optimum, equal weights"]
         series: ["objectives", "scalarised"]
         ylog: true
         linthresh: 0.01
@@ -528,7 +528,7 @@ pages:
         kind: series
         task: robot_design
         status: [ok, infeasible, not_converged]
-        labels: ["optimum, reach weight 20", "optimum, equal weights"]
+        labels: ["optimum, equal weights"]
         series: ["constraints"]
       - name: fig06_design
         experiment: paper
@@ -536,7 +536,7 @@ pages:
         kind: series
         task: robot_design
         status: [ok, infeasible, not_converged]
-        labels: ["optimum, reach weight 20", "optimum, equal weights"]
+        labels: ["optimum, equal weights"]
         series: ["design/lengths", "design/areas"]
         size: [8, 6]
       - name: pareto_mass_hic
