@@ -11,6 +11,7 @@ vectorised code) inside a case; when cases run sequentially, a task may use proc
 
 from __future__ import annotations
 
+import contextlib
 import os
 import platform
 import subprocess
@@ -403,29 +404,45 @@ def execute(cases: Sequence[Case], opts: ExecOptions) -> RunSummary:
         spec = registry.get(task)
         if spec.outputs is not None:
             _schema(spec.params, spec.outputs)
-    if todo:
-        check_writable(opts.results_root)
-    writer = _Writer(opts, summary)
     units = _chunks(todo, opts)
     n_workers = min(_workers(opts), max(1, len(units)))
     remote = opts.backend == "dask" and bool(opts.dask_address)  # a cluster: always use it
-    in_processes = (n_workers > 1 or remote) and \
-        opts.backend in ("loky", "multiprocessing", "dask")
+    pooled = bool(units) and (n_workers > 1 or remote)
+    in_processes = pooled and opts.backend in ("loky", "multiprocessing", "dask")
     ctx = RunContext(inner_n_jobs=opts.inner_n_jobs,
                      inner_prefer="threads" if in_processes else "processes")
+    with contextlib.ExitStack() as stack:
+        if pooled:  # reach the cluster (or start the pool) before anything is written
+            stack.enter_context(_backend(opts))
+        if todo:
+            check_writable(opts.results_root)
+        writer = _Writer(opts, summary)
+        stopped = _run_units(units, opts, ctx, n_workers, pooled, writer, summary, t0)
+    if stopped is not None:
+        raise StoreError(f"{stopped} [the run stopped at this error; the buffered rows were "
+                         f"then stored on retry ({writer.stored} row(s) in all); run again "
+                         "to compute the remaining cases]")
+    return summary
+
+
+def _run_units(units: list[list[Case]], opts: ExecOptions, ctx: RunContext, n_workers: int,
+               pooled: bool, writer: _Writer, summary: RunSummary,
+               t0: float) -> StoreError | None:
+    """Run the work units (in this process or the pool) and store rows as they come; the
+    StoreError that stopped the run, if any (the final flush has retried what was buffered).
+    """
     stopped: StoreError | None = None
-    bar = tqdm(total=len(todo), disable=not opts.progress or not todo, unit="case",
+    n_cases = sum(len(u) for u in units)
+    bar = tqdm(total=n_cases, disable=not opts.progress or not n_cases, unit="case",
                file=sys.stderr, dynamic_ncols=True)
     try:
-        if n_workers <= 1 and not remote:
-            results: Any = (_work(u, opts, ctx) for u in units)
-            _drain(results, writer, bar)
+        if not pooled:
+            _drain((_work(u, opts, ctx) for u in units), writer, bar)
         else:
-            with _backend(opts):
-                par = Parallel(n_jobs=n_workers,
-                               backend=None if opts.backend == "dask" else opts.backend,
-                               return_as="generator_unordered")
-                _drain(par(delayed(_work)(u, opts, ctx) for u in units), writer, bar)
+            par = Parallel(n_jobs=n_workers,
+                           backend=None if opts.backend == "dask" else opts.backend,
+                           return_as="generator_unordered")
+            _drain(par(delayed(_work)(u, opts, ctx) for u in units), writer, bar)
     except KeyboardInterrupt:
         summary.interrupted = True
     except StoreError as exc:
@@ -434,11 +451,7 @@ def execute(cases: Sequence[Case], opts: ExecOptions) -> RunSummary:
         bar.close()
         summary.wall_time_s = time.perf_counter() - t0
         writer.flush()  # raises StoreError, naming what was lost, if it still fails
-    if stopped is not None:
-        raise StoreError(f"{stopped} [the run stopped at this error; the buffered rows were "
-                         f"then stored on retry ({writer.stored} row(s) in all); run again "
-                         "to compute the remaining cases]")
-    return summary
+    return stopped
 
 
 def _drain(results: Any, writer: _Writer, bar: tqdm) -> None:

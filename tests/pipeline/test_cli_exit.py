@@ -69,7 +69,7 @@ def test_exit_code_counts_stored_statuses_of_covered_cases():
     assert exit_code(s, set()) == (0, 0)
     s.interrupted = True
     assert exit_code(s, {"failed"})[0] == 130
-    plain = SimpleNamespace(counts={"ok": 2}, interrupted=False)  # before stored_counts
+    plain = SimpleNamespace(counts={"ok": 2}, interrupted=False, stored_counts={})
     assert exit_code(plain, {"failed"}) == (0, 0)
 
 

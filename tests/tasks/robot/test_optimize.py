@@ -61,7 +61,9 @@ def test_optimum_is_a_local_minimum_along_feasible_directions(equal) -> None:  #
 def test_history_series_figs_4_to_6(equal) -> None:  # noqa: ANN001
     ser = equal.series
     n = len(ser["objectives"].x)
-    assert 2 <= n <= equal.iterations + 1  # start + one entry per accepted SLSQP step
+    # start + one entry per SLSQP iteration (callback) + the returned point when the last
+    # callback saw another iterate (solve_scalarized appends it)
+    assert 2 <= n <= equal.iterations + 2
     for k in ("constraints", "design/lengths", "design/areas", "scalarised"):
         assert ser[k].axis == "iteration" and len(ser[k].x) == n
     F = ser["scalarised"].values
