@@ -322,6 +322,21 @@ def find_low_limit(p: CamFollowerParams) -> tuple[float, int, str]:
     return float("nan"), count, "motion continuous down to low_lo_rpm"
 
 
+def _add_motion_outputs(res: CaseResult, p: CamFollowerParams, Om: float,
+                        sim: Simulation | FiveDofRun, kin: np.ndarray, m: np.ndarray) -> None:
+    """Outputs both follower models share, over the last-revolution mask m: period (s),
+    camshaft speed (rad/s), follower and kinematic accelerations (m/s^2), contact force (N)."""
+    res.add("period", 60.0 / p.speed_rpm, "s")
+    res.add("camshaft_speed", Om, "rad/s")
+    res.add("peak_follower_acc", float(np.abs(sim.a[m]).max()), "m/s^2")
+    res.add("max_follower_acc", float(sim.a[m].max()), "m/s^2")
+    res.add("min_follower_acc", float(sim.a[m].min()), "m/s^2")
+    res.add("max_kinematic_acc", float(kin[m].max()), "m/s^2")
+    res.add("min_kinematic_acc", float(kin[m].min()), "m/s^2")
+    res.add("min_contact_force", float(sim.contact_force[m].min()), "N")
+    res.add("max_contact_force", float(sim.contact_force[m].max()), "N")
+
+
 def run(p: CamFollowerParams, ctx: RunContext = RunContext()) -> CaseResult:
     """Simulate the cam-follower at ``p.speed_rpm`` (see module doc)."""
     if p.model == "five_dof_gap":
@@ -347,15 +362,7 @@ def run(p: CamFollowerParams, ctx: RunContext = RunContext()) -> CaseResult:
                      f"{len(sim.loss_times)} contact losses, {sim.nfev} rhs evaluations",
                      nfev=sim.nfev, iterations=len(sim.loss_times) + len(sim.impact_times),
                      residual=abs(sim.energy_error))
-    res.add("period", 60.0 / p.speed_rpm, "s")
-    res.add("camshaft_speed", Om, "rad/s")
-    res.add("peak_follower_acc", float(np.abs(sim.a[m]).max()), "m/s^2")
-    res.add("max_follower_acc", float(sim.a[m].max()), "m/s^2")
-    res.add("min_follower_acc", float(sim.a[m].min()), "m/s^2")
-    res.add("max_kinematic_acc", float(kin[m].max()), "m/s^2")
-    res.add("min_kinematic_acc", float(kin[m].min()), "m/s^2")
-    res.add("min_contact_force", float(sim.contact_force[m].min()), "N")
-    res.add("max_contact_force", float(sim.contact_force[m].max()), "N")
+    _add_motion_outputs(res, p, Om, sim, kin, m)
     res.add("max_guide_friction", float(np.abs(sim.friction[m]).max()), "N")
     res.add("max_pressure_angle", float(np.abs(phi[m]).max()), "rad")
     res.add("max_follower_lift", float(sim.y[m].max()), "m")
@@ -421,15 +428,7 @@ def run_five(p: CamFollowerParams) -> CaseResult:
                      iterations=len(sim.loss_times) + len(sim.impact_times),
                      residual=abs(sim.energy_error))
     eq = equivalents(p.physics5())
-    res.add("period", 60.0 / p.speed_rpm, "s")
-    res.add("camshaft_speed", Om, "rad/s")
-    res.add("peak_follower_acc", float(np.abs(sim.a[m]).max()), "m/s^2")
-    res.add("max_follower_acc", float(sim.a[m].max()), "m/s^2")
-    res.add("min_follower_acc", float(sim.a[m].min()), "m/s^2")
-    res.add("max_kinematic_acc", float(kin[m].max()), "m/s^2")
-    res.add("min_kinematic_acc", float(kin[m].min()), "m/s^2")
-    res.add("min_contact_force", float(sim.contact_force[m].min()), "N")
-    res.add("max_contact_force", float(sim.contact_force[m].max()), "N")
+    _add_motion_outputs(res, p, Om, sim, kin, m)
     res.add("max_follower_lift", float(sim.y[m].max()), "m")
     res.add("contact_lost", bool(losses), "")
     res.add("n_contact_losses", len(losses), "1")
