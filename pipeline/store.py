@@ -36,6 +36,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 import pyarrow as pa
+import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
 from tasks.result import Output, Series
@@ -370,17 +371,21 @@ def _meta(t: pa.Table | pa.Schema) -> dict[str, Any]:
     return json.loads((schema.metadata or {}).get(META_KEY, b"{}"))
 
 
-def _frame(parts: Sequence[Path]) -> pd.DataFrame:
+def _frame(parts: Sequence[Path], columns: Sequence[str] | None = None,
+           where: pc.Expression | None = None) -> pd.DataFrame:
     """Parts as one DataFrame, converted once from one Arrow table, so a column's dtype does
-    not depend on how rows were grouped into parts (an all-null part stays float)."""
+    not depend on how rows were grouped into parts (an all-null part stays float).
+    ``columns``: read only these; ``where``: keep only the rows it selects."""
     tables, units, roles = [], {}, {}
     for p in parts:
-        t = _read(p)
+        t = _read(p, columns)
         if t is None:
             continue
         meta = _meta(t)
         units.update(meta.get("units", {}))
         roles.update(meta.get("roles", {}))
+        if where is not None and t.num_rows:
+            t = t.filter(where)  # a filter on an unknown column raises (ArrowInvalid)
         if t.num_rows:
             tables.append(t)
     if tables:
@@ -434,12 +439,54 @@ def _latest(df: pd.DataFrame) -> pd.DataFrame:
     return df
 
 
+def _expression(filters: Any) -> pc.Expression | None:
+    """A pyarrow expression from one, or from pandas-style tuples (``[("status", "==",
+    "ok")]``, a list of lists for OR), as ``pd.read_parquet(filters=...)`` takes them."""
+    if filters is None or isinstance(filters, pc.Expression):
+        return filters
+    return pq.filters_to_expression(filters)
+
+
+def _filter_columns(filters: Any) -> list[str] | None:
+    """Columns pandas-style filter tuples use ([] without filters; None for an expression,
+    whose columns are not listed: then every column is read)."""
+    if filters is None:
+        return []
+    if isinstance(filters, pc.Expression):
+        return None
+    groups = filters if filters and isinstance(filters[0], list) else [filters]
+    return [str(t[0]) for g in groups for t in g]
+
+
 def load_results(task: str, root: str | Path = DEFAULT_ROOT, latest: bool = True,
-                 version: str | None = None) -> pd.DataFrame:
+                 version: str | None = None, columns: Sequence[str] | None = None,
+                 filters: Any = None) -> pd.DataFrame:
     """Stored rows of a task (one ``version``, or all) as a DataFrame; latest row per case_id
-    unless latest=False. Units and roles are in ``df.attrs["units"]`` / ``["roles"]``."""
-    df = _frame(_parts(task, root, version))
-    return _latest(df) if latest and len(df) else df
+    unless latest=False. Units and roles are in ``df.attrs["units"]`` / ``["roles"]``.
+
+    ``columns``: read only these columns (the others are never read). ``filters``: a pyarrow
+    expression or pandas-style tuples; with ``latest`` they select among each case's latest
+    rows (an older row that matches is not returned in place of a newer one that does not).
+    """
+    parts = _parts(task, root, version)
+    where = _expression(filters)
+    used = _filter_columns(filters)
+    read = None if columns is None or used is None else list(dict.fromkeys(
+        [*columns, *used, *(("case_id", "started_at") if latest else ())]))
+    df = _frame(parts, read, where)
+    if latest and len(df):
+        if where is not None:  # keep only rows that are their case's newest run
+            newest = _frame(parts, ["case_id", "started_at"]).groupby("case_id")["started_at"]
+            df = df[df["started_at"].to_numpy() == df["case_id"].map(newest.max()).to_numpy()]
+        df = _latest(df)
+    if columns is not None:
+        missing = [c for c in columns if c not in df.columns]
+        if missing and parts:
+            raise KeyError(f"load_results({task!r}): no column(s) {missing}")
+        attrs = df.attrs
+        df = df[[c for c in columns if c in df.columns]]
+        df.attrs = attrs
+    return df
 
 
 def _latest_run(df: pd.DataFrame, keys: Sequence[str]) -> pd.DataFrame:
