@@ -253,9 +253,6 @@ def _work(unit: list[Case], opts: ExecOptions, ctx: RunContext) -> list[Finished
     return [run_case(unit[0], opts, ctx)]
 
 
-_backend = backends.backend  # Dask client / LocalCluster; nothing for the others
-
-
 class _Writer:
     """Buffers rows, tables and series per dataset; flushes them as part files.
 
@@ -275,6 +272,7 @@ class _Writer:
         self.last = time.monotonic()
         self.stored = 0
         self.first = True
+        self.errors: list[str] = []  # write errors of the flush in progress
 
     def add(self, finished: Finished) -> None:
         row, units, tables, series = finished
@@ -312,23 +310,18 @@ class _Writer:
 
     def flush(self) -> None:
         """Write every buffered dataset; StoreError if any could not be written."""
-        self.errors: list[str] = []
+        self.errors = []
         root = self.opts.results_root
         failed_tasks: set[str] = set()
         for (task, ver), parts in list(self.series.items()):
-            if self._write(f"series of {task}", lambda p=parts, t=task, v=ver: store.write_table(
-                    store._with_metadata(pa.concat_tables(p), provenance()),
-                    store.dataset_dir(t, v, root, "series"))):
+            if self._write(f"series of {task}", lambda p=parts, t=task, v=ver:
+                           store.write_tables(p, t, v, "series", provenance(), root)):
                 del self.series[(task, ver)]
             else:
                 failed_tasks.add(task)
         for (task, name, ver), parts in list(self.tables.items()):
-            if self._write(f"table {name} of {task}",
-                           lambda p=parts, t=task, n=name, v=ver: store.write_table(
-                               store._with_metadata(
-                                   pa.concat_tables(p, promote_options="default"),
-                                   provenance()),
-                               store.dataset_dir(t, v, root, "tables", n))):
+            if self._write(f"table {name} of {task}", lambda p=parts, t=task, n=name, v=ver:
+                           store.write_tables(p, t, v, "tables", provenance(), root, n)):
                 del self.tables[(task, name, ver)]
             else:
                 failed_tasks.add(task)
@@ -413,7 +406,7 @@ def execute(cases: Sequence[Case], opts: ExecOptions) -> RunSummary:
                      inner_prefer="threads" if in_processes else "processes")
     with contextlib.ExitStack() as stack:
         if pooled:  # reach the cluster (or start the pool) before anything is written
-            stack.enter_context(_backend(opts))
+            stack.enter_context(backends.backend(opts))
         if todo:
             check_writable(opts.results_root)
         writer = _Writer(opts, summary)

@@ -331,6 +331,16 @@ def write_part(task: str, rows: list[dict[str, Any]], units: Mapping[str, str],
     return write_table(_with_metadata(table, provenance), dataset_dir(task, version, root))
 
 
+def write_tables(parts: Sequence[pa.Table], task: str, version: str, kind: str,
+                 provenance: Mapping[str, Any], root: str | Path = DEFAULT_ROOT,
+                 table: str | None = None) -> Path:
+    """Write buffered Arrow parts (one case's series or per-case table each) of one dataset
+    (``kind`` tables, with ``table``, or series) as one new part file."""
+    whole = pa.concat_tables(list(parts), promote_options="default")
+    return write_table(_with_metadata(whole, provenance),
+                       dataset_dir(task, version, root, kind, table))
+
+
 # ---------------------------------------------------------------- reading
 
 def quarantine(path: Path, reason: str) -> Path | None:
