@@ -159,10 +159,14 @@ def exit_code(summary: RunSummary, fail_on: set[str]) -> tuple[int, int]:
     return (130 if summary.interrupted else (1 if bad else 0)), bad
 
 
+def _job(**values: Any) -> dict[str, Any]:
+    """A job summary (JSON-able): exit code, error, counts; ``values`` override the empty one."""
+    return {"code": 0, "error": None, "counts": {}, "stored_counts": {}, "skipped": 0,
+            "n_run": 0, "bad": 0, "interrupted": False, **values}
+
+
 def run(cfg: dict[str, Any], choices: Mapping[str, Any]) -> dict[str, Any]:
     """One Hydra job: validate, expand, execute, report; a JSON-able summary with ``code``."""
-    job: dict[str, Any] = {"code": 0, "error": None, "counts": {}, "stored_counts": {},
-                           "skipped": 0, "n_run": 0, "bad": 0, "interrupted": False}
     try:
         opts = options_from_config(cfg)
         studies = studies_from_config(cfg, choices.get("task"), study_names(choices))
@@ -170,15 +174,15 @@ def run(cfg: dict[str, Any], choices: Mapping[str, Any]) -> dict[str, Any]:
         cases = expand_all(studies, max_cases=int(cfg["max_cases"]))
     except (SweepError, ValueError, TypeError) as exc:
         print(f"mechsweep: error: {exc}", file=sys.stderr)
-        return {**job, "code": 2, "error": str(exc)}
+        return _job(code=2, error=str(exc))
     try:
         summary = execute(cases, opts)
     except BackendError as exc:
         print(f"mechsweep: error: {exc}", file=sys.stderr)
-        return {**job, "code": 2, "error": str(exc)}
+        return _job(code=2, error=str(exc))
     except StoreError as exc:
         print(f"mechsweep: error: {exc}", file=sys.stderr)
-        return {**job, "code": 1, "error": str(exc)}
+        return _job(code=1, error=str(exc))
     table = report.paper_table(studies, cases, summary.rows, opts.results_root)
     text = None
     if len(table):
@@ -191,10 +195,9 @@ def run(cfg: dict[str, Any], choices: Mapping[str, Any]) -> dict[str, Any]:
     code, bad = exit_code(summary, fail_on)
     if bad:
         print(f"mechsweep: {bad} case(s) with status in {sorted(fail_on)}", file=sys.stderr)
-    stored = dict(summary.stored_counts)
-    return {**job, "code": code, "counts": dict(summary.counts), "stored_counts": stored,
-            "skipped": summary.skipped, "n_run": summary.n_run, "bad": bad,
-            "interrupted": summary.interrupted}
+    return _job(code=code, counts=dict(summary.counts),
+                stored_counts=dict(summary.stored_counts), skipped=summary.skipped,
+                n_run=summary.n_run, bad=bad, interrupted=summary.interrupted)
 
 
 @hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="config")
@@ -216,9 +219,8 @@ def _job_from_return(job_return: JobReturn) -> dict[str, Any]:
                                                                dict):
         return dict(job_return._return_value)
     exc = job_return._return_value
-    return {"code": 1, "error": f"{type(exc).__name__}: {exc}", "counts": {},
-            "stored_counts": {}, "skipped": 0, "n_run": 0, "bad": 0, "interrupted": False,
-            "overrides": list(job_return.overrides or [])}
+    return _job(code=1, error=f"{type(exc).__name__}: {exc}",
+                overrides=list(job_return.overrides or []))
 
 
 def _add(total: dict[str, int], counts: Mapping[str, int]) -> None:
