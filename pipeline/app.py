@@ -34,6 +34,7 @@ from pipeline.sweep import (  # noqa: F401 - studies_from_config, study_names re
     expand_all,
     studies_from_config,
     study_names,
+    study_tasks,
 )
 from tasks.result import STATUSES
 
@@ -169,7 +170,8 @@ def run(cfg: dict[str, Any], choices: Mapping[str, Any]) -> dict[str, Any]:
     """One Hydra job: validate, expand, execute, report; a JSON-able summary with ``code``."""
     try:
         opts = options_from_config(cfg)
-        studies = studies_from_config(cfg, choices.get("task"), study_names(choices))
+        studies = studies_from_config(cfg, choices.get("task"), study_names(choices),
+                                      study_tasks(choices))
         report.check_paper_rows(studies)  # a too wide prediction row stops before any work
         cases = expand_all(studies, max_cases=int(cfg["max_cases"]))
     except (SweepError, ValueError, TypeError) as exc:

@@ -36,18 +36,21 @@ def study_case_ids(study: str, searchpath: tuple[str, ...] = ()) -> frozenset[st
     ``searchpath``: extra config folders (e.g. the tests' demo configs).
     """
     from hydra import compose, initialize_config_dir
-    from omegaconf import OmegaConf
+    from omegaconf import OmegaConf, open_dict
 
-    from pipeline.sweep import expand_all, studies_from_config
+    from pipeline.sweep import expand_all, studies_from_config, study_tasks
 
     overrides = [f"+study@studies.{study}={study}"]
     if searchpath:
         overrides.append("hydra.searchpath=[" + ",".join(
             f"file://{Path(p).resolve()}" for p in searchpath) + "]")
     with initialize_config_dir(config_dir=str(conf_dir()), version_base="1.3"):
-        cfg = compose(config_name="config", overrides=overrides)
+        cfg = compose(config_name="config", overrides=overrides, return_hydra_config=True)
+    choices = OmegaConf.to_container(cfg.hydra.runtime.choices)
+    with open_dict(cfg):
+        del cfg["hydra"]
     plain = OmegaConf.to_container(cfg, resolve=True)
-    studies = studies_from_config(plain, None, {study: study})
+    studies = studies_from_config(plain, None, {study: study}, study_tasks(choices))
     return frozenset(c.case_id for c in expand_all(studies))
 
 

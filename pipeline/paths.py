@@ -43,4 +43,12 @@ def register_resolvers() -> None:
         OmegaConf.register_new_resolver("run_token", run_token, use_cache=True)
 
 
-register_resolvers()  # whoever composes conf/ (app, report, tests) can resolve hydra.run.dir
+def register_configs() -> None:
+    """``${run_token:}`` and the task-defaults config source (:mod:`pipeline.task_configs`)."""
+    from pipeline import task_configs
+
+    register_resolvers()
+    task_configs.register()
+
+
+register_configs()  # whoever composes conf/ (app, report, tests) finds resolvers and defaults

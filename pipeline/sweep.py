@@ -265,6 +265,17 @@ def study_names(choices: Mapping[str, Any]) -> dict[str, str]:
     return {k: f for k, f in files.items() if counts[f] == 1}
 
 
+def study_tasks(choices: Mapping[str, Any]) -> dict[str, str]:
+    """Study key -> task, from Hydra's choices (``task@studies.<key>.params: <task>``).
+
+    A study file names its task once, in its defaults list (``/task@params: <task>``),
+    which also composes the task's defaults into ``params``.
+    """
+    return {k.removeprefix("task@studies.").removesuffix(".params"): str(v)
+            for k, v in choices.items()
+            if k.startswith("task@studies.") and k.endswith(".params") and v}
+
+
 def _mapping(where: str, v: Any) -> dict[str, Any]:
     if v is None:
         return {}
@@ -282,16 +293,21 @@ def _case_list(where: str, v: Any) -> list[dict[str, Any]]:
 
 
 def studies_from_config(cfg: Mapping[str, Any], task_choice: str | None,
-                        names: Mapping[str, str] | None = None) -> list[Study]:
+                        names: Mapping[str, str] | None = None,
+                        tasks: Mapping[str, str] | None = None) -> list[Study]:
     """Studies of the experiment, or one study made of ``task`` + ``cases`` + ``grid``.
 
-    A study's keys are the fields of :class:`Study` (its name is its key or file name).
+    A study's keys are the fields of :class:`Study` (its name is its key or file name);
+    its task is its ``task`` key or, for a study file, the task its defaults list composes
+    into ``params`` (``tasks``: study key -> task, see :func:`study_tasks`).
     """
     studies = []
-    names = names or {}
+    names, tasks = names or {}, tasks or {}
     for key, node in _mapping("studies", cfg.get("studies")).items():
-        key = names.get(key, key)
         node = _mapping(f"study {key!r}", node)
+        if "task" not in node and key in tasks:
+            node["task"] = tasks[key]
+        key = names.get(key, key)
         unknown = set(node) - set(STUDY_KEYS)
         if unknown:
             raise SweepError(f"study {key!r}: unknown keys {sorted(unknown)} "

@@ -5,8 +5,6 @@
 defaults:
   - /task@params: apt_static
   - _self_
-task: apt_static
-params: {}
 grid:
   v: {start: 0.0, stop: 20.0, step: 0.5}
   alpha_deg: {start: 0.0, stop: 6.0, step: 0.25}

@@ -2,8 +2,6 @@
 defaults:
   - /task@params: apt_static
   - _self_
-task: apt_static
-params: {}
 cases:
   - {label: "design 3deg 13m/s", v: 13.0, alpha_deg: 3.0}     # figs. 6-7 design point
   - {label: "fig5 10m/s no slip", v: 10.0, alpha_deg: 0.0}    # fig. 5 power terms

@@ -12,8 +12,6 @@
 defaults:
   - /task@params: apt_trolley
   - _self_
-task: apt_trolley
-params: {}
 cases:
   - {label: "fig10 flat 3deg"}                                        # default case
   - {label: "fig11 sideslip 1deg", sideslip_deg: 1.0, steer_ramp_time: 1.0}

@@ -5,7 +5,6 @@
 defaults:
   - /task@params: cam_follower
   - _self_
-task: cam_follower
 params: {drive: dc_motor, n_revs: 3}
 grid:
   speed_rpm: {start: 50.0, stop: 250.0, step: 10.0}

@@ -13,8 +13,6 @@
 defaults:
   - /task@params: cam_follower
   - _self_
-task: cam_follower
-params: {}
 cases:
   - {label: "176 rpm + onset", speed_rpm: 176.0, find_onset: true, onset_lo_rpm: 150.0}
   - {label: "120 rpm", speed_rpm: 120.0}

@@ -3,7 +3,5 @@
 defaults:
   - /task@params: cam_follower
   - _self_
-task: cam_follower
-params: {}
 grid:
   speed_rpm: {start: 50.0, stop: 300.0, step: 10.0}

@@ -15,8 +15,6 @@
 defaults:
   - /task@params: cam_identify
   - _self_
-task: cam_identify
-params: {}
 cases:
   - {label: "Table II truth, 1% noise", spread: 0.0, k_c_start: 1.25e+7, noise_level: 0.01,
      n_tuned: 2}

@@ -3,8 +3,6 @@
 defaults:
   - /task@params: cam_identify
   - _self_
-task: cam_identify
-params: {}
 grid:
   noise_level: [0.005, 0.01, 0.02, 0.05]
   n_tuned: [1, 2, 3, 4, 5]

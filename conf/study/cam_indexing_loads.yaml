@@ -3,8 +3,6 @@
 defaults:
   - /task@params: cam_indexing
   - _self_
-task: cam_indexing
-params: {}
 grid:
   motor_speed_rpm: [750.0, 1000.0, 1500.0, 2000.0, 2500.0]
   added_inertia: [0.0, 7250.0, 14500.0]

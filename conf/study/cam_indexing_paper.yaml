@@ -12,8 +12,6 @@
 defaults:
   - /task@params: cam_indexing
   - _self_
-task: cam_indexing
-params: {}
 cases:
   - {label: "Table I, g1=0.8deg"}
   - {label: "Table I, no backlash", g1_deg: 0.0}

@@ -7,8 +7,6 @@
 defaults:
   - /task@params: hydraulic_circuit
   - _self_
-task: hydraulic_circuit
-params: {}
 cases:
   - {label: "fig14-15 SV shut, St shut", Q_n1: 1.0e-3, XSV: 0.0, a_St: 0.0,
      c_A: 1.0e-13, c_B: 1.0e-13}

@@ -3,8 +3,6 @@
 defaults:
   - /task@params: hydraulic_circuit
   - _self_
-task: hydraulic_circuit
-params: {}
 cases:
   - {label: "fig14-15", Q_n1: 1.0e-3, XSV: 0.0, a_St: 0.0, c_A: 1.0e-13, c_B: 1.0e-13, grid: &solvers {solver: [pseudo_dynamic, pseudo_transient, newton_hybr, newton_lm]}}
   - {label: "fig16-17", Q_n1: 1.0e-3, XSV: 5.0e-4, a_St: 0.0, grid: *solvers}

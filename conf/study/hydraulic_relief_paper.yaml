@@ -4,8 +4,6 @@
 defaults:
   - /task@params: hydraulic_relief
   - _self_
-task: hydraulic_relief
-params: {}
 cases:
   - {label: "fig3 Q_u=0", Q_u: 0.0}
   - {label: "fig4 Q_u=0.5 l/s", Q_u: 0.5e-3}

@@ -3,7 +3,5 @@
 defaults:
   - /task@params: hydraulic_relief
   - _self_
-task: hydraulic_relief
-params: {}
 grid:
   Q_u: {start: -3.0e-3, stop: 7.0e-3, num: 201}   # m^3/s

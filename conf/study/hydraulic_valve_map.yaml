@@ -4,8 +4,6 @@
 defaults:
   - /task@params: hydraulic_circuit
   - _self_
-task: hydraulic_circuit
-params: {}
 grid:
   Q_n1: {start: 1.25e-4, stop: 2.5e-3, num: 20}     # m^3/s
   XSV: {start: -5.0e-4, stop: 5.0e-4, num: 21}      # m (= -XSVM .. XSVM)

@@ -3,8 +3,6 @@
 defaults:
   - /task@params: apt_static
   - _self_
-task: apt_static
-params: {}
 grid:
   v: [0.0, 5.0, 13.0, 20.0]           # m/s
   alpha_deg: [0.0, 3.0, 6.0]          # deg

@@ -3,7 +3,6 @@
 defaults:
   - /task@params: apt_trolley
   - _self_
-task: apt_trolley
 params:
   profile: sine_left
   sideslip_deg: 0.0

@@ -2,7 +2,5 @@
 defaults:
   - /task@params: cam_follower
   - _self_
-task: cam_follower
-params: {}
 grid:
   speed_rpm: [100.0, 200.0, 280.0]    # rpm

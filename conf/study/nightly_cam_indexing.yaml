@@ -2,8 +2,6 @@
 defaults:
   - /task@params: cam_indexing
   - _self_
-task: cam_indexing
-params: {}
 grid:
   motor_speed_rpm: [1000.0, 2000.0]   # rpm
   added_inertia: [0.0, 14500.0]       # kg*m^2, as in cam_indexing_loads

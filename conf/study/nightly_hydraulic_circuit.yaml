@@ -4,8 +4,6 @@
 defaults:
   - /task@params: hydraulic_circuit
   - _self_
-task: hydraulic_circuit
-params: {}
 grid:
   Q_n1: [1.0e-3, 2.0e-3]              # m^3/s
   XSV: [-5.0e-4, 2.5e-4, 5.0e-4]      # m

@@ -4,8 +4,6 @@
 defaults:
   - /task@params: hydraulic_relief
   - _self_
-task: hydraulic_relief
-params: {}
 cases:
   - {label: "explicit step too large", Q_u: 0.0, dt: 1.0e-2}   # dt L/C ~ 7.3 > 2
 grid:

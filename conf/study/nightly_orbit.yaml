@@ -7,7 +7,6 @@
 defaults:
   - /task@params: orbit_transfer
   - _self_
-task: orbit_transfer
 params: {n_elements: 1, nonlinear_check: false}
 cases:
   - {label: "tilt 0-30 nodes", grid: {n_phases: [4, 16]}}

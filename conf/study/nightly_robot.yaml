@@ -3,8 +3,6 @@
 defaults:
   - /task@params: robot_design
   - _self_
-task: robot_design
-params: {}
 cases:
   - {label: "min-max, equal weights", mode: scalarized, scalarization: min_max}
   - {label: "small Pareto front", mode: pareto, pop_size: 40, n_gen: 10, seed: 5}

@@ -4,7 +4,6 @@
 defaults:
   - /task@params: orbit_transfer
   - _self_
-task: orbit_transfer
 params: {n_elements: 1, nonlinear_check: false}
 cases:
   - {label: "circular tilt 0-30", grid: {n_phases: [4, 8, 16, 32, 64]}}

@@ -7,7 +7,6 @@
 defaults:
   - /task@params: orbit_transfer
   - _self_
-task: orbit_transfer
 params: {incl1_deg: 35.0, n_phases: 8, nonlinear_check: false}
 cases:
   - {label: "lagrange_gauss", control_basis: lagrange_gauss,

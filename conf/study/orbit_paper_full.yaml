@@ -6,7 +6,6 @@
 defaults:
   - /task@params: orbit_transfer
   - _self_
-task: orbit_transfer
 params: {n_phases: 16}
 cases:
   - {label: "1 circular tilt 0-30 deg (fig6)"}

@@ -9,7 +9,6 @@
 defaults:
   - /task@params: orbit_transfer
   - _self_
-task: orbit_transfer
 params: {nonlinear_check: false}
 cases:
   - {label: "four-period growth 10-100 m", rho0_m: 10.0, rho1_m: 100.0, incl1_deg: 0.0,

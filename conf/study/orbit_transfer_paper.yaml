@@ -14,8 +14,6 @@
 defaults:
   - /task@params: orbit_transfer
   - _self_
-task: orbit_transfer
-params: {}
 cases:
   - {label: "fig6 circular tilt 0-30 deg"}
   - {label: "fig6 circular tilt 0-35 deg (limit active)", incl1_deg: 35.0}

@@ -20,8 +20,6 @@
 defaults:
   - /task@params: robot_design
   - _self_
-task: robot_design
-params: {}
 cases:
   - {label: "initial guess", mode: evaluate}
   - {label: "paper optimum design", mode: evaluate, L_init: [0.500, 0.100, 0.220, 0.227],

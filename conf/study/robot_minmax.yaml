@@ -3,7 +3,6 @@
 defaults:
   - /task@params: robot_design
   - _self_
-task: robot_design
 params: {mode: scalarized, scalarization: min_max}
 grid:
   weights:

@@ -5,7 +5,6 @@
 defaults:
   - /task@params: robot_design
   - _self_
-task: robot_design
 params: {mode: scalarized, n_starts: 8, seed: 1}
 cases:
   - {label: "equal weights, 8 starts"}

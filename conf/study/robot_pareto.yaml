@@ -5,7 +5,6 @@
 defaults:
   - /task@params: robot_design
   - _self_
-task: robot_design
 params: {mode: pareto, pop_size: 60, n_gen: 60}
 cases:
   - {label: "seed 1", seed: 1}

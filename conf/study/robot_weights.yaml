@@ -9,7 +9,6 @@
 defaults:
   - /task@params: robot_design
   - _self_
-task: robot_design
 params: {mode: scalarized}
 grid:
   weights:

@@ -21,19 +21,9 @@
 #  - alpha_cap_deg = 10: limit of the steering actuator / linear tyre range; alpha_max (eq. 9)
 #    grows without bound as v -> 0, the fig. 8 full-power arm force uses min(alpha_max, cap).
 # Sign of eq. 9: we use eta_t P_mot MINUS the resistive power (see tasks/apt/static.py).
-v: 13.0              # m/s, trolley speed (case input)
-alpha_deg: 3.0       # deg, tyre sideslip angle (paper design target 3 deg)
-s: 0.0               # 1, longitudinal slip, eq. 7 (0 in figs. 5-7)
-n_trolleys: 4        # 1, number of trolleys, paper sec. 3
-W_tot: 120000.0      # N, static load per trolley, paper sec. 3
-R: 10.0              # m, trajectory radius, paper sec. 3 (20 m diameter)
-C_alpha: 800000.0    # N/rad, axle cornering stiffness, eq. 2, calibrated (see above)
-C_s: 1500000.0       # N, axle longitudinal slip stiffness, eq. 7, calibrated (see above)
-f0: 0.010            # 1, rolling resistance coefficient, eq. 4, calibrated
-K: 6.5e-6            # s^2/m^2, speed-dependent rolling coefficient, eq. 4, calibrated
-rho: 1.225           # kg/m^3, air density, eq. 5 (ISA)
-S: 3.0               # m^2, trolley front surface, eq. 5, calibrated
-C_x: 0.9             # 1, drag coefficient, eq. 5, calibrated
-eta_t: 0.90          # 1, driveline efficiency, eqs. 9-10, calibrated
-P_mot: 220000.0      # W, motor power, calibrated to v_max(3 deg) = 13 m/s
-alpha_cap_deg: 10.0  # deg, sideslip cap for the full-power arm force (fig. 8), calibrated
+#
+# Every field's default, unit, range and note is in the task's Params class
+# (`python -m pipeline describe task=apt_static`); below: only what differs from it.
+defaults:
+  - /task_defaults@_here_: apt_static
+  - _self_

@@ -32,56 +32,9 @@
 # length along the wheel's own track); it makes the drive supply the power the profile
 # feeds into the vertical motion and dominates the drive-torque oscillation (fig. 14).
 # false = vertical tyre force only (task version 2), kept for comparison.
-v: 2.7777777777777777   # m/s, trolley speed (10 km/h, paper figs. 15-17)
-R: 10.0                 # m, trajectory radius, paper sec. 3
-profile: flat           # flat (figs. 10-13) | sine_left (figs. 15-17)
-wavelength: 2.5         # m, sine profile wavelength, paper sec. 5
-amplitude: 0.05         # m, sine profile amplitude, paper sec. 5
-steer_mode: sideslip    # sideslip: solve tie-rod travel for sideslip_deg | tie_rod: impose it
-sideslip_deg: 3.0       # deg, static sideslip target, paper fig. 10
-tie_rod_disp: 0.0       # m, imposed tie-rod displacement (steer_mode tie_rod, fig. 13)
-steer_ramp_time: 0.0    # s, 0 start steered; > 0 start unsteered and ramp the tie rod (fig. 11)
-s: 0.0                  # 1, imposed braking slip (Fiala longitudinal force)
-profile_slope_force: true  # -, road reaction along the profile normal: + travel component -Fz dz_r/ds
-W_tot: 120000.0         # N, static load, paper sec. 3
-m_u: 400.0              # kg, unsprung mass per side, calibrated
-I_xx: 6900.0            # kg m^2, chassis roll inertia, calibrated
-I_yy: 9500.0            # kg m^2, chassis pitch inertia, calibrated
-I_zz: 14500.0           # kg m^2, trolley yaw inertia, calibrated
-h_g: 1.1                # m, sprung CG height above road, calibrated
-r_w: 0.54               # m, wheel radius (385/65 R22.5)
-track: 2.0              # m, wheel track, calibrated
-x_a: 0.0                # m, axle ahead of the CG
-k_s: 60000.0            # N/m, suspension wheel rate per side, calibrated (see above)
-c_s: 8000.0             # N s/m, suspension damping per side, calibrated
-bar_stiffness: 0.0      # N/m, bar joining the arms: 0 independent (fig. 16), 5e7 stiff (fig. 17)
-k_t: 1000000.0          # N/m, tyre radial stiffness
-c_t: 2000.0             # N s/m, tyre radial damping
-C_alpha: 800000.0       # N/rad, axle cornering stiffness at static load (as apt_static)
-C_s: 1500000.0          # N, axle longitudinal slip stiffness at static load (as apt_static)
-mu0: 0.9                # 1, Fiala peak friction
-mu1: 0.75               # 1, Fiala sliding friction
-contact_half_length: 0.12  # m, contact half length (aligning moment)
-f0: 0.010               # 1, rolling resistance, eq. 4 (as apt_static)
-K: 6.5e-6               # s^2/m^2, speed-dependent rolling resistance, eq. 4
-rho: 1.225              # kg/m^3, air density, eq. 5
-S: 3.0                  # m^2, front surface, eq. 5
-C_x: 0.9                # 1, drag coefficient, eq. 5
-r_s: 0.25               # m, steering arm
-t_m: 0.03               # m, mechanical trail
-I_k: 30.0               # kg m^2, wheels about kingpins
-c_k: 500.0              # N m s/rad, kingpin damping
-k_tr: 20000000.0        # N/m, tie rod + actuator stiffness
-c_tr: 5000.0            # N s/m, tie rod + actuator damping
-K_b: 50000000.0         # N/m, bearing horizontal stiffness (fig. 12 sweeps it)
-c_b: 5000.0             # N s/m, bearing damping
-rail_x: 1.2             # m, rail longitudinal offset from CG
-rail_y: 1.1             # m, rail lateral offset from CG
-h_b_low: -0.2           # m, lower bearing height w.r.t. CG
-h_b_high: 0.4           # m, upper bearing height w.r.t. CG
-rail_misalignment: 0.0  # m, lateral misfit of the front-left rail
-method: Radau           # scipy solve_ivp method (stiff model)
-rtol: 1.0e-6            # 1, integrator relative tolerance
-t_settle: 6.0           # s, time before the measuring window
-n_periods: 3            # 1, measuring window in periods wavelength/v
-sample_dt: 0.005        # s, output sampling step
+#
+# Every field's default, unit, range and note is in the task's Params class
+# (`python -m pipeline describe task=apt_trolley`); below: only what differs from it.
+defaults:
+  - /task_defaults@_here_: apt_trolley
+  - _self_

@@ -58,52 +58,9 @@
 #   1.04e7 N/m, Table II's k_c; the cam mass on k_g lowers the contact mode to 723 Hz,
 #   whose 2-dof equivalent is k_c = 7.9e6 N/m. With the calibrated 22 N preload the first
 #   contact loss of the fig. 2 model is at 200.6 rpm (fig. 7 model: 203.9 rpm).
-speed_rpm: 176.0            # rpm, camshaft speed; paper sec. 6.2 (176 rpm, 0.34 s/rev)
-m_f: 0.325                  # kg, follower mass, Table II
-m_r: 0.040                  # kg, roller mass, Table II
-m_s: 0.018                  # kg, spring mass, Table II
-c_rfs: 10.0                 # N*s/m, roller-follower-spring damping, Table II
-k_s: 235.0                  # N/m, return spring stiffness, Table II
-k_c: 1.0e+7                 # N/m, contact stiffness, Table II
-c_c: 200.0                  # N*s/m, contact damping; chosen (damping ratio 0.05)
-k_T: 5.0e+4                 # N*m/rad, camshaft torsional stiffness, Table II
-J_c: 3.76e-3                # kg*m^2, cam inertia, Table II
-c_T: 0.5                    # N*m*s/rad, camshaft torsional damping; chosen (ratio ~0.02)
-spring_preload: 22.0        # N, spring force on the base circle; calibrated (see top)
-mu_guide: 0.05              # 1, follower guide friction (eq. 18 reading); chosen
-friction_v_reg: 1.0e-3      # m/s, tanh regularisation speed of Q; numerical
-gravity: 9.81               # m/s^2, along -y (follower above the cam); chosen
-base_radius: 0.040          # m, cam base circle; chosen geometry
-lift: 0.010                 # m, total lift; chosen geometry
-nose_radius: 0.015          # m, nose circle; chosen geometry
-flank_radius: 0.100         # m, convex flank arcs; chosen geometry
-roller_radius: 0.010        # m, roller; chosen geometry
-compliant_camshaft: true    # camshaft as k_T + J_c (false: rigid, theta = Omega t)
-n_revs: 1                   # 1, revolutions simulated from mid-dwell (steady: see tests)
-rtol: 1.0e-7                # 1, solve_ivp DOP853 relative tolerance
-sample_rate: 20000.0        # Hz, output sampling
-find_onset: false           # also locate the contact-loss onset speed
-onset_lo_rpm: 100.0         # rpm, onset search lower end
-onset_hi_rpm: 300.0         # rpm, onset search upper end
-onset_scan_step_rpm: 25.0   # rpm, coarse scan step before brentq
-onset_xtol_rpm: 0.5         # rpm, brentq tolerance
-model: two_dof             # two_dof (fig. 7, eq. 17-18) | five_dof_gap (fig. 2, eq. F2-1..F2-9)
-m_c: 0.374                  # kg, five_dof_gap: cam mass, Table II
-k_sf: 5.0e+7                # N/m, five_dof_gap: spring seat (steel retainer on a 20 mm shoulder); chosen
-c_sf: 50.0                  # N*s/m, five_dof_gap: seat damping (ratio ~0.03 of the m_s seat mode); chosen
-k_f: 1.6e+8                 # N/m, five_dof_gap: follower stem + pin, eq. 1 EA/L (steel, d 10 mm, L 100 mm); chosen
-c_f: 100.0                  # N*s/m, five_dof_gap: follower structural damping (ratio 0.02 of the roller-on-stem mode); chosen
-pin_gap: 2.0e-5             # m, five_dof_gap: gap g_f, roller-pin radial clearance (needle bearing, C3); chosen
-k_r: 2.5e+7                 # N/m, five_dof_gap: roller + pin bearing + line contact; chosen (series stiffness = Table II k_c)
-c_r: 0.0                    # N*s/m, five_dof_gap: roller-cam contact damping; fig. 2 draws none
-k_g: 2.0e+7                 # N/m, five_dof_gap: ground (camshaft bending + bearings + frame); chosen
-c_g: 270.0                  # N*s/m, five_dof_gap: ground damping (ratio 0.05 of the cam-on-ground mode); chosen
-drive: constant_speed       # constant_speed (fig. 7 model) | dc_motor (open-loop DC gearmotor)
-motor_gain: 0.0135          # N*m*s/rad, dc_motor: torque-speed slope b = k_t k_e / R at the camshaft; calibrated (see top)
-motor_inertia: 6.5e-4       # kg*m^2, dc_motor: rotor + gearbox inertia at the camshaft; chosen (see top)
-stall_time_factor: 3.0      # 1, dc_motor: time limit per planned angle, in nominal periods
-find_low_limit: false       # dc_motor: also locate the lowest set speed with continuous motion
-low_lo_rpm: 40.0            # rpm, low-limit search lower end
-low_hi_rpm: 200.0           # rpm, low-limit search upper end (scan starts here, downwards)
-low_scan_step_rpm: 20.0     # rpm, coarse scan step before brentq
-low_xtol_rpm: 0.1           # rpm, brentq tolerance
+#
+# Every field's default, unit, range and note is in the task's Params class
+# (`python -m pipeline describe task=cam_follower`); below: only what differs from it.
+defaults:
+  - /task_defaults@_here_: cam_follower
+  - _self_

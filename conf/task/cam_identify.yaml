@@ -23,24 +23,9 @@
 # the richer model's equivalents (k_c: series 1/(1/k_f+1/k_r+1/k_g) and modal, the k_c whose
 # 2-dof contact mode has the 5-dof contact-mode frequency; c_c: modal damping ratio), and
 # the prediction error at holdout_speed_rpm (used by neither fit nor validation) is reported.
-truth_model: two_dof         # two_dof (self-consistency) | five_dof_gap (model gap)
-holdout_speed_rpm: 195.0     # rpm, hold-out record speed; chosen (near the jump)
-seed: 1                      # 1, hidden truth and noise seed
-spread: 0.2                  # 1, hidden truth spread about nominal
-noise_level: 0.01            # 1, relative instrument noise
-n_tuned: 2                   # 1, parameters tuned in step 8
-test_speed_rpm: 176.0        # rpm, identification record (paper fig. 8)
-validation_speed_rpm: 150.0  # rpm, validation record; chosen
-epsilon: 0.2                 # m/s^2, acceptable rms calibration error, paper sec. 6.2
-noise_margin: 1.2            # 1, epsilon_eff >= noise_margin * noise rms
-k_c_start: 1.0e+7            # N/m, starting contact stiffness (literature / Table II)
-film_thickness: 6.0e-6       # m, oil film thickness in eq. 2; chosen
-oil_pressure_MPa: 300.0      # MPa, mean pressure in eq. 3; chosen (Hertzian order)
-bound_factor: 5.0            # 1, tuning bounds [x0/f, x0*f]
-sample_rate: 10000.0         # Hz, accelerometer sampling
-rtol: 1.0e-6                 # 1, solve_ivp rtol of the procedure's model runs
-testbed_rtol: 1.0e-8         # 1, solve_ivp rtol of the virtual test-bed ('real' system)
-max_nfev: 60                 # 1, least-squares evaluations at most (per start)
-restarts: 2                  # 1, extra least-squares starts if Delta stays above epsilon
-cond_max: 1.0e+4             # 1, identifiability: Jacobian condition number limit
-rel_change_max: 0.05         # 1, identifiability: a 5 % change must raise Delta_rms by >= 10 %
+#
+# Every field's default, unit, range and note is in the task's Params class
+# (`python -m pipeline describe task=cam_identify`); below: only what differs from it.
+defaults:
+  - /task_defaults@_here_: cam_identify
+  - _self_

@@ -26,24 +26,9 @@
 # Solver: fictitious capacity C_C1 = 1e-12 m^3/Pa (1.5 l of oil at bulk modulus 1.5 GPa) and
 # dt = 1 ms. The residual slope is bounded by L = 1/RL + max dQ_vlp/dp = 7.32e-10 m^3/s/Pa, so
 # dt L / C = 0.73: the explicit update is monotone (limit 1) and stable (limit 2: dt < 2.73 ms).
-
-p_S: 30.0e+6          # Pa, supply tank pressure (paper sec. 4)
-p_R: 1.0e+5           # Pa, return pressure, absolute (chosen)
-p_vap: 1.0e+3         # Pa, vapour pressure, absolute (chosen); lower bound of p_C1
-p_set: 20.0e+6        # Pa, VLP calibration pressure p* (paper sec. 4)
-Q_u: 0.0             # m^3/s, user flow: + absorbed, - backflow (paper figs 3-10)
-RL_st: 4.98712e+9     # kg/s/m^4, St linear resistance (calibrated, see above)
-RQ_st: 9.19753e+9     # kg/m^7, St quadratic resistance (calibrated, see above)
-A_vlp: 5.02655e-5    # m^2, VLP poppet area (chosen: 8 mm poppet)
-KRV: 4.79144e+5       # N/m, VLP spring stiffness (calibrated to fig. 3)
-XRVM: 5.0e-4         # m, VLP maximum lift (chosen, see above)
-Cd_vlp: 0.61         # 1, VLP efflux coefficient (chosen: sharp-edged)
-Phi_vlp: 0.01        # m, VLP orifice diameter (chosen)
-rho: 850.0           # kg/m^3, oil density (chosen: mineral oil)
-solver: pseudo_dynamic   # pseudo_dynamic | pseudo_transient | newton_hybr | newton_lm
-C_C1: 1.0e-12        # m^3/Pa, fictitious capacity C of eq. 6 (chosen, see above)
-dt: 1.0e-3           # s, explicit pseudo-time step (stable below 2.73 ms); first SER step
-dt_max: 1.0e+3        # s, largest SER step (pseudo_transient)
-p_C1_0: 1.0e+5        # Pa, initial p_C1 = p_R (paper sec. 4)
-ftol: 1.0e-11        # m^3/s, convergence tolerance on the flow balance of node C1
-max_steps: 20000     # 1, step / evaluation budget
+#
+# Every field's default, unit, range and note is in the task's Params class
+# (`python -m pipeline describe task=hydraulic_relief`); below: only what differs from it.
+defaults:
+  - /task_defaults@_here_: hydraulic_relief
+  - _self_

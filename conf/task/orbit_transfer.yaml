@@ -54,44 +54,9 @@
 #    infeasible (bang-bang z thrust grows the z amplitude by at most (2/pi) a T / n = 80.6 m <
 #    100 m), so the "limit binds" case of the headline study is 0 -> 35 deg (needs 2.21 mN
 #    unconstrained, feasible with 2 mN).
-model: cw                    # "", cw (eq. 5, circular, time) | ltv (eq. 10, eccentric, true anomaly) | nonlinear (eq. 4, time; warm start from its linearisation; eccentric needs ~64 rk4_steps for 1 cm)
-ref_a_m: 7378000.0           # m, reference semi-major axis (Table I, circular)
-ref_e: 0.0                   # 1, reference eccentricity (Table I, circular)
-start_kind: orbit            # "", orbit (rho0, incl0) or point (start_point_m, at rest; fig. 8)
-size_measure: radial_amplitude  # "", what rho0_m/rho1_m measure: radial_amplitude | along_track_amplitude | ground_projection_radius
-phase0_deg: 0.0              # deg, phase on the start orbit where the transfer starts (0: x = a_x, y = 0; CW only)
-phase1_deg: 0.0              # deg, phase of the target point on the target orbit, counted at the start time (CW only)
-rho0_m: 100.0                # m, size of the start orbit in the size_measure reading (chosen, issue 4)
-incl0_deg: 0.0               # deg, tilt of the start orbit plane about the along-track axis
-start_point_m: [0.0, -100.0, 0.0]  # m, fixed start position (chosen: CW equilibrium 100 m behind)
-rho1_m: 100.0                # m, size of the target orbit in the size_measure reading
-incl1_deg: 30.0              # deg, tilt of the target orbit plane (fig. 6 inclination change)
-revolutions: 1.0             # 1, duration in reference periods (paper: 1; fig. 10: 4)
-mass0_kg: 100.0              # kg, initial mass (paper sec. 4)
-isp_s: 4000.0                # s, specific impulse (paper sec. 4)
-thrust_max_N: 0.002          # N, thrust limit U_MAX (eq. 37; paper: 2 mN)
-n_phases: 8                  # 1, N phases (eq. 16; chosen)
-n_elements: 2                # 1, M elements per phase (eq. 16; chosen)
-control_basis: piecewise_linear  # "", piecewise_linear (eq. 37 at every instant) | lagrange_gauss (paper eq. 25-27, nodes only)
-control_nodes: 2             # 1, p nodal values per element (2 for piecewise_linear; eq. 25-27)
-rk4_steps: 4                 # 1, fixed RK4 steps per element (sec. 3.1.1; chosen)
-segment_mode: rk4_matrices   # "", rk4_matrices (RK4 map as precomputed matrices) | vectorized | threads | processes | sequential
-gradient: exact              # "", exact (RK4 map derivative) | fd (central differences)
-fd_step: 1.0e-6              # 1, relative finite-difference step (gradient = fd)
-nlp_solver: barrier          # "", barrier (paper, eq. 31-33) | ipopt_peer (CasADi + IPOPT, optional casadi)
-sqp_engine: newton           # "", subproblem engine: newton (ours, sparse KKT Newton) | slsqp | trust-constr (scipy, for comparison)
-barrier_mu0: 0.01            # 1, initial barrier weight (chosen)
-barrier_b: 0.3               # 1, mu_{k+1} = b mu_k (eq. 33, 0.25 < b < 1; chosen)
-barrier_mu_final: 1.0e-7     # 1, last barrier weight (chosen)
-barrier_mu_max: 1000.0       # 1, largest weight tried while infeasible (our addition)
-restoration: true            # "", exterior-penalty feasibility restoration before giving up (our addition; false: paper's barrier alone)
-ineq_scale: 10.0             # 1, kappa in c = kappa (1 - |u|^2/U_MAX^2) (chosen)
-state_var_scale: 100.0       # 1, beta: state variables X / (beta x_scale) (chosen: fewer SQP iterations)
-max_outer: 40                # 1, maximum barrier iterations
-sqp_maxiter: 400             # 1, maximum SQP iterations per subproblem
-sqp_tol: 1.0e-12             # 1, SLSQP ftol / trust-constr gtol
-sqp_tol_mu: 0.25             # 1, intermediate subproblem tolerance max(sqp_tol, sqp_tol_mu mu) (chosen: Newton decrement <= mu/4)
-defect_tol: 1.0e-8           # 1, defects below this fraction of the state scale (issue 4)
-time_limit_s: 600.0          # s, wall-time safeguard of the barrier loop (-> not_converged)
-initial_guess: blend         # "", blend | drift | unconstrained
-nonlinear_check: true        # "", replay the control through eq. 4
+#
+# Every field's default, unit, range and note is in the task's Params class
+# (`python -m pipeline describe task=orbit_transfer`); below: only what differs from it.
+defaults:
+  - /task_defaults@_here_: orbit_transfer
+  - _self_

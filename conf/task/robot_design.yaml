@@ -71,50 +71,9 @@
 #  * eps_abs = 3e-3 smooths |1 - r| in f1, f2 (a kink at R = R_human is stiff for SLSQP).
 #  * wall = 0: solid round links, as the Table I start areas (80 and 40 mm rods); tubes
 #    (wall > 0) are used only for the beam-stiffness bound of the paper's optimum.
-
-mode: scalarized            # evaluate | scalarized (SLSQP) | pareto (NSGA-II) | paper_check
-L_init: [0.221, 0.202, 0.221, 0.202]           # m, Table I initial guess
-A_init: [50.27e-4, 12.57e-4, 50.27e-4, 12.57e-4]  # m^2, Table I initial guess
-L_min: 0.05                 # m, eq. 4, chosen: two joint housings
-L_max: 0.665                # m, eq. 3, chosen: = R_human
-A_min: 5.027e-5             # m^2, eq. 7, chosen: 8 mm rod (strength)
-A_max: 60.0e-4              # m^2, chosen manufacturing limit
-wall: 0.0                   # m, 0 = solid rods, > 0 = tube wall
-E: 69.0e+9                  # Pa, aluminium 6061-T6
-rho: 2700.0                 # kg/m^3, aluminium 6061-T6
-m_motor: [1.5, 1.5, 0.6, 0.6]   # kg, calibrated: M_T(start) = 11.97 kg
-m_components: 0.4           # kg, calibrated with m_motor
-k_motor: [2.0e+4, 2.0e+4, 2.0e+4, 2.0e+4]   # N m/rad, chosen: dS(start) of Table II order
-q_min_deg: [-90.0, 54.0, 54.0, 54.0]   # deg, calibrated: R_robot(start) = 599.1 mm
-q_max_deg: [90.0, 150.0, 150.0, 150.0]  # deg, chosen
-n_workspace: 5              # 1, grid points per joint of the workspace scan (625 postures)
-wrench: 10.0                # N, each force component on H (sec. 4)
-R_human: 0.665              # m, eq. 2: shoulder-grip length, men P50 (Pheasant)
-M_desired: 3.65             # kg, eq. 5: human arm, 0.050 x 73 kg
-dS_design: 0.5e-3           # m, design displacement per axis (eq. 8)
-t_straight: 1.3e-2          # s, paper sec. 4
-HIC_design: 100.0           # 1, eq. 16 design value
-q_ref_deg: [0.0, 90.0, 90.0, 90.0]   # deg, reference posture of the task move
-dx_task: [0.0, 0.2, 0.0]    # m, Cartesian task move
-w_max: 2.034                # rad/s, calibrated: t_path(start) = 0.91 s
-a_max: 12.0                 # rad/s^2, chosen
-j_max: 150.0                # rad/s^3, chosen
-poly_degree: 5              # 1, quintic (eq. 12)
-m_oper: 4.4                 # kg, head effective mass (ISO/TS 15066)
-omega_std: 1.266            # rad/s, calibrated: HIC(start) = 7246
-kcov_model: bending         # eq. 22 reading: bending (beam springs) | axial
-HIC_max: 100.0              # 1, sec. 3.5
-v_max: 2.0                  # m/s, sec. 3.5
-kappa_floor: 1.0e-9         # 1, eq. 10 floor on det(C)/(tr C/3)^3
-eps_abs: 3.0e-3             # 1, smoothing of |.| in f1, f2 (see header)
-scalarization: weighted_sum # weighted_sum | min_max
-weights: [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]   # 1, w1..w7: equal, a priori (paper: none)
-solver: SLSQP               # SLSQP | trust-constr (scipy)
-n_starts: 1                 # 1, solver starts (1 = Table I start only, as the paper)
-restarts: 3                 # 1, warm restarts when the solver stops short of KKT
-max_iter: 600               # 1, solver iterations over all restarts (paper: < 100)
-ftol: 1.0e-14               # 1, SLSQP tolerance (trust-constr: xtol, gtol = sqrt)
-kkt_tol: 1.0e-3             # 1, relative KKT residual accepted
-seed: 1                     # 1, RNG seed (NSGA-II, extra starts)
-pop_size: 40                # 1, NSGA-II population
-n_gen: 30                   # 1, NSGA-II generations
+#
+# Every field's default, unit, range and note is in the task's Params class
+# (`python -m pipeline describe task=robot_design`); below: only what differs from it.
+defaults:
+  - /task_defaults@_here_: robot_design
+  - _self_

@@ -1,7 +1,6 @@
 defaults:
   - /task@params: demo
   - _self_
-task: demo
 params: {a: 3.0}
 cases:
   - {label: x1, x: 1.0}

@@ -1,5 +1,4 @@
-x: 1.0        # m
-a: 2.0        # 1/m
-n: 50         # 1
-mode: ok
-sleep_s: 0.0  # s
+# Test-only demo task: defaults from tests/pipeline/demo_task.py (DemoParams).
+defaults:
+  - /task_defaults@_here_: demo
+  - _self_
