@@ -41,6 +41,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--modes", default=",".join(m for m, _, _ in RUNS))
     ap.add_argument("--bless", action="store_true")
     a = ap.parse_args(argv)
+    if not a.bless and not regress.check_baselines(a.baselines):  # before the long suite
+        return 2
     modes = [m for m in a.modes.split(",") if m]
     bad = 0
     for mode, experiment, overrides in RUNS:

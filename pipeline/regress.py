@@ -294,8 +294,18 @@ def regress(results: Path, baselines: Path, tol: Tolerances, tasks: Sequence[str
     return pd.DataFrame(drifts, columns=DRIFT_COLUMNS), warnings
 
 
+def check_baselines(baselines: Path) -> bool:
+    """False, with a one-line error, if the baselines folder does not exist."""
+    if baselines.is_dir():
+        return True
+    print(f"mechsweep: error: baselines folder {baselines} not found (the baselines are the "
+          "repository's tests/baselines, not shipped in the package); pass --baselines DIR",
+          file=sys.stderr)
+    return False
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Command line of the regression comparison; exit 1 on any drift."""
+    """Command line of the regression comparison; exit 1 on any drift, 2 on bad input."""
     ap = argparse.ArgumentParser(prog="mechsweep regress", description=__doc__.split("\n")[0])
     ap.add_argument("--results", type=Path, default=store.DEFAULT_ROOT)
     ap.add_argument("--baselines", type=Path, default=DEFAULT_BASELINES)
@@ -307,6 +317,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--bless", action="store_true",
                     help="rewrite the baselines from the results and say what changed")
     a = ap.parse_args(argv)
+    if not a.bless and not check_baselines(a.baselines):
+        return 2
     tol = Tolerances.load(a.tolerances)
     tasks = [t for t in a.tasks.split(",") if t]
     table, warnings = regress(a.results, a.baselines, tol, tasks, bless=a.bless,

@@ -176,3 +176,15 @@ def test_per_case_table_change_caught_with_entry_and_column(blessed, tmp_path):
         p.unlink()
     kinds = regress(res, base, Tolerances(), calib=1.0)[0].kind.tolist()
     assert kinds == ["table missing from results"]
+
+
+def test_missing_baselines_folder_is_a_one_line_error(tmp_path, capsys):
+    """An installed package has no tests/baselines: say so instead of 'no baseline' drifts."""
+    from pipeline import nightly
+
+    missing = tmp_path / "nowhere"
+    assert main(["--results", str(tmp_path), "--baselines", str(missing)]) == 2
+    assert nightly.main(["--baselines", str(missing)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 2 and all("--baselines DIR" in line and str(missing) in line
+                                 for line in err)
