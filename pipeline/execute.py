@@ -13,8 +13,6 @@ from __future__ import annotations
 
 import contextlib
 import os
-import platform
-import subprocess
 import sys
 import time
 import traceback
@@ -26,13 +24,13 @@ from functools import cache
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import pyarrow as pa
 from joblib import Parallel, delayed
 from tqdm.auto import tqdm
 
 from pipeline import backends, store
 from pipeline import record as recorder
+from pipeline.provenance import provenance
 from pipeline.store import StoreError
 from pipeline.sweep import Case
 from tasks import registry
@@ -113,21 +111,6 @@ class RunSummary:
     @property
     def n_run(self) -> int:
         return sum(self.counts.values())
-
-
-@cache
-def provenance() -> dict[str, str]:
-    """Code version (git describe + dirty flag), package versions, host."""
-    import scipy
-
-    try:
-        ver = subprocess.run(["git", "describe", "--always", "--dirty", "--tags"], cwd=_ROOT,
-                             capture_output=True, text=True, timeout=10).stdout.strip()
-    except (OSError, subprocess.SubprocessError):
-        ver = ""
-    return {"code_version": ver or "unknown", "numpy_version": np.__version__,
-            "scipy_version": scipy.__version__, "python_version": platform.python_version(),
-            "host": platform.node()}
 
 
 def _row(case: Case, res: CaseResult, started: float, wall: float) -> dict[str, Any]:
