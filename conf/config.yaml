@@ -17,6 +17,7 @@ retry: []               # with resume: stored statuses to recompute, e.g. [faile
 progress: true          # tqdm progress bar on stderr
 fail_on: [failed]       # statuses (of cases run now or covered from the store) -> exit code 1
 max_cases: 1000000      # a sweep with more cases stops before any work (count from grid sizes)
+case_timeout_s: null    # s per case (null: no limit); past it a case is stored `timeout`
 flush_every: 200        # store a Parquet part after this many finished cases ...
 flush_seconds: 10.0     # ... or after this many seconds (s), whichever comes first
 

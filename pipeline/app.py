@@ -15,6 +15,7 @@ import os
 import sys
 import time
 from collections.abc import Mapping
+from dataclasses import replace
 from pathlib import Path
 from typing import Any, Literal
 
@@ -80,6 +81,8 @@ class RunConfig(BaseModel):
     flush_every: int = Field(ge=1)
     flush_seconds: float = Field(gt=0)
     max_cases: int = Field(ge=1)
+    case_timeout_s: float | None = Field(None, gt=0, allow_inf_nan=False,
+                                         description="s per case; null: no limit")
     cases: list[dict[str, Any]]
     grid: dict[str, Any]
     studies: dict[str, Any]
@@ -126,7 +129,7 @@ def options_from_config(cfg: Mapping[str, Any]) -> ExecOptions:
     return ExecOptions(
         **rc.parallel.model_dump(exclude_none=True), retry=tuple(rc.retry),
         record=rc.record, store_series=rc.store_series, resume=rc.resume, force=rc.force,
-        progress=rc.progress,
+        progress=rc.progress, case_timeout_s=rc.case_timeout_s,
         flush_every=rc.flush_every, flush_seconds=rc.flush_seconds,
         results_root=out / "results", recordings_root=out / "recordings",
     ).checked()
@@ -170,6 +173,8 @@ def run(cfg: dict[str, Any], choices: Mapping[str, Any]) -> dict[str, Any]:
     try:
         opts = options_from_config(cfg)
         studies = studies_from_config(cfg, choices.get("task"), study_names(choices))
+        opts = replace(opts, study_timeouts=tuple(
+            (s.name, s.case_timeout_s) for s in studies if s.case_timeout_s is not None)).checked()
         report.check_paper_rows(studies)  # a too wide prediction row stops before any work
         cases = expand_all(studies, max_cases=int(cfg["max_cases"]))
     except (SweepError, ValueError, TypeError) as exc:

@@ -7,6 +7,18 @@ are buffered per dataset and flushed as part files; a write error stops the run 
 
 Nesting rule: when cases run in worker processes, a task may only use threads (or
 vectorised code) inside a case; when cases run sequentially, a task may use processes.
+
+Process backends (``loky``, ``multiprocessing``; both names select the same pool) run the
+units in :mod:`pipeline.pool` (pebble), which also serves ``sequential`` when a time limit is
+set (one child process). Time limit ``case_timeout_s`` (s, top level or per study): a case
+past it is stored ``timeout`` and its worker is terminated and replaced; ``retry=[timeout]``
+recomputes it later. Worker loss: a case whose worker dies is recomputed once on a fresh
+worker; if that one dies too, the case is stored ``failed`` with "worker died (signal
+SIGKILL)" (or the exit code) and the sweep goes on. A vectorised batch that times out or
+loses its worker is re-run case by case, so only the guilty case gets the status. Threads
+cannot be stopped and Dask has no per-task limit: ``threading`` and ``dask`` refuse a limit.
+Temporary files of dead writers (``.tmp-*`` recordings, staged parts) are removed when a
+run starts.
 """
 
 from __future__ import annotations
@@ -31,7 +43,7 @@ import pyarrow as pa
 from joblib import Parallel, delayed
 from tqdm.auto import tqdm
 
-from pipeline import backends, store
+from pipeline import backends, pool, store
 from pipeline import record as recorder
 from pipeline.store import StoreError
 from pipeline.sweep import Case
@@ -40,6 +52,8 @@ from tasks.result import STATUSES, CaseResult, RunContext, check_outputs
 
 _ROOT = Path(__file__).resolve().parent.parent
 BACKENDS = ("sequential", "threading", "loky", "multiprocessing", "dask")
+PROCESS_BACKENDS = ("loky", "multiprocessing")  # both run the pebble pool of pipeline.pool
+LIMIT_BACKENDS = ("sequential", *PROCESS_BACKENDS)  # backends that honour case_timeout_s
 MODES = ("cases", "vectorized")
 ROWS_KEPT = 10_000  # RunSummary.rows holds at most this many rows; the store has them all
 
@@ -67,6 +81,20 @@ class ExecOptions:
     dask_timeout_s: float = 3.0
     dask_workers_timeout_s: float = 60.0
     retry: tuple[str, ...] = ()
+    case_timeout_s: float | None = None
+    study_timeouts: tuple[tuple[str, float], ...] = ()  # (study, s): per-study limits
+
+    @property
+    def limited(self) -> bool:
+        """Whether any case may have a time limit."""
+        return self.case_timeout_s is not None or bool(self.study_timeouts)
+
+    def limit_for(self, case: Case) -> float | None:
+        """The time limit (s) of a case: its study's, else the top-level one (None: none)."""
+        for study, limit in self.study_timeouts:
+            if study == case.study:
+                return limit
+        return self.case_timeout_s
 
     def checked(self) -> ExecOptions:
         """Raise ValueError naming the field if any option is out of range."""
@@ -90,7 +118,26 @@ class ExecOptions:
         bad = [r for r in self.retry if r not in STATUSES]
         if bad:
             raise ValueError(f"retry: unknown status(es) {bad}; allowed {list(STATUSES)}")
+        check_timeout(self.case_timeout_s, "case_timeout_s")
+        for study, limit in self.study_timeouts:
+            check_timeout(limit, f"studies.{study}.case_timeout_s")
+        limits = [self.case_timeout_s, *(t for _, t in self.study_timeouts)]
+        if self.backend not in LIMIT_BACKENDS and any(t is not None for t in limits):
+            raise ValueError(f"case_timeout_s is set but parallel.backend = {self.backend!r} "
+                             "cannot stop a running case; use one of "
+                             f"{', '.join(LIMIT_BACKENDS)} (or case_timeout_s=null)")
         return self
+
+
+def check_timeout(value: Any, where: str = "case_timeout_s") -> float | None:
+    """A time limit (s) > 0 or None; ValueError naming ``where`` otherwise."""
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0 \
+            or value == float("inf"):
+        raise ValueError(f"{where} = {value!r}: must be a finite number of seconds > 0, "
+                         "or null for no limit")
+    return float(value)
 
 
 @dataclass
@@ -244,6 +291,28 @@ def _workers(opts: ExecOptions) -> int:
     if opts.backend == "sequential":
         return 1
     return opts.n_jobs if opts.n_jobs > 0 else max(1, (os.cpu_count() or 1) + 1 + opts.n_jobs)
+
+
+def _failed(case: Case, status: str, message: str, started: float, wall: float,
+            opts: ExecOptions) -> Finished:
+    """The row of a case that did not return (timeout, worker death), built here."""
+    return _finish(case, CaseResult.failure(message, status), started, wall,  # type: ignore[arg-type]
+                   opts)
+
+
+def _tasks(units: Any) -> tuple[str, ...]:
+    """The tasks of the units, if they are a sequence (a stream is not read ahead)."""
+    return tuple(sorted({c.task for u in units for c in u})) if isinstance(units, Sequence) \
+        else ()
+
+
+def _warm(tasks: Sequence[str], record: bool) -> None:
+    """Worker warm-up, before any time limit runs: provenance, the tasks' modules, rerun."""
+    provenance()
+    for task in tasks:
+        registry.get(task)
+    if record:
+        import rerun.blueprint  # noqa: F401 - ~2 s on first use, not part of a case
 
 
 def _work(unit: list[Case], opts: ExecOptions, ctx: RunContext) -> list[Finished]:
@@ -425,11 +494,19 @@ def _run_units(units: list[list[Case]], opts: ExecOptions, ctx: RunContext, n_wo
     StoreError that stopped the run, if any (the final flush has retried what was buffered).
     """
     stopped: StoreError | None = None
+    recorder.clean_stale_temps(_temp_roots(opts))  # left by writers killed earlier
     n_cases = sum(len(u) for u in units)
     bar = tqdm(total=n_cases, disable=not opts.progress or not n_cases, unit="case",
                file=sys.stderr, dynamic_ncols=True)
     try:
-        if not pooled:
+        if units and (opts.backend in PROCESS_BACKENDS and pooled or opts.limited):
+            results = pool.run_units(units, _work, (opts, ctx), n_workers if pooled else 1,
+                                     opts.limit_for,
+                                     lambda c, st, msg, t, w: _failed(c, st, msg, t, w, opts),
+                                     setup=_warm, setup_args=(_tasks(units), opts.record))
+            with contextlib.closing(results):  # stops the pool on any exit
+                _drain(results, writer, bar)
+        elif not pooled:
             _drain((_work(u, opts, ctx) for u in units), writer, bar)
         else:
             par = Parallel(n_jobs=n_workers,
@@ -445,6 +522,11 @@ def _run_units(units: list[list[Case]], opts: ExecOptions, ctx: RunContext, n_wo
         summary.wall_time_s = time.perf_counter() - t0
         writer.flush()  # raises StoreError, naming what was lost, if it still fails
     return stopped
+
+
+def _temp_roots(opts: ExecOptions) -> list[Path]:
+    root = Path(opts.results_root)
+    return [root, root.parent / "tables", root.parent / "series", Path(opts.recordings_root)]
 
 
 def _drain(results: Any, writer: _Writer, bar: tqdm) -> None:

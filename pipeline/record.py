@@ -428,6 +428,54 @@ def clean_stale_tmp(folder: Path, max_age_s: float = STALE_TMP_S) -> list[Path]:
     return removed
 
 
+# a staged Parquet part of pipeline.store: part-<UTC stamp>-<host>-<pid>-<token>.parquet.tmp
+_STAGED_RE = re.compile(r"^part-\d{8}T\d{6}-(.+)-(\d+)-[0-9a-f]+\.parquet\.tmp$")
+_STORE_HOST = re.sub(r"[^A-Za-z0-9.-]", "_", socket.gethostname() or "host")[:40]
+
+
+def _clean_staging(folder: Path, max_age_s: float) -> list[Path]:
+    removed = []
+    now = time.time()
+    for e in os.scandir(folder):
+        m = _STAGED_RE.match(e.name)
+        if m is None and not e.name.endswith(".tmp"):
+            continue
+        dead = m is not None and m.group(1) == _STORE_HOST and not _pid_alive(int(m.group(2)))
+        try:
+            if dead or now - e.stat().st_mtime > max_age_s:
+                os.unlink(e.path)
+                removed.append(Path(e.path))
+        except FileNotFoundError:
+            pass
+    return removed
+
+
+def clean_stale_temps(roots: Sequence[Path], max_age_s: float = STALE_TMP_S,
+                      depth: int = 3) -> list[Path]:
+    """Remove temporary files of dead writers below ``roots`` (up to ``depth`` levels):
+    ``.tmp-*`` recordings and blueprints, and staged ``.staging/*.tmp`` parts, of dead
+    processes of this host or older than ``max_age_s`` (s). A live writer's are kept."""
+    removed: list[Path] = []
+    for root in roots:
+        level = [Path(root)]
+        for _ in range(depth + 1):
+            below: list[Path] = []
+            for d in level:
+                try:
+                    subs = [Path(e.path) for e in os.scandir(d) if e.is_dir()]
+                except (FileNotFoundError, NotADirectoryError):
+                    continue
+                if d.name == ".staging":
+                    removed += _clean_staging(d, max_age_s)
+                    continue
+                removed += clean_stale_tmp(d, max_age_s)
+                # version folders hold only renamed parts; quarantine is left alone
+                below += [s for s in subs if not re.fullmatch(r"v\d[A-Za-z0-9._+-]*", s.name)
+                          and s.name != "_quarantine"]
+            level = below
+    return removed
+
+
 _CLEANED: dict[Path, float] = {}
 _RECLEAN_S = 60.0  # a long-lived writer re-checks a folder at most this often (s)
 

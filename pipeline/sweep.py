@@ -67,6 +67,7 @@ class Study:
     cases: list[dict[str, Any]] = field(default_factory=list)
     grid: dict[str, Any] = field(default_factory=dict)
     paper: list[PaperRow] = field(default_factory=list)
+    case_timeout_s: float | None = None  # s; overrides the top-level case_timeout_s
 
 
 @dataclass(frozen=True)
@@ -307,7 +308,7 @@ def studies_from_config(cfg: Mapping[str, Any], task_choice: str | None,
                              params=_mapping(f"study {key!r}: params", node.get("params")),
                              cases=_case_list(f"study {key!r}: cases", node.get("cases")),
                              grid=_mapping(f"study {key!r}: grid", node.get("grid")),
-                             paper=paper))
+                             paper=paper, case_timeout_s=node.get("case_timeout_s")))
     if task_choice:
         if studies:
             raise SweepError("give either task=... or experiment=..., not both")

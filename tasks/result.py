@@ -13,8 +13,9 @@ from typing import Literal
 
 import numpy as np
 
-Status = Literal["ok", "not_converged", "infeasible", "failed"]
-STATUSES: tuple[str, ...] = ("ok", "not_converged", "infeasible", "failed")
+Status = Literal["ok", "not_converged", "infeasible", "failed", "timeout"]
+# timeout: set by the pipeline when a case exceeds case_timeout_s (a task never returns it)
+STATUSES: tuple[str, ...] = ("ok", "not_converged", "infeasible", "failed", "timeout")
 Scalar = float | int | bool | str
 
 SeriesKind = Literal["scalar", "points3d"]

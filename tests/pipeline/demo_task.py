@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+import signal
 import time
 from typing import Literal
 
@@ -19,8 +21,10 @@ class DemoParams(Params):
     a: float = P(2.0, "1/m", "gain", gt=0.0, le=100.0)
     n: int = P(50, "1", "history length", ge=2, le=100000)
     mode: Literal["ok", "raise", "not_converged", "sleep", "extra", "undeclared", "badtype",
-                  "int_y"] = P("ok", "", "behaviour (extra: also the optional output z; "
-                                  "undeclared/badtype: break the output contract)")
+                  "int_y", "kill", "exit", "spin"] = P(
+        "ok", "", "behaviour (extra: also the optional output z; undeclared/badtype: break "
+                  "the output contract; kill / exit: SIGKILL / os._exit(3) the process "
+                  "running the case; spin: a C loop holding the GIL for hours)")
     sleep_s: float = P(0.0, "s", "sleep in mode=sleep", ge=0.0, le=60.0)
 
 
@@ -30,6 +34,12 @@ def run(p: DemoParams, ctx: RunContext = RunContext()) -> CaseResult:
         raise RuntimeError("demo failure on purpose")
     if p.mode == "sleep":
         time.sleep(p.sleep_s)
+    if p.mode == "kill":
+        os.kill(os.getpid(), signal.SIGKILL)
+    if p.mode == "exit":
+        os._exit(3)
+    if p.mode == "spin":
+        sum(range(10**14))  # one C call: no signal handler runs until it returns
     y = p.a * p.x**2
     t = np.linspace(0.0, 1.0, p.n)
     hist = y * (1.0 - np.exp(-5.0 * t))

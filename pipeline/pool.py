@@ -1,0 +1,247 @@
+"""The process pool that runs cases: per-case time limits, worker loss as a case failure.
+
+Built on ``pebble.ProcessPool`` (one task per worker at a time, a per-task timeout that
+terminates the worker and starts a new one, a dead worker failing only the task it held).
+:func:`run_units` consumes work units (lists of cases) from an iterator, keeps at most
+``window`` (default 2 x workers) of them in flight, and yields each unit's finished rows
+as it completes, in completion order. Policy (also in the README):
+
+- **time limit**: a unit of k cases with limits runs with a limit of the sum of their
+  limits (s); a single case past its limit ends ``timeout``, with the limit in its
+  message; the worker is terminated (SIGTERM, then SIGKILL after 3 s: a worker stuck in
+  compiled code is killed too) and replaced. A timeout is not retried in the same run
+  (``retry=[timeout]`` recomputes it in a later run).
+- **worker loss**: a single case whose worker dies is run once more on a fresh worker; if
+  that worker dies too, the case is ``failed`` with "worker died (signal SIGKILL)" (or the
+  exit code). A lost pool (pebble's BrokenProcessPool) is restarted and counts as a worker
+  death for every unit it held.
+- **batches** (vectorised mode): a batch that times out or loses its worker is split into
+  single cases, each run again with its own limit, so only the guilty case gets the status.
+
+Workers are started by ``forkserver`` (``spawn`` where forkserver does not exist), ignore
+SIGINT (Ctrl-C stops the run from the main process) and die with the main process: on
+Linux through ``PR_SET_PDEATHSIG`` (SIGKILL when their parent, the fork server, exits,
+which it does when the main process dies), everywhere through a watchdog thread that
+polls the parent and the main process every :data:`WATCHDOG_S` s.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import multiprocessing
+import os
+import signal
+import sys
+import threading
+import time
+from collections import deque
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, wait
+from concurrent.futures import TimeoutError as FutureTimeout
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass
+from typing import Any
+
+from pebble import ProcessExpired, ProcessPool
+
+WATCHDOG_S = 0.5
+"""How often (s) a worker checks that the main process still lives."""
+PR_SET_PDEATHSIG = 1  # linux/prctl.h
+
+# (case, status, message, started (epoch s), wall (s)) -> one finished row
+FailRow = Callable[[Any, str, str, float, float], Any]
+
+
+def start_method() -> str:
+    """``forkserver`` where it exists (fast, fork-safe), else ``spawn``."""
+    return "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn"
+
+
+def _context() -> Any:
+    ctx = multiprocessing.get_context(start_method())
+    if start_method() == "forkserver":
+        # the fork server imports these once; every worker (and replacement) starts warm
+        ctx.set_forkserver_preload(["__main__", "numpy", "pipeline.execute"])
+    return ctx
+
+
+def _die_with_parent() -> None:
+    """Ask Linux to SIGKILL this process when its parent exits (no-op elsewhere)."""
+    if not sys.platform.startswith("linux"):
+        return
+    with contextlib.suppress(OSError, AttributeError):
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:
+        return True
+    return True
+
+
+def _watchdog(main_pid: int, parent: int) -> None:
+    while True:
+        time.sleep(WATCHDOG_S)
+        if os.getppid() != parent or not _alive(main_pid):
+            os._exit(70)  # orphaned: the run this worker served is gone
+
+
+def init_worker(main_pid: int, setup: Callable[..., Any] | None = None,
+                setup_args: tuple = ()) -> None:
+    """Worker initializer: die with the main process, run ``setup`` (warm-up before any
+    time limit starts), pin BLAS threads."""
+    parent = os.getppid()
+    _die_with_parent()
+    if os.getppid() != parent or not _alive(main_pid):  # died before prctl took effect
+        os._exit(70)
+    threading.Thread(target=_watchdog, args=(main_pid, parent), daemon=True,
+                     name="mechsweep-watchdog").start()
+    from pipeline import backends
+
+    if setup is not None:
+        setup(*setup_args)
+    backends.pin_threads()
+
+
+def death_text(exitcode: int | None) -> str:
+    """'signal SIGKILL' or 'exit code 3' from a process exit code."""
+    if exitcode is None:
+        return "unknown cause"
+    if exitcode < 0:
+        try:
+            return f"signal {signal.Signals(-exitcode).name}"
+        except ValueError:
+            return f"signal {-exitcode}"
+    return f"exit code {exitcode}"
+
+
+@dataclass
+class _Job:
+    cases: list[Any]
+    limit: float | None
+    attempt: int = 0
+    submitted: float = 0.0
+
+
+def _limit(cases: Sequence[Any], limit_of: Callable[[Any], float | None]) -> float | None:
+    limits = [limit_of(c) for c in cases]
+    return None if any(t is None for t in limits) else float(sum(limits))  # type: ignore[arg-type]
+
+
+def run_units(units: Iterable[list[Any]], work: Callable[..., list[Any]], args: tuple,
+              n_workers: int, limit_of: Callable[[Any], float | None], fail_row: FailRow,
+              window: int | None = None, setup: Callable[..., Any] | None = None,
+              setup_args: tuple = ()) -> Iterator[list[Any]]:
+    """Run ``work(unit, *args)`` for every unit in a pool of ``n_workers`` processes.
+
+    Yields each unit's list of finished rows (``work``'s return value), or for a case that
+    timed out or whose worker died twice, ``[fail_row(case, status, message, started,
+    wall)]``. ``limit_of(case)`` is the case's time limit in s (None: no limit).
+    ``setup(*setup_args)`` runs once in each new worker before it takes a unit.
+    Closing the generator (or an exception in the consumer) stops the pool.
+    """
+    window = max(1, window or 2 * n_workers)
+    source = iter(units)
+    retry: deque[_Job] = deque()
+    pending: dict[Future, _Job] = {}
+    pool = _new_pool(n_workers, setup, setup_args)
+    exhausted = False
+    restarts = 0  # pool restarts since the last finished unit
+    try:
+        while True:
+            broken = False
+            while len(pending) < window and not broken:
+                if retry:
+                    job = retry.popleft()
+                elif not exhausted:
+                    unit = next(source, None)
+                    if unit is None:
+                        exhausted = True
+                        continue
+                    job = _Job(list(unit), _limit(unit, limit_of))
+                else:
+                    break
+                job.submitted = time.time()
+                try:
+                    fut = pool.schedule(work, args=(job.cases, *args), timeout=job.limit)
+                except RuntimeError:  # the pool broke between two units
+                    retry.appendleft(job)
+                    broken = True
+                    continue
+                pending[fut] = job
+            if not pending and not broken:
+                return
+            done = wait(list(pending), return_when=FIRST_COMPLETED)[0] if not broken else ()
+            for fut in done:
+                job = pending.pop(fut)
+                try:
+                    rows = fut.result()
+                except FutureTimeout:
+                    if len(job.cases) > 1:
+                        retry.extend(_Job([c], limit_of(c)) for c in job.cases)
+                        continue
+                    lim = job.limit or 0.0
+                    restarts = 0
+                    yield [fail_row(job.cases[0], "timeout",
+                                    f"timeout: case exceeded case_timeout_s = {lim:g} s "
+                                    "(worker terminated)", time.time() - lim, lim)]
+                except BrokenProcessPool:
+                    # pebble gave up on the whole pool (e.g. a worker died while none
+                    # held a unit): re-run what it held; after two restarts without
+                    # progress this counts as a worker death of each unit
+                    broken = True
+                    retry.appendleft(_Job(job.cases, job.limit,
+                                          job.attempt + (restarts >= 2)))
+                except ProcessExpired as exc:
+                    if len(job.cases) > 1:
+                        retry.extend(_Job([c], limit_of(c)) for c in job.cases)
+                    elif job.attempt == 0:
+                        retry.append(_Job(job.cases, job.limit, attempt=1))
+                    else:
+                        restarts = 0
+                        yield [fail_row(job.cases[0], "failed",
+                                        f"worker died ({death_text(exc.exitcode)}) running "
+                                        "this case, twice (it was recomputed once on a "
+                                        "fresh worker)", job.submitted,
+                                        time.time() - job.submitted)]
+                except Exception as exc:  # work() itself failed: unpicklable result, ...
+                    restarts = 0
+                    wall = time.time() - job.submitted
+                    yield [fail_row(c, "failed", f"worker error: {type(exc).__name__}: "
+                                    f"{exc}", job.submitted, wall) for c in job.cases]
+                else:
+                    restarts = 0
+                    yield rows
+            if broken:
+                retry.extendleft(reversed([_Job(j.cases, j.limit, j.attempt + (restarts >= 2))
+                                           for j in pending.values()]))
+                pending.clear()
+                _stop(pool)
+                pool = _new_pool(n_workers, setup, setup_args)
+                restarts += 1
+                # a unit that broke the pool three times over is failed, not looped on
+                for j in [j for j in retry if j.attempt > 1]:
+                    retry.remove(j)
+                    yield [fail_row(c, "failed", "worker died: the process pool broke "
+                                    "while running this case, three times", j.submitted,
+                                    time.time() - j.submitted) for c in j.cases]
+    finally:
+        _stop(pool)
+
+
+def _new_pool(n_workers: int, setup: Callable[..., Any] | None,
+              setup_args: tuple) -> ProcessPool:
+    return ProcessPool(max_workers=n_workers, initializer=init_worker,
+                       initargs=(os.getpid(), setup, setup_args), context=_context())
+
+
+def _stop(pool: ProcessPool) -> None:
+    pool.stop()
+    with contextlib.suppress(Exception):
+        pool.join(timeout=10)
