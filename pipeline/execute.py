@@ -470,7 +470,8 @@ def execute(cases: Sequence[Case], opts: ExecOptions) -> RunSummary:
     n_workers = min(_workers(opts), max(1, len(units)))
     remote = opts.backend == "dask" and bool(opts.dask_address)  # a cluster: always use it
     pooled = bool(units) and (n_workers > 1 or remote)
-    in_processes = pooled and opts.backend in ("loky", "multiprocessing", "dask")
+    in_processes = pooled and opts.backend in ("loky", "multiprocessing", "dask") \
+        or opts.limited  # a time limit runs every case in a pool worker
     ctx = RunContext(inner_n_jobs=opts.inner_n_jobs,
                      inner_prefer="threads" if in_processes else "processes")
     with contextlib.ExitStack() as stack:
