@@ -4,8 +4,9 @@ Results must not depend on where a case runs. BLAS libraries (OpenBLAS, MKL, BLI
 OpenMP split reductions by thread count, so the same case gives other last digits with 2
 threads than with 1 (issue 14: robot_design mass 5.4895647 in 93 iterations in the main
 process, 5.4895654 in 91 in a loky worker). :func:`pin_threads` runs before every work unit,
-in the main process (sequential and threading backends) and in every worker (loky,
-multiprocessing, Dask), and pins all of them to :data:`BLAS_THREADS` thread(s).
+in the main process (sequential and threading backends) and in every worker (the process
+pool of :mod:`pipeline.pool` that ``loky`` and ``multiprocessing`` select, Dask), and pins
+all of them to :data:`BLAS_THREADS` thread(s).
 
 Dask: :func:`backend` opens a client to ``parallel.dask_address`` (a scheduler started with
 ``dask scheduler``, workers with ``dask worker``) or, without an address, to a LocalCluster

@@ -45,9 +45,17 @@ from typing import Any
 
 from pebble import ProcessExpired, ProcessPool
 
+from pipeline.backends import BackendError
+
 WATCHDOG_S = 0.5
 """How often (s) a worker checks that the main process still lives."""
 PR_SET_PDEATHSIG = 1  # linux/prctl.h
+MAX_RESTARTS = 5
+"""Pool restarts in a row without a finished unit before the run stops with PoolError."""
+
+
+class PoolError(BackendError):
+    """The worker pool cannot be kept running (it breaks again and again)."""
 
 # (case, status, message, started (epoch s), wall (s)) -> one finished row
 FailRow = Callable[[Any, str, str, float, float], Any]
@@ -104,8 +112,9 @@ def init_worker(main_pid: int, setup: Callable[..., Any] | None = None,
                      name="mechsweep-watchdog").start()
     from pipeline import backends
 
-    if setup is not None:
-        setup(*setup_args)
+    if setup is not None:  # a failing warm-up shows when the case runs, as its failure;
+        with contextlib.suppress(Exception):  # a worker dying here would be respawned
+            setup(*setup_args)
     backends.pin_threads()
 
 
@@ -219,6 +228,9 @@ def run_units(units: Iterable[list[Any]], work: Callable[..., list[Any]], args: 
                     restarts = 0
                     yield rows
             if broken:
+                if restarts >= MAX_RESTARTS:
+                    raise PoolError(f"the worker pool broke {restarts + 1} times in a row "
+                                    "without finishing a unit; stopping the run")
                 retry.extendleft(reversed([_Job(j.cases, j.limit, j.attempt + (restarts >= 2))
                                            for j in pending.values()]))
                 pending.clear()
