@@ -4,6 +4,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -146,6 +147,34 @@ def test_case_that_kills_its_worker_is_failed_and_resume_does_not_abort(out, bac
     assert s.n_run == 0 and s.stored_counts == {"failed": 2, "ok": 3}
     s = execute(cases, _opts(out, backend=backend, n_jobs=2, retry=("failed",)))
     assert s.n_run == 2 and s.counts["failed"] == 2  # recomputed, failed again, no abort
+
+
+def test_worker_killed_from_outside_loses_no_case(out):
+    """kill -9 of one busy worker mid-sweep: its case is recomputed, every case stored ok once."""
+    me = psutil.Process()
+    killed: list[int] = []
+
+    def killer():
+        deadline = time.time() + 60
+        while time.time() < deadline:
+            workers = [p for p in me.children(recursive=True) if p.ppid() != me.pid]
+            if len(workers) >= 2 and (out / "results").exists():  # a first row is stored
+                time.sleep(0.4)  # both workers are inside 1 s cases, back to back
+                workers[0].kill()
+                killed.append(workers[0].pid)
+                return
+            time.sleep(0.05)
+
+    cases = expand(Study("s", "demo", params={"mode": "sleep", "sleep_s": 1.0},
+                         grid={"x": [0.0, 0.5, 1.0, 1.5, 2.0, 2.5]}))
+    thread = threading.Thread(target=killer, daemon=True)
+    thread.start()
+    s = execute(cases, _opts(out, backend="loky", n_jobs=2))
+    thread.join(5)
+    assert killed, "no worker was found to kill"
+    assert s.counts["ok"] == len(cases) == 6
+    df = load_results("demo", out / "results", latest=False)
+    assert len(df) == 6 and df.case_id.is_unique
 
 
 def test_death_text():
