@@ -491,8 +491,9 @@ def execute(cases: Sequence[Case], opts: ExecOptions) -> RunSummary:
 def _run_units(units: list[list[Case]], opts: ExecOptions, ctx: RunContext, n_workers: int,
                pooled: bool, writer: _Writer, summary: RunSummary,
                t0: float) -> StoreError | None:
-    """Run the work units (in this process or the pool) and store rows as they come; the
-    StoreError that stopped the run, if any (the final flush has retried what was buffered).
+    """Run the work units (in this process, the process pool of :mod:`pipeline.pool`, or
+    joblib's threading / Dask backend) and store rows as they come; the StoreError that
+    stopped the run, if any (the final flush has retried what was buffered).
     """
     stopped: StoreError | None = None
     recorder.clean_stale_temps(_temp_roots(opts))  # left by writers killed earlier

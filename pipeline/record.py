@@ -445,7 +445,7 @@ def _clean_staging(folder: Path, max_age_s: float) -> list[Path]:
             if dead or now - e.stat().st_mtime > max_age_s:
                 os.unlink(e.path)
                 removed.append(Path(e.path))
-        except FileNotFoundError:
+        except OSError:  # gone already, or a read-only folder: not this function's problem
             pass
     return removed
 
@@ -463,12 +463,15 @@ def clean_stale_temps(roots: Sequence[Path], max_age_s: float = STALE_TMP_S,
             for d in level:
                 try:
                     subs = [Path(e.path) for e in os.scandir(d) if e.is_dir()]
-                except (FileNotFoundError, NotADirectoryError):
+                except OSError:  # missing, not a folder, unreadable
                     continue
-                if d.name == ".staging":
-                    removed += _clean_staging(d, max_age_s)
+                try:
+                    if d.name == ".staging":
+                        removed += _clean_staging(d, max_age_s)
+                        continue
+                    removed += clean_stale_tmp(d, max_age_s)
+                except OSError:  # unreadable or read-only: the run reports it if it matters
                     continue
-                removed += clean_stale_tmp(d, max_age_s)
                 # version folders hold only renamed parts; quarantine is left alone
                 below += [s for s in subs if not re.fullmatch(r"v\d[A-Za-z0-9._+-]*", s.name)
                           and s.name != "_quarantine"]
