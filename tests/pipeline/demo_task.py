@@ -24,7 +24,7 @@ class DemoParams(Params):
                   "int_y", "kill", "exit", "spin"] = P(
         "ok", "", "behaviour (extra: also the optional output z; undeclared/badtype: break "
                   "the output contract; kill / exit: SIGKILL / os._exit(3) the process "
-                  "running the case; spin: a C loop holding the GIL for hours)")
+                  "running the case; spin: a C loop holding the GIL for minutes)")
     sleep_s: float = P(0.0, "s", "sleep in mode=sleep", ge=0.0, le=60.0)
 
 
@@ -39,7 +39,7 @@ def run(p: DemoParams, ctx: RunContext = RunContext()) -> CaseResult:
     if p.mode == "exit":
         os._exit(3)
     if p.mode == "spin":
-        sum(range(10**14))  # one C call: no signal handler runs until it returns
+        sum(range(10**10))  # one C call of minutes: no signal handler runs until it returns
     y = p.a * p.x**2
     t = np.linspace(0.0, 1.0, p.n)
     hist = y * (1.0 - np.exp(-5.0 * t))
