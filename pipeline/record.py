@@ -21,6 +21,7 @@ are split into tabs, whole groups per tab.
 
 from __future__ import annotations
 
+import contextlib
 import errno
 import hashlib
 import os
@@ -433,12 +434,16 @@ _STAGED_RE = re.compile(r"^part-\d{8}T\d{6}-(.+)-(\d+)-[0-9a-f]+\.parquet\.tmp$"
 _STORE_HOST = re.sub(r"[^A-Za-z0-9.-]", "_", socket.gethostname() or "host")[:40]
 
 
-def _clean_staging(folder: Path, max_age_s: float) -> list[Path]:
+# pipeline.execute.check_writable's probe: .probe-part-<UTC stamp>-<host>-<pid>-<token>.parquet
+_PROBE_RE = re.compile(r"^\.probe-part-\d{8}T\d{6}-(.+)-(\d+)-[0-9a-f]+\.parquet$")
+
+
+def _clean_staging(folder: Path, max_age_s: float, probes: bool = False) -> list[Path]:
     removed = []
     now = time.time()
     for e in os.scandir(folder):
-        m = _STAGED_RE.match(e.name)
-        if m is None and not e.name.endswith(".tmp"):
+        m = (_PROBE_RE if probes else _STAGED_RE).match(e.name)
+        if m is None and (probes or not e.name.endswith(".tmp")):
             continue
         dead = m is not None and m.group(1) == _STORE_HOST and not _pid_alive(int(m.group(2)))
         try:
@@ -453,10 +458,13 @@ def _clean_staging(folder: Path, max_age_s: float) -> list[Path]:
 def clean_stale_temps(roots: Sequence[Path], max_age_s: float = STALE_TMP_S,
                       depth: int = 3) -> list[Path]:
     """Remove temporary files of dead writers below ``roots`` (up to ``depth`` levels):
-    ``.tmp-*`` recordings and blueprints, and staged ``.staging/*.tmp`` parts, of dead
+    ``.tmp-*`` recordings and blueprints, staged ``.staging/*.tmp`` parts and write probes
+    (``.probe-*`` in a root), of dead
     processes of this host or older than ``max_age_s`` (s). A live writer's are kept."""
     removed: list[Path] = []
     for root in roots:
+        with contextlib.suppress(OSError):  # a probe file of a writer killed at its start
+            removed += _clean_staging(Path(root), max_age_s, probes=True)
         level = [Path(root)]
         for _ in range(depth + 1):
             below: list[Path] = []

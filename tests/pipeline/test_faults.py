@@ -201,11 +201,14 @@ def test_stale_temp_files_of_dead_writers_are_removed_live_ones_kept(tmp_path):
         d.mkdir(parents=True)
     gone = [rec / f".tmp-{dead}-abcd0123@{host}@case.rrd",
             staging / f"part-20261215T000000-{shost}-{dead}-0123456789abcdef.parquet.tmp",
-            tstaging / f"part-20261215T000000-{shost}-{dead}-0123456789abcdef.parquet.tmp"]
+            tstaging / f"part-20261215T000000-{shost}-{dead}-0123456789abcdef.parquet.tmp",
+            tmp_path / "results" / f".probe-part-20261215T000000-{shost}-{dead}-01ab.parquet"]
     kept = [rec / f".tmp-{live}-abcd0123@{host}@case.rrd",
             staging / f"part-20261215T000000-{shost}-{live}-0123456789abcdef.parquet.tmp",
             rec / f".tmp-{dead}-abcd0123@otherhost@case.rrd",  # another host's: by age only
-            rec / "case.rrd", version / "part-x.parquet"]
+            rec / "case.rrd", version / "part-x.parquet",
+            version / f"part-20261215T000000-{shost}-{dead}-0123456789abcdef.parquet",
+            tmp_path / "results" / f".probe-part-20261215T000000-{shost}-{live}-01ab.parquet"]
     for p in gone + kept:
         p.write_bytes(b"x")
     removed = record.clean_stale_temps([tmp_path / "results", tmp_path / "tables",
