@@ -21,6 +21,7 @@ are split into tabs, whole groups per tab.
 
 from __future__ import annotations
 
+import contextlib
 import errno
 import hashlib
 import os
@@ -425,6 +426,64 @@ def clean_stale_tmp(folder: Path, max_age_s: float = STALE_TMP_S) -> list[Path]:
                 removed.append(Path(e.path))
         except FileNotFoundError:
             pass
+    return removed
+
+
+# a staged Parquet part of pipeline.store: part-<UTC stamp>-<host>-<pid>-<token>.parquet.tmp
+_STAGED_RE = re.compile(r"^part-\d{8}T\d{6}-(.+)-(\d+)-[0-9a-f]+\.parquet\.tmp$")
+_STORE_HOST = re.sub(r"[^A-Za-z0-9.-]", "_", socket.gethostname() or "host")[:40]
+
+
+# pipeline.execute.check_writable's probe: .probe-part-<UTC stamp>-<host>-<pid>-<token>.parquet
+_PROBE_RE = re.compile(r"^\.probe-part-\d{8}T\d{6}-(.+)-(\d+)-[0-9a-f]+\.parquet$")
+
+
+def _clean_staging(folder: Path, max_age_s: float, probes: bool = False) -> list[Path]:
+    removed = []
+    now = time.time()
+    for e in os.scandir(folder):
+        m = (_PROBE_RE if probes else _STAGED_RE).match(e.name)
+        if m is None and (probes or not e.name.endswith(".tmp")):
+            continue
+        dead = m is not None and m.group(1) == _STORE_HOST and not _pid_alive(int(m.group(2)))
+        try:
+            if dead or now - e.stat().st_mtime > max_age_s:
+                os.unlink(e.path)
+                removed.append(Path(e.path))
+        except OSError:  # gone already, or a read-only folder: not this function's problem
+            pass
+    return removed
+
+
+def clean_stale_temps(roots: Sequence[Path], max_age_s: float = STALE_TMP_S,
+                      depth: int = 3) -> list[Path]:
+    """Remove temporary files of dead writers below ``roots`` (up to ``depth`` levels):
+    ``.tmp-*`` recordings and blueprints, staged ``.staging/*.tmp`` parts and write probes
+    (``.probe-*`` in a root), of dead
+    processes of this host or older than ``max_age_s`` (s). A live writer's are kept."""
+    removed: list[Path] = []
+    for root in roots:
+        with contextlib.suppress(OSError):  # a probe file of a writer killed at its start
+            removed += _clean_staging(Path(root), max_age_s, probes=True)
+        level = [Path(root)]
+        for _ in range(depth + 1):
+            below: list[Path] = []
+            for d in level:
+                try:
+                    subs = [Path(e.path) for e in os.scandir(d) if e.is_dir()]
+                except OSError:  # missing, not a folder, unreadable
+                    continue
+                try:
+                    if d.name == ".staging":
+                        removed += _clean_staging(d, max_age_s)
+                        continue
+                    removed += clean_stale_tmp(d, max_age_s)
+                except OSError:  # unreadable or read-only: the run reports it if it matters
+                    continue
+                # version folders hold only renamed parts; quarantine is left alone
+                below += [s for s in subs if not re.fullmatch(r"v\d[A-Za-z0-9._+-]*", s.name)
+                          and s.name != "_quarantine"]
+            level = below
     return removed
 
 

@@ -25,7 +25,7 @@ def test_experiment_runs_prints_table_and_fails_on_failed_case(out):
     r = cli(out, "experiment=demo_exp")
     assert r.returncode == 1, r.stderr
     assert "Paper vs ours" in r.stdout and "demo_paper" in r.stdout
-    assert "failed=1" in r.stdout and "1 case(s) with status in ['failed']" in r.stderr
+    assert "failed=1" in r.stdout and "1 case(s) with status in ['failed', 'timeout']" in r.stderr
     df = load_results("demo", out / "results")
     assert len(df) == 3 + 5 - 1  # x=1.0 appears in cases and grid
     assert (out / "report" / "paper_table.md").read_text().count("demo_paper") == 2

@@ -71,7 +71,8 @@ def test_bad_switches_name_the_key(override, text):
 
 
 def test_statuses_listed_in_error():
-    with pytest.raises(SweepError, match="allowed: ok, not_converged, infeasible, failed\\)"):
+    with pytest.raises(SweepError,
+                       match="allowed: ok, not_converged, infeasible, failed, timeout\\)"):
         check_config(composed("task=demo", "fail_on=[faild]"))
 
 
