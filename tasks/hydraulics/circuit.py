@@ -26,17 +26,15 @@ from typing import Literal
 import numpy as np
 from pydantic import model_validator
 
-from tasks.hydraulics.batch import dispatch
+from tasks.hydraulics.batch import StationaryProblem
 from tasks.hydraulics.elements import (
     laminar_turbulent,
     laminar_turbulent_area,
     relief_valve,
     turbulent,
 )
-from tasks.hydraulics.newton import single_case, solve_root
 from tasks.hydraulics.outputs import HYDRAULIC_CIRCUIT_OUTPUTS
-from tasks.hydraulics.pseudo_dynamic import solve_pseudo_dynamic
-from tasks.hydraulics.pseudo_transient import solve_pseudo_transient
+from tasks.hydraulics.stationary import StationarySolution, solve_cases
 from tasks.params import P, Params
 from tasks.registry import TaskSpec
 from tasks.result import CaseResult, RunContext, Series
@@ -138,15 +136,31 @@ class CircuitParams(Params):
         return self
 
 
-class _Arrays:
-    """The fields of a batch of CircuitParams as (m,) arrays, and the circuit equations."""
+class CircuitBatch:
+    """A batch of CircuitParams: its fields as (m,) arrays, the circuit equations and its
+    stationary problem."""
 
     def __init__(self, ps: Sequence[CircuitParams]) -> None:
+        self.ps = list(ps)
         for name in CircuitParams.model_fields:
             if name != "solver":
                 setattr(self, name, np.array([getattr(p, name) for p in ps], dtype=float))
         self.FRV0 = self.A_vlp * (self.p_set - self.p_R)
         self.c = np.stack([self.c_n1, self.c_2, self.c_n2, self.c_A, self.c_B], axis=1)
+
+    def problem(self) -> StationaryProblem:
+        """The five node balances of every case, each node with its capacity c_i, all from
+        p_0 (the paper starts from the return pressure), above p_vap."""
+        return StationaryProblem(
+            model=self.model, jacobian=self.jac, x0=np.repeat(self.p_0[:, None], 5, axis=1),
+            capacities=self.c, ftol=self.ftol[:, None],
+            max_steps=self.max_steps.astype(np.int64), dt=self.dt, dt0_ser=self.dt0_ptc,
+            dt_max=self.dt_max, lower=self.p_vap[:, None], x_limit=P_LIMIT,
+            x_scale=self.p_set[:, None], f_scale=1e-3, bound_name="p_vap")
+
+    def results(self, solution: StationarySolution) -> list[CaseResult]:
+        """One CaseResult per case (see :func:`_results`)."""
+        return _results(self.ps, self, solution)
 
     _FIELDS = ("Q_n1", "XSV", "a_St", "p_R", "rho", "Cd", "A_vlp", "FRV0", "KRV", "XRVM",
                "Phi_vlp", "W_sv", "R_ab", "G_leak", "RL_sm", "RQ_sm", "p_svp", "AR_svp",
@@ -240,11 +254,10 @@ class _Arrays:
         return J
 
 
-def _results(ps: Sequence[CircuitParams], a: _Arrays, status_raw: Sequence[str],
-             x: np.ndarray, steps: np.ndarray, nfev: np.ndarray, njev: np.ndarray,
-             hist: Sequence[tuple[np.ndarray, np.ndarray, np.ndarray]], axis: str,
-             extra: Sequence[str] | None = None) -> list[CaseResult]:
-    """CaseResults of a batch from stationary pressures x (m, 5) and per-case histories."""
+def _results(ps: Sequence[CircuitParams], a: CircuitBatch, sol: StationarySolution
+             ) -> list[CaseResult]:
+    """CaseResults of a batch from the stationary pressures (m, 5) and per-case histories."""
+    x = sol.x
     e = a.elements(x)
     bal = a.balances(e)
     # Gershgorin bound of the spectral radius of dt C^-1 J at the final state: the explicit
@@ -254,22 +267,15 @@ def _results(ps: Sequence[CircuitParams], a: _Arrays, status_raw: Sequence[str],
         gersh = np.max(a.dt[:, None] * np.abs(J).sum(axis=2) / a.c, axis=1)
     out = []
     for j, p in enumerate(ps):
-        imb = np.abs(bal[j])
-        resid = float(np.max(imb))
-        if status_raw[j] == "converged":
-            status = "ok"
-            msg = f"{p.solver}: converged in {int(steps[j])} steps, {int(nfev[j])} evaluations"
-        else:
-            status = "not_converged"
-            msg = f"{p.solver}: {status_raw[j]} after {int(steps[j])} steps, " \
-                  f"{int(nfev[j])} evaluations"
-        if status != "ok" and p.solver == "pseudo_dynamic":
-            msg += (f"; Gershgorin bound of dt C^-1 J at the last state = {gersh[j]:.3g} "
+        resid = float(np.max(np.abs(bal[j])))
+        note = ""
+        if not sol.converged(j) and p.solver == "pseudo_dynamic":
+            note = (f"Gershgorin bound of dt C^-1 J at the last state = {gersh[j]:.3g} "
                     f"(explicit step stable below 2)")
-        if extra and extra[j]:
-            msg += f"; {extra[j]}"
-        r = CaseResult(status=status, message=msg, iterations=int(steps[j]),
-                       nfev=int(nfev[j]), residual=resid if np.isfinite(resid) else float("nan"))
+        status, msg = sol.outcome(j, note)
+        r = CaseResult(status=status, message=msg, iterations=int(sol.steps[j]),
+                       nfev=int(sol.nfev[j]),
+                       residual=resid if np.isfinite(resid) else float("nan"))
         for i, name in enumerate(NODES):
             r.add(name, float(x[j, i]), "Pa")
         for name in FLOWS:
@@ -278,65 +284,32 @@ def _results(ps: Sequence[CircuitParams], a: _Arrays, status_raw: Sequence[str],
         r.add("X_svp", float(e["X_svp"][j]), "m")
         r.add("vlp_open", bool(e["X_rv"][j] > 0.0), "")
         r.add("rq2_regulating", bool(e["X_svp"][j] > 0.0), "")
-        r.add("njev", int(njev[j]), "1")
+        r.add("njev", int(sol.njev[j]), "1")
         r.add("gershgorin_ratio", float(gersh[j]), "1")
         for i, name in enumerate(("n1", "2", "n2", "A", "B")):
             r.add(f"imbalance_{name}", float(bal[j, i]), "m^3/s")
-        t, xh, yh = hist[j]
+        t, xh, yh = sol.history[j]
         if xh.size:
-            r.series["pressure"] = Series(x=t, values=xh, unit="Pa", axis=axis, labels=NODES)
-            r.series["flow"] = Series(x=t, values=yh, unit="m^3/s", axis=axis, labels=FLOWS)
+            r.series["pressure"] = Series(x=t, values=xh, unit="Pa", axis=sol.axis,
+                                          labels=NODES)
+            r.series["flow"] = Series(x=t, values=yh, unit="m^3/s", axis=sol.axis,
+                                      labels=FLOWS)
         out.append(r)
     return out
 
 
-def _solve_explicit(ps: Sequence[CircuitParams], a: _Arrays, pseudo_transient: bool
-                    ) -> list[CaseResult]:
-    m = len(ps)
-    x0 = np.repeat(a.p_0[:, None], 5, axis=1)
-    common = dict(ftol=a.ftol[:, None], max_steps=a.max_steps.astype(np.int64),
-                  lower=a.p_vap[:, None], x_limit=P_LIMIT, record=True)
-    if pseudo_transient:
-        sol = solve_pseudo_transient(a.model, a.jac, x0, a.c, a.dt0_ptc, dt_max=a.dt_max,
-                                     **common)
-        njev = sol.njev
-    else:
-        sol = solve_pseudo_dynamic(a.model, x0, a.c, a.dt, **common)
-        njev = np.zeros(m, dtype=int)
-    hist = sol.history.split(m)  # type: ignore[union-attr]
-    return _results(ps, a, [str(s) for s in sol.status], sol.x, sol.steps, sol.nfev, njev,
-                    hist, "t")
-
-
-def _solve_newton(p: CircuitParams) -> CaseResult:
-    a = _Arrays([p])
-    fun, jac = single_case(a.model, a.jac)
-
-    sol = solve_root(fun, jac, np.full(5, p.p_0), np.full(5, p.p_set), np.full(5, 1e-3),
-                     p.solver.removeprefix("newton_"), maxfev=p.max_steps)
-    x = sol.x[None, :]
-    # same acceptance as the other solvers: every flow balance, not MINPACK's own flag
-    ok = bool(np.all(np.abs(sol.f) <= p.ftol)) and bool(np.all(x >= p.p_vap))
-    xs = sol.xs
-    ys = a.model(xs, np.zeros(len(xs), dtype=int))[1] if len(xs) else np.zeros((0, 9))
-    extra = "" if ok and sol.success else f"scipy: {' '.join(sol.message.split())}"
-    return _results([p], a, ["converged" if ok else "failed_root"], x,
-                    np.array([sol.iterations]), np.array([sol.nfev]), np.array([sol.njev]),
-                    [(np.arange(len(xs), dtype=float), xs, ys)], "iteration", [extra])[0]
-
-
 def run(p: CircuitParams, ctx: RunContext = RunContext()) -> CaseResult:
     """Stationary pressures and flows of the circuit for one case (see module doc)."""
-    return run_batch([p], ctx)[0]
+    return solve_cases([p], CircuitBatch)[0]
 
 
 def run_batch(ps: Sequence[CircuitParams], ctx: RunContext = RunContext()
               ) -> list[CaseResult]:
-    """Solve many cases; pseudo_dynamic / pseudo_transient groups as one array each.
+    """Solve many cases; the cases of each solver as one batch.
 
     Per-case masks keep results equal to one-case runs; Newton cases run one by one.
     """
-    return dispatch(ps, _solve_explicit, _Arrays, _solve_newton)
+    return solve_cases(ps, CircuitBatch)
 
 
 TASK = TaskSpec(name="hydraulic_circuit", version="1", params=CircuitParams, run=run,

@@ -62,19 +62,3 @@ def solve_root(fun: Callable[[np.ndarray], np.ndarray],
                         nfev=counts["f"], njev=counts["j"], iterations=iters,
                         xs=np.array(xs_log).reshape(len(xs_log), -1))
 
-
-def single_case(model: Callable, jac: Callable) -> tuple[Callable, Callable]:
-    """Residual and Jacobian of case 0 of a batched model, as plain functions of x (Pa).
-
-    ``model(X, idx)[0]`` and ``jac(X, idx)`` take (m, n) states and case indices; the
-    returned functions take and give (n,) and (n, n) arrays, as scipy.optimize.root wants.
-    """
-    idx = np.array([0])
-
-    def fun(x: np.ndarray) -> np.ndarray:
-        return model(x[None, :], idx)[0][0]
-
-    def jacobian(x: np.ndarray) -> np.ndarray:
-        return jac(x[None, :], idx)[0]
-
-    return fun, jacobian

@@ -18,44 +18,20 @@ then reports non-convergence (never an answer).
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
-# model(x_active, idx) -> (f, y): residuals f (m_a, n) in the units of c*dx/dt and explicit
-# variables y (m_a, k) (k may be 0) for the batch rows ``idx``.
-Model = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
-
-
-@dataclass
-class BatchHistory:
-    """Per-step records of a batch solve: for each evaluation, rows idx and their x, y."""
-
-    idx: list[np.ndarray] = field(default_factory=list)
-    x: list[np.ndarray] = field(default_factory=list)
-    y: list[np.ndarray] = field(default_factory=list)
-    t: list[np.ndarray] = field(default_factory=list)
-
-    def append(self, idx: np.ndarray, t: np.ndarray, x: np.ndarray, y: np.ndarray) -> None:
-        self.idx.append(idx.copy())
-        self.t.append(t.copy())
-        self.x.append(x.copy())
-        self.y.append(y.copy())
-
-    def split(self, m: int) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
-        """Per-case (t, x, y) histories, in evaluation order, for cases 0..m-1."""
-        if not self.idx:
-            return [(np.zeros(0), np.zeros((0, 0)), np.zeros((0, 0)))] * m
-        idx = np.concatenate(self.idx)
-        t = np.concatenate(self.t)
-        x = np.concatenate(self.x)
-        y = np.concatenate(self.y)
-        order = np.argsort(idx, kind="stable")
-        counts = np.bincount(idx, minlength=m)
-        bounds = np.cumsum(counts)[:-1]
-        return list(zip(np.split(t[order], bounds), np.split(x[order], bounds),
-                        np.split(y[order], bounds), strict=True))
+from tasks.hydraulics.batch import (
+    HIST_POINTS_PER_OCTAVE,
+    BatchHistory,
+    StationaryProblem,
+    classify,
+    evaluate,
+    projected,
+    record_mask,
+    scaled_norm,
+)
 
 
 @dataclass
@@ -80,95 +56,51 @@ class PseudoDynamicResult:
     history: BatchHistory | None
 
 
-HIST_POINTS_PER_OCTAVE = 64
-
-
-def record_mask(steps: np.ndarray, per_octave: int) -> np.ndarray:
-    """Which steps to keep in a history: all of the first 2 per_octave, then every
-    2^k-th step in [2^k per_octave, 2^(k+1) per_octave) (about per_octave points per
-    doubling of the step count, so long runs stay small)."""
-    ratio = np.maximum(steps, 1) / per_octave
-    stride = np.where(steps < 2 * per_octave, 1, 2 ** np.floor(np.log2(ratio))).astype(np.int64)
-    return steps % stride == 0
-
-
-def projected(f: np.ndarray, x: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
-    """Residual with the components that push a variable out through an active bound zeroed."""
-    at_lo = (x <= lower) & (f < 0)
-    at_hi = (x >= upper) & (f > 0)
-    return np.where(at_lo | at_hi, 0.0, f)
-
-
-def solve_pseudo_dynamic(
-    model: Model,
-    x0: np.ndarray,
-    c: np.ndarray,
-    dt: np.ndarray,
-    ftol: np.ndarray,
-    max_steps: np.ndarray | int,
-    *,
-    lower: np.ndarray | float = -np.inf,
-    upper: np.ndarray | float = np.inf,
-    x_limit: np.ndarray | float = np.inf,
-    record: bool = True,
-) -> PseudoDynamicResult:
+def solve_pseudo_dynamic(problem: StationaryProblem) -> PseudoDynamicResult:
     """Integrate c_i dx_i/dt = f_i(x) (eq. 2) by explicit Euler (eq. 3) for a batch of cases.
 
-    x0, c, ftol: (m, n) or broadcastable; dt, max_steps: (m,) or scalar. ``lower``/``upper``
-    are hard bounds (e.g. vapour pressure): x is clipped to them after each step and a
-    component resting on a bound with f pushing outwards counts as balanced. ``x_limit``:
-    |x| beyond it means divergence.
+    Every step: the model gives the net flows f (eq. 1) and the explicit flows y (eq. 2bis)
+    at the current pressures; cases whose flows balance stop; the others take the step
+    x <- x + dt/c f(x) of eq. 3 and are clipped to the hard bounds ``lower``/``upper`` (a
+    component resting on a bound with f pushing outwards counts as balanced).
     """
-    x = np.array(x0, dtype=float, ndmin=2)
-    m, n = x.shape
-    c = np.broadcast_to(np.asarray(c, dtype=float), (m, n))
-    ftol = np.broadcast_to(np.asarray(ftol, dtype=float), (m, n))
-    dt = np.broadcast_to(np.asarray(dt, dtype=float), (m,))
-    max_steps = np.broadcast_to(np.asarray(max_steps, dtype=np.int64), (m,))
-    lower = np.broadcast_to(np.asarray(lower, dtype=float), (m, n))
-    upper = np.broadcast_to(np.asarray(upper, dtype=float), (m, n))
-    x_limit = np.broadcast_to(np.asarray(x_limit, dtype=float), (m, n))
-    x = np.clip(x, lower, upper)
-
+    b = problem.arrays()
+    x = b.x
+    m, n = b.shape
     steps = np.zeros(m, dtype=np.int64)
     nfev = np.zeros(m, dtype=np.int64)
     status = np.full(m, "running", dtype=object)
     residual = np.full(m, np.inf)
     f_last = np.full((m, n), np.nan)
     y_last: np.ndarray | None = None
-    history = BatchHistory() if record else None
+    history = BatchHistory() if problem.record else None
     active = np.arange(m)
 
     while active.size:
+        # eq. 1 / 2bis at the current pressures of the running cases
         xa = x[active]
-        fa, ya = model(xa, active)
-        fa = np.asarray(fa, dtype=float).reshape(active.size, n)
-        ya = np.asarray(ya, dtype=float).reshape(active.size, -1)
+        fa, ya = evaluate(problem.model, xa, active)
         if y_last is None:
             y_last = np.full((m, ya.shape[1]), np.nan)
         nfev[active] += 1
-        fp = projected(fa, xa, lower[active], upper[active])
+        fp = projected(fa, xa, b.lower[active], b.upper[active])
         f_last[active] = fa
         y_last[active] = ya
-        res = np.max(np.abs(fp) / ftol[active], axis=1)
+        res = scaled_norm(fp, b.ftol[active])
         residual[active] = res
-        bad = ~np.isfinite(res) | np.any(np.abs(xa) > x_limit[active], axis=1)
-        done = res <= 1.0
-        out = steps[active] >= max_steps[active]
-        status[active[bad]] = "diverged"
-        status[active[done & ~bad]] = "converged"
-        status[active[out & ~done & ~bad]] = "max_steps"
-        keep = ~(bad | done | out)
+        bad = ~np.isfinite(res) | np.any(np.abs(xa) > b.x_limit[active], axis=1)
+        keep = classify(status, active, res, bad, steps[active] >= b.max_steps[active])
         if history is not None:
             rec = ~keep | record_mask(steps[active], HIST_POINTS_PER_OCTAVE)
-            history.append(active[rec], steps[active[rec]] * dt[active[rec]], xa[rec], ya[rec])
+            history.append(active[rec], steps[active[rec]] * b.dt[active[rec]], xa[rec],
+                           ya[rec])
         if not keep.all():  # same array object while the active set is unchanged
             active, xa, fp = active[keep], xa[keep], fp[keep]
         if not active.size:
             break
         # eq. 3 integrated by one explicit Euler step, then clipped to the hard bounds
-        xa = xa + (dt[active, None] / c[active]) * fp
-        x[active] = np.clip(xa, lower[active], upper[active])
+        xa = xa + (b.dt[active, None] / b.c[active]) * fp
+        x[active] = np.clip(xa, b.lower[active], b.upper[active])
         steps[active] += 1
 
     assert y_last is not None

@@ -11,24 +11,24 @@ reports the flow actually delivered (Q_u_delivered < Q_u) and ``cavitating = Tru
 
 Solvers (``solver`` field): ``pseudo_dynamic`` (paper, explicit Euler of eq. 6),
 ``pseudo_transient`` (SER pseudo-transient continuation), ``newton_hybr`` / ``newton_lm``
-(scipy.optimize.root). ``run_batch`` solves many cases as one numpy array.
+(scipy.optimize.root), all through the one driver :mod:`tasks.hydraulics.stationary`.
+``run_batch`` solves many cases as one numpy array.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
 from pydantic import model_validator
 from scipy.optimize import brentq
 
-from tasks.hydraulics.batch import dispatch
+from tasks.hydraulics.batch import StationaryProblem
 from tasks.hydraulics.elements import laminar_turbulent, relief_valve
-from tasks.hydraulics.newton import single_case, solve_root
 from tasks.hydraulics.outputs import HYDRAULIC_RELIEF_OUTPUTS
-from tasks.hydraulics.pseudo_dynamic import solve_pseudo_dynamic
-from tasks.hydraulics.pseudo_transient import solve_pseudo_transient
+from tasks.hydraulics.stationary import StationarySolution, solve_cases
 from tasks.params import P, Params
 from tasks.registry import TaskSpec
 from tasks.result import CaseResult, RunContext, Series
@@ -117,14 +117,28 @@ def calibrate(p_S: float = 30.0e6, p_R: float = 1.0e5, p_vap: float = 1.0e3,
 
 
 # ----------------------------------------------------------------------------- model
-class _Arrays:
-    """The fields of a batch of ReliefParams as (m,) arrays."""
+class ReliefBatch:
+    """A batch of ReliefParams: its fields as (m,) arrays and its stationary problem."""
 
     def __init__(self, ps: Sequence[ReliefParams]) -> None:
+        self.ps = list(ps)
         for name in ReliefParams.model_fields:
             if name != "solver":
                 setattr(self, name, np.array([getattr(p, name) for p in ps], dtype=float))
         self.FRV0 = self.A_vlp * (self.p_set - self.p_R)
+
+    def problem(self) -> StationaryProblem:
+        """Eq. 6 for every case: one node C1 of capacity C_C1, from p_C1_0, above p_vap."""
+        return StationaryProblem(
+            model=self.model, jacobian=self.jac, x0=self.p_C1_0[:, None],
+            capacities=self.C_C1[:, None], ftol=self.ftol[:, None],
+            max_steps=self.max_steps.astype(np.int64), dt=self.dt, dt_max=self.dt_max,
+            lower=self.p_vap[:, None], x_limit=P_C1_LIMIT, x_scale=self.p_S[:, None],
+            f_scale=1e-3, bound_name="p_vap")
+
+    def results(self, solution: StationarySolution) -> list[CaseResult]:
+        """One CaseResult per case (see :func:`_results`)."""
+        return _results(self.ps, self, solution)
 
     def flows(self, p_C1: np.ndarray, idx: np.ndarray | slice = slice(None)):
         """Q_st, dQ_st/dp_C1, Q_vlp, dQ_vlp/dp_C1, XRV at p_C1 (eq. 5/6 lines 1-2)."""
@@ -161,7 +175,7 @@ class _Arrays:
 
 def stability_ratio(p: ReliefParams) -> float:
     """dt L / C_C1: explicit pseudo-dynamic step is stable below 2, monotone below 1."""
-    a = _Arrays([p])
+    a = ReliefBatch([p])
     return float(p.dt * a.lipschitz()[0] / p.C_C1)
 
 
@@ -171,7 +185,7 @@ def brentq_solve(p: ReliefParams, xtol: float = 1e-6) -> tuple[float, int]:
     r(p) = Q_st(p) - Q_u - Q_vlp(p) is strictly decreasing; if r(p_vap) < 0 the node
     cavitates and the answer is p_vap.
     """
-    a = _Arrays([p])
+    a = ReliefBatch([p])
     count = [0]
 
     def r(x: float) -> float:
@@ -194,47 +208,50 @@ def reference_brentq(p: ReliefParams, xtol: float = 1e-6) -> float:
 
 
 # ----------------------------------------------------------------------------- results
-def _case_results(ps: Sequence[ReliefParams], a: _Arrays, status_raw: Sequence[str],
-                  p_C1: np.ndarray, steps: np.ndarray, nfev: np.ndarray,
-                  hist: Sequence[tuple[np.ndarray, np.ndarray, np.ndarray]], axis: str,
-                  extra: Sequence[str] | None = None) -> list[CaseResult]:
-    """CaseResults of a batch from the stationary p_C1 (m,) and the per-case histories."""
+@dataclass(frozen=True)
+class _Balance:
+    """Node C1 of a batch at the solved p_C1 (m,): flows (m^3/s), lift (m), dt L / C (1)."""
+
+    p_C1: np.ndarray
+    q_st: np.ndarray
+    q_vlp: np.ndarray
+    x_rv: np.ndarray
+    imbalance: np.ndarray
+    stability_ratio: np.ndarray
+
+
+def _results(ps: Sequence[ReliefParams], a: ReliefBatch, sol: StationarySolution
+             ) -> list[CaseResult]:
+    """CaseResults of a batch from the stationary p_C1 and the per-case histories."""
+    p_C1 = sol.x[:, 0]
     q_st, _, q_v, _, xrv = a.flows(p_C1)
-    imbalance = q_st - a.Q_u - q_v
-    ratio = a.dt * a.lipschitz() / a.C_C1
-    out = []
-    for j, p in enumerate(ps):
-        out.append(_one_result(p, status_raw[j], float(p_C1[j]), float(q_st[j]) + 0.0,
-                               float(q_v[j]) + 0.0, float(xrv[j]) + 0.0, float(imbalance[j]),
-                               float(ratio[j]), int(steps[j]), int(nfev[j]), hist[j], axis,
-                               extra[j] if extra else ""))
-    return out
+    bal = _Balance(p_C1, q_st, q_v, xrv, q_st - a.Q_u - q_v, a.dt * a.lipschitz() / a.C_C1)
+    return [_one_result(p, j, bal, sol) for j, p in enumerate(ps)]
 
 
-def _one_result(p: ReliefParams, status_raw: str, p_C1: float, q_st: float, q_v: float,
-                xrv: float, imbalance: float, ratio: float, steps: int, nfev: int,
-                hist: tuple[np.ndarray, np.ndarray, np.ndarray], axis: str,
-                extra_msg: str) -> CaseResult:
-    t_hist, x_hist, y_hist = hist
+def _one_result(p: ReliefParams, j: int, bal: _Balance, sol: StationarySolution
+                ) -> CaseResult:
+    """Case j: cavitation at p_vap, the delivered flow, and the outcome in words."""
+    p_C1, imbalance, ratio = float(bal.p_C1[j]), float(bal.imbalance[j]), \
+        float(bal.stability_ratio[j])
+    q_st, q_v, xrv = float(bal.q_st[j]) + 0.0, float(bal.q_vlp[j]) + 0.0, \
+        float(bal.x_rv[j]) + 0.0
     cavitating = bool(p_C1 <= p.p_vap and imbalance < 0.0)
     delivered = q_st - q_v if cavitating else p.Q_u
-    residual = 0.0 if cavitating else abs(imbalance)
-    if status_raw == "converged":
-        status, msg = "ok", f"{p.solver}: converged in {steps} steps, {nfev} evaluations"
+    note = ""
+    if sol.converged(j):
+        residual = 0.0 if cavitating else abs(imbalance)
         if cavitating:
-            msg += (f"; cavitation: p_C1 held at p_vap, delivers Q_u = {delivered:.6g} m^3/s "
+            note = (f"cavitation: p_C1 held at p_vap, delivers Q_u = {delivered:.6g} m^3/s "
                     f"of the {p.Q_u:.6g} requested")
     else:
-        status = "not_converged"
-        msg = f"{p.solver}: {status_raw} after {steps} steps, {nfev} evaluations"
-        if p.solver == "pseudo_dynamic" and ratio >= 2.0:
-            msg += (f"; explicit step unstable: dt*L/C_C1 = {ratio:.3g} >= 2 "
-                    f"(reduce dt or raise C_C1)")
         residual = abs(imbalance) if np.isfinite(imbalance) else float("nan")
-    if extra_msg:
-        msg += f"; {extra_msg}"
-    res = CaseResult(status=status, message=msg, iterations=steps, nfev=nfev,
-                     residual=residual)
+        if p.solver == "pseudo_dynamic" and ratio >= 2.0:
+            note = (f"explicit step unstable: dt*L/C_C1 = {ratio:.3g} >= 2 "
+                    f"(reduce dt or raise C_C1)")
+    status, msg = sol.outcome(j, note)
+    res = CaseResult(status=status, message=msg, iterations=int(sol.steps[j]),
+                     nfev=int(sol.nfev[j]), residual=residual)
     res.add("p_C1", p_C1, "Pa")
     res.add("Q_st", q_st, "m^3/s")
     res.add("Q_vlp", q_v, "m^3/s")
@@ -248,69 +265,28 @@ def _one_result(p: ReliefParams, status_raw: str, p_C1: float, q_st: float, q_v:
     res.add("flow_imbalance", imbalance, "m^3/s")
     res.add("FRV0", p.FRV0, "N")
     res.add("stability_ratio", ratio, "1")
+    t_hist, x_hist, y_hist = sol.history[j]
     res.add("pseudo_time", float(t_hist[-1]) if t_hist.size else 0.0, "s")
     if x_hist.size:
         res.series["pressure/p_C1"] = Series(x=t_hist, values=x_hist[:, 0], unit="Pa",
-                                             axis=axis)
-        res.series["flow"] = Series(x=t_hist, values=y_hist[:, :2], unit="m^3/s", axis=axis,
-                                    labels=("Q_st", "Q_vlp"))
+                                             axis=sol.axis)
+        res.series["flow"] = Series(x=t_hist, values=y_hist[:, :2], unit="m^3/s",
+                                    axis=sol.axis, labels=("Q_st", "Q_vlp"))
     return res
-
-
-def _solve_explicit(ps: Sequence[ReliefParams], a: _Arrays, pseudo_transient: bool
-                    ) -> list[CaseResult]:
-    m = len(ps)
-    x0 = a.p_C1_0[:, None]
-    common = dict(ftol=a.ftol[:, None], max_steps=a.max_steps.astype(np.int64),
-                  lower=a.p_vap[:, None], x_limit=P_C1_LIMIT, record=True)
-    if pseudo_transient:
-        sol = solve_pseudo_transient(a.model, a.jac, x0, a.C_C1[:, None], a.dt,
-                                     dt_max=a.dt_max, **common)
-    else:
-        sol = solve_pseudo_dynamic(a.model, x0, a.C_C1[:, None], a.dt, **common)
-    hist = sol.history.split(m)  # type: ignore[union-attr]
-    return _case_results(ps, a, [str(s) for s in sol.status], sol.x[:, 0], sol.steps,
-                         sol.nfev, hist, "t")
-
-
-def _solve_newton(p: ReliefParams) -> CaseResult:
-    a = _Arrays([p])
-    fun, jac = single_case(a.model, a.jac)
-
-    method = p.solver.removeprefix("newton_")
-    sol = solve_root(fun, jac, np.array([p.p_C1_0]), np.array([p.p_S]), np.array([1e-3]),
-                     method, maxfev=p.max_steps)
-    p_C1 = float(sol.x[0])
-    extra = ""
-    if p_C1 < p.p_vap:  # unconstrained root below the bound: the node cavitates (r decreasing)
-        extra = f"unconstrained root {p_C1:.6g} Pa < p_vap, clamped"
-        p_C1 = p.p_vap
-    imb = float(fun(np.array([p_C1]))[0])
-    # same acceptance as the other solvers: the flow balance, not MINPACK's own flag
-    good = abs(imb) <= p.ftol or (p_C1 <= p.p_vap and imb < 0)
-    xs = sol.xs[:, 0]
-    ys = np.stack(a.flows(xs, np.zeros(xs.size, dtype=int))[::2][:2], axis=1) if xs.size \
-        else np.zeros((0, 2))
-    t = np.arange(xs.size, dtype=float)
-    if not good or not sol.success:
-        extra = (extra + "; " if extra else "") + f"scipy: {' '.join(sol.message.split())}"
-    return _case_results([p], a, ["converged" if good else "failed_root"], np.array([p_C1]),
-                         np.array([sol.iterations]), np.array([sol.nfev]),
-                         [(t, xs[:, None], ys)], "iteration", [extra])[0]
 
 
 def run(p: ReliefParams, ctx: RunContext = RunContext()) -> CaseResult:
     """Stationary state of the simplified system for one case (see module doc)."""
-    return run_batch([p], ctx)[0]
+    return solve_cases([p], ReliefBatch)[0]
 
 
 def run_batch(ps: Sequence[ReliefParams], ctx: RunContext = RunContext()) -> list[CaseResult]:
-    """Solve many cases; pseudo_dynamic/pseudo_transient cases as one vectorised array each.
+    """Solve many cases; the cases of each solver as one vectorised batch.
 
     Cases may differ in any field; per-case convergence masks keep the results identical to
     one-case runs. Newton cases are solved one by one (scipy.optimize.root is scalar).
     """
-    return dispatch(ps, _solve_explicit, _Arrays, _solve_newton)
+    return solve_cases(ps, ReliefBatch)
 
 
 TASK = TaskSpec(name="hydraulic_relief", version="2", params=ReliefParams, run=run,

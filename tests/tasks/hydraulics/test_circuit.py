@@ -9,7 +9,7 @@ import pytest
 import yaml
 from scipy.optimize import brentq
 
-from tasks.hydraulics.circuit import FLOWS, NODES, CircuitParams, _Arrays, run, run_batch
+from tasks.hydraulics.circuit import FLOWS, NODES, CircuitBatch, CircuitParams, run, run_batch
 from tasks.hydraulics.elements import relief_valve
 from tasks.params import ParamError
 
@@ -73,7 +73,7 @@ def test_calibrated_values() -> None:
 @pytest.mark.parametrize("xsv", [-3e-4, 0.0, 2e-4, 5e-4])
 def test_analytic_jacobian_matches_finite_differences(xsv: float) -> None:
     p = CircuitParams(Q_n1=1e-3, XSV=xsv, a_St=0.7)
-    a = _Arrays([p])
+    a = CircuitBatch([p])
     idx = np.array([0])
     x = np.array([[21e6, 19.6e6, 9e6, 10e6, 4e6]])  # VLP regulating, SVP regulating
     J = a.jac(x, idx)[0]

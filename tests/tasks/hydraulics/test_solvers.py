@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tasks.hydraulics.pseudo_dynamic import record_mask, solve_pseudo_dynamic
+from tasks.hydraulics.batch import StationaryProblem, record_mask
+from tasks.hydraulics.pseudo_dynamic import solve_pseudo_dynamic
 from tasks.hydraulics.pseudo_transient import solve_pseudo_transient
 
 A = np.array([[3.0, -1.0, 0.0], [-1.0, 2.0, -0.5], [0.0, -0.5, 1.0]])  # SPD
@@ -19,7 +20,7 @@ def linear(x: np.ndarray, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def test_linear_system_solution_and_rate() -> None:
     c, dt = 1.0, 0.2
-    r = solve_pseudo_dynamic(linear, np.zeros((1, 3)), c, dt, 1e-12, 10_000)
+    r = solve_pseudo_dynamic(StationaryProblem(linear, np.zeros((1, 3)), c, 1e-12, 10_000, dt))
     x_star = np.linalg.solve(A, B)
     assert r.status[0] == "converged"
     np.testing.assert_allclose(r.x[0], x_star, atol=1e-11)
@@ -42,7 +43,8 @@ def test_scalar_stability_limit(ratio: float, expect: str) -> None:
     def f(x, idx):
         return -k * (x - 1.0), np.zeros((x.shape[0], 0))
 
-    r = solve_pseudo_dynamic(f, np.zeros((1, 1)), c, dt, 1e-10, 2000, x_limit=1e6)
+    r = solve_pseudo_dynamic(StationaryProblem(f, np.zeros((1, 1)), c, 1e-10, 2000, dt,
+                                               x_limit=1e6))
     _, xh, _ = r.history.split(1)[0]
     d = np.diff(xh[:, 0])
     if expect == "unstable":
@@ -56,7 +58,8 @@ def test_bound_holds_and_counts_as_balanced() -> None:
     def f(x, idx):
         return -np.ones_like(x), np.zeros((x.shape[0], 0))  # pushes down forever
 
-    r = solve_pseudo_dynamic(f, np.full((1, 1), 5.0), 1.0, 1.0, 1e-9, 100, lower=2.0)
+    r = solve_pseudo_dynamic(StationaryProblem(f, np.full((1, 1), 5.0), 1.0, 1e-9, 100, 1.0,
+                                               lower=2.0))
     assert r.status[0] == "converged" and r.x[0, 0] == 2.0
 
 
@@ -67,11 +70,12 @@ def test_batch_masks_equal_solo_runs() -> None:
     def f(x, idx):
         return rhs[idx] - 2.0 * x, x * 2
 
-    rb = solve_pseudo_dynamic(f, np.zeros((4, 1)), 1.0, dts, 1e-12, 5000)
+    rb = solve_pseudo_dynamic(StationaryProblem(f, np.zeros((4, 1)), 1.0, 1e-12, 5000, dts))
     for j in range(4):
         def fj(x, idx, j=j):
             return f(x, np.full(idx.shape, j))
-        rs = solve_pseudo_dynamic(fj, np.zeros((1, 1)), 1.0, dts[j], 1e-12, 5000)
+        rs = solve_pseudo_dynamic(StationaryProblem(fj, np.zeros((1, 1)), 1.0, 1e-12, 5000,
+                                                   dts[j]))
         assert rs.steps[0] == rb.steps[j] and rs.nfev[0] == rb.nfev[j]
         assert rs.x[0, 0] == rb.x[j, 0]
     assert len(set(rb.steps)) == 4  # they really stopped at different steps
@@ -87,14 +91,15 @@ def cubic_jac(x: np.ndarray, idx: np.ndarray) -> np.ndarray:
 
 def test_pseudo_transient_converges_fast_and_quadratically() -> None:
     x_star = 2.0  # 8 + 2 = 10
-    r = solve_pseudo_transient(cubic, cubic_jac, np.zeros((1, 1)), 1.0, 0.1, 1e-13, 200,
-                               dt_max=1e12)
+    r = solve_pseudo_transient(StationaryProblem(cubic, np.zeros((1, 1)), 1.0, 1e-13, 200, 0.1,
+                                                jacobian=cubic_jac, dt_max=1e12))
     assert r.status[0] == "converged" and r.x[0, 0] == pytest.approx(x_star, abs=1e-13)
     _, xh, _ = r.history.split(1)[0]
     e = np.abs(xh[:, 0] - x_star)
     e = e[e > 1e-12]
     assert e[-1] / e[-2] ** 2 < 10.0  # Newton-like final steps (quadratic)
-    pd = solve_pseudo_dynamic(cubic, np.zeros((1, 1)), 1.0, 0.05, 1e-13, 100_000)
+    pd = solve_pseudo_dynamic(StationaryProblem(cubic, np.zeros((1, 1)), 1.0, 1e-13, 100_000,
+                                                0.05))
     assert pd.status[0] == "converged" and r.nfev[0] < pd.nfev[0]
 
 
