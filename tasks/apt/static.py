@@ -210,7 +210,7 @@ def evaluate(cols: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         "p_alpha_all_over_motor": n * p_alpha / c["P_mot"],
         "p_slip_all_over_motor": n * p_slip / c["P_mot"],
         "alpha_max": a_max, "alpha_max_deg": np.rad2deg(a_max),
-        "alpha_full_power_deg": np.rad2deg(a_full),
+        "alpha_full_power": a_full, "alpha_full_power_deg": np.rad2deg(a_full),
         "cubic_A": A, "cubic_B": B,
         "v_max": v_max, "v_max_stable": v_max_stable,
         "side_force": f_alpha, "centrifugal_force": f_c,
@@ -227,7 +227,8 @@ UNITS: dict[str, str] = {
     "p_roll": "W", "p_air": "W", "p_alpha": "W", "p_slip": "W", "p_tot": "W",
     "p_tot_all": "W", "p_available": "W", "power_margin": "W", "p_roll_over_air": "1",
     "p_alpha_all_over_motor": "1", "p_slip_all_over_motor": "1",
-    "alpha_max": "rad", "alpha_max_deg": "deg", "alpha_full_power_deg": "deg",
+    "alpha_max": "rad", "alpha_max_deg": "deg", "alpha_full_power": "rad",
+    "alpha_full_power_deg": "deg",
     "cubic_A": "N", "cubic_B": "N s^2/m^2", "v_max": "m/s", "v_max_stable": "m/s",
     "side_force": "N", "centrifugal_force": "N", "side_force_over_weight": "1",
     "lateral_acceleration": "m/s^2",
@@ -267,7 +268,7 @@ def run(p: AptStaticParams, ctx: RunContext = RunContext()) -> CaseResult:
     return run_batch([p], ctx)[0]
 
 
-TASK = TaskSpec(name="apt_static", version="1", params=AptStaticParams, run=run,
+TASK = TaskSpec(name="apt_static", version="2", params=AptStaticParams, run=run,
                 run_batch=run_batch,
                 doc="APT facility static power balance and regulation diagrams (eqs. 1-15)",
                 outputs=APT_STATIC_OUTPUTS)

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
@@ -178,8 +179,19 @@ _QSCALE = np.array([1e-3, 1e-3, 1e-2, 1e-3, 1e-3, 1e-3, 1e-2, 1e-2, 1e-2])
 _FSCALE = 1e3
 
 
+@dataclass(frozen=True)
+class RootInfo:
+    """How a static equilibrium was found: scipy's flag and message, residual evaluations,
+    and the largest generalised force left (N)."""
+
+    success: bool
+    nfev: int
+    residual: float
+    message: str
+
+
 def equilibrium(m: TrolleyModel, u_fixed: float | None = None
-                ) -> tuple[np.ndarray, float, dict]:
+                ) -> tuple[np.ndarray, float, RootInfo]:
     """Static equilibrium on the flat road at t = 0: (q, tie-rod displacement u, info).
 
     The tie-rod travel is ``u_fixed`` if given, else set by ``steer_mode``: solved for the
@@ -217,9 +229,8 @@ def equilibrium(m: TrolleyModel, u_fixed: float | None = None
     else:
         q, u = sol.x * _QSCALE, u_imp
     Q, _, _ = m.generalized_forces(0.0, q, qd0, u)
-    info = {"success": bool(sol.success), "nfev": int(sol.nfev),
-            "residual": float(np.max(np.abs(Q))), "message": str(sol.message)}
-    return q, u, info
+    return q, u, RootInfo(success=bool(sol.success), nfev=int(sol.nfev),
+                          residual=float(np.max(np.abs(Q))), message=str(sol.message))
 
 
 # ---------------------------------------------------------------- outputs
@@ -228,8 +239,70 @@ def _amp(x: np.ndarray) -> float:
     return float(0.5 * (np.max(x) - np.min(x)))
 
 
+@dataclass
+class TrolleyHistory:
+    """A trolley run on its sample grid t (s): states, tyre and bearing forces, checks.
+
+    ``q``/``qd`` (n, 9) generalised coordinates and speeds (m, rad; m/s, rad/s); tyre loads
+    ``Fz``, ``Fy``, ``Fx``, ``F_lat``, ``Fx_slope`` (n, 2) N, sideslip ``alpha`` (n, 2) rad,
+    road height ``zr`` (n, 2) m, aligning moments ``Mz`` (n, 2) N m; tie-rod force ``F_tr``
+    N and actuator travel ``u`` m; bearing forces ``Fbx``/``Fby`` (n, k) N, the arm's
+    axial/tangential force N, the largest bearing force N and the bearing moments N m;
+    residuals of the vertical, lateral, longitudinal force balances N; ``energy`` and the
+    non-conservative work ``work_nc`` J. After a full run: ``shaft`` (the central-shaft
+    loads) and ``state`` (the dense solution y(t)).
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    Fz: np.ndarray
+    Fy: np.ndarray
+    Fx: np.ndarray
+    F_lat: np.ndarray
+    alpha: np.ndarray
+    zr: np.ndarray
+    Mz: np.ndarray
+    Fx_slope: np.ndarray
+    F_tr: np.ndarray
+    Fbx: np.ndarray
+    Fby: np.ndarray
+    arm_axial: np.ndarray
+    arm_tangential: np.ndarray
+    bearing_max: np.ndarray
+    bearing_Mx: np.ndarray
+    bearing_My: np.ndarray
+    bearing_Mz: np.ndarray
+    res_vert: np.ndarray
+    res_lat: np.ndarray
+    res_lon: np.ndarray
+    energy: np.ndarray
+    work_nc: np.ndarray
+    u: np.ndarray
+    shaft: ShaftLoads | None = None
+    state: Callable[[np.ndarray], np.ndarray] | None = None
+
+
+@dataclass(frozen=True)
+class ShaftLoads:
+    """Central-shaft loads of the four-trolley facility on the window grid t (s): force F
+    (n, 3) N and moment M (n, 3) N m at the shaft, motor torque ``drive`` N m, trolley 0's
+    arm loads F0 N / M0 N m, its resistance power ``p_res`` W and profile power ``p_vert``
+    W."""
+
+    t: np.ndarray
+    F: np.ndarray
+    M: np.ndarray
+    drive: np.ndarray
+    F0: np.ndarray
+    M0: np.ndarray
+    p_res: np.ndarray
+    p_vert: np.ndarray
+
+
 def _outputs(m: TrolleyModel, t: np.ndarray, Y: np.ndarray, u: np.ndarray,
-             ud: np.ndarray) -> dict:
+             ud: np.ndarray) -> TrolleyHistory:
+    """The history of states Y (n, 19) at times t under steering input u, ud."""
     q, qd = Y[:, :N_DOF], Y[:, N_DOF:2 * N_DOF]
     Q, ty, _ = m.generalized_forces(t, q, qd, u, ud)
     acc = Q / m.mass
@@ -243,52 +316,54 @@ def _outputs(m: TrolleyModel, t: np.ndarray, Y: np.ndarray, u: np.ndarray,
     lon = (ty["Fx"].sum(-1) + Fbx.sum(-1) - 0.5 * p.rho * p.S * p.C_x * p.v**2
            + m.cor * qd[:, 1] - m.m_tot * acc[:, 0])
     r_b = m.r_b
-    return {
-        "t": t, "q": q, "qd": qd, "Fz": ty["Fz"], "Fy": ty["Fy"], "Fx": ty["Fx"],
-        "F_lat": ty["F_lat"], "alpha": ty["alpha"], "zr": ty["zr"], "Mz": ty["Mz"],
-        "Fx_slope": ty["Fx_slope"],
-        "F_tr": F_tr, "Fbx": Fbx, "Fby": Fby,
-        "arm_axial": Fby.sum(-1), "arm_tangential": Fbx.sum(-1),
-        "bearing_max": np.sqrt(Fbx**2 + Fby**2).max(-1),
-        "bearing_Mx": -(Fby * r_b[:, 2]).sum(-1), "bearing_My": (Fbx * r_b[:, 2]).sum(-1),
-        "bearing_Mz": (Fby * r_b[:, 0] - Fbx * r_b[:, 1]).sum(-1),
-        "res_vert": vert, "res_lat": lat, "res_lon": lon,
-        "energy": m.energy(t, q, qd, u),
-        "work_nc": Y[:, 2 * N_DOF], "u": u,
-    }
+    return TrolleyHistory(
+        t=t, q=q, qd=qd, Fz=ty["Fz"], Fy=ty["Fy"], Fx=ty["Fx"],
+        F_lat=ty["F_lat"], alpha=ty["alpha"], zr=ty["zr"], Mz=ty["Mz"],
+        Fx_slope=ty["Fx_slope"],
+        F_tr=F_tr, Fbx=Fbx, Fby=Fby,
+        arm_axial=Fby.sum(-1), arm_tangential=Fbx.sum(-1),
+        bearing_max=np.sqrt(Fbx**2 + Fby**2).max(-1),
+        bearing_Mx=-(Fby * r_b[:, 2]).sum(-1), bearing_My=(Fbx * r_b[:, 2]).sum(-1),
+        bearing_Mz=(Fby * r_b[:, 0] - Fbx * r_b[:, 1]).sum(-1),
+        res_vert=vert, res_lat=lat, res_lon=lon,
+        energy=m.energy(t, q, qd, u),
+        work_nc=Y[:, 2 * N_DOF], u=u,
+    )
 
 
-def _static_scalars(res: CaseResult, o: dict, p: AptTrolleyParams, u: float) -> None:
+def _static_scalars(res: CaseResult, o: TrolleyHistory, p: AptTrolleyParams, u: float) -> None:
     """Scalars of the (target) static equilibrium, ``o`` evaluated at that one state."""
     i = 0
-    res.add("Fz_left_static", o["Fz"][i, 0], "N")
-    res.add("Fz_right_static", o["Fz"][i, 1], "N")
-    res.add("Fz_sum_static", o["Fz"][i].sum(), "N")
-    res.add("Fy_left_static", -o["F_lat"][i, 0], "N")       # outward side force, + outwards
-    res.add("Fy_right_static", -o["F_lat"][i, 1], "N")
-    res.add("Fx_left_static", -o["Fx"][i, 0], "N")          # drag on the pavement, + backwards
-    res.add("Fx_right_static", -o["Fx"][i, 1], "N")
-    res.add("side_force_over_weight_static", -o["F_lat"][i].sum() / p.W_tot, "1")
-    res.add("sideslip_static_deg", np.rad2deg(o["alpha"][i].mean()), "deg")
-    res.add("steer_angle_deg", np.rad2deg(o["q"][i, DEL]), "deg")
-    res.add("yaw_static", o["q"][i, PSI], "rad")
-    res.add("roll_static", o["q"][i, PHI], "rad")
+    res.add("Fz_left_static", o.Fz[i, 0], "N")
+    res.add("Fz_right_static", o.Fz[i, 1], "N")
+    res.add("Fz_sum_static", o.Fz[i].sum(), "N")
+    res.add("Fy_left_static", -o.F_lat[i, 0], "N")       # outward side force, + outwards
+    res.add("Fy_right_static", -o.F_lat[i, 1], "N")
+    res.add("Fx_left_static", -o.Fx[i, 0], "N")          # drag on the pavement, + backwards
+    res.add("Fx_right_static", -o.Fx[i, 1], "N")
+    res.add("side_force_over_weight_static", -o.F_lat[i].sum() / p.W_tot, "1")
+    res.add("sideslip_static", o.alpha[i].mean(), "rad")
+    res.add("sideslip_static_deg", np.rad2deg(o.alpha[i].mean()), "deg")
+    res.add("steer_angle", o.q[i, DEL], "rad")
+    res.add("steer_angle_deg", np.rad2deg(o.q[i, DEL]), "deg")
+    res.add("yaw_static", o.q[i, PSI], "rad")
+    res.add("roll_static", o.q[i, PHI], "rad")
     res.add("tie_rod_travel_static", u, "m")
-    res.add("tie_rod_force_static", o["F_tr"][i], "N")
-    res.add("aligning_moment_static", o["Mz"][i].sum(), "N m")
-    res.add("arm_axial_force_static", o["arm_axial"][i], "N")
-    res.add("arm_tangential_force_static", o["arm_tangential"][i], "N")
-    res.add("trolley_power_static", o["arm_tangential"][i] * p.v, "W")
-    res.add("bearing_force_max_static", o["bearing_max"][i], "N")
-    res.add("bearing_moment_roll_static", o["bearing_Mx"][i], "N m")
-    res.add("bearing_moment_pitch_static", o["bearing_My"][i], "N m")
-    res.add("bearing_moment_yaw_static", o["bearing_Mz"][i], "N m")
+    res.add("tie_rod_force_static", o.F_tr[i], "N")
+    res.add("aligning_moment_static", o.Mz[i].sum(), "N m")
+    res.add("arm_axial_force_static", o.arm_axial[i], "N")
+    res.add("arm_tangential_force_static", o.arm_tangential[i], "N")
+    res.add("trolley_power_static", o.arm_tangential[i] * p.v, "W")
+    res.add("bearing_force_max_static", o.bearing_max[i], "N")
+    res.add("bearing_moment_roll_static", o.bearing_Mx[i], "N m")
+    res.add("bearing_moment_pitch_static", o.bearing_My[i], "N m")
+    res.add("bearing_moment_yaw_static", o.bearing_Mz[i], "N m")
 
 
-def _window_scalars(res: CaseResult, o: dict, w: np.ndarray, W_tot: float) -> None:
+def _window_scalars(res: CaseResult, o: TrolleyHistory, w: np.ndarray, W_tot: float) -> None:
     """Scalars over the measuring window (boolean mask w); the right/left ratio is nan
     when the left wheel does not oscillate (amplitude below 1e-6 of the static load)."""
-    Fz, q = o["Fz"][w], o["q"][w]
+    Fz, q = o.Fz[w], o.q[w]
     amp_l, amp_r = _amp(Fz[:, 0]), _amp(Fz[:, 1])
     res.add("Fz_left_mean", Fz[:, 0].mean(), "N")
     res.add("Fz_right_mean", Fz[:, 1].mean(), "N")
@@ -304,36 +379,36 @@ def _window_scalars(res: CaseResult, o: dict, w: np.ndarray, W_tot: float) -> No
     res.add("heave_amp", _amp(q[:, ZC]), "m")
     res.add("roll_amp", _amp(q[:, PHI]), "rad")
     res.add("pitch_amp", _amp(q[:, THE]), "rad")
-    res.add("arm_axial_force_mean", o["arm_axial"][w].mean(), "N")
-    res.add("arm_axial_force_amp", _amp(o["arm_axial"][w]), "N")
-    res.add("arm_tangential_force_mean", o["arm_tangential"][w].mean(), "N")
-    res.add("tie_rod_force_mean", o["F_tr"][w].mean(), "N")
-    res.add("tie_rod_force_amp", _amp(o["F_tr"][w]), "N")
-    res.add("bearing_force_max", o["bearing_max"][w].max(), "N")
-    res.add("bearing_moment_roll_amp", _amp(o["bearing_Mx"][w]), "N m")
+    res.add("arm_axial_force_mean", o.arm_axial[w].mean(), "N")
+    res.add("arm_axial_force_amp", _amp(o.arm_axial[w]), "N")
+    res.add("arm_tangential_force_mean", o.arm_tangential[w].mean(), "N")
+    res.add("tie_rod_force_mean", o.F_tr[w].mean(), "N")
+    res.add("tie_rod_force_amp", _amp(o.F_tr[w]), "N")
+    res.add("bearing_force_max", o.bearing_max[w].max(), "N")
+    res.add("bearing_moment_roll_amp", _amp(o.bearing_Mx[w]), "N m")
 
 
 def simulate(p: AptTrolleyParams, road_shift: float = 0.0
-             ) -> tuple[CaseResult, dict | None]:
+             ) -> tuple[CaseResult, TrolleyHistory | None]:
     """Equilibrium + time integration; returns the result and the raw output arrays
-    (``o["state"]`` is the dense solution y(t)). ``road_shift`` (s) advances the sine
+    (``o.state`` is the dense solution y(t)). ``road_shift`` (s) advances the sine
     profile (the trolley sees at time t the road of t + road_shift): the four-arm direct
     check of the shaft composition runs one trolley per arm with it."""
     m = build_model(p)
     m.road_shift = road_shift
     q_eq, u, info = equilibrium(m)
     q_start = q_eq
-    if info["residual"] <= 1e-7 * p.W_tot and p.steer_ramp_time > 0.0:
+    if info.residual <= 1e-7 * p.W_tot and p.steer_ramp_time > 0.0:
         q_start, _, info0 = equilibrium(m, u_fixed=0.0)       # unsteered start
-        info = {**info0, "nfev": info["nfev"] + info0["nfev"],
-                "residual": max(info["residual"], info0["residual"])}
+        info = RootInfo(success=info0.success, nfev=info.nfev + info0.nfev,
+                        residual=max(info.residual, info0.residual), message=info0.message)
         m.u_start, m.t_ramp = 0.0, p.steer_ramp_time
     m.u_end = u
-    if info["residual"] > 1e-7 * p.W_tot:        # judged on the force residual itself
+    if info.residual > 1e-7 * p.W_tot:        # judged on the force residual itself
         return CaseResult(status="not_converged",
-                          message=f"static equilibrium failed: {info['message']} "
-                                  f"(max |Q| = {info['residual']:.3g})",
-                          nfev=info["nfev"], residual=info["residual"]), None
+                          message=f"static equilibrium failed: {info.message} "
+                                  f"(max |Q| = {info.residual:.3g})",
+                          nfev=info.nfev, residual=info.residual), None
     period = p.wavelength / p.v
     t_end = p.t_settle + p.n_periods * period
     n_s = int(round(t_end / p.sample_dt)) + 1
@@ -350,14 +425,14 @@ def simulate(p: AptTrolleyParams, road_shift: float = 0.0
     y_eq = np.concatenate([q_eq, np.zeros(N_DOF), [0.0]])[None, :]
     o_eq = _outputs(m, np.zeros(1), y_eq, np.full(1, u), np.zeros(1))
     w = sol.t >= p.t_settle - 1e-12
-    e_res = o["energy"] - o["energy"][0] - o["work_nc"]
-    e_scale = max(float(np.ptp(o["energy"])), float(np.max(np.abs(o["work_nc"]))), 1.0)
-    bal = max(np.max(np.abs(o["res_vert"])), np.max(np.abs(o["res_lat"])),
-              np.max(np.abs(o["res_lon"])))
+    e_res = o.energy - o.energy[0] - o.work_nc
+    e_scale = max(float(np.ptp(o.energy)), float(np.max(np.abs(o.work_nc))), 1.0)
+    bal = max(np.max(np.abs(o.res_vert)), np.max(np.abs(o.res_lat)),
+              np.max(np.abs(o.res_lon)))
     res = CaseResult(status="ok",
-                     message=f"equilibrium in {info['nfev']} evals; {p.method}: "
+                     message=f"equilibrium in {info.nfev} evals; {p.method}: "
                              f"{len(sol.t)} samples, {sol.nfev} rhs evals",
-                     iterations=int(sol.t.size), nfev=int(sol.nfev) + info["nfev"],
+                     iterations=int(sol.t.size), nfev=int(sol.nfev) + info.nfev,
                      residual=float(np.max(np.abs(e_res)) / e_scale))
     _static_scalars(res, o_eq, p, u)
     # flat road: the end state must be the static equilibrium (ramped runs settle into it)
@@ -368,16 +443,16 @@ def simulate(p: AptTrolleyParams, road_shift: float = 0.0
     res.add("energy_residual", float(np.max(np.abs(e_res))), "J")
     res.add("energy_residual_rel", float(np.max(np.abs(e_res)) / e_scale), "1")
     res.add("force_balance_residual", float(bal), "N")
-    res.add("equilibrium_residual", info["residual"], "N")
+    res.add("equilibrium_residual", info.residual, "N")
     res.add("rhs_evals", int(sol.nfev), "1")
     _series(res, o)
-    o["shaft"] = _shaft(res, m, sol.sol, p)
-    o["state"] = sol.sol
+    o.shaft = _shaft(res, m, sol.sol, p)
+    o.state = sol.sol
     return res, o
 
 
 def _shaft(res: CaseResult, m: TrolleyModel, state: Callable[[np.ndarray], np.ndarray],
-           p: AptTrolleyParams) -> dict:
+           p: AptTrolleyParams) -> ShaftLoads:
     """Central-shaft loads of the four-trolley facility (fig. 14), see tasks.apt.shaft.
 
     Evaluated on a uniform grid of the measuring window (n_periods whole periods, right end
@@ -435,44 +510,42 @@ def _shaft(res: CaseResult, m: TrolleyModel, state: Callable[[np.ndarray], np.nd
         t, np.c_[rot[:, :2], drive], "N m",
         labels=("bending_tangential", "bending_radial", "drive"))
     res.series["arm/moment_at_shaft"] = Series(t, M0, "N m", labels=("x", "y", "z"))
-    return {"t": t, "F": F, "M": M, "drive": drive, "F0": F0, "M0": M0, "p_res": p_res,
-            "p_vert": p_vert}
+    return ShaftLoads(t=t, F=F, M=M, drive=drive, F0=F0, M0=M0, p_res=p_res, p_vert=p_vert)
 
 
-def _series(res: CaseResult, o: dict) -> None:
-    t = o["t"]
+def _series(res: CaseResult, o: TrolleyHistory) -> None:
+    """Time histories of a run for the recording and the series store."""
+    t = o.t
     lr = ("left", "right")
-    res.series["wheel/load"] = Series(t, o["Fz"], "N", labels=lr)
-    res.series["wheel/displacement"] = Series(t, o["q"][:, [ZL, ZR]], "m", labels=lr)
-    res.series["wheel/side_force"] = Series(t, -o["F_lat"], "N", labels=lr)
-    res.series["wheel/slope_force"] = Series(t, o["Fx_slope"], "N", labels=lr)  # + forward
-    res.series["wheel/sideslip"] = Series(t, o["alpha"], "rad", labels=lr)
-    res.series["road/height"] = Series(t, o["zr"], "m", labels=lr)
-    res.series["chassis/heave"] = Series(t, o["q"][:, ZC], "m")
-    res.series["chassis/roll_pitch_yaw"] = Series(t, o["q"][:, [PHI, THE, PSI]], "rad",
+    res.series["wheel/load"] = Series(t, o.Fz, "N", labels=lr)
+    res.series["wheel/displacement"] = Series(t, o.q[:, [ZL, ZR]], "m", labels=lr)
+    res.series["wheel/side_force"] = Series(t, -o.F_lat, "N", labels=lr)
+    res.series["wheel/slope_force"] = Series(t, o.Fx_slope, "N", labels=lr)  # + forward
+    res.series["wheel/sideslip"] = Series(t, o.alpha, "rad", labels=lr)
+    res.series["road/height"] = Series(t, o.zr, "m", labels=lr)
+    res.series["chassis/heave"] = Series(t, o.q[:, ZC], "m")
+    res.series["chassis/roll_pitch_yaw"] = Series(t, o.q[:, [PHI, THE, PSI]], "rad",
                                                   labels=("roll", "pitch", "yaw"))
-    res.series["arm/force"] = Series(t, np.c_[o["arm_axial"], o["arm_tangential"]], "N",
+    res.series["arm/force"] = Series(t, np.c_[o.arm_axial, o.arm_tangential], "N",
                                      labels=("axial", "tangential"))
-    res.series["steering/tie_rod_force"] = Series(t, o["F_tr"], "N")
-    res.series["steering/actuator_travel"] = Series(t, o["u"], "m")
-    res.series["steering/steer_angle"] = Series(t, o["q"][:, DEL], "rad")
-    res.series["bearings/force_max"] = Series(t, o["bearing_max"], "N")
+    res.series["steering/tie_rod_force"] = Series(t, o.F_tr, "N")
+    res.series["steering/actuator_travel"] = Series(t, o.u, "m")
+    res.series["steering/steer_angle"] = Series(t, o.q[:, DEL], "rad")
+    res.series["bearings/force_max"] = Series(t, o.bearing_max, "N")
     res.series["bearings/moment"] = Series(
-        t, np.c_[o["bearing_Mx"], o["bearing_My"], o["bearing_Mz"]], "N m",
+        t, np.c_[o.bearing_Mx, o.bearing_My, o.bearing_Mz], "N m",
         labels=("roll", "pitch", "yaw"))
     res.series["check/energy_residual"] = Series(
-        t, o["energy"] - o["energy"][0] - o["work_nc"], "J")
+        t, o.energy - o.energy[0] - o.work_nc, "J")
 
 
 def run(p: AptTrolleyParams, ctx: RunContext = RunContext()) -> CaseResult:
     """Static equilibrium and time history of one trolley case."""
-    try:
-        res, _ = simulate(p)
-    except (np.linalg.LinAlgError, FloatingPointError, ValueError) as exc:
-        return CaseResult.failure(f"trolley solve failed: {exc}")
+    # numeric errors propagate: pipeline/execute.py stores them as failed with file:line
+    res, _ = simulate(p)
     return res
 
 
-TASK = TaskSpec(name="apt_trolley", version="3", params=AptTrolleyParams, run=run,
+TASK = TaskSpec(name="apt_trolley", version="4", params=AptTrolleyParams, run=run,
                 doc="APT trolley reduced multibody model (9 DOF, Fiala tyres, bearings)",
                 outputs=APT_TROLLEY_OUTPUTS)

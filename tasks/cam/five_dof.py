@@ -64,8 +64,13 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.linalg import eig
-from scipy.optimize import brentq
 
+from tasks.cam.contact_run import (
+    DEFAULT_INTEGRATION,
+    ContactRun,
+    Integration,
+    locate_hidden_switch,
+)
 from tasks.cam.profiles import CircularArcCam
 
 # state: [y_s, v_s, y_f, v_f, y_r, v_r, y_c, v_c, theta, omega, W, D]
@@ -273,59 +278,71 @@ class FiveDofSystem:
 
 
 def simulate5(ph: FiveDofPhysics, Omega: float, t_end: float, theta0: float = 0.0,
-              sample_rate: float = 20000.0, rtol: float = 1e-7, max_events: int = 2000
-              ) -> FiveDofRun:
+              how: Integration = DEFAULT_INTEGRATION) -> FiveDofRun:
     """Integrate (F2-6)-(F2-9) from static equilibrium at cam angle theta0 (motor angle
     Omega t, time shifted so that theta(0) = theta0) for t_end seconds, switching the
     roller-cam contact at solve_ivp events (loss: P turns tensile; re-contact: the gap
     closes). The step is capped at half the shortest element period, and a switch
-    hidden inside one step is located by brentq on the dense output."""
-    sy = FiveDofSystem(ph, Omega)
-    t0 = theta0 / Omega
-    tf = t0 + t_end
-    z = sy.static_start(theta0)
-    contact = True
-    n_samp = int(math.floor(t_end * sample_rate)) + 1
-    t_grid = t0 + np.arange(n_samp) / sample_rate
-    w_max = math.sqrt(max((ph.k_s + ph.k_sf) / ph.m_s, (ph.k_sf + ph.k_f) / ph.m_f,
-                          (ph.k_f + ph.k_r) / ph.m_r, (ph.k_r + ph.k_g) / ph.m_c))
-    max_step = 0.5 * 2.0 * math.pi / w_max
-    scale = max(abs(ph.preload) * ph.cam.lift,
-                (ph.m_s + ph.m_f + ph.m_r) * (Omega * ph.cam.lift) ** 2, 1e-12)
-    atol = np.array([1e-12, 1e-9] * 4 + [1e-12, 1e-9] + [1e-4 * scale] * 2) * (rtol / 1e-8)
-    out_t, out_z, out_c = [], [], []
-    loss: list[float] = []
-    imp_t: list[float] = []
-    imp_v: list[float] = []
-    e0 = sy.energy(t0, z, contact)
-    d_switch = 0.0
-    nfev = n_ev = n_missed = 0
-    status, message = "ok", ""
-    t = t0
+    hidden inside one step is located by brentq on the dense output. ``how``: sample rate,
+    rtol and event budget (the method is DOP853)."""
+    seg = _Segments5(FiveDofSystem(ph, Omega), theta0, t_end, how)
+    run = ContactRun(t=seg.t0, z=seg.system.static_start(theta0))
+    e0 = seg.system.energy(seg.t0, run.z, True)
+    while run.t < seg.tf and seg.advance(run):
+        pass
+    z, t0 = run.z, seg.t0
+    energy_err = (seg.system.energy(run.t, z, run.contact) - e0) + z[11] + run.d_switch - z[10]
+    return _sampled5(seg.system, run, t0, float(energy_err), float(seg.scale))
 
-    def f_end(tt, zz):
-        return sy.contact(zz)[0]
 
-    def f_start(tt, zz):
-        P, delta, ddelta, _ = sy.contact(zz)
+class _Segments5:
+    """The segments of one five-dof run: in contact until loss, in flight until impact."""
+
+    def __init__(self, system: FiveDofSystem, theta0: float, t_end: float, how: Integration
+                 ) -> None:
+        ph, Omega = system.ph, system.Omega
+        self.system, self.how = system, how
+        self.t0 = theta0 / Omega
+        self.tf = self.t0 + t_end
+        n_samp = int(math.floor(t_end * how.sample_rate)) + 1
+        self.t_grid = self.t0 + np.arange(n_samp) / how.sample_rate
+        w_max = math.sqrt(max((ph.k_s + ph.k_sf) / ph.m_s, (ph.k_sf + ph.k_f) / ph.m_f,
+                              (ph.k_f + ph.k_r) / ph.m_r, (ph.k_r + ph.k_g) / ph.m_c))
+        self.max_step = 0.5 * 2.0 * math.pi / w_max
+        self.scale = max(abs(ph.preload) * ph.cam.lift,
+                         (ph.m_s + ph.m_f + ph.m_r) * (Omega * ph.cam.lift) ** 2, 1e-12)
+        self.atol = np.array([1e-12, 1e-9] * 4 + [1e-12, 1e-9] + [1e-4 * self.scale] * 2) \
+            * (how.rtol / 1e-8)
+
+    def f_end(self, tt: float, zz: np.ndarray) -> float:
+        """Contact force P (N): contact ends where it turns tensile."""
+        return self.system.contact(zz)[0]
+
+    def f_start(self, tt: float, zz: np.ndarray) -> float:
+        """Closing force of the gap (N): contact starts where it turns compressive."""
+        ph = self.system.ph
+        P, delta, ddelta, _ = self.system.contact(zz)
         return ph.k_r * delta + min(0.0, ph.c_r * ddelta)
 
-    while t < tf:
-        fn = f_end if contact else f_start
+    def advance(self, run: ContactRun) -> bool:
+        """Integrate one segment of ``run`` in its mode; False when the run ends here."""
+        sy, ph, t0, tf, contact = self.system, self.system.ph, self.t0, self.tf, run.contact
+        fn = self.f_end if contact else self.f_start
 
         def ev(tt, zz, fn=fn):
             return fn(tt, zz)
 
         ev.terminal = True  # type: ignore[attr-defined]
         ev.direction = -1.0 if contact else 1.0  # type: ignore[attr-defined]
-        sel = np.r_[t, t_grid[(t_grid > t) & (t_grid < tf)], tf]
-        sol = solve_ivp(lambda tt, zz, c=contact: sy.rhs(tt, zz, c), (t, tf), z,
-                        method="DOP853", rtol=rtol, atol=atol, t_eval=sel, events=ev,
-                        max_step=max_step, dense_output=True)
-        nfev += sol.nfev
+        t_grid = self.t_grid
+        sel = np.r_[run.t, t_grid[(t_grid > run.t) & (t_grid < tf)], tf]
+        sol = solve_ivp(lambda tt, zz, c=contact: sy.rhs(tt, zz, c), (run.t, tf), run.z,
+                        method="DOP853", rtol=self.how.rtol, atol=self.atol, t_eval=sel,
+                        events=ev, max_step=self.max_step, dense_output=True)
+        run.nfev += sol.nfev
         if sol.status < 0:
-            status, message = "failed", f"integrator failed at t={t - t0:.6g} s: {sol.message}"
-            break
+            run.fail(t0, sol.message)
+            return False
         ts, zs = np.asarray(sol.t), np.asarray(sol.y).reshape(N_STATE, -1)
         hit = sol.status == 1 and sol.t_events[0].size > 0
         t_hit = float(sol.t_events[0][0]) if hit else math.inf
@@ -337,43 +354,26 @@ def simulate5(ph: FiveDofPhysics, Omega: float, t_end: float, theta0: float = 0.
         if wrong.size:
             wrong[0] = False
         if wrong.any():
-            b = int(np.flatnonzero(wrong)[0])
-            j = b - 1
-            while j > 0 and not sgn * fn(ts[j], zs[:, j]) > 0.0:
-                j -= 1
-            if sgn * fn(ts[j], zs[:, j]) > 0.0 and sgn * fn(ts[b], zs[:, b]) < 0.0:
-                t_hit = brentq(lambda tt, fn=fn, sol=sol: fn(tt, sol.sol(tt)), ts[j], ts[b],
-                               xtol=1e-13, rtol=4 * np.finfo(float).eps)
-            else:                      # switching right at the segment start
-                t_hit = ts[b]
-            z_hit = sol.sol(t_hit)
-            hit = True
-            n_missed += 1
-        keep = (ts < min(tf, t_hit)) & ((ts > t) | (ts == t0))
-        if keep.any():
-            out_t.append(ts[keep])
-            out_z.append(zs[:, keep])
-            out_c.append(np.full(int(keep.sum()), contact))
-        if hit:
-            t, z = t_hit, z_hit
-            e_before = sy.energy(t, z, contact)
-            if contact:
-                loss.append(t - t0)
-            else:
-                imp_t.append(t - t0)
-                imp_v.append(sy.contact(z)[2])
-            contact = not contact
-            d_switch += e_before - sy.energy(t, z, contact)
-            n_ev += 1
-            if n_ev > max_events:
-                status, message = "not_converged", f"more than {max_events} contact changes"
-                break
-        else:
-            t, z = tf, zs[:, -1]
-    energy_err = (sy.energy(t, z, contact) - e0) + z[11] + d_switch - z[10]
-    T = np.concatenate(out_t) if out_t else np.empty(0)
-    Z = np.concatenate(out_z, axis=1) if out_z else np.empty((N_STATE, 0))
-    C = np.concatenate(out_c) if out_c else np.empty(0, bool)
+            t_hit = locate_hidden_switch(fn, sol, ts, zs, int(np.flatnonzero(wrong)[0]),
+                                         contact, need_sign_change=True)
+            z_hit, hit = sol.sol(t_hit), True
+            run.n_missed += 1
+        run.keep_samples(ts, zs, min(tf, t_hit), t0)
+        if not hit:
+            run.t, run.z = tf, zs[:, -1]
+            return True
+        run.switch(t_hit, z_hit, sy.energy, lambda t, z: sy.contact(z)[2])
+        if run.n_events > self.how.max_events:
+            run.status = "not_converged"
+            run.message = f"more than {self.how.max_events} contact changes"
+            return False
+        return True
+
+
+def _sampled5(sy: FiveDofSystem, run: ContactRun, t0: float, energy_err: float,
+              scale: float) -> FiveDofRun:
+    """The run on its sample grid: accelerations, contact and pin forces, pin state."""
+    T, Z, C = run.samples(N_STATE)
     acc = np.empty(T.size)
     P = np.empty(T.size)
     Fp = np.empty(T.size)
@@ -383,13 +383,15 @@ def simulate5(ph: FiveDofPhysics, Omega: float, t_end: float, theta0: float = 0.
         P[i] = sy.contact(Z[:, i])[0] if C[i] else 0.0
         Fp[i], e_p, _ = sy.pin(Z[:, i])
         open_[i] = e_p == 0.0
-    s = ph.cam.lift_array(Z[8])[0] if T.size else np.empty(0)
+    s = sy.ph.cam.lift_array(Z[8])[0] if T.size else np.empty(0)
     return FiveDofRun(t=T - t0, y=Z[2], v=Z[3], a=acc, y_r=Z[4], y_c=Z[6], theta=Z[8],
                       omega=Z[9], s=s, contact_force=P, pin_force=Fp,
                       in_contact=C.astype(bool), pin_open=open_,
-                      energy_error=float(energy_err), energy_scale=float(scale),
-                      loss_times=loss, impact_times=imp_t, impact_speeds=imp_v, nfev=nfev,
-                      missed_switches=n_missed, status=status, message=message)
+                      energy_error=energy_err, energy_scale=scale,
+                      loss_times=[x - t0 for x in run.loss],
+                      impact_times=[x - t0 for x in run.impact_t],
+                      impact_speeds=list(run.impact_v), nfev=run.nfev,
+                      missed_switches=run.n_missed, status=run.status, message=run.message)
 
 
 # Values of the fig. 2 model used as the "real" test-bed (SI). Table II where it has them;

@@ -31,6 +31,7 @@ import numpy as np
 from pydantic import model_validator
 from scipy.optimize import brentq
 
+from tasks.cam.contact_run import Integration
 from tasks.cam.five_dof import FiveDofPhysics, FiveDofRun, equivalents, simulate5
 from tasks.cam.follower_model import FollowerPhysics, Simulation, simulate
 from tasks.cam.outputs import CAM_FOLLOWER_OUTPUTS
@@ -48,17 +49,17 @@ class CamFollowerParams(Params):
     m_f: float = P(0.325, "kg", "follower mass m_f (Table II)", gt=0.0, le=100.0)
     m_r: float = P(0.040, "kg", "roller mass m_r (Table II)", ge=0.0, le=100.0)
     m_s: float = P(0.018, "kg", "spring mass m_s (Table II)", ge=0.0, le=100.0)
-    c_rfs: float = P(10.0, "N*s/m", "internal damping of roller-follower-spring c_rfs (Table II)",
+    c_rfs: float = P(10.0, "N s/m", "internal damping of roller-follower-spring c_rfs (Table II)",
                      ge=0.0, le=1e5)
     k_s: float = P(235.0, "N/m", "return spring stiffness k_s (Table II)", ge=0.0, le=1e8)
     k_c: float = P(1.0e7, "N/m", "cam-follower contact stiffness k_c (Table II)",
                    gt=1e3, le=1e11)
-    c_c: float = P(200.0, "N*s/m", "contact damping c_c (not in Table II; chosen: damping "
+    c_c: float = P(200.0, "N s/m", "contact damping c_c (not in Table II; chosen: damping "
                    "ratio 0.05 of the contact mode, 2*0.05*sqrt(k_c*m))", ge=0.0, le=1e6)
-    k_T: float = P(5.0e4, "N*m/rad", "camshaft torsional stiffness k_T (Table II)",
+    k_T: float = P(5.0e4, "N m/rad", "camshaft torsional stiffness k_T (Table II)",
                    gt=1.0, le=1e10)
-    J_c: float = P(3.76e-3, "kg*m^2", "cam moment of inertia J_c (Table II)", gt=1e-7, le=1e3)
-    c_T: float = P(0.5, "N*m*s/rad", "camshaft torsional damping (not in Table II; chosen: "
+    J_c: float = P(3.76e-3, "kg m^2", "cam moment of inertia J_c (Table II)", gt=1e-7, le=1e3)
+    c_T: float = P(0.5, "N m s/rad", "camshaft torsional damping (not in Table II; chosen: "
                    "damping ratio ~0.02 of the torsion mode)", ge=0.0, le=1e5)
     spring_preload: float = P(22.0, "N", "return-spring force on the base circle, F0 = "
                               "k_s (y_g0 - y_rfs0) in eq. 17; calibrated so that contact is "
@@ -96,32 +97,32 @@ class CamFollowerParams(Params):
     m_c: float = P(0.374, "kg", "five_dof_gap: cam mass m_c (Table II)", gt=0.0, le=100.0)
     k_sf: float = P(5.0e7, "N/m", "five_dof_gap: spring-seat stiffness between spring mass "
                     "and follower (chosen: steel retainer on a 20 mm shoulder)", gt=1e3, le=1e12)
-    c_sf: float = P(50.0, "N*s/m", "five_dof_gap: spring-seat damping (chosen: ratio ~0.03)",
+    c_sf: float = P(50.0, "N s/m", "five_dof_gap: spring-seat damping (chosen: ratio ~0.03)",
                     ge=0.0, le=1e6)
     k_f: float = P(1.6e8, "N/m", "five_dof_gap: follower stem + roller pin k_f (chosen: eq. 1 "
                    "EA/L, steel, d = 10 mm, L = 100 mm)", gt=1e3, le=1e12)
-    c_f: float = P(100.0, "N*s/m", "five_dof_gap: follower structural damping c_f (chosen: "
+    c_f: float = P(100.0, "N s/m", "five_dof_gap: follower structural damping c_f (chosen: "
                    "ratio 0.02 of the roller-on-stem mode)", ge=0.0, le=1e6)
     pin_gap: float = P(20.0e-6, "m", "five_dof_gap: gap g_f, total radial clearance of the "
                        "roller pin (chosen: needle bearing, C3 class)", ge=0.0, le=1e-3)
     k_r: float = P(2.5e7, "N/m", "five_dof_gap: roller + pin bearing + line contact k_r "
                    "(chosen; with k_f, k_g the series stiffness is 1.04e7 ~ Table II k_c)",
                    gt=1e3, le=1e12)
-    c_r: float = P(0.0, "N*s/m", "five_dof_gap: roller-cam contact damping (fig. 2 draws "
+    c_r: float = P(0.0, "N s/m", "five_dof_gap: roller-cam contact damping (fig. 2 draws "
                    "none)", ge=0.0, le=1e6)
     k_g: float = P(2.0e7, "N/m", "five_dof_gap: ground stiffness k_g of the cam (camshaft "
                    "bending + bearings + frame; chosen)", gt=1e3, le=1e12)
-    c_g: float = P(270.0, "N*s/m", "five_dof_gap: ground damping c_g (chosen: ratio 0.05 of "
+    c_g: float = P(270.0, "N s/m", "five_dof_gap: ground damping c_g (chosen: ratio 0.05 of "
                    "the cam-on-ground mode)", ge=0.0, le=1e6)
     drive: Literal["constant_speed", "dc_motor"] = P(
         "constant_speed", "", "camshaft drive: constant motor speed (the paper's model of "
         "fig. 7) or an open-loop armature-controlled DC gearmotor, T_m = b (Omega_set - "
         "omega_m) with V = k_e Omega_set (chosen actuator model, sec. 6.2 low-speed limit)")
-    motor_gain: float = P(0.0135, "N*m*s/rad", "DC motor torque-speed slope b = k_t k_e / R "
+    motor_gain: float = P(0.0135, "N m s/rad", "DC motor torque-speed slope b = k_t k_e / R "
                           "referred to the camshaft (dc_motor drive); calibrated so that "
                           "continuous motion is lost below ~100 rpm (sec. 6.2)",
                           gt=1e-6, le=1e4)
-    motor_inertia: float = P(6.5e-4, "kg*m^2", "rotor + gearbox inertia J_m referred to the "
+    motor_inertia: float = P(6.5e-4, "kg m^2", "rotor + gearbox inertia J_m referred to the "
                              "camshaft (dc_motor drive); chosen: a 6.5e-6 kg m^2 rotor "
                              "(small 10-20 W DC motor) through a 10:1 gearbox", gt=1e-7, le=1e3)
     stall_time_factor: float = P(3.0, "1", "dc_motor drive: time limit of a run in nominal "
@@ -167,6 +168,10 @@ class CamFollowerParams(Params):
         return CircularArcCam(self.base_radius, self.lift, self.nose_radius, self.flank_radius,
                               self.roller_radius)
 
+    def integration(self) -> Integration:
+        """The integrator settings of this case (sample rate, rtol)."""
+        return Integration(sample_rate=self.sample_rate, rtol=self.rtol)
+
     def physics(self) -> FollowerPhysics:
         return FollowerPhysics(
             mass=self.mass, k_s=self.k_s, preload=self.spring_preload, c_rfs=self.c_rfs,
@@ -204,14 +209,14 @@ def run_speed(p: CamFollowerParams, speed_rpm: float, active_only: bool = False)
         else:
             th0, th1 = 0.0, p.n_revs * 2.0 * math.pi
         return simulate(p.physics(), Om, p.stall_time_factor * (th1 - th0) / Om, theta0=th0,
-                        sample_rate=p.sample_rate, rtol=p.rtol, theta_end=th1)
+                        how=p.integration(), theta_end=th1)
     if active_only:
         psi_bf = p.cam().rise_angle
         th0 = math.pi - psi_bf - 0.1
         return simulate(p.physics(), Om, (2.0 * psi_bf + 1.1) / Om, theta0=th0,
-                        sample_rate=p.sample_rate, rtol=p.rtol)
+                        how=p.integration())
     return simulate(p.physics(), Om, p.n_revs * 2.0 * math.pi / Om, theta0=0.0,
-                    sample_rate=p.sample_rate, rtol=p.rtol)
+                    how=p.integration())
 
 
 def run_speed5(p: CamFollowerParams, speed_rpm: float, active_only: bool = False
@@ -221,9 +226,9 @@ def run_speed5(p: CamFollowerParams, speed_rpm: float, active_only: bool = False
     if active_only:
         psi = p.cam().rise_angle
         return simulate5(p.physics5(), Om, (2.0 * psi + 1.1) / Om,
-                         theta0=math.pi - psi - 0.1, sample_rate=p.sample_rate, rtol=p.rtol)
+                         theta0=math.pi - psi - 0.1, how=p.integration())
     return simulate5(p.physics5(), Om, p.n_revs * 2.0 * math.pi / Om, theta0=0.0,
-                     sample_rate=p.sample_rate, rtol=p.rtol)
+                     how=p.integration())
 
 
 def last_rev(sim: Simulation | FiveDofRun, speed_rpm: float) -> np.ndarray:
@@ -380,11 +385,13 @@ def run(p: CamFollowerParams, ctx: RunContext = RunContext()) -> CaseResult:
         _add_drive_outputs(res, p, sim, m)
     if p.find_low_limit:
         low, n_sim, note = find_low_limit(p)
+        res.add("low_limit", omega_of(low), "rad/s")
         res.add("low_limit_rpm", low, "rpm")
         res.add("low_limit_simulations", n_sim, "1")
         res.message += f"; low-limit search: {note} ({n_sim} simulations)"
     if p.find_onset:
         onset, n_sim, note = find_onset(p)
+        res.add("onset_speed", omega_of(onset), "rad/s")
         res.add("onset_speed_rpm", onset, "rpm")
         res.add("onset_simulations", n_sim, "1")
         res.message += f"; onset search: {note} ({n_sim} simulations)"
@@ -401,7 +408,7 @@ def run(p: CamFollowerParams, ctx: RunContext = RunContext()) -> CaseResult:
         res.series["cam/speed"] = Series(t, np.c_[sim.omega, sim.motor_speed], "rad/s",
                                          labels=("cam", "motor"))
         res.series["motor/torque"] = Series(t, np.c_[sim.motor_torque,
-                                                     sim.contact_force * sim.s1], "N*m",
+                                                     sim.contact_force * sim.s1], "N m",
                                             labels=("motor", "cam_load"))
         if p.compliant_camshaft:
             res.series["cam/shaft_twist"] = Series(t, sim.motor_angle - sim.theta, "rad")
@@ -446,6 +453,7 @@ def run_five(p: CamFollowerParams) -> CaseResult:
     res.add("k_c_modal_equiv", eq["k_c_modal"], "N/m")
     if p.find_onset:
         onset, n_sim, note = find_onset(p)
+        res.add("onset_speed", omega_of(onset), "rad/s")
         res.add("onset_speed_rpm", onset, "rpm")
         res.add("onset_simulations", n_sim, "1")
         res.message += f"; onset search: {note} ({n_sim} simulations)"
@@ -479,15 +487,15 @@ def _add_drive_outputs(res: CaseResult, p: CamFollowerParams, sim: Simulation,
     t_start = float(np.interp(th_start, sim.theta[i0 - 1:i0 + 1],
                               sim.t[i0 - 1:i0 + 1])) if i0 > 0 else sim.t[0]
     res.add("actual_period", sim.end_time - t_start if ok else float("nan"), "s")
-    res.add("motor_stall_torque", p.motor_gain * Om, "N*m")
-    res.add("max_motor_torque", float(sim.motor_torque[m].max()), "N*m")
-    res.add("max_load_torque", float(load[m].max()), "N*m")
-    res.add("min_load_torque", float(load[m].min()), "N*m")
+    res.add("motor_stall_torque", p.motor_gain * Om, "N m")
+    res.add("max_motor_torque", float(sim.motor_torque[m].max()), "N m")
+    res.add("max_load_torque", float(load[m].max()), "N m")
+    res.add("min_load_torque", float(load[m].min()), "N m")
     res.add("stall_time", sim.stall_time, "s")
     res.add("stall_cam_angle", float(sim.theta[-1] % (2 * math.pi)) if not ok
             else float("nan"), "rad")
 
 
-TASK = TaskSpec(name="cam_follower", version="1", params=CamFollowerParams, run=run,
+TASK = TaskSpec(name="cam_follower", version="2", params=CamFollowerParams, run=run,
                 doc="LARM cam test-bed (fig. 7, eq. 17-18) with unilateral contact",
                 outputs=CAM_FOLLOWER_OUTPUTS)

@@ -46,8 +46,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.integrate import solve_ivp
-from scipy.optimize import brentq
 
+from tasks.cam.contact_run import (
+    DEFAULT_INTEGRATION,
+    ContactRun,
+    Integration,
+    locate_hidden_switch,
+)
 from tasks.cam.profiles import CircularArcCam
 
 
@@ -214,9 +219,7 @@ class FollowerSystem:
 
 
 def simulate(ph: FollowerPhysics, Omega: float, t_end: float, theta0: float = 0.0,
-             sample_rate: float = 20000.0, rtol: float = 1e-7, method: str = "DOP853",
-             max_events: int = 2000, max_step_fraction: float = 0.5,
-             theta_end: float | None = None) -> Simulation:
+             how: Integration = DEFAULT_INTEGRATION, theta_end: float | None = None) -> Simulation:
     """Integrate from static equilibrium at cam angle theta0 (time shifted so that
     theta(0) = theta0) to t_end, switching contact modes at events.
 
@@ -225,39 +228,105 @@ def simulate(ph: FollowerPhysics, Omega: float, t_end: float, theta0: float = 0.
     when the cam speed reverses (``stall_time``).
 
     solve_ivp looks for event sign changes only at step ends, so the step is capped at
-    ``max_step_fraction`` of the contact period 2 pi sqrt(m/k_c). If a sample still shows
-    the other mode inside a segment (a switch hidden inside one step), the
-    switch is located by brentq on the dense output between the last sample in the right
-    mode and the first in the wrong one (counted in ``Simulation.missed_switches``).
+    ``how.max_step_fraction`` of the contact period 2 pi sqrt(m/k_c). If a sample still
+    shows the other mode inside a segment (a switch hidden inside one step), the switch is
+    located by brentq on the dense output between the last sample in the right mode and
+    the first in the wrong one (counted in ``Simulation.missed_switches``).
     """
-    sys_ = FollowerSystem(ph, Omega)
-    t0 = theta0 / Omega          # motor angle is Omega*t, so theta(t0) = theta0
-    tf = t0 + t_end
-    z = sys_.static_start(theta0)
-    contact = True
-    n_samp = int(math.floor(t_end * sample_rate)) + 1
-    t_grid = t0 + np.arange(n_samp) / sample_rate
-    out_t: list[np.ndarray] = []
-    out_z: list[np.ndarray] = []
-    out_c: list[np.ndarray] = []
-    loss: list[float] = []
-    imp_t: list[float] = []
-    imp_v: list[float] = []
-    nfev = 0
-    e0 = sys_.energy(t0, z, contact)
-    d_switch = 0.0
-    scale = max(abs(ph.preload) * ph.cam.lift, ph.mass * (Omega * ph.cam.lift) ** 2, 1e-12)
-    base_atol = ([1e-12, 1e-9, 1e-12, 1e-9] if ph.shaft_state else [1e-12, 1e-9]) \
-        + ([1e-12, 1e-9] if ph.dc and ph.compliant_shaft else []) \
-        + [1e-12 * scale / 1e-8] * 2
-    atol = np.array(base_atol) * (rtol / 1e-8)
-    t_contact = 2.0 * math.pi * math.sqrt(ph.mass / ph.k_c)
-    max_step = max_step_fraction * t_contact
-    t = t0
-    status, message = "ok", ""
-    n_ev = n_missed = 0
-    stall_time = math.nan
-    end_reached = theta_end is None
+    seg = _Segments(FollowerSystem(ph, Omega), theta0, t_end, how, theta_end)
+    run = ContactRun(t=seg.t0, z=seg.system.static_start(theta0))
+    e0 = seg.system.energy(seg.t0, run.z, True)
+    while run.t < seg.tf and seg.advance(run):
+        pass
+    e_end = seg.system.energy(run.t, run.z, run.contact)
+    W, D = run.z[-2], run.z[-1]
+    energy_err = (e_end - e0) + D + run.d_switch - W
+    sim = _sampled(seg.system, run, seg.t0, energy_err, seg.scale)
+    sim.missed_switches = run.n_missed
+    sim.stall_time = seg.stall_time
+    sim.end_reached = seg.end_reached
+    sim.end_time = run.t - seg.t0
+    if theta_end is not None:
+        sim.planned_span = theta_end - theta0
+    return sim
+
+
+class _Segments:
+    """The segments of one run: in contact until loss, in flight until impact (eq. 17)."""
+
+    def __init__(self, system: FollowerSystem, theta0: float, t_end: float,
+                 how: Integration, theta_end: float | None) -> None:
+        ph, Omega = system.ph, system.Omega
+        self.system, self.how = system, how
+        self.t0 = theta0 / Omega          # motor angle is Omega*t, so theta(t0) = theta0
+        self.tf = self.t0 + t_end
+        n_samp = int(math.floor(t_end * how.sample_rate)) + 1
+        self.t_grid = self.t0 + np.arange(n_samp) / how.sample_rate
+        self.scale = max(abs(ph.preload) * ph.cam.lift, ph.mass * (Omega * ph.cam.lift) ** 2,
+                         1e-12)
+        base_atol = ([1e-12, 1e-9, 1e-12, 1e-9] if ph.shaft_state else [1e-12, 1e-9]) \
+            + ([1e-12, 1e-9] if ph.dc and ph.compliant_shaft else []) \
+            + [1e-12 * self.scale / 1e-8] * 2
+        self.atol = np.array(base_atol) * (how.rtol / 1e-8)
+        t_contact = 2.0 * math.pi * math.sqrt(ph.mass / ph.k_c)
+        self.max_step = how.max_step_fraction * t_contact
+        self.stops = _drive_stops(theta_end) if ph.dc else []
+        self.stall_time = math.nan
+        self.end_reached = theta_end is None
+
+    def advance(self, run: ContactRun) -> bool:
+        """Integrate one segment of ``run`` in its mode; False when the run ends here."""
+        sys_, t0, tf, contact = self.system, self.t0, self.tf, run.contact
+        fn = sys_.event_contact_end if contact else sys_.event_contact_start
+
+        def ev(tt, zz, fn=fn):
+            return fn(tt, zz)
+
+        ev.terminal = True  # type: ignore[attr-defined]
+        ev.direction = -1.0 if contact else 1.0  # type: ignore[attr-defined]
+        t_grid = self.t_grid
+        sel = np.r_[run.t, t_grid[(t_grid > run.t) & (t_grid < tf)], tf]  # ends, samples
+        sol = solve_ivp(lambda tt, zz, c=contact: sys_.rhs(tt, zz, c), (run.t, tf), run.z,
+                        method=self.how.method, rtol=self.how.rtol, atol=self.atol,
+                        t_eval=sel, events=[ev, *self.stops] if self.stops else ev,
+                        max_step=self.max_step, dense_output=True)
+        run.nfev += sol.nfev
+        if sol.status < 0:
+            run.fail(t0, sol.message)
+            return False
+        ts = np.asarray(sol.t, dtype=float)
+        zs = np.asarray(sol.y, dtype=float).reshape(len(run.z), -1)
+        hit = sol.status == 1 and sol.t_events[0].size > 0
+        t_hit = float(sol.t_events[0][0]) if hit else np.inf
+        z_hit = sol.y_events[0][0].copy() if hit else None
+        stop_kind, t_stop, z_stop = _drive_stop(sol) if self.stops else ("", math.inf, None)
+        bad = _first_wrong_mode(sys_, ts, zs, contact, t_hit)
+        if bad is not None:
+            t_hit = locate_hidden_switch(fn, sol, ts, zs, bad, contact)
+            z_hit, hit = sol.sol(t_hit), True
+            run.n_missed += 1
+        run.keep_samples(ts, zs, min(tf, t_hit), t0)
+        if not hit and stop_kind:
+            run.t, run.z = t_stop, z_stop
+            if stop_kind == "stall":
+                self.stall_time = t_stop - t0
+            else:
+                self.end_reached = True
+            return False
+        if not hit:
+            run.t, run.z = tf, zs[:, -1]
+            return True
+        run.switch(t_hit, z_hit, sys_.energy, lambda t, z: sys_.forces(t, z)[2])
+        if run.n_events > self.how.max_events:
+            run.status = "not_converged"
+            run.message = (f"more than {self.how.max_events} contact changes (chattering) "
+                           f"before t={run.t - t0:.4g} s")
+            return False
+        return True
+
+
+def _drive_stops(theta_end: float | None) -> list:
+    """Terminal events of the DC drive: the cam speed reverses (stall), theta_end reached."""
 
     def ev_end(tt, zz):
         return zz[2] - theta_end
@@ -268,105 +337,18 @@ def simulate(ph: FollowerPhysics, Omega: float, t_end: float, theta0: float = 0.
     for e_, d_ in ((ev_end, 1.0), (ev_stall, -1.0)):
         e_.terminal = True  # type: ignore[attr-defined]
         e_.direction = d_  # type: ignore[attr-defined]
-    while t < tf:
-        fn = sys_.event_contact_end if contact else sys_.event_contact_start
+    return [ev_stall] + ([ev_end] if theta_end is not None else [])
 
-        def ev(tt, zz, fn=fn):
-            return fn(tt, zz)
 
-        ev.terminal = True  # type: ignore[attr-defined]
-        ev.direction = -1.0 if contact else 1.0  # type: ignore[attr-defined]
-        sel = t_grid[(t_grid > t) & (t_grid < tf)]
-        sel = np.r_[t, sel, tf]  # first and last points are segment ends, not samples
-        c = contact
-        events = ev
-        if ph.dc:
-            events = [ev, ev_stall] + ([ev_end] if theta_end is not None else [])
-        sol = solve_ivp(lambda tt, zz, c=c: sys_.rhs(tt, zz, c), (t, tf), z,
-                        method=method, rtol=rtol, atol=atol, t_eval=sel, events=events,
-                        max_step=max_step, dense_output=True)
-        nfev += sol.nfev
-        if sol.status < 0:
-            status, message = "failed", f"integrator failed at t={t - t0:.6g} s: {sol.message}"
-            break
-        ts = np.asarray(sol.t, dtype=float)
-        zs = np.asarray(sol.y, dtype=float).reshape(len(z), -1)
-        hit = sol.status == 1 and sol.t_events[0].size > 0
-        t_hit = float(sol.t_events[0][0]) if hit else np.inf
-        z_hit = sol.y_events[0][0].copy() if hit else None
-        stop_kind, t_stop, z_stop = "", math.inf, None
-        if ph.dc and sol.status == 1:
-            for k, kind in ((1, "stall"), (2, "end")):
-                if len(sol.t_events) > k and sol.t_events[k].size:
-                    stop_kind, t_stop = kind, float(sol.t_events[k][0])
-                    z_stop = sol.y_events[k][0].copy()
-        bad = _first_wrong_mode(sys_, ts, zs, contact, t_hit)
-        if bad is not None:
-            # the switch hid inside one step: locate it on the dense output between the
-            # last sample in the right mode and the first in the wrong one
-            sgn = 1.0 if contact else -1.0      # sign of fn while in the current mode
-            j = bad - 1
-            while j > 0 and not sgn * fn(ts[j], zs[:, j]) > 0.0:
-                j -= 1
-            if sgn * fn(ts[j], zs[:, j]) > 0.0:
-                t_hit = brentq(lambda tt, fn=fn, sol=sol: fn(tt, sol.sol(tt)), ts[j],
-                               ts[bad], xtol=1e-13, rtol=4 * np.finfo(float).eps)
-            else:                                # switching right at the segment start
-                t_hit = ts[bad]
-            z_hit = sol.sol(t_hit)
-            hit = True
-            n_missed += 1
-        keep = (ts < min(tf, t_hit)) & ((ts > t) | (ts == t0))  # grid samples only
-        if keep.any():
-            out_t.append(ts[keep])
-            out_z.append(zs[:, keep])
-            out_c.append(np.full(int(keep.sum()), contact))
-        if not hit and stop_kind:
-            t = tf = t_stop
-            z = z_stop
-            if stop_kind == "stall":
-                stall_time = t_stop - t0
-            else:
-                end_reached = True
-            break
-        if hit:
-            t = t_hit
-            z = z_hit
-            e_before = sys_.energy(t, z, contact)
-            if contact:
-                loss.append(t)
-            else:
-                imp_t.append(t)
-                imp_v.append(sys_.forces(t, z)[2])
-            contact = not contact
-            d_switch += e_before - sys_.energy(t, z, contact)
-            n_ev += 1
-            if n_ev > max_events:
-                status = "not_converged"
-                message = (f"more than {max_events} contact changes (chattering) before "
-                           f"t={t - t0:.4g} s")
-                break
-        else:
-            t = tf
-            z = zs[:, -1]
-    e_end = sys_.energy(t, z, contact)
-    W, D = z[-2], z[-1]
-    energy_err = (e_end - e0) + D + d_switch - W
-    if out_t:
-        T = np.concatenate(out_t)
-        Z = np.concatenate(out_z, axis=1)
-        C = np.concatenate(out_c)
-    else:
-        T, Z, C = np.empty(0), np.empty((len(z), 0)), np.empty(0, bool)
-    sim = _sampled(sys_, T - t0, T, Z, C, energy_err, scale, loss, imp_t, imp_v, nfev,
-                   status, message, t0)
-    sim.missed_switches = n_missed
-    sim.stall_time = stall_time
-    sim.end_reached = end_reached
-    sim.end_time = t - t0
-    if theta_end is not None:
-        sim.planned_span = theta_end - theta0
-    return sim
+def _drive_stop(sol) -> tuple[str, float, np.ndarray | None]:
+    """Which DC-drive stop a segment ended at ("stall", "end" or ""), its time and state."""
+    stop_kind, t_stop, z_stop = "", math.inf, None
+    if sol.status == 1:
+        for k, kind in ((1, "stall"), (2, "end")):
+            if len(sol.t_events) > k and sol.t_events[k].size:
+                stop_kind, t_stop = kind, float(sol.t_events[k][0])
+                z_stop = sol.y_events[k][0].copy()
+    return stop_kind, t_stop, z_stop
 
 
 def _first_wrong_mode(sys_: FollowerSystem, ts: np.ndarray, zs: np.ndarray, contact: bool,
@@ -393,9 +375,11 @@ def _first_wrong_mode(sys_: FollowerSystem, ts: np.ndarray, zs: np.ndarray, cont
     return int(idx[0]) if idx.size else None
 
 
-def _sampled(sys_: FollowerSystem, t_rel, T, Z, C, energy_err, scale, loss, imp_t, imp_v,
-             nfev, status, message, t0) -> Simulation:
+def _sampled(sys_: FollowerSystem, run: ContactRun, t0: float, energy_err: float,
+             scale: float) -> Simulation:
     """Vectorised outputs on the sample grid."""
+    T, Z, C = run.samples(len(run.z))
+    t_rel = T - t0
     ph = sys_.ph
     y, v = Z[0], Z[1]
     if ph.shaft_state:
@@ -416,6 +400,7 @@ def _sampled(sys_: FollowerSystem, t_rel, T, Z, C, energy_err, scale, loss, imp_
     return Simulation(t=t_rel, y=y, v=v, a=a, theta=th, omega=om, s=s, s1=s1, s2=s2,
                       contact_force=P, friction=Q, in_contact=C.astype(bool),
                       energy_error=float(energy_err), energy_scale=float(scale),
-                      loss_times=[x - t0 for x in loss], impact_times=[x - t0 for x in imp_t],
-                      impact_speeds=list(imp_v), nfev=nfev, status=status,
-                      message=message, **motor)
+                      loss_times=[x - t0 for x in run.loss],
+                      impact_times=[x - t0 for x in run.impact_t],
+                      impact_speeds=list(run.impact_v), nfev=run.nfev, status=run.status,
+                      message=run.message, **motor)

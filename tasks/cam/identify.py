@@ -14,15 +14,16 @@ compared with the richer model's equivalents (series and modal, see
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
 
 from tasks.cam import damping as dmp
 from tasks.cam.five_dof import equivalents, physics5_of
-from tasks.cam.measurements import DesignData
+from tasks.cam.measurements import DesignData, Measurements
 from tasks.cam.outputs import CAM_IDENTIFY_OUTPUTS
-from tasks.cam.procedure import TUNABLE, Settings, identify
+from tasks.cam.procedure import TUNABLE, Report, Settings, identify
 from tasks.cam.record_model import simulate_record
 from tasks.cam.testbed import hidden_truth, measure
 from tasks.cam.testbed_gap import cam_of, element_view, hidden_truth5, measure5
@@ -89,40 +90,69 @@ DESIGN = DesignData(base_radius=0.040, lift=0.010, nose_radius=0.015, flank_radi
 
 def run(p: CamIdentifyParams, ctx: RunContext = RunContext()) -> CaseResult:
     """Make the virtual measurements, identify, score against the hidden truth."""
-    gap = p.truth_model == "five_dof_gap"
     try:
-        if gap:
-            v5 = hidden_truth5(p.seed, p.spread)
-            tv = element_view(v5, DESIGN)
-            ms = measure5(v5, DESIGN, p.noise_level, p.seed, p.test_speed_rpm,
-                          p.validation_speed_rpm, p.holdout_speed_rpm, p.sample_rate,
-                          p.testbed_rtol)
-        else:
-            tv = hidden_truth(p.seed, p.spread).values
-            ms = measure(hidden_truth(p.seed, p.spread), DESIGN, p.noise_level, p.seed,
-                         p.test_speed_rpm, p.validation_speed_rpm, p.sample_rate,
-                         p.testbed_rtol, p.holdout_speed_rpm)
+        truth = _virtual_experiment(p)
     except ValueError as exc:
         return CaseResult.failure(f"virtual experiment failed: {exc}")
-    st = Settings(n_tuned=p.n_tuned, epsilon=p.epsilon, noise_margin=p.noise_margin,
-                  k_c_literature=p.k_c_start,
-                  film_thickness=p.film_thickness, oil_pressure_MPa=p.oil_pressure_MPa,
-                  bound_factor=p.bound_factor, rtol=p.rtol, max_nfev=p.max_nfev,
-                  restarts=p.restarts,
-                  cond_max=p.cond_max, rel_change_max=p.rel_change_max)
     try:
-        rep = identify(ms, st)          # sees the measurements only
+        rep = identify(truth.measurements, _settings(p))   # sees the measurements only
     except ValueError as exc:
         return CaseResult.failure(f"identification step failed: {exc}")
-    status = "ok" if rep.accepted else "not_converged"
     msg = (f"Delta_rms {rep.delta_initial:.3g} -> {rep.delta_final:.3g} m/s^2 "
            f"(epsilon {rep.epsilon_eff:.3g}); tuned {', '.join(rep.tuned_names) or 'none'}")
     if not rep.accepted:
         msg += "; Delta > epsilon: the procedure would return to step 1 (richer model)"
     if rep.non_identifiable:
         msg += f"; not identifiable: {', '.join(rep.non_identifiable)}"
-    res = CaseResult(status=status, message=msg, iterations=len(rep.history_delta),
-                     nfev=rep.nfev, residual=rep.delta_final)
+    res = CaseResult(status="ok" if rep.accepted else "not_converged", message=msg,
+                     iterations=len(rep.history_delta), nfev=rep.nfev,
+                     residual=rep.delta_final)
+    _add_procedure(res, rep)
+    _add_parameters(res, rep, truth.values)
+    preds = _add_holdout(res, p, truth.measurements, rep)
+    if truth.five_dof is not None:
+        _add_gap(res, rep, truth.five_dof)
+    _add_series(res, rep, truth.measurements, preds)
+    return res
+
+
+@dataclass(frozen=True)
+class _Truth:
+    """The hidden test bed of a case: its measurements, the lumped values to compare the
+    identified ones with, and the fig. 2 values when the data come from that model."""
+
+    measurements: Measurements
+    values: dict[str, float]
+    five_dof: dict[str, float] | None
+
+
+def _virtual_experiment(p: CamIdentifyParams) -> _Truth:
+    """Steps 2-3 on the virtual test bed: the hidden truth and its noisy records."""
+    if p.truth_model == "five_dof_gap":
+        v5 = hidden_truth5(p.seed, p.spread)
+        tv = element_view(v5, DESIGN)
+        ms = measure5(v5, DESIGN, p.noise_level, p.seed, p.test_speed_rpm,
+                      p.validation_speed_rpm, p.holdout_speed_rpm, p.sample_rate,
+                      p.testbed_rtol)
+        return _Truth(ms, tv, v5)
+    ms = measure(hidden_truth(p.seed, p.spread), DESIGN, p.noise_level, p.seed,
+                 p.test_speed_rpm, p.validation_speed_rpm, p.sample_rate,
+                 p.testbed_rtol, p.holdout_speed_rpm)
+    return _Truth(ms, hidden_truth(p.seed, p.spread).values, None)
+
+
+def _settings(p: CamIdentifyParams) -> Settings:
+    """The identification procedure's settings of a case."""
+    return Settings(n_tuned=p.n_tuned, epsilon=p.epsilon, noise_margin=p.noise_margin,
+                    k_c_literature=p.k_c_start,
+                    film_thickness=p.film_thickness, oil_pressure_MPa=p.oil_pressure_MPa,
+                    bound_factor=p.bound_factor, rtol=p.rtol, max_nfev=p.max_nfev,
+                    restarts=p.restarts,
+                    cond_max=p.cond_max, rel_change_max=p.rel_change_max)
+
+
+def _add_procedure(res: CaseResult, rep: Report) -> None:
+    """Step 8's verdict: Delta before and after, epsilon, identifiability."""
     res.add("delta_initial", rep.delta_initial, "m/s^2")
     res.add("delta_final", rep.delta_final, "m/s^2")
     res.add("delta_validation", rep.delta_validation, "m/s^2")
@@ -136,11 +166,17 @@ def run(p: CamIdentifyParams, ctx: RunContext = RunContext()) -> CaseResult:
     corr = rep.correlation
     off = np.abs(corr[~np.eye(len(corr), dtype=bool)]) if corr.size > 1 else np.zeros(1)
     res.add("max_param_correlation", float(off.max()) if off.size else 0.0, "1")
+
+
+_PARAM_UNITS = {"m_f": "kg", "m_r": "kg", "m_s": "kg", "k_s": "N/m", "spring_preload": "N",
+                "k_T": "N m/rad", "J_c": "kg m^2", "c_T": "N m s/rad", "c_rfs": "N s/m",
+                "k_c": "N/m", "c_c": "N s/m", "mu_guide": "1"}
+
+
+def _add_parameters(res: CaseResult, rep: Report, tv: dict[str, float]) -> None:
+    """Identified against true lumped parameters (Table II's columns), and the estimates."""
     errs = {}
-    units = {"m_f": "kg", "m_r": "kg", "m_s": "kg", "k_s": "N/m", "spring_preload": "N",
-             "k_T": "N*m/rad", "J_c": "kg*m^2", "c_T": "N*m*s/rad", "c_rfs": "N*s/m",
-             "k_c": "N/m", "c_c": "N*s/m", "mu_guide": "1"}
-    for k, u in units.items():
+    for k, u in _PARAM_UNITS.items():
         res.add(f"{k}_identified", rep.final[k], u)
         res.add(f"{k}_true", tv[k], u)
         errs[k] = rep.final[k] / tv[k] - 1.0
@@ -151,14 +187,18 @@ def run(p: CamIdentifyParams, ctx: RunContext = RunContext()) -> CaseResult:
     tuned_err = [abs(errs[k]) for k in rep.tuned_names]
     res.add("max_tuned_rel_error", max(tuned_err) if tuned_err else 0.0, "1")
     res.add("max_measured_rel_error",
-            max(abs(errs[k]) for k in units if k not in rep.tuned_names and k not in
+            max(abs(errs[k]) for k in _PARAM_UNITS if k not in rep.tuned_names and k not in
                 ("k_c", "c_c", "mu_guide")), "1")
     for k, v in rep.estimates.items():
         res.add(f"est_{k}", float(v), _EST_UNITS.get(k, "1"))
-    res.add("c_T_true_for_damping_check", tv["c_T"], "N*m*s/rad")
-    res.add("c_rfs_true_for_damping_check", tv["c_rfs"], "N*s/m")
-    # hold-out speed: prediction of the measured follower acceleration by the identified
-    # (and, for comparison, the untuned step-4) model; relative = rms error / rms signal
+    res.add("c_T_true_for_damping_check", tv["c_T"], "N m s/rad")
+    res.add("c_rfs_true_for_damping_check", tv["c_rfs"], "N s/m")
+
+
+def _add_holdout(res: CaseResult, p: CamIdentifyParams, ms: Measurements, rep: Report
+                 ) -> dict[str, np.ndarray]:
+    """Hold-out speed: the measured follower acceleration predicted by the identified (and,
+    for comparison, the untuned step-4) model; relative = rms error / rms signal."""
     ho = ms.holdout
     assert ho is not None
     rate = 1.0 / (ho.t[1] - ho.t[0])
@@ -173,20 +213,29 @@ def run(p: CamIdentifyParams, ctx: RunContext = RunContext()) -> CaseResult:
         preds[tag] = a_mod[:n]
         res.add(f"holdout_delta_rms{tag}", d, "m/s^2")
         res.add(f"holdout_rel_error{tag}", d / sig, "1")
-    res.add("holdout_speed", ho.speed_rpm, "rpm")
+    res.add("holdout_speed", ho.speed_rpm * 2.0 * math.pi / 60.0, "rad/s")
     res.add("holdout_signal_rms", sig, "m/s^2")
     res.add("holdout_noise_rms", float(np.std(a_meas[: ho.dwell_samples])), "m/s^2")
-    if gap:
-        eq = equivalents(physics5_of(v5, cam_of(DESIGN), DESIGN.gravity))
-        res.add("m_c_true", v5["m_c"], "kg")
-        res.add("contact_mode_hz_true", eq["contact_mode_hz"], "Hz")
-        res.add("contact_mode_zeta_true", eq["contact_mode_zeta"], "1")
-        res.add("k_c_series_equiv", eq["k_c_series"], "N/m")
-        res.add("k_c_modal_equiv", eq["k_c_modal"], "N/m")
-        res.add("c_c_modal_equiv", eq["c_c_modal"], "N*s/m")
-        res.add("k_c_gap_error_series", rep.final["k_c"] / eq["k_c_series"] - 1.0, "1")
-        res.add("k_c_gap_error_modal", rep.final["k_c"] / eq["k_c_modal"] - 1.0, "1")
-        res.add("c_c_gap_error_modal", rep.final["c_c"] / eq["c_c_modal"] - 1.0, "1")
+    return preds
+
+
+def _add_gap(res: CaseResult, rep: Report, v5: dict[str, float]) -> None:
+    """Across the model gap: the two-dof k_c, c_c against the fig. 2 model's equivalents."""
+    eq = equivalents(physics5_of(v5, cam_of(DESIGN), DESIGN.gravity))
+    res.add("m_c_true", v5["m_c"], "kg")
+    res.add("contact_mode_hz_true", eq["contact_mode_hz"], "Hz")
+    res.add("contact_mode_zeta_true", eq["contact_mode_zeta"], "1")
+    res.add("k_c_series_equiv", eq["k_c_series"], "N/m")
+    res.add("k_c_modal_equiv", eq["k_c_modal"], "N/m")
+    res.add("c_c_modal_equiv", eq["c_c_modal"], "N s/m")
+    res.add("k_c_gap_error_series", rep.final["k_c"] / eq["k_c_series"] - 1.0, "1")
+    res.add("k_c_gap_error_modal", rep.final["k_c"] / eq["k_c_modal"] - 1.0, "1")
+    res.add("c_c_gap_error_modal", rep.final["c_c"] / eq["c_c_modal"] - 1.0, "1")
+
+
+def _add_series(res: CaseResult, rep: Report, ms: Measurements,
+                preds: dict[str, np.ndarray]) -> None:
+    """Histories: Delta and the tuned parameters per iteration, the records and models."""
     it = np.arange(len(rep.history_delta), dtype=float)
     res.series["identification/delta_rms"] = Series(it, rep.history_delta, "m/s^2",
                                                     axis="iteration")
@@ -198,19 +247,21 @@ def run(p: CamIdentifyParams, ctx: RunContext = RunContext()) -> CaseResult:
     res.series["acceleration/record"] = Series(
         rep.t, np.c_[rep.a_measured, rep.a_initial, rep.a_final], "m/s^2",
         labels=("measured", "initial model", "tuned model"))
+    ho = ms.holdout
+    assert ho is not None
+    a_meas = ho.accel
     n = min(preds[""].size, preds["_initial"].size)
     res.series["acceleration/holdout"] = Series(
         ho.t[:n], np.c_[a_meas[:n], preds["_initial"][:n], preds[""][:n]], "m/s^2",
         labels=("measured", "initial model", "tuned model"))
-    return res
 
 
-_EST_UNITS = {"c_T_logdec": "N*m*s/rad", "c_T_half_power": "N*m*s/rad",
-              "loss_factor_half_power": "1", "torsion_zeta": "1", "c_rfs_eq5": "N*s/m",
+_EST_UNITS = {"c_T_logdec": "N m s/rad", "c_T_half_power": "N m s/rad",
+              "loss_factor_half_power": "1", "torsion_zeta": "1", "c_rfs_eq5": "N s/m",
               "spring_zeta": "1", "spring_extremes": "1", "engler_degree": "1",
-              "oil_viscosity": "Pa*s", "c_c_eq2": "N*s/m", "c_c_eq3": "N*s/m",
+              "oil_viscosity": "Pa s", "c_c_eq2": "N s/m", "c_c_eq3": "N s/m",
               "k_c_frequency_match": "N/m", "frequency_match_runs": "1"}
 
-TASK = TaskSpec(name="cam_identify", version="4", params=CamIdentifyParams, run=run,
+TASK = TaskSpec(name="cam_identify", version="5", params=CamIdentifyParams, run=run,
                 doc="8-step lumped-parameter identification on virtual experiments",
                 outputs=CAM_IDENTIFY_OUTPUTS)

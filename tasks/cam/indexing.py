@@ -26,20 +26,20 @@ class CamIndexingParams(Params):
 
     motor_speed_rpm: float = P(1500.0, "rpm", "synchronous motor speed set by the open-loop "
                                "inverter (chosen: 4-pole motor at 50 Hz)", gt=10.0, le=6000.0)
-    k1: float = P(6.5e5, "N*m/rad", "input-shaft/reducer stiffness k1 (Table I)", gt=0.0,
+    k1: float = P(6.5e5, "N m/rad", "input-shaft/reducer stiffness k1 (Table I)", gt=0.0,
                   le=1e10)
-    k2: float = P(3.5e7, "N*m/rad", "follower/output-shaft stiffness k2 (Table I)", gt=0.0,
+    k2: float = P(3.5e7, "N m/rad", "follower/output-shaft stiffness k2 (Table I)", gt=0.0,
                   le=1e12)
-    c1: float = P(2000.0, "N*m*s/rad", "input-shaft damping c1 (Table I)", ge=0.0, le=1e8)
-    c2: float = P(70000.0, "N*m*s/rad", "output damping c2 (Table I)", ge=0.0, le=1e9)
+    c1: float = P(2000.0, "N m s/rad", "input-shaft damping c1 (Table I)", ge=0.0, le=1e8)
+    c2: float = P(70000.0, "N m s/rad", "output damping c2 (Table I)", ge=0.0, le=1e9)
     tau: float = P(1.0 / 124.0, "1", "reducer ratio tau (Table I)", gt=1e-4, le=1.0)
-    J_t: float = P(14500.0, "kg*m^2", "platform (table) inertia J_t (Table I)", gt=0.0,
+    J_t: float = P(14500.0, "kg m^2", "platform (table) inertia J_t (Table I)", gt=0.0,
                    le=1e7)
-    added_inertia: float = P(0.0, "kg*m^2", "extra inertial load on the platform (sweeps)",
+    added_inertia: float = P(0.0, "kg m^2", "extra inertial load on the platform (sweeps)",
                              ge=0.0, le=1e7)
-    J_f: float = P(92.0, "kg*m^2", "follower/output inertia J_f (Table I)", ge=0.0, le=1e6)
-    J_c: float = P(7.6, "kg*m^2", "cam inertia J_c (Table I)", gt=0.0, le=1e6)
-    J_m: float = P(0.3, "kg*m^2", "motor rotor + reducer input inertia (not in Table I; "
+    J_f: float = P(92.0, "kg m^2", "follower/output inertia J_f (Table I)", ge=0.0, le=1e6)
+    J_c: float = P(7.6, "kg m^2", "cam inertia J_c (Table I)", gt=0.0, le=1e6)
+    J_m: float = P(0.3, "kg m^2", "motor rotor + reducer input inertia (not in Table I; "
                    "chosen for a 30 kW 4-pole motor)", gt=1e-5, le=100.0)
     g1_deg: float = P(0.8, "deg", "reducer backlash g1 at the cam shaft (sec. 6.1: 0.8 deg)",
                       ge=0.0, le=10.0)
@@ -53,11 +53,11 @@ class CamIndexingParams(Params):
                       ge=2, le=72)
     motor: Literal["induction", "ideal_speed"] = P("induction", "", "motor model: Kloss "
                                                    "characteristic T_m(gamma') or imposed speed")
-    T_break: float = P(450.0, "N*m", "motor breakdown torque (chosen: 30 kW 4-pole, 2.4x "
+    T_break: float = P(450.0, "N m", "motor breakdown torque (chosen: 30 kW 4-pole, 2.4x "
                        "rated torque)", gt=0.0, le=1e5)
     slip_break_rpm: float = P(150.0, "rpm", "slip speed at breakdown torque, constant under "
                               "V/f control (chosen: 10 % of 1500 rpm)", gt=0.1, le=3000.0)
-    T_friction: float = P(500.0, "N*m", "table bearing Coulomb friction torque (chosen)",
+    T_friction: float = P(500.0, "N m", "table bearing Coulomb friction torque (chosen)",
                           ge=0.0, le=1e6)
     omega_reg: float = P(1e-3, "rad/s", "friction tanh regularisation speed", gt=1e-8, le=1.0)
     n_cycles: int = P(2, "1", "index cycles simulated; outputs over the last", ge=1, le=50)
@@ -116,10 +116,10 @@ def run(p: CamIndexingParams, ctx: RunContext = RunContext()) -> CaseResult:
     slip = np.abs(ph.omega_sync - sim.z[1][m]) / ph.slip_break
     res.add("max_slip_ratio", float(slip.max()) if p.motor == "induction" else 0.0, "1")
     res.add("motor_pull_out", bool(p.motor == "induction" and slip.max() > 1.0), "")
-    res.add("max_motor_torque", float(d["T_m"][m].max()), "N*m")
-    res.add("min_motor_torque", float(d["T_m"][m].min()), "N*m")
-    res.add("max_M1", float(np.abs(d["M1"][m]).max()), "N*m")
-    res.add("max_M2", float(np.abs(d["M2"][m]).max()), "N*m")
+    res.add("max_motor_torque", float(d["T_m"][m].max()), "N m")
+    res.add("min_motor_torque", float(d["T_m"][m].min()), "N m")
+    res.add("max_M1", float(np.abs(d["M1"][m]).max()), "N m")
+    res.add("max_M2", float(np.abs(d["M2"][m]).max()), "N m")
     res.add("backlash_impacts", len(imp1), "1")
     res.add("backlash_crossed", bool(imp1), "")   # the reducer dead band g1 is traversed
     res.add("max_backlash_impact_speed", float(max(imp1)) if imp1 else 0.0, "rad/s")
@@ -132,9 +132,9 @@ def run(p: CamIndexingParams, ctx: RunContext = RunContext()) -> CaseResult:
                                                  "rad/s^2", labels=("phi''", "beta''w^2"))
     res.series["platform/speed"] = Series(t, sim.z[5], "rad/s")
     res.series["cam/backlash_x1"] = Series(t, d["x1"], "rad")
-    res.series["cam/torques"] = Series(t, np.c_[d["M1"], d["M2"]], "N*m", labels=("M1", "M2"))
+    res.series["cam/torques"] = Series(t, np.c_[d["M1"], d["M2"]], "N m", labels=("M1", "M2"))
     res.series["motor/speed"] = Series(t, sim.z[1], "rad/s")
-    res.series["motor/torque"] = Series(t, d["T_m"], "N*m")
+    res.series["motor/torque"] = Series(t, d["T_m"], "N m")
     return res
 
 

@@ -197,8 +197,8 @@ def _simulate(values: dict[str, float], ms: Measurements, rec: Record, st: Setti
 
 def identify(ms: Measurements, st: Settings) -> Report:
     """Run steps 1-8 on the measurements (see module doc)."""
-    measured, est = measure_parameters(ms)
-    computed, est2 = compute_non_measurable(ms, measured, st)
+    measured, est = measure_parameters(ms)                        # steps 1-5
+    computed, est2 = compute_non_measurable(ms, measured, st)      # steps 6-7
     est.update(est2)
     initial = {**measured, **computed}
     names = TUNABLE[: st.n_tuned]
@@ -216,84 +216,111 @@ def identify(ms: Measurements, st: Settings) -> Report:
         start["k_c"], ratios = match_contact_frequency(ms, initial, st)
         est["k_c_frequency_match"] = start["k_c"]
         est["frequency_match_runs"] = float(len(ratios))
-    hist_d: list[float] = [math.sqrt(delta0)]
-    hist_p: list[list[float]] = [[initial[k] for k in names]]
-    x0 = np.array([start[k] for k in names])
-
-    def values_of(theta: np.ndarray) -> dict[str, float]:
-        v = dict(start)
-        v.update({k: float(x0[i] * math.exp(theta[i])) for i, k in enumerate(names)})
-        return v
-
-    cache: dict[bytes, np.ndarray] = {}
-
-    def residual(theta: np.ndarray) -> np.ndarray:
-        key = np.asarray(theta, float).tobytes()
-        if key in cache:
-            return cache[key]
-        a, n, status = _simulate(values_of(theta), ms, rec, st)
-        r = np.full(rec.accel.size, 1e3)    # a failed run is a large, finite misfit
-        if status == "ok":
-            r[:n] = a - rec.accel[:n]
-        r /= math.sqrt(rec.accel.size)
-        hist_d.append(float(math.sqrt(np.sum(r * r))))
-        hist_p.append([float(v) for v in x0 * np.exp(theta)])
-        cache.clear()
-        cache[key] = r
-        return r
-
-    def jacobian(theta: np.ndarray) -> np.ndarray:
-        # forward differences with a fixed step in log-parameters: scipy's relative
-        # step would collapse to sqrt(eps) at theta = 0, far below the integrator noise
-        r0 = residual(theta)
-        J = np.empty((r0.size, theta.size))
-        for j in range(theta.size):
-            e = np.array(theta, float)
-            e[j] += st.fd_step if e[j] + st.fd_step <= math.log(st.bound_factor) \
-                else -st.fd_step
-            J[:, j] = (residual(e) - r0) / (e[j] - theta[j])
-        cache.clear()
-        cache[np.asarray(theta, float).tobytes()] = r0
-        return J
-
+    misfit = _Misfit(ms, st, start, names)
+    misfit.hist_d.append(math.sqrt(delta0))
+    misfit.hist_p.append([initial[k] for k in names])
     rep = Report(measured=measured, estimates=est, initial=initial, final=dict(initial),
                  tuned_names=names, delta_initial=math.sqrt(delta0),
                  delta_final=math.sqrt(delta0), epsilon_eff=eps, noise_rms=noise_rms,
                  tuned=False, accepted=math.sqrt(delta0) <= eps, delta_validation=float("nan"),
                  t=rec.t[:n0], a_measured=rec.accel[:n0], a_initial=a0, a_final=a0)
     if not rep.accepted and names:
-        lb = np.full(len(names), -math.log(st.bound_factor))
-
-        def solve(theta0: np.ndarray):
-            return least_squares(residual, theta0, jac=jacobian, bounds=(lb, -lb),
-                                 x_scale=1.0, xtol=st.xtol, ftol=st.ftol, gtol=1e-10,
-                                 max_nfev=st.max_nfev)
-
-        sol = solve(np.zeros(len(names)))
-        # Delta still above epsilon: the fit may sit in a local minimum (the misfit of a
-        # ringing signal is not convex); restart from the optimum with each parameter but
-        # k_c moved by +-restart_step (k_c is pinned by the frequency match)
-        starts = [(j, s) for j, k in enumerate(names) if k != "k_c"
-                  for s in (st.restart_step, -st.restart_step)][: st.restarts]
-        for j, s in starts:
-            if math.sqrt(2.0 * sol.cost) <= eps:
-                break
-            th = np.clip(sol.x + s * np.eye(len(names))[j], lb, -lb)
-            alt = solve(th)
-            if alt.cost < sol.cost:
-                sol = alt
-        rep.tuned = True
-        rep.final = values_of(sol.x)
-        rep.delta_final = float(math.sqrt(2.0 * sol.cost))
-        rep.accepted = rep.delta_final <= eps
-        rep.nfev = len(hist_d) - 1          # model runs of step 8 (residuals + Jacobians)
-        rep.optimizer_status, rep.optimizer_message = sol.status, sol.message
-        _identifiability(rep, sol.jac, sol.fun, names, st)
-        rep.a_final = (sol.fun * math.sqrt(rec.accel.size) + rec.accel)[:n0]  # no re-run
-    rep.history_delta, rep.history_params = hist_d, hist_p
+        _tune(rep, misfit, eps, n0)                                           # step 8
+    rep.history_delta, rep.history_params = misfit.hist_d, misfit.hist_p
     av, nv, _ = _simulate(rep.final, ms, ms.validation, st)
     rep.delta_validation = math.sqrt(dmp.calibration_error(ms.validation.accel[:nv], av))
     return rep
+
+
+class _Misfit:
+    """Step 8's objective: the model record minus the measured one (eq. 11 as a residual
+    vector), in log-parameters theta (p_k = p_k,start exp(theta_k)), with its Jacobian.
+
+    Keeps the history of Delta and of the tuned parameters over every model run, and the
+    last residual (least_squares asks for the Jacobian at the point it just evaluated).
+    """
+
+    def __init__(self, ms: Measurements, st: Settings, start: dict[str, float],
+                 names: tuple[str, ...]) -> None:
+        self.ms, self.st, self.start, self.names = ms, st, start, names
+        self.rec = ms.test
+        self.x0 = np.array([start[k] for k in names])
+        self.hist_d: list[float] = []
+        self.hist_p: list[list[float]] = []
+        self.cache: dict[bytes, np.ndarray] = {}
+
+    def values_of(self, theta: np.ndarray) -> dict[str, float]:
+        """Model values at log-parameters theta."""
+        v = dict(self.start)
+        v.update({k: float(self.x0[i] * math.exp(theta[i])) for i, k in enumerate(self.names)})
+        return v
+
+    def residual(self, theta: np.ndarray) -> np.ndarray:
+        """(a_model - a_measured) / sqrt(N) (m/s^2); a failed run is a large, finite misfit."""
+        key = np.asarray(theta, float).tobytes()
+        if key in self.cache:
+            return self.cache[key]
+        rec = self.rec
+        a, n, status = _simulate(self.values_of(theta), self.ms, rec, self.st)
+        r = np.full(rec.accel.size, 1e3)
+        if status == "ok":
+            r[:n] = a - rec.accel[:n]
+        r /= math.sqrt(rec.accel.size)
+        self.hist_d.append(float(math.sqrt(np.sum(r * r))))
+        self.hist_p.append([float(v) for v in self.x0 * np.exp(theta)])
+        self.cache.clear()
+        self.cache[key] = r
+        return r
+
+    def jacobian(self, theta: np.ndarray) -> np.ndarray:
+        """Forward differences with a fixed step in log-parameters: scipy's relative step
+        would collapse to sqrt(eps) at theta = 0, far below the integrator noise."""
+        st = self.st
+        r0 = self.residual(theta)
+        J = np.empty((r0.size, theta.size))
+        for j in range(theta.size):
+            e = np.array(theta, float)
+            e[j] += st.fd_step if e[j] + st.fd_step <= math.log(st.bound_factor) \
+                else -st.fd_step
+            J[:, j] = (self.residual(e) - r0) / (e[j] - theta[j])
+        self.cache.clear()
+        self.cache[np.asarray(theta, float).tobytes()] = r0
+        return J
+
+    def solve(self, theta0: np.ndarray, lb: np.ndarray):
+        """least_squares from theta0 within [lb, -lb] (the bound factor, log-parameters)."""
+        st = self.st
+        return least_squares(self.residual, theta0, jac=self.jacobian, bounds=(lb, -lb),
+                             x_scale=1.0, xtol=st.xtol, ftol=st.ftol, gtol=1e-10,
+                             max_nfev=st.max_nfev)
+
+
+def _tune(rep: Report, misfit: _Misfit, eps: float, n0: int) -> None:
+    """Step 8: tune the names by least squares, restarting from the optimum while Delta
+    stays above epsilon; the tuned values, Delta and identifiability go into ``rep``."""
+    names, st, rec = misfit.names, misfit.st, misfit.rec
+    lb = np.full(len(names), -math.log(st.bound_factor))
+    sol = misfit.solve(np.zeros(len(names)), lb)
+    # Delta still above epsilon: the fit may sit in a local minimum (the misfit of a
+    # ringing signal is not convex); restart from the optimum with each parameter but
+    # k_c moved by +-restart_step (k_c is pinned by the frequency match)
+    starts = [(j, s) for j, k in enumerate(names) if k != "k_c"
+              for s in (st.restart_step, -st.restart_step)][: st.restarts]
+    for j, s in starts:
+        if math.sqrt(2.0 * sol.cost) <= eps:
+            break
+        th = np.clip(sol.x + s * np.eye(len(names))[j], lb, -lb)
+        alt = misfit.solve(th, lb)
+        if alt.cost < sol.cost:
+            sol = alt
+    rep.tuned = True
+    rep.final = misfit.values_of(sol.x)
+    rep.delta_final = float(math.sqrt(2.0 * sol.cost))
+    rep.accepted = rep.delta_final <= eps
+    rep.nfev = len(misfit.hist_d) - 1          # model runs of step 8 (residuals + Jacobians)
+    rep.optimizer_status, rep.optimizer_message = sol.status, sol.message
+    _identifiability(rep, sol.jac, sol.fun, names, st)
+    rep.a_final = (sol.fun * math.sqrt(rec.accel.size) + rec.accel)[:n0]  # no re-run
 
 
 def local_identifiability(ms: Measurements, st: Settings, values: dict[str, float],

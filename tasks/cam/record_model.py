@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 
+from tasks.cam.contact_run import Integration
 from tasks.cam.follower_model import FollowerPhysics, simulate
 from tasks.cam.measurements import DesignData
 from tasks.cam.profiles import CircularArcCam
@@ -43,6 +44,6 @@ def simulate_record(values: dict[str, float], design: DesignData, speed_rpm: flo
     th0, span = record_window(design)
     Om = speed_rpm * 2.0 * math.pi / 60.0
     sim = simulate(physics_of(values, design), Om, span / Om, theta0=th0,
-                   sample_rate=sample_rate, rtol=rtol)
+                   how=Integration(sample_rate=sample_rate, rtol=rtol))
     n_dwell = int(PRE_TRIGGER / Om * sample_rate)
     return sim.t, sim.a, n_dwell, sim.status

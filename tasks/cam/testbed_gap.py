@@ -18,6 +18,7 @@ import math
 
 import numpy as np
 
+from tasks.cam.contact_run import Integration
 from tasks.cam.five_dof import FIVE_DOF_NOMINAL, equivalents, physics5_of, simulate5
 from tasks.cam.measurements import DesignData, Measurements
 from tasks.cam.profiles import CircularArcCam
@@ -56,7 +57,7 @@ def record5(v5: dict[str, float], design: DesignData, speed_rpm: float, sample_r
     th0, span = record_window(design)
     Om = speed_rpm * 2.0 * math.pi / 60.0
     run = simulate5(physics5_of(v5, cam_of(design), design.gravity), Om, span / Om,
-                    theta0=th0, sample_rate=sample_rate, rtol=rtol)
+                    theta0=th0, how=Integration(sample_rate=sample_rate, rtol=rtol))
     return run.t, run.a, int(PRE_TRIGGER / Om * sample_rate), run.status
 
 

@@ -98,79 +98,107 @@ def _sabs(u: float, eps: float) -> tuple[float, float]:
     return float(r - eps), float(u / r)
 
 
+@dataclass
+class _Parts:
+    """Gradients, tie pieces and physical values filled objective by objective."""
+
+    df: np.ndarray = field(default_factory=lambda: np.zeros((7, 8)))
+    dg: np.ndarray = field(default_factory=lambda: np.zeros((N_CON, 8)))
+    info: dict[str, float] = field(default_factory=dict)
+    pieces: dict[int, np.ndarray] = field(default_factory=dict)
+
+
 def evaluate(x: np.ndarray, m: Model, grad: bool = True) -> Evaluation:
     """All objectives and constraints at design x = (L [m], A [m^2])."""
     x = np.asarray(x, dtype=float)
     L, A = x[:4], x[4:]
-    info: dict[str, float] = {}
-    pieces: dict[int, np.ndarray] = {}
-    df = np.zeros((7, 8))
-    dg = np.zeros((N_CON, 8))
+    p = _Parts()
+    f1, R, dR = _reach(L, m, p)
+    f2, M, dM = _mass(L, A, m, p)
+    f35, g_det = _compliance(L, A, m, p, grad)
+    f6, g_joint = _path_time(L, m, p)
+    f7, g_hic, g_v = _hic(L, A, m, p, (R, dR), (M, dM))
+    f = np.r_[f1, f2, f35, f6, f7]
+    g = np.array([g_hic, g_v, g_det, g_joint])
+    return Evaluation(f=f, g=g, df=p.df if grad else None, dg=p.dg if grad else None,
+                      info=p.info, df_pieces=p.pieces if grad else {})
 
-    # f1 reach (eqs. 1-2)
+
+def _reach(L: np.ndarray, m: Model, p: _Parts) -> tuple[float, float, np.ndarray]:
+    """f1, the reach R (m) and dR/dL (eqs. 1-2)."""
     R, dR, _ = max_reach(L, m.q_min, m.q_max)
     f1, s1 = _sabs(1.0 - R / m.R_human, m.eps_abs)
-    df[0, :4] = -s1 * dR / m.R_human
-    info["reach"] = R
+    p.df[0, :4] = -s1 * dR / m.R_human
+    p.info["reach"] = R
+    return f1, R, dR
 
-    # f2 mass (eqs. 5-6)
+
+def _mass(L: np.ndarray, A: np.ndarray, m: Model, p: _Parts
+          ) -> tuple[float, float, np.ndarray]:
+    """f2, the total mass M (kg) and dM/dx (eqs. 5-6)."""
     M = float(np.sum(m.rho * A * L) + np.sum(m.m_motor) + m.m_components)
     dM = np.r_[m.rho * A, m.rho * L]
     f2, s2 = _sabs(1.0 - M / m.M_desired, m.eps_abs)
-    df[1] = -s2 * dM / m.M_desired
-    info["mass"] = M
-    info["mass_links"] = float(np.sum(m.rho * A * L))
+    p.df[1] = -s2 * dM / m.M_desired
+    p.info["mass"] = M
+    p.info["mass_links"] = float(np.sum(m.rho * A * L))
+    return f2, M, dM
 
-    # f3-f5 compliant displacements over the workspace (eqs. 8-9, 18-21)
+
+def _compliance(L: np.ndarray, A: np.ndarray, m: Model, p: _Parts, grad: bool
+                ) -> tuple[np.ndarray, float]:
+    """f3-f5, the compliant displacements over the workspace (eqs. 8-9, 18-21), and g_det,
+    the normalised determinant of C (= 1/det K) over the workspace (eq. 10)."""
     sp = springs(L, A, m.E, m.k_motor, m.wall)
-    pose = forward(m.workspace, L)
-    C = compliance(pose, sp)
+    C = compliance(forward(m.workspace, L), sp)
     dS = C @ m.wrench
     k_star = np.argmax(np.abs(dS), axis=0)
     dS_max = np.abs(dS[k_star, [0, 1, 2]])
-    f35 = dS_max / m.dS_design
     for ax in range(3):
-        info[f"dS_{'xyz'[ax]}"] = float(dS_max[ax])
-    # eq. 10: normalised determinant of C (= 1/det K) over the workspace
+        p.info[f"dS_{'xyz'[ax]}"] = float(dS_max[ax])
     detC = np.linalg.det(C)
     trC = np.trace(C, axis1=1, axis2=2)
     kappa = detC / (trC / 3.0) ** 3
     k_min = int(np.argmin(kappa))
     g_det = float(np.log10(kappa[k_min] / m.kappa_floor))
-    info["kappa_min"] = float(kappa[k_min])
-    info["det_K_min"] = float(1.0 / np.max(detC))
+    p.info["kappa_min"] = float(kappa[k_min])
+    p.info["det_K_min"] = float(1.0 / np.max(detC))
     if grad:
         idx = np.unique(np.r_[k_star, k_min])
-        sub = forward(m.workspace[idx], L)
-        dC = compliance_grad(sub, sp)  # (n, 8, 3, 3)
+        dC = compliance_grad(forward(m.workspace[idx], L), sp)  # (n, 8, 3, 3)
         pos = {int(k): j for j, k in enumerate(idx)}
         for ax in range(3):
             j = pos[int(k_star[ax])]
             sgn = np.sign(dS[k_star[ax], ax])
-            df[2 + ax] = sgn * (dC[j] @ m.wrench)[:, ax] / m.dS_design[ax]
+            p.df[2 + ax] = sgn * (dC[j] @ m.wrench)[:, ax] / m.dS_design[ax]
         for ax in range(3):
             a = np.abs(dS[:, ax])
             ties = np.flatnonzero(a >= a.max() * (1.0 - TIE_RTOL))
             if ties.size > 1:
                 dCt = compliance_grad(forward(m.workspace[ties], L), sp)
                 sg = np.sign(dS[ties, ax])
-                pieces[2 + ax] = (sg[:, None] * (dCt @ m.wrench)[:, :, ax]) / m.dS_design[ax]
+                p.pieces[2 + ax] = (sg[:, None] * (dCt @ m.wrench)[:, :, ax]) / m.dS_design[ax]
         j = pos[k_min]
         Ci = np.linalg.inv(C[k_min])
         dlogdet = np.einsum("ij,xji->x", Ci, dC[j])
         dtr = np.trace(dC[j], axis1=1, axis2=2)
-        dg[2] = (dlogdet - 3.0 * dtr / trC[k_min]) / np.log(10.0)
+        p.dg[2] = (dlogdet - 3.0 * dtr / trC[k_min]) / np.log(10.0)
+    return dS_max / m.dS_design, g_det
 
-    # f6 path time (eqs. 11-14)
+
+def _path_time(L: np.ndarray, m: Model, p: _Parts) -> tuple[float, float]:
+    """f6, the path time of the task move (eqs. 11-14), and g_joint, its smallest distance
+    (rad) from the joint box (eq. 13)."""
     ref = forward(m.q_ref[None, :], L)
     dq, ddq = joint_travel(ref, m.dx_task)
     t_path, dT, i_lim, what = min_time(dq, m.w_max, m.a_max, m.j_max, m.degree)
     f6 = t_path / m.t_straight
-    df[5, :4] = dT @ ddq / m.t_straight
+    p.df[5, :4] = dT @ ddq / m.t_straight
     tie_grads = time_pieces(dq, m, t_path)
     if len(tie_grads) > 1:
-        pieces[5] = np.array([np.r_[gq @ ddq, np.zeros(4)] for gq in tie_grads]) / m.t_straight
-    info["t_path"] = t_path
+        p.pieces[5] = np.array([np.r_[gq @ ddq, np.zeros(4)] for gq in tie_grads]) \
+            / m.t_straight
+    p.info["t_path"] = t_path
     # eq. 13: the move runs from q_ref - dq/2 to q_ref + dq/2 (monotone polynomial)
     half = np.array([-0.5, 0.5])
     ends = m.q_ref[None, :] + np.outer(half, dq)
@@ -178,12 +206,19 @@ def evaluate(x: np.ndarray, m: Model, grad: bool = True) -> Evaluation:
     r_min, i_min = np.unravel_index(int(np.argmin(margins)), margins.shape)
     g_joint = float(margins[r_min, i_min])
     sgn = half[r_min % 2] * (1.0 if r_min < 2 else -1.0)
-    dg[3, :4] = sgn * ddq[i_min, :]
-    info["q_path_margin"] = g_joint
-    info["t_path_joint"] = float(i_lim + 1)
-    info["t_path_limit"] = float(("velocity", "acceleration", "jerk").index(what))
+    p.dg[3, :4] = sgn * ddq[i_min, :]
+    p.info["q_path_margin"] = g_joint
+    p.info["t_path_joint"] = float(i_lim + 1)
+    p.info["t_path_limit"] = float(("velocity", "acceleration", "jerk").index(what))
+    return f6, g_joint
 
-    # f7 HIC (eqs. 15-16, 22) at the standard end-effector speed v = omega_std R
+
+def _hic(L: np.ndarray, A: np.ndarray, m: Model, p: _Parts,
+         reach: tuple[float, np.ndarray], mass: tuple[float, np.ndarray]
+         ) -> tuple[float, float, float]:
+    """f7, the HIC (eqs. 15-16, 22) at the standard end-effector speed v = omega_std R, and
+    the constraints g_hic (HIC < HIC_max) and g_speed (v <= v_max)."""
+    (R, dR), (M, dM) = reach, mass
     kc, dkc_dL4, dkc_dA4 = hicm.k_cover(L[3], A[3], m.E[3], m.kcov_model, m.wall)
     v = m.omega_std * R
     H = hicm.hic(kc, M, m.m_oper, v)
@@ -193,19 +228,14 @@ def evaluate(x: np.ndarray, m: Model, grad: bool = True) -> Evaluation:
     dlnH[3] += a_k * dkc_dL4 / kc
     dlnH[7] += a_k * dkc_dA4 / kc
     f7 = H / m.HIC_design
-    df[6] = f7 * dlnH
-    info["k_cov"] = kc
-    info["v_ee"] = v
-    info["hic"] = H
-
-    g = np.array([1.0 - H / m.HIC_max, 1.0 - v / m.v_max, g_det, g_joint])
-    dg[0] = -H / m.HIC_max * dlnH
-    dg[1, :4] = -m.omega_std * dR / m.v_max
-    info["hic_at_vmax"] = hicm.hic(kc, M, m.m_oper, m.v_max)
-
-    f = np.r_[f1, f2, f35, f6, f7]
-    return Evaluation(f=f, g=g, df=df if grad else None, dg=dg if grad else None, info=info,
-                      df_pieces=pieces if grad else {})
+    p.df[6] = f7 * dlnH
+    p.info["k_cov"] = kc
+    p.info["v_ee"] = v
+    p.info["hic"] = H
+    p.dg[0] = -H / m.HIC_max * dlnH
+    p.dg[1, :4] = -m.omega_std * dR / m.v_max
+    p.info["hic_at_vmax"] = hicm.hic(kc, M, m.m_oper, m.v_max)
+    return f7, 1.0 - H / m.HIC_max, 1.0 - v / m.v_max
 
 
 def time_pieces(dq: np.ndarray, m: Model, t_path: float) -> list[np.ndarray]:

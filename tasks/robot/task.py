@@ -180,22 +180,20 @@ def run(p: RobotParams, ctx: RunContext = RunContext()) -> CaseResult:  # noqa: 
         return _paper_check(p)
     m = p.model()
     x0 = p.x_init()
-    try:
-        e0 = evaluate(x0, m)
-        if p.mode == "evaluate":
-            feas = bool(np.all(e0.g >= -VIOLATION_TOL))
-            res = CaseResult(status="ok", message="start design evaluated"
-                             + ("" if feas else " (violates the safety constraints)"))
-            _add_design(res, x0, e0)
-            _trajectory_series(res, p, x0)
-            return res
-        res, x_opt, f_opt = _scalarized(p, e0, ctx)
-        if p.mode == "scalarized":
-            return res
-        lb, ub = p.bounds()
-        X, F, n_eval = pareto_front(m, x0, lb, ub, p.pop_size, p.n_gen, p.seed)
-    except (np.linalg.LinAlgError, FloatingPointError, ValueError) as exc:
-        return CaseResult.failure(f"{type(exc).__name__}: {exc}")
+    # numeric errors propagate: pipeline/execute.py stores them as failed with file:line
+    e0 = evaluate(x0, m)
+    if p.mode == "evaluate":
+        feas = bool(np.all(e0.g >= -VIOLATION_TOL))
+        res = CaseResult(status="ok", message="start design evaluated"
+                         + ("" if feas else " (violates the safety constraints)"))
+        _add_design(res, x0, e0)
+        _trajectory_series(res, p, x0)
+        return res
+    res, x_opt, f_opt = _scalarized(p, e0, ctx)
+    if p.mode == "scalarized":
+        return res
+    lb, ub = p.bounds()
+    X, F, n_eval = pareto_front(m, x0, lb, ub, p.pop_size, p.n_gen, p.seed)
     if len(F) == 0:
         res.status, res.message = "infeasible", "NSGA-II found no feasible design"
         return res

@@ -131,9 +131,9 @@ def test_instantaneous_drive_moment_identity(trolley_sim):
     p = AptTrolleyParams(**kw, **SHORT)
     _, o = trolley_sim(**kw, **SHORT)
     m = build_model(p)
-    u, ud = o["u"], np.zeros_like(o["u"])
-    err = sh.drive_moment_identity(m, o["t"], o["q"], o["qd"], u, ud)
-    scale = np.abs(o["shaft"]["M0"][:, 2]).max()
+    u, ud = o.u, np.zeros_like(o.u)
+    err = sh.drive_moment_identity(m, o.t, o.q, o.qd, u, ud)
+    scale = np.abs(o.shaft.M0[:, 2]).max()
     assert np.max(np.abs(err)) < 1e-9 * scale
 
 
@@ -149,12 +149,12 @@ def test_composition_equals_four_trolleys_on_shifted_roads(trolley_sim):
     m = build_model(p)
 
     def loads(k, t):
-        y = runs[k]["state"](t).T
+        y = runs[k].state(t).T
         return sh.arm_loads(m, y[:, :9], y[:, 9:18])
 
-    t = o["shaft"]["t"]
+    t = o.shaft.t
     _, M = sh.compose(loads, t, p.t_settle, p.v / p.R)
-    Ms = o["shaft"]["M"]
+    Ms = o.shaft.M
     bend_ptp = np.ptp(Ms[:, 0])
     assert bend_ptp > 5e3                                     # a real oscillation
     # what is left is the bearing pitch ringing after the road fade-in (decay rate 0.19 /s,
@@ -172,7 +172,7 @@ def test_closed_track_in_phase_arms_cancel_bending(trolley_sim):
     R = 10.0
     kw = {**SINE, "t_settle": 6.0, "n_periods": 2, "wavelength": 2 * math.pi * R / 24}
     res, o = trolley_sim(**kw)
-    s, M0, drive = res.scalars, o["shaft"]["M0"], o["shaft"]["drive"]
+    s, M0, drive = res.scalars, o.shaft.M0, o.shaft.drive
     single_bend = np.hypot(M0[:, 0], M0[:, 1]).max()
     assert s["track_wavelengths"] == pytest.approx(24.0, rel=1e-14)
     # to round-off, except where a shifted time k * 6 T wraps to the period's far end
@@ -195,7 +195,7 @@ def test_closed_track_25_wavelengths_selects_harmonics(trolley_sim):
     kw = {**SINE, "t_settle": 6.0, "n_periods": n_per, "wavelength": 2 * math.pi * R / 25}
     res, o = trolley_sim(**kw)
     tr = res.series["shaft/torque_rotating"].values
-    M0 = o["shaft"]["M0"]
+    M0 = o.shaft.M0
     drive = _harmonics(tr[:, 2], n_per)
     w = _harmonics(1j * tr[:, 0] - tr[:, 1], n_per)
     single_d = _harmonics(-M0[:, 2], n_per)

@@ -171,11 +171,11 @@ def test_drive_torque_fluctuation_is_the_slope_moment(trolley_sim):
     p = AptTrolleyParams(**SINE)
     omega, w = p.v / p.R, 2 * math.pi * p.v / p.wavelength
     a1 = s["Fz_left_mean"] * p.amplitude * w / omega
-    M0 = o["shaft"]["M0"][:, 2]
+    M0 = o.shaft.M0[:, 2]
     n = M0.size // SETTLED["n_periods"]
     c1 = np.fft.fft(-M0[:n])[1] / n                   # first harmonic of one arm, one period
     assert 2.0 * abs(c1) == pytest.approx(a1, rel=0.02)
-    tang = o["arm_tangential"][o["t"] >= p.t_settle]
+    tang = o.arm_tangential[o.t >= p.t_settle]
     assert 0.5 * np.ptp(tang) == pytest.approx(a1 / (p.R - 0.5 * p.track), rel=0.03)
     phase = w * sh.quarter_turn_time(p)
     S1 = abs(sum(np.exp(1j * k * phase) for k in range(sh.N_ARMS)))
@@ -218,11 +218,11 @@ def test_composition_error_decays_with_the_pitch_mode(trolley_sim):
         runs = [trolley_sim(road_shift=k * d, **kw)[1] for k in range(sh.N_ARMS)]
 
         def loads(k, t, runs=runs):
-            y = runs[k]["state"](t).T
+            y = runs[k].state(t).T
             return sh.arm_loads(m, y[:, :9], y[:, 9:18])
 
-        t = runs[0]["shaft"]["t"]
+        t = runs[0].shaft.t
         _, M = sh.compose(loads, t, p.t_settle, p.v / p.R)
-        errs.append(np.max(np.abs(M - runs[0]["shaft"]["M"])))
+        errs.append(np.max(np.abs(M - runs[0].shaft.M)))
     ratio = errs[1] / errs[0]
     assert 0.5 * math.exp(-sigma * 12.0) < ratio < 1.5 * math.exp(-sigma * 12.0)

@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from tasks.cam.contact_run import Integration
 from tasks.cam.five_dof import (
     FIVE_DOF_NOMINAL,
     FiveDofSystem,
@@ -48,11 +49,12 @@ def test_limit_gap_closed_rigid_elements_is_the_two_dof_model():
     tend to those of eq. 17 with m = m_s + m_f + m_r, c_rfs = c_s, k_c = k_r, c_c = c_r,
     the difference falling like 1/k (static deflections and internal ringing ~ F/k)."""
     Om, th0, T = _window(150.0)
-    ref = simulate(_two_dof(_rigid(1e8)), Om, T, theta0=th0, sample_rate=20000.0, rtol=1e-9)
+    ref = simulate(_two_dof(_rigid(1e8)), Om, T, theta0=th0,
+                   how=Integration(sample_rate=20000.0, rtol=1e-9))
     errs = []
     for k in (1e8, 1e9):
-        run = simulate5(physics5_of(_rigid(k), CAM), Om, T, theta0=th0, sample_rate=20000.0,
-                        rtol=1e-9)
+        run = simulate5(physics5_of(_rigid(k), CAM), Om, T, theta0=th0,
+                        how=Integration(sample_rate=20000.0, rtol=1e-9))
         n = min(run.t.size, ref.t.size)
         errs.append((np.abs(run.y[:n] - ref.y[:n]).max(),
                      np.abs(run.contact_force[:n] - ref.contact_force[:n]).max()))
@@ -68,7 +70,7 @@ def test_energy_balance_with_contact_loss_and_pin_gap(rpm):
     v = dict(FIVE_DOF_NOMINAL)
     Om, th0, _ = _window(rpm)
     run = simulate5(physics5_of(v, CAM), Om, (2.0 * CAM.rise_angle + 0.3) / Om, theta0=th0,
-                    sample_rate=10000.0, rtol=1e-9)
+                    how=Integration(sample_rate=10000.0, rtol=1e-9))
     assert run.status == "ok"
     assert abs(run.energy_error) < 1e-6 * run.energy_scale
     if rpm > 250.0:

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 import yaml
 
+from tasks.cam.contact_run import Integration
 from tasks.cam.follower import (
     CamFollowerParams,
     contact_margin,
@@ -27,7 +28,8 @@ def lift_event(p: CamFollowerParams, rpm: float, **kw):
     """Simulate only the rise and return (plus margins) at rpm."""
     return run_speed(p, rpm, active_only=True) if not kw else simulate(
         p.physics(), omega_of(rpm), (2 * p.cam().rise_angle + 1.1) / omega_of(rpm),
-        theta0=math.pi - p.cam().rise_angle - 0.1, sample_rate=p.sample_rate, **kw)
+        theta0=math.pi - p.cam().rise_angle - 0.1,
+        how=Integration(sample_rate=p.sample_rate, **kw))
 
 
 @pytest.mark.parametrize("compliant", [True, False])
