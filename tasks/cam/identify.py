@@ -25,7 +25,7 @@ from tasks.cam.measurements import DesignData, Measurements
 from tasks.cam.outputs import CAM_IDENTIFY_OUTPUTS
 from tasks.cam.procedure import TUNABLE, Report, Settings, identify
 from tasks.cam.record_model import simulate_record
-from tasks.cam.testbed import hidden_truth, measure
+from tasks.cam.testbed import Experiment, hidden_truth, measure
 from tasks.cam.testbed_gap import cam_of, element_view, hidden_truth5, measure5
 from tasks.params import P, Params
 from tasks.registry import TaskSpec
@@ -131,14 +131,17 @@ def _virtual_experiment(p: CamIdentifyParams) -> _Truth:
     if p.truth_model == "five_dof_gap":
         v5 = hidden_truth5(p.seed, p.spread)
         tv = element_view(v5, DESIGN)
-        ms = measure5(v5, DESIGN, p.noise_level, p.seed, p.test_speed_rpm,
-                      p.validation_speed_rpm, p.holdout_speed_rpm, p.sample_rate,
-                      p.testbed_rtol)
+        ms = measure5(v5, DESIGN, _experiment(p))
         return _Truth(ms, tv, v5)
-    ms = measure(hidden_truth(p.seed, p.spread), DESIGN, p.noise_level, p.seed,
-                 p.test_speed_rpm, p.validation_speed_rpm, p.sample_rate,
-                 p.testbed_rtol, p.holdout_speed_rpm)
+    ms = measure(hidden_truth(p.seed, p.spread), DESIGN, _experiment(p))
     return _Truth(ms, hidden_truth(p.seed, p.spread).values, None)
+
+
+def _experiment(p: CamIdentifyParams) -> Experiment:
+    """How the case measures its test bed (step 3 and the records of step 6)."""
+    return Experiment(noise=p.noise_level, seed=p.seed, test_speed_rpm=p.test_speed_rpm,
+                      validation_speed_rpm=p.validation_speed_rpm, sample_rate=p.sample_rate,
+                      rtol=p.testbed_rtol, holdout_speed_rpm=p.holdout_speed_rpm)
 
 
 def _settings(p: CamIdentifyParams) -> Settings:

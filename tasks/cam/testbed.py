@@ -49,12 +49,25 @@ def _decay(m: float, k: float, c: float, x0: float, t: np.ndarray) -> np.ndarray
 RecordFn = Callable[[float], tuple[np.ndarray, np.ndarray, int, str]]
 
 
-def measure(truth: Truth, design: DesignData, noise: float, seed: int, test_speed_rpm: float,
-            validation_speed_rpm: float, sample_rate: float, rtol: float,
-            holdout_speed_rpm: float | None = None, record: RecordFn | None = None
+@dataclass(frozen=True)
+class Experiment:
+    """How the virtual test bed is measured: ``noise`` (1) the relative noise of each
+    instrument (std / signal scale), ``seed`` of the noise, the record speeds (rpm, as the
+    paper gives them; no hold-out record if None), ``sample_rate`` (Hz) of the
+    accelerometer and ``rtol`` (1) of the simulated records."""
+
+    noise: float
+    seed: int
+    test_speed_rpm: float
+    validation_speed_rpm: float
+    sample_rate: float
+    rtol: float
+    holdout_speed_rpm: float | None = None
+
+
+def measure(truth: Truth, design: DesignData, ex: Experiment, record: RecordFn | None = None
             ) -> Measurements:
-    """Run every virtual experiment on the hidden system. ``noise`` is the relative noise
-    of each instrument (std / signal scale); the scale reads to 0.1 g.
+    """Run every virtual experiment ``ex`` on the hidden system; the scale reads to 0.1 g.
 
     ``truth`` gives the lumped parameters that the bench experiments (scale, statics,
     decays, sweep) read. ``record(speed_rpm) -> (t, a, dwell samples, status)`` makes the
@@ -62,7 +75,8 @@ def measure(truth: Truth, design: DesignData, noise: float, seed: int, test_spee
     model-gap experiment passes the fig. 2 model). The hold-out record (if a speed is
     given) is drawn after the others, so their noise does not depend on it."""
     v = truth.values
-    rng = np.random.default_rng(10_000 + seed)
+    noise = ex.noise
+    rng = np.random.default_rng(10_000 + ex.seed)
     m = v["m_f"] + v["m_r"] + v["m_s"]
 
     def noisy(x: np.ndarray, scale: float) -> np.ndarray:
@@ -92,11 +106,11 @@ def measure(truth: Truth, design: DesignData, noise: float, seed: int, test_spee
     # step 6: accelerometer records on the test-bed
     if record is None:
         def record(rpm: float) -> tuple[np.ndarray, np.ndarray, int, str]:
-            return simulate_record(v, design, rpm, sample_rate, rtol)
+            return simulate_record(v, design, rpm, ex.sample_rate, ex.rtol)
     recs = []
-    speeds = [test_speed_rpm, validation_speed_rpm]
-    if holdout_speed_rpm is not None:
-        speeds.append(holdout_speed_rpm)
+    speeds = [ex.test_speed_rpm, ex.validation_speed_rpm]
+    if ex.holdout_speed_rpm is not None:
+        speeds.append(ex.holdout_speed_rpm)
     for rpm in speeds:
         t, a, n_dw, status = record(rpm)
         if status == "failed" or t.size < 10:

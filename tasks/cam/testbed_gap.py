@@ -23,7 +23,7 @@ from tasks.cam.five_dof import FIVE_DOF_NOMINAL, equivalents, physics5_of, simul
 from tasks.cam.measurements import DesignData, Measurements
 from tasks.cam.profiles import CircularArcCam
 from tasks.cam.record_model import PRE_TRIGGER, record_window
-from tasks.cam.testbed import Truth, measure
+from tasks.cam.testbed import Experiment, Truth, measure
 
 
 def cam_of(design: DesignData) -> CircularArcCam:
@@ -61,10 +61,7 @@ def record5(v5: dict[str, float], design: DesignData, speed_rpm: float, sample_r
     return run.t, run.a, int(PRE_TRIGGER / Om * sample_rate), run.status
 
 
-def measure5(v5: dict[str, float], design: DesignData, noise: float, seed: int,
-             test_speed_rpm: float, validation_speed_rpm: float, holdout_speed_rpm: float,
-             sample_rate: float, rtol: float) -> Measurements:
+def measure5(v5: dict[str, float], design: DesignData, ex: Experiment) -> Measurements:
     """Every virtual experiment on the fig. 2 system (see module doc)."""
-    return measure(Truth(element_view(v5, design)), design, noise, seed, test_speed_rpm,
-                   validation_speed_rpm, sample_rate, rtol, holdout_speed_rpm,
-                   record=lambda rpm: record5(v5, design, rpm, sample_rate, rtol))
+    return measure(Truth(element_view(v5, design)), design, ex,
+                   record=lambda rpm: record5(v5, design, rpm, ex.sample_rate, ex.rtol))

@@ -116,11 +116,23 @@ def _run_solver(prob: ScalarProblem, z0: np.ndarray, solver: str, max_iter: int,
                     options={"maxiter": max_iter, "gtol": ftol ** 0.5, "xtol": ftol})
 
 
+@dataclass(frozen=True)
+class Scalarization:
+    """How the objectives are scalarised and solved: ``kind`` of scalarisation with its
+    ``weights`` (1), scipy ``solver``, iteration budget ``max_iter``, its ``ftol`` (1), at
+    most ``restarts`` warm restarts and the KKT residual ``kkt_tol`` (1) that accepts."""
+
+    weights: np.ndarray
+    kind: str
+    max_iter: int
+    ftol: float
+    solver: str = "SLSQP"
+    restarts: int = 3
+    kkt_tol: float = 1e-3
+
+
 def solve_scalarized(model: Model, x0: np.ndarray, lb: np.ndarray, ub: np.ndarray,
-                     weights: np.ndarray, kind: str, max_iter: int, ftol: float,
-                     solver: str = "SLSQP", restarts: int = 3,
-                     kkt_tol: float = 1e-3, x_start: np.ndarray | None = None
-                     ) -> ScalarResult:
+                     how: Scalarization, x_start: np.ndarray | None = None) -> ScalarResult:
     """Solve the scalarised problem from x0 (scipy SLSQP or trust-constr), check KKT.
 
     x0 (the paper's start design) fixes the normalisation f_i(x0) and the variable scaling;
@@ -128,6 +140,8 @@ def solve_scalarized(model: Model, x0: np.ndarray, lb: np.ndarray, ub: np.ndarra
     neither KKT (within kkt_tol) nor feasible, it is warm-restarted from there, at most
     ``restarts`` times, within ``max_iter`` iterations in all.
     """
+    weights, kind, max_iter, ftol = how.weights, how.kind, how.max_iter, how.ftol
+    solver, restarts, kkt_tol = how.solver, how.restarts, how.kkt_tol
     f0 = evaluate(x0, model, grad=False).f
     f_scale = np.maximum(np.abs(f0), 1e-6)
     prob = ScalarProblem(model, x0.copy(), f_scale, weights, kind, lb, ub)

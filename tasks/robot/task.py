@@ -23,7 +23,12 @@ from tasks.result import CaseResult, RunContext, Series, Table
 from tasks.robot import consistency as cons
 from tasks.robot.kinematics import forward
 from tasks.robot.objectives import CON_NAMES, OBJ_NAMES, Evaluation, evaluate
-from tasks.robot.optimize import non_dominated, pareto_front, solve_scalarized
+from tasks.robot.optimize import (
+    Scalarization,
+    non_dominated,
+    pareto_front,
+    solve_scalarized,
+)
 from tasks.robot.outputs import ROBOT_DESIGN_OUTPUTS
 from tasks.robot.params import RobotParams
 from tasks.robot.trajectory import joint_travel, min_time, profile
@@ -92,17 +97,17 @@ def _scalarized(p: RobotParams, res_init: Evaluation, ctx: RunContext
     m = p.model()
     x0 = p.x_init()
     lb, ub = p.bounds()
-    w = np.array(p.weights)
-    sol = solve_scalarized(m, x0, lb, ub, w, p.scalarization, p.max_iter, p.ftol, p.solver,
-                           p.restarts, p.kkt_tol)
+    how = Scalarization(weights=np.array(p.weights), kind=p.scalarization,
+                        max_iter=p.max_iter, ftol=p.ftol, solver=p.solver,
+                        restarts=p.restarts, kkt_tol=p.kkt_tol)
+    sol = solve_scalarized(m, x0, lb, ub, how)
     # optional extra starts (beyond the paper): seeded uniform designs within the bounds,
     # solved in parallel (ctx.inner_n_jobs); the best feasible KKT point wins and its
     # history is the one recorded
     rng = np.random.default_rng(p.seed)
     starts = [lb + rng.random(8) * (ub - lb) for _ in range(p.n_starts - 1)]
     others = Parallel(n_jobs=ctx.inner_n_jobs, prefer=ctx.inner_prefer)(
-        delayed(solve_scalarized)(m, x0, lb, ub, w, p.scalarization, p.max_iter, p.ftol,
-                                  p.solver, p.restarts, p.kkt_tol, x_start=xs)
+        delayed(solve_scalarized)(m, x0, lb, ub, how, x_start=xs)
         for xs in starts) if starts else []
 
     def good(s: object) -> bool:

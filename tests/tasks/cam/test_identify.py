@@ -22,7 +22,7 @@ from tasks.cam.procedure import (
     local_identifiability,
     measure_parameters,
 )
-from tasks.cam.testbed import hidden_truth, measure
+from tasks.cam.testbed import Experiment, hidden_truth, measure
 
 ROOT = Path(__file__).resolve().parents[3]
 
@@ -30,8 +30,8 @@ ROOT = Path(__file__).resolve().parents[3]
 @pytest.fixture(scope="module")
 def bench():
     truth = hidden_truth(seed=3, spread=0.2)
-    ms = measure(truth, DESIGN, noise=0.01, seed=3, test_speed_rpm=176.0,
-                 validation_speed_rpm=150.0, sample_rate=10000.0, rtol=1e-8)
+    ms = measure(truth, DESIGN, Experiment(noise=0.01, seed=3, test_speed_rpm=176.0,
+                 validation_speed_rpm=150.0, sample_rate=10000.0, rtol=1e-8))
     return truth, ms
 
 
@@ -106,8 +106,8 @@ def test_yaml_equals_defaults():
 
 def test_noise_is_seeded_and_deterministic(bench):
     truth, ms = bench
-    ms2 = measure(truth, DESIGN, noise=0.01, seed=3, test_speed_rpm=176.0,
-                  validation_speed_rpm=150.0, sample_rate=10000.0, rtol=1e-8)
+    ms2 = measure(truth, DESIGN, Experiment(noise=0.01, seed=3, test_speed_rpm=176.0,
+                  validation_speed_rpm=150.0, sample_rate=10000.0, rtol=1e-8))
     assert np.array_equal(ms.test.accel, ms2.test.accel)
     assert hidden_truth(3, 0.2) == truth and hidden_truth(4, 0.2) != truth
 
