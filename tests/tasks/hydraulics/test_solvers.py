@@ -8,6 +8,7 @@ import pytest
 from tasks.hydraulics.batch import StationaryProblem, record_mask
 from tasks.hydraulics.pseudo_dynamic import solve_pseudo_dynamic
 from tasks.hydraulics.pseudo_transient import solve_pseudo_transient
+from tasks.hydraulics.stationary import SOLVERS, solve
 
 A = np.array([[3.0, -1.0, 0.0], [-1.0, 2.0, -0.5], [0.0, -0.5, 1.0]])  # SPD
 B = np.array([1.0, 2.0, -1.0])
@@ -107,3 +108,63 @@ def test_history_decimation() -> None:
     s = np.arange(400_001)
     m = record_mask(s, 64)
     assert m[:128].all() and m.sum() < 1000
+
+
+# ----------------------------------------------------------------------------- the driver
+def _linear_problem(lower: float = -np.inf) -> StationaryProblem:
+    """Two nodes, f = b - A x (A symmetric positive definite): root x* = A^-1 b."""
+    A = np.array([[3.0, -1.0], [-1.0, 2.0]])
+    b = np.array([[1.0, 4.0], [-2.0, 1.0]])  # two cases
+
+    def model(x: np.ndarray, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return b[idx] - x @ A.T, np.zeros((x.shape[0], 0))
+
+    def jac(x: np.ndarray, idx: np.ndarray) -> np.ndarray:
+        return np.broadcast_to(-A, (x.shape[0], 2, 2)).copy()
+
+    return StationaryProblem(model, np.zeros((2, 2)), 1.0, 1e-12, 10_000, 0.2, jacobian=jac,
+                             dt_max=1e6, lower=lower, bound_name="x_min")
+
+
+@pytest.mark.parametrize("solver", SOLVERS)
+def test_every_solver_of_the_driver_finds_the_same_root(solver: str) -> None:
+    sol = solve(_linear_problem(), solver)
+    x_star = np.linalg.solve(np.array([[3.0, -1.0], [-1.0, 2.0]]),
+                             np.array([[1.0, 4.0], [-2.0, 1.0]]).T).T
+    assert np.allclose(sol.x, x_star, atol=1e-11)
+    for j in range(2):
+        status, msg = sol.outcome(j)
+        assert status == "ok" and msg.startswith(f"{solver}: converged in ")
+        assert sol.history[j][1].shape[1] == 2
+
+
+@pytest.mark.parametrize("solver", SOLVERS)
+def test_a_root_beyond_the_bound_rests_on_it(solver: str) -> None:
+    # case 1's root has x_0 = -0.6 < 0: with lower = 0 node 0 rests on the bound, its flow
+    # pushing outwards, and node 1 balances with it: x = (0, 0.5). The pseudo-time methods
+    # find that state; scipy's root is unconstrained, so the driver clamps its root to the
+    # bound and the same flow-balance test rejects it (node 1 no longer balances) rather
+    # than reporting a wrong state as converged.
+    sol = solve(_linear_problem(lower=0.0), solver)
+    assert sol.converged(0)
+    if solver.startswith("newton"):
+        assert sol.status[1] == "failed_root" and "root -0.6 Pa < x_min, clamped" in sol.notes[1]
+        assert sol.outcome(1)[0] == "not_converged"
+    else:
+        assert sol.converged(1) and sol.x[1, 0] == 0.0
+        assert sol.x[1, 1] == pytest.approx(0.5, abs=1e-11)
+        status, msg = sol.outcome(1, "task note")
+        assert status == "ok" and msg.endswith("evaluations; task note")
+
+
+def test_the_driver_names_its_solvers() -> None:
+    with pytest.raises(ValueError, match="pseudo_dynamic"):
+        solve(_linear_problem(), "euler")
+
+
+def test_not_converged_is_reported_with_the_budget() -> None:
+    p = _linear_problem()
+    sol = solve(StationaryProblem(p.model, p.x0, 1.0, 1e-12, 3, 0.2), "pseudo_dynamic")
+    status, msg = sol.outcome(0)
+    assert status == "not_converged" and msg == "pseudo_dynamic: max_steps after 3 steps, 4 " \
+        "evaluations"
