@@ -33,6 +33,7 @@ from tasks.result import CaseResult
 ARRAY_SOLVERS = ("pseudo_dynamic", "pseudo_transient")
 SOLVERS = (*ARRAY_SOLVERS, "newton_hybr", "newton_lm")
 History = tuple[np.ndarray, np.ndarray, np.ndarray]
+_NO_HISTORY: History = (np.zeros(0), np.zeros((0, 0)), np.zeros((0, 0)))
 
 
 @dataclass
@@ -90,8 +91,6 @@ def solve(problem: StationaryProblem, solver: str) -> StationarySolution:
         np.array([c.njev for c in cases]), [c.history for c in cases], "iteration",
         [c.note for c in cases])
 
-
-_NO_HISTORY: History = (np.zeros(0), np.zeros((0, 0)), np.zeros((0, 0)))
 
 
 @dataclass
