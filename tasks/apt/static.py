@@ -177,28 +177,35 @@ def vmax_cardano_stable(A: np.ndarray, B: np.ndarray, eta_t: np.ndarray,
 _FIELDS = tuple(AptStaticParams.model_fields)
 
 
-def evaluate(cols: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """All outputs for columns of parameter values (one entry per case), SI units."""
-    c = {k: np.asarray(v, dtype=float) for k, v in cols.items()}
-    v, n, R = c["v"], c["n_trolleys"], c["R"]
-    alpha = np.deg2rad(c["alpha_deg"])
-    alpha_cap = np.deg2rad(c["alpha_cap_deg"])
-    m = c["W_tot"] / G                                  # trolley mass (tyres carry it all)
-    W = n * c["W_tot"]                                  # total weight of the trolleys
-    p_roll = power_roll(c["W_tot"], v, c["f0"], c["K"])
-    p_air = power_air(c["rho"], c["S"], c["C_x"], v)
-    p_alpha = power_sideslip(c["C_alpha"], alpha, v)
-    p_slip = power_slip(c["C_s"], c["s"], v)
+class StaticBatch:
+    """A batch of AptStaticParams: every field as an (m,) float array (SI, as declared)."""
+
+    def __init__(self, params: Sequence[AptStaticParams]) -> None:
+        for f in _FIELDS:
+            setattr(self, f, np.array([getattr(p, f) for p in params], dtype=float))
+
+
+def evaluate(c: StaticBatch) -> dict[str, np.ndarray]:
+    """All outputs (name -> (m,) array, units in UNITS) of a batch of cases."""
+    v, n, R = c.v, c.n_trolleys, c.R
+    alpha = np.deg2rad(c.alpha_deg)
+    alpha_cap = np.deg2rad(c.alpha_cap_deg)
+    m = c.W_tot / G                                  # trolley mass (tyres carry it all)
+    W = n * c.W_tot                                  # total weight of the trolleys
+    p_roll = power_roll(c.W_tot, v, c.f0, c.K)
+    p_air = power_air(c.rho, c.S, c.C_x, v)
+    p_alpha = power_sideslip(c.C_alpha, alpha, v)
+    p_slip = power_slip(c.C_s, c.s, v)
     p_tot = p_roll + p_air + p_alpha + p_slip          # eq. 8
-    p_avail = c["eta_t"] * c["P_mot"]
+    p_avail = c.eta_t * c.P_mot
     p_res_all = n * (p_roll + p_air + p_slip)
-    a_max = alpha_max(v, c["eta_t"], c["P_mot"], p_res_all, n, c["C_alpha"])
+    a_max = alpha_max(v, c.eta_t, c.P_mot, p_res_all, n, c.C_alpha)
     a_full = np.minimum(a_max, alpha_cap)              # nan stays nan
-    A, B = cubic_coefficients(W, c["f0"], c["K"], n, c["C_alpha"], alpha, c["rho"], c["S"],
-                              c["C_x"], c["C_s"], c["s"])
-    v_max = vmax_cardano(A, B, c["eta_t"], c["P_mot"])
-    v_max_stable = vmax_cardano_stable(A, B, c["eta_t"], c["P_mot"])
-    f_alpha = side_force_sideslip(c["C_alpha"], alpha)
+    A, B = cubic_coefficients(W, c.f0, c.K, n, c.C_alpha, alpha, c.rho, c.S,
+                              c.C_x, c.C_s, c.s)
+    v_max = vmax_cardano(A, B, c.eta_t, c.P_mot)
+    v_max_stable = vmax_cardano_stable(A, B, c.eta_t, c.P_mot)
+    f_alpha = side_force_sideslip(c.C_alpha, alpha)
     f_c = centrifugal_force(m, v, R)
     with np.errstate(divide="ignore", invalid="ignore"):
         roll_over_air = np.where(p_air > 0, p_roll / p_air, np.nan)
@@ -207,19 +214,19 @@ def evaluate(cols: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         "p_tot": p_tot, "p_tot_all": n * p_tot, "p_available": p_avail,
         "power_margin": p_avail - n * p_tot,
         "p_roll_over_air": roll_over_air,
-        "p_alpha_all_over_motor": n * p_alpha / c["P_mot"],
-        "p_slip_all_over_motor": n * p_slip / c["P_mot"],
+        "p_alpha_all_over_motor": n * p_alpha / c.P_mot,
+        "p_slip_all_over_motor": n * p_slip / c.P_mot,
         "alpha_max": a_max, "alpha_max_deg": np.rad2deg(a_max),
         "alpha_full_power": a_full, "alpha_full_power_deg": np.rad2deg(a_full),
         "cubic_A": A, "cubic_B": B,
         "v_max": v_max, "v_max_stable": v_max_stable,
         "side_force": f_alpha, "centrifugal_force": f_c,
-        "side_force_over_weight": f_alpha / c["W_tot"],
+        "side_force_over_weight": f_alpha / c.W_tot,
         "lateral_acceleration": v**2 / R,
         "arm_axial_force": f_alpha + f_c,
         "arm_axial_force_steer_inward": f_c - f_alpha,
-        "side_force_full_power": side_force_sideslip(c["C_alpha"], a_full),
-        "arm_axial_force_full_power": arm_axial_force(c["C_alpha"], a_full, m, v, R),
+        "side_force_full_power": side_force_sideslip(c.C_alpha, a_full),
+        "arm_axial_force_full_power": arm_axial_force(c.C_alpha, a_full, m, v, R),
     }
 
 
@@ -242,8 +249,7 @@ def run_batch(params: Sequence[AptStaticParams],
     """Evaluate many cases at once (vectorised closed forms), one CaseResult per input."""
     if not params:
         return []
-    cols = {f: np.array([getattr(p, f) for p in params], dtype=float) for f in _FIELDS}
-    out = evaluate(cols)
+    out = evaluate(StaticBatch(params))
     results = []
     for i, p in enumerate(params):
         res = CaseResult(status="ok", message="closed form (eqs. 1-15)", iterations=0, nfev=1)
