@@ -155,96 +155,129 @@ def run_units(units: Iterable[list[Any]], work: Callable[..., list[Any]], args: 
     ``setup(*setup_args)`` runs once in each new worker before it takes a unit.
     Closing the generator (or an exception in the consumer) stops the pool.
     """
-    window = max(1, window or 2 * n_workers)
-    source = iter(units)
-    retry: deque[_Job] = deque()
-    pending: dict[Future, _Job] = {}
-    pool = _new_pool(n_workers, setup, setup_args)
-    exhausted = False
-    restarts = 0  # pool restarts since the last finished unit
+    run = _PoolRun(iter(units), work, args, n_workers, limit_of, fail_row,
+                   max(1, window or 2 * n_workers), (setup, setup_args))
     try:
+        yield from run.loop()
+    finally:
+        _stop(run.pool)
+
+
+class _PoolRun:
+    """The state of one :func:`run_units` call: the source, the retry queue, the futures."""
+
+    def __init__(self, source: Iterator[list[Any]], work: Callable[..., list[Any]],
+                 args: tuple, n_workers: int, limit_of: Callable[[Any], float | None],
+                 fail_row: FailRow, window: int,
+                 setup: tuple[Callable[..., Any] | None, tuple]) -> None:
+        self.source, self.work, self.args = source, work, args
+        self.n_workers, self.limit_of, self.fail_row = n_workers, limit_of, fail_row
+        self.window, self.setup = window, setup
+        self.retry: deque[_Job] = deque()
+        self.pending: dict[Future, _Job] = {}
+        self.pool = _new_pool(n_workers, *setup)
+        self.exhausted = False
+        self.restarts = 0  # pool restarts since the last finished unit
+
+    def loop(self) -> Iterator[list[Any]]:
+        """Submit, wait, settle, restart a broken pool, until every unit is done."""
         while True:
-            broken = False
-            while len(pending) < window and not broken:
-                if retry:
-                    job = retry.popleft()
-                elif not exhausted:
-                    unit = next(source, None)
-                    if unit is None:
-                        exhausted = True
-                        continue
-                    job = _Job(list(unit), _limit(unit, limit_of))
-                else:
-                    break
-                job.submitted = time.time()
-                try:
-                    fut = pool.schedule(work, args=(job.cases, *args), timeout=job.limit)
-                except RuntimeError:  # the pool broke between two units
-                    retry.appendleft(job)
-                    broken = True
-                    continue
-                pending[fut] = job
-            if not pending and not broken:
+            broken = self._fill()
+            if not self.pending and not broken:
                 return
-            done = wait(list(pending), return_when=FIRST_COMPLETED)[0] if not broken else ()
+            done = () if broken else wait(list(self.pending), return_when=FIRST_COMPLETED)[0]
             for fut in done:
-                job = pending.pop(fut)
-                try:
-                    rows = fut.result()
-                except FutureTimeout:
-                    if len(job.cases) > 1:
-                        retry.extend(_Job([c], limit_of(c)) for c in job.cases)
-                        continue
-                    lim = job.limit or 0.0
-                    restarts = 0
-                    yield [fail_row(job.cases[0], "timeout",
-                                    f"timeout: case exceeded case_timeout_s = {lim:g} s "
-                                    "(worker terminated)", time.time() - lim, lim)]
-                except BrokenProcessPool:
-                    # pebble gave up on the whole pool (e.g. a worker died while none
-                    # held a unit): re-run what it held; after two restarts without
-                    # progress this counts as a worker death of each unit
-                    broken = True
-                    retry.appendleft(_Job(job.cases, job.limit,
-                                          job.attempt + (restarts >= 2)))
-                except ProcessExpired as exc:
-                    if len(job.cases) > 1:
-                        retry.extend(_Job([c], limit_of(c)) for c in job.cases)
-                    elif job.attempt == 0:
-                        retry.append(_Job(job.cases, job.limit, attempt=1))
-                    else:
-                        restarts = 0
-                        yield [fail_row(job.cases[0], "failed",
-                                        f"worker died ({death_text(exc.exitcode)}) running "
-                                        "this case, twice (it was recomputed once on a "
-                                        "fresh worker)", job.submitted,
-                                        time.time() - job.submitted)]
-                except Exception as exc:  # work() itself failed: unpicklable result, ...
-                    restarts = 0
-                    wall = time.time() - job.submitted
-                    yield [fail_row(c, "failed", f"worker error: {type(exc).__name__}: "
-                                    f"{exc}", job.submitted, wall) for c in job.cases]
-                else:
-                    restarts = 0
+                rows, pool_broke = self._settle(fut, self.pending.pop(fut))
+                broken |= pool_broke
+                if rows is not None:
+                    self.restarts = 0
                     yield rows
             if broken:
-                if restarts >= MAX_RESTARTS:
-                    raise PoolError(f"the worker pool broke {restarts + 1} times in a row "
-                                    "without finishing a unit; stopping the run")
-                retry.extendleft(reversed([_Job(j.cases, j.limit, j.attempt + (restarts >= 2))
-                                           for j in pending.values()]))
-                pending.clear()
-                _stop(pool)
-                pool = _new_pool(n_workers, setup, setup_args)
-                restarts += 1
-                # a unit that broke the pool three times over is failed, not looped on
-                for j in [j for j in retry if j.attempt > 1]:
-                    retry.remove(j)
-                    yield [fail_row(c, "failed", "worker died: the process pool broke "
-                                    "while running this case, three times", j.submitted,
-                                    time.time() - j.submitted) for c in j.cases]
-    finally:
-        _stop(pool)
+                yield from self._restart()
+
+    def _next_job(self) -> _Job | None:
+        if self.retry:
+            return self.retry.popleft()
+        while not self.exhausted:
+            unit = next(self.source, None)
+            if unit is None:
+                self.exhausted = True
+            else:
+                return _Job(list(unit), _limit(unit, self.limit_of))
+        return None
+
+    def _fill(self) -> bool:
+        """Keep ``window`` units in flight; True if the pool broke while submitting."""
+        while len(self.pending) < self.window:
+            job = self._next_job()
+            if job is None:
+                return False
+            job.submitted = time.time()
+            try:
+                fut = self.pool.schedule(self.work, args=(job.cases, *self.args),
+                                         timeout=job.limit)
+            except RuntimeError:  # the pool broke between two units
+                self.retry.appendleft(job)
+                return True
+            self.pending[fut] = job
+        return False
+
+    def _split(self, job: _Job) -> None:
+        self.retry.extend(_Job([c], self.limit_of(c)) for c in job.cases)
+
+    def _settle(self, fut: Future, job: _Job) -> tuple[list[Any] | None, bool]:
+        """A finished future: (rows to yield or None if requeued, whether the pool broke)."""
+        try:
+            return fut.result(), False
+        except FutureTimeout:
+            if len(job.cases) > 1:
+                self._split(job)
+                return None, False
+            lim = job.limit or 0.0
+            return [self.fail_row(job.cases[0], "timeout",
+                                  f"timeout: case exceeded case_timeout_s = {lim:g} s "
+                                  "(worker terminated)", time.time() - lim, lim)], False
+        except BrokenProcessPool:
+            # pebble gave up on the whole pool (e.g. a worker died while none held a
+            # unit): re-run what it held; after two restarts without progress this
+            # counts as a worker death of each unit
+            self.retry.appendleft(_Job(job.cases, job.limit,
+                                       job.attempt + (self.restarts >= 2)))
+            return None, True
+        except ProcessExpired as exc:
+            if len(job.cases) > 1:
+                self._split(job)
+            elif job.attempt == 0:
+                self.retry.append(_Job(job.cases, job.limit, attempt=1))
+            else:
+                return [self.fail_row(job.cases[0], "failed",
+                                      f"worker died ({death_text(exc.exitcode)}) running "
+                                      "this case, twice (it was recomputed once on a "
+                                      "fresh worker)", job.submitted,
+                                      time.time() - job.submitted)], False
+            return None, False
+        except Exception as exc:  # work() itself failed: unpicklable result, ...
+            wall = time.time() - job.submitted
+            return [self.fail_row(c, "failed", f"worker error: {type(exc).__name__}: {exc}",
+                                  job.submitted, wall) for c in job.cases], False
+
+    def _restart(self) -> Iterator[list[Any]]:
+        """Requeue what a broken pool held, start a new pool; fail thrice-broken units."""
+        if self.restarts >= MAX_RESTARTS:
+            raise PoolError(f"the worker pool broke {self.restarts + 1} times in a row "
+                            "without finishing a unit; stopping the run")
+        self.retry.extendleft(reversed([_Job(j.cases, j.limit, j.attempt + (self.restarts >= 2))
+                                        for j in self.pending.values()]))
+        self.pending.clear()
+        _stop(self.pool)
+        self.pool = _new_pool(self.n_workers, *self.setup)
+        self.restarts += 1
+        # a unit that broke the pool three times over is failed, not looped on
+        for j in [j for j in self.retry if j.attempt > 1]:
+            self.retry.remove(j)
+            yield [self.fail_row(c, "failed", "worker died: the process pool broke while "
+                                 "running this case, three times", j.submitted,
+                                 time.time() - j.submitted) for c in j.cases]
 
 
 def _new_pool(n_workers: int, setup: Callable[..., Any] | None,
