@@ -49,7 +49,7 @@ paper:
      note: "smallest peak thrust of any control"}
   - {case: "1 circular tilt 0-30 deg (fig6)", column: n_nlp_variables, paper: 500, unit: "1",
      atol: 400, kind: qualitative, source: "paper conclusions: 'hundreds of variables'",
-     note: "a regime (100-900 variables), not a number"}
+     note: "reason: the paper states a range, not a number: hundreds = 100-900 variables"}
   - {case: "1 circular tilt 0-38 deg, barrier alone", column: status, paper: ok,
      kind: qualitative,
      source: "paper sec. 3.2.1 and conclusions: eq. 32 accepts an unfeasible initial guess",

@@ -49,4 +49,5 @@ ORBIT_TRANSFER_OUTPUTS: tuple[Output, ...] = (
     Output('J_linearised_N2s', 'float', 'N^2 s'),
     Output('J_linearisation_rel', 'float', '1'),
     Output('thrust_peak_linearised_N', 'float', 'N'),
+    Output('thrust_peak_linearisation_rel', 'float', '1'),
 )

@@ -592,7 +592,10 @@ def _run(p: OrbitParams, ctx: RunContext) -> CaseResult:
         J_lin = lnlp.J_of(lin.z)
         res.add("J_linearised_N2s", J_lin, "N^2 s")
         res.add("J_linearisation_rel", J / J_lin - 1.0 if J_lin > 0 else 0.0, "1")
-        res.add("thrust_peak_linearised_N", _peak_dense(grid, lnlp.unpack(lin.z)[1]), "N")
+        peak_lin = _peak_dense(grid, lnlp.unpack(lin.z)[1])
+        res.add("thrust_peak_linearised_N", peak_lin, "N")
+        res.add("thrust_peak_linearisation_rel", peak / peak_lin - 1.0 if peak_lin > 0 else 0.0,
+                "1")
     # the same orbits (and phases) in one reference period: the paper's multi-revolution
     # remark (sec. 4: over longer times "the fuel consumption will remain almost the same",
     # "the required level of thrust could be considerably lower")

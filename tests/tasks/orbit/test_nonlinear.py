@@ -80,3 +80,14 @@ def test_nonlinear_control_hits_the_target_when_replayed() -> None:
 def test_nonlinear_rejects_finite_differences() -> None:
     with pytest.raises(ParamError, match="gradient"):
         OrbitParams.from_mapping({"model": "nonlinear", "gradient": "fd"})
+
+
+def test_nonlinear_replay_miss_falls_with_the_fourth_power_of_the_node_count() -> None:
+    """Experiment orbit_nodes: the replay miss is the RK4 error of the transcription, so
+    doubling N (4 RK4 steps per element) divides it by ~2^4; the cost converges too."""
+    out = {N: run(OrbitParams(model="nonlinear", n_elements=1, n_phases=N)) for N in (8, 16)}
+    assert all(r.status == "ok" for r in out.values())
+    ratio = out[8].scalars["nonlinear_miss_m"] / out[16].scalars["nonlinear_miss_m"]
+    assert 12.0 < ratio < 20.0
+    assert out[16].scalars["thrust_peak_linearisation_rel"] == pytest.approx(0.0, abs=1e-4)
+    assert out[8].scalars["J_N2s"] == pytest.approx(out[16].scalars["J_N2s"], rel=1e-3)
