@@ -44,7 +44,11 @@
 #    trust-constr remain selectable and reach the same J (tests); measured in
 #    tests/benchmarks/bench_orbit.py against them and against CasADi + IPOPT.
 #    Element maps: segment_mode rk4_matrices writes the RK4 map as matrices precomputed per grid
-#    (exact: the mass equation does not involve r, v, m), ~150x the sequential loop.
+#    (exact: the mass equation does not involve r, v, m), ~150x the sequential loop; auto (the
+#    default) uses it on the linear models. On the nonlinear model one state pass, then the
+#    derivatives of all RK4 steps as batched products (vectorized, ~40x the loop), split over
+#    threads block by block beside the state pass (threads); auto picks threads with >= 2 inner
+#    workers and >= 512 element RK4 steps.
 #    Before declaring a request infeasible (modified barrier still violating at mu_max), an
 #    exterior-penalty restoration phase (our addition) looks for a feasible point: eq. 32's tanh
 #    branch rewards margin at satisfied nodes and can trade it for violation elsewhere. Checked
@@ -75,7 +79,7 @@ n_elements: 2                # 1, M elements per phase (eq. 16; chosen)
 control_basis: piecewise_linear  # "", piecewise_linear (eq. 37 at every instant) | lagrange_gauss (paper eq. 25-27, nodes only)
 control_nodes: 2             # 1, p nodal values per element (2 for piecewise_linear; eq. 25-27)
 rk4_steps: 4                 # 1, fixed RK4 steps per element (sec. 3.1.1; chosen)
-segment_mode: rk4_matrices   # "", rk4_matrices (RK4 map as precomputed matrices) | vectorized | threads | processes | sequential
+segment_mode: auto           # "", auto (rk4_matrices on linear models; nonlinear: threads with >= 2 inner workers and >= 512 element RK4 steps, else vectorized) | rk4_matrices | vectorized | threads | processes | sequential
 gradient: exact              # "", exact (RK4 map derivative) | fd (central differences)
 fd_step: 1.0e-6              # 1, relative finite-difference step (gradient = fd)
 nlp_solver: barrier          # "", barrier (paper, eq. 31-33) | ipopt_peer (CasADi + IPOPT, optional casadi)

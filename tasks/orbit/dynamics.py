@@ -303,11 +303,10 @@ def nonlinear_rhs(ref: ReferenceOrbit, Xt: np.ndarray, accel: np.ndarray) -> np.
     thd = ref.theta_dot(th)
     r0d = ref.r_dot(th)
     thdd = -2.0 * r0d * thd / r0
-    rs3 = ((r0 + x) ** 2 + y**2 + z**2) ** 1.5
-    mu = ref.mu
-    ax = 2 * thd * vy + thdd * y + thd**2 * x + mu / r0**2 - mu * (r0 + x) / rs3
-    ay = -2 * thd * vx - thdd * x + thd**2 * y - mu * y / rs3
-    az = -mu * z / rs3
+    dg = differential_gravity(ref.mu, r0, np.array([x, y, z]))
+    ax = 2 * thd * vy + thdd * y + thd**2 * x + dg[0]
+    ay = -2 * thd * vx - thdd * x + thd**2 * y + dg[1]
+    az = dg[2]
     return np.array([vx, vy, vz, ax + accel[0], ay + accel[1], az + accel[2], thd])
 
 
@@ -320,6 +319,24 @@ def reference_at(ref: ReferenceOrbit, t: np.ndarray) -> tuple[np.ndarray, np.nda
     thd = np.asarray(ref.theta_dot(th), dtype=float)
     thdd = -2.0 * np.asarray(ref.r_dot(th)) * thd / r0
     return r0, thd, thdd
+
+
+def differential_gravity(mu: float, r0: np.ndarray, rel: np.ndarray) -> np.ndarray:
+    """mu / r0^2 e_x - mu R / |R|^3 with R = r0 e_x + rel (m/s^2), rel (..., 3) in m.
+
+    The relative gravity of eq. 4 without the cancellation of the two ~7 m/s^2 terms:
+    with q = (2 r0 x + |rel|^2) / r0^2 and s = (1 + q)^(-3/2) - 1 (expm1/log1p), it is
+    -mu / r0^3 [x + s (r0 + x), (1 + s) y, (1 + s) z], accurate to round-off relative to
+    itself (~1e-4 m/s^2 at 100 m) instead of to the full gravity.
+    """
+    r0 = np.asarray(r0, dtype=float)
+    x = rel[..., 0]
+    q = (2.0 * r0 * x + np.einsum("...i,...i->...", rel, rel)) / r0**2
+    sq = np.expm1(-1.5 * np.log1p(q))
+    k = -mu / r0**3
+    out = (k * (1.0 + sq))[..., None] * rel
+    out[..., 0] = k * (x + sq * (r0 + x))
+    return out
 
 
 def nonlinear_rhs_batch(mu: float, X: np.ndarray, u: np.ndarray, r0: np.ndarray,
@@ -341,10 +358,10 @@ def nonlinear_rhs_batch(mu: float, X: np.ndarray, u: np.ndarray, r0: np.ndarray,
     rs3 = rs2 * np.sqrt(rs2)
     f = np.empty_like(X)
     f[:, :3] = X[:, 3:6]
-    f[:, 3] = (2 * thd * vy + thdd * y + thd**2 * x + mu / r0**2 - mu * Rx / rs3
-               + u[:, 0] / m)
-    f[:, 4] = -2 * thd * vx - thdd * x + thd**2 * y - mu * y / rs3 + u[:, 1] / m
-    f[:, 5] = -mu * z / rs3 + u[:, 2] / m
+    dg = differential_gravity(mu, r0, X[:, :3])
+    f[:, 3] = 2 * thd * vy + thdd * y + thd**2 * x + dg[:, 0] + u[:, 0] / m
+    f[:, 4] = -2 * thd * vx - thdd * x + thd**2 * y + dg[:, 1] + u[:, 1] / m
+    f[:, 5] = dg[:, 2] + u[:, 2] / m
     un = np.sqrt(np.einsum("ki,ki->k", u, u))
     f[:, 6] = -cm * un
     if not jac:

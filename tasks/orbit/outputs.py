@@ -26,6 +26,7 @@ ORBIT_TRANSFER_OUTPUTS: tuple[Output, ...] = (
     Output('duration_s', 'float', 's', nullable=False),
     Output('n_nlp_variables', 'int', '1', nullable=False),
     Output('sqp_engine_used', 'str', '', nullable=False),
+    Output('segment_mode_used', 'str', ''),
     Output('n_eq_constraints', 'int', '1', nullable=False),
     Output('n_ineq_constraints', 'int', '1', nullable=False),
     Output('n_elements_total', 'int', '1', nullable=False),

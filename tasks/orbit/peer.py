@@ -3,10 +3,10 @@
 Only imported on request (benchmark, ``nlp_solver="ipopt_peer"``); needs the optional
 ``casadi`` package (pyproject extra ``peer``). Same variables (element start states incl.
 mass, nodal thrusts of the same control basis), same fixed-step RK4 with the same stage
-data, same quadrature of J, same boundary conditions; the thrust limit enters IPOPT as the
-inequality |u|^2 / U_MAX^2 <= 1 at every control node (IPOPT's own primal-dual barrier),
-which with piecewise-linear controls bounds the thrust at every instant.
-"""
+data (linear models, or eq. 4 for model nonlinear), same quadrature of J, same boundary
+conditions; the thrust limit enters IPOPT as the inequality |u|^2 / U_MAX^2 <= 1 at every
+control node (IPOPT's own primal-dual barrier), which with piecewise-linear controls
+bounds the thrust at every instant."""
 
 from __future__ import annotations
 
@@ -38,8 +38,21 @@ def solve_ipopt(nlp: ShootingNLP, z0: np.ndarray, tol: float = 1e-10,
     c_rk = (0.0, 0.5, 0.5, 1.0)
     w_rk = (1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0)
 
-    def rhs(x, u, A, gq, cm):  # noqa: ANN001, ANN202
-        acc = ca.mtimes(ca.DM(A), x[:6]) + gq * u / x[6]
+    nonlinear = g.ref_stage is not None
+    mu = g.model.ref.mu
+
+    def rhs(x, u, A, gq, cm, ref):  # noqa: ANN001, ANN202
+        if nonlinear:  # eq. 4 with the cancellation-free relative gravity (dynamics.py)
+            r0, thd, thdd = (float(v) for v in ref)
+            q = (2.0 * r0 * x[0] + ca.sumsqr(x[:3])) / r0**2
+            s = ca.expm1(-1.5 * ca.log1p(q))
+            k = -mu / r0**3
+            acc = ca.vertcat(
+                2 * thd * x[4] + thdd * x[1] + thd**2 * x[0] + k * (x[0] + s * (r0 + x[0])),
+                -2 * thd * x[3] - thdd * x[0] + thd**2 * x[1] + k * (1 + s) * x[1],
+                k * (1 + s) * x[2]) + u / x[6]
+        else:
+            acc = ca.mtimes(ca.DM(A), x[:6]) + gq * u / x[6]
         return ca.vertcat(x[3:6], acc, -cm * ca.sqrt(ca.sumsqr(u) + 1e-30))
 
     ends = []
@@ -53,7 +66,8 @@ def solve_ipopt(nlp: ShootingNLP, z0: np.ndarray, tol: float = 1e-10,
                 Lq = g.L_stage[st, q]
                 u = sum(float(Lq[j]) * U[k][j] for j in range(p))
                 ks.append(rhs(xq, u, g.A_stage[k, st, q], float(g.g_stage[k, st, q]),
-                              float(g.cm_stage[k, st, q])))
+                              float(g.cm_stage[k, st, q]),
+                              None if not nonlinear else g.ref_stage[k, st, q]))
             x = x + h * sum(w * kk for w, kk in zip(w_rk, ks, strict=True))
         ends.append(x)
     xs = ca.DM(nlp.xs)

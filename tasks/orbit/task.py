@@ -129,11 +129,14 @@ class OrbitParams(Params):
                            "piecewise_linear; polynomial order p-1 for lagrange_gauss",
                            ge=1, le=8)
     rk4_steps: int = P(4, "1", "fixed RK4 steps per element (paper sec. 3.1.1)", ge=1, le=200)
-    segment_mode: Literal["rk4_matrices", "vectorized", "threads", "processes",
+    segment_mode: Literal["auto", "rk4_matrices", "vectorized", "threads", "processes",
                           "sequential"] = P(
-        "rk4_matrices", "", "how element integrations run: the RK4 map as precomputed "
-        "matrices (exact, fastest), one vectorised numpy RK4, joblib threads/processes "
-        "(ctx.inner_n_jobs workers), or a sequential loop")
+        "auto", "", "how element integrations run: auto (rk4_matrices on the linear models; "
+        "on the nonlinear model threads with ctx.inner_n_jobs >= 2 workers and >= 512 "
+        "element RK4 steps, else vectorized), the RK4 map as precomputed matrices (linear "
+        "models), one vectorised numpy batch of all elements, joblib threads/processes "
+        "(ctx.inner_n_jobs workers), or a sequential loop; the same results in every mode "
+        "(to round-off)")
     gradient: Literal["exact", "fd"] = P("exact", "", "sensitivities: exact derivative of the "
                                          "RK4 map, or central finite differences")
     fd_step: float = P(1.0e-6, "1", "relative finite-difference step (gradient = fd)", gt=0.0,
@@ -475,6 +478,7 @@ def build_problem(p: OrbitParams, ctx: RunContext = RunContext()) -> dict:
                               fd_dX=p.fd_step * S["xs"], fd_dU=p.fd_step * p.thrust_max_N)
     if p.model == "nonlinear" and mode == "rk4_matrices":
         note += " (segment_mode rk4_matrices is for the linear models: ran vectorized)"
+    note += f" (segments: {integ.mode_used})" if mode == "auto" else ""
     x_init = np.r_[S["x0"], p.mass0_kg]
     Phi = S["stm"](grid.bounds)
     x_final = (Phi[-1] @ S["x1"] if p.model != "nonlinear"
@@ -621,6 +625,7 @@ def _run(p: OrbitParams, ctx: RunContext) -> CaseResult:
     res.add("duration_s", float(S["model"].time(np.array(S["sf"]))), "s")
     res.add("n_nlp_variables", nlp.n, "1")
     res.add("sqp_engine_used", "ipopt" if p.nlp_solver == "ipopt_peer" else opt.engine, "")
+    res.add("segment_mode_used", nlp.integrator.mode_used, "")
     res.add("n_eq_constraints", nlp.n_eq, "1")
     res.add("n_ineq_constraints", nlp.n_ineq, "1")
     res.add("n_elements_total", grid.K, "1")
@@ -639,6 +644,6 @@ def _run(p: OrbitParams, ctx: RunContext) -> CaseResult:
     return res
 
 
-TASK = TaskSpec(name="orbit_transfer", version="3", params=OrbitParams, run=run,
+TASK = TaskSpec(name="orbit_transfer", version="4", params=OrbitParams, run=run,
                 doc="Low-thrust relative orbit transfer: multiple shooting + barrier method",
                 outputs=ORBIT_TRANSFER_OUTPUTS)

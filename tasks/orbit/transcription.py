@@ -10,12 +10,19 @@ control nodes (exact for CW, where |u|^2 is a polynomial of degree 2p-2 in t).
 
 Element integrations are independent. ``segment_mode``:
 
-* ``rk4_matrices`` (default, fastest): the same RK4 map written as matrices precomputed
-  once per grid (:class:`RK4Matrices`; exact because the mass equation does not involve
-  the position, velocity or mass), so an evaluation is a few einsums over all elements;
-* ``vectorized``: one numpy RK4 stepping all elements at once (state and variational
-  equations together);
-* ``threads`` / ``processes``: chunks of elements to joblib workers;
+* ``auto`` (default): ``rk4_matrices`` on the linear models; on the nonlinear model
+  ``threads`` with two or more inner workers and enough work (:func:`resolve_segment_mode`),
+  else ``vectorized``;
+* ``rk4_matrices`` (linear models, fastest there): the same RK4 map written as matrices
+  precomputed once per grid (:class:`RK4Matrices`; exact because the mass equation does not
+  involve the position, velocity or mass), so an evaluation is a few einsums over all
+  elements; on the nonlinear model it runs ``vectorized``;
+* ``vectorized``: one numpy RK4 stepping all elements at once (linear: state and
+  variational equations together; nonlinear: a state pass, then the derivatives of all RK4
+  steps of all elements as batched products, :func:`rk4_nonlinear_batched`);
+* ``threads``: linear: chunks of elements to joblib threads; nonlinear: one state pass,
+  the batched step derivatives split over the threads (numpy releases the GIL in them);
+* ``processes``: chunks of elements to joblib processes (each runs the vectorised path);
 * ``sequential``: a loop over elements one by one (the baseline of the benchmark).
 
 Sensitivities: ``exact`` differentiates the RK4 map itself (the discrete variational
@@ -24,6 +31,8 @@ equations), ``fd`` uses central finite differences of the same map.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -33,12 +42,14 @@ from joblib import Parallel, delayed
 from tasks.orbit.dynamics import (
     ReferenceOrbit,
     cw_matrix,
+    differential_gravity,
     ltv_matrix,
     nonlinear_rhs_batch,
     reference_at,
 )
 
-SegmentMode = Literal["rk4_matrices", "vectorized", "threads", "processes", "sequential"]
+SegmentMode = Literal["auto", "rk4_matrices", "vectorized", "threads", "processes",
+                      "sequential"]
 Gradient = Literal["exact", "fd"]
 ControlBasis = Literal["piecewise_linear", "lagrange_gauss"]
 
@@ -315,6 +326,153 @@ def rk4_nonlinear(X0: np.ndarray, U: np.ndarray, ref: np.ndarray, cm: np.ndarray
     return X, Y
 
 
+def rk4_nonlinear_states(X0: np.ndarray, U: np.ndarray, ref: np.ndarray, cm: np.ndarray,
+                         hs: np.ndarray, L: np.ndarray, mu: float, block: int = 1,
+                         on_block: Callable[[slice], None] | None = None,
+                         out: tuple[np.ndarray, np.ndarray] | None = None,
+                         ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """RK4 of eq. 4 for the states only, keeping every stage point.
+
+    Same arguments as :func:`rk4_nonlinear` and the same map to round-off. Everything
+    that does not depend on the state is formed once for all stages: the thrust, the
+    mass flow -cm |u| (eq. 14 does not involve r, v, m) and the rotating-frame terms of
+    eq. 4 as a (3, 6) matrix. Returns X_end (k,7), the stage states Xq (k,S,4,7) and the
+    stage thrusts u (k,S,4,3) in N. ``on_block(steps)`` is called after every ``block``
+    steps with the slice of steps whose stage states are complete; ``out`` = (Xq, u)
+    arrays to fill (u already holding the stage thrusts).
+    """
+    k, S = X0.shape[0], L.shape[0]
+    if out is None:
+        u_all = np.einsum("sqj,kjc->ksqc", L, U)
+        Xq_all = np.empty((k, S, 4, 7))
+    else:
+        Xq_all, u_all = out
+    km = -cm * np.sqrt(np.einsum("ksqc,ksqc->ksq", u_all, u_all))
+    r0, thd, thdd = ref[..., 0], ref[..., 1], ref[..., 2]
+    A = np.zeros((k, S, 4, 3, 6))  # [x, y, z, vx, vy, vz] -> rotating-frame acceleration
+    A[..., 0, 0] = A[..., 1, 1] = thd**2
+    A[..., 0, 1], A[..., 1, 0] = thdd, -thdd
+    A[..., 0, 4], A[..., 1, 3] = 2 * thd, -2 * thd
+    X = X0.copy()
+    for st in range(S):
+        accX = np.zeros_like(X)
+        kX = np.empty_like(X)
+        for q in range(4):
+            Xq = X if q == 0 else X + (_RK4_C[q] * hs)[:, None] * kX
+            Xq_all[:, st, q] = Xq
+            kX = np.empty_like(X)
+            kX[:, :3] = Xq[:, 3:6]
+            acc = (A[:, st, q] @ Xq[:, :6, None])[..., 0]
+            acc += differential_gravity(mu, r0[:, st, q], Xq[:, :3])
+            kX[:, 3:6] = acc + u_all[:, st, q] / Xq[:, 6:7]
+            kX[:, 6] = km[:, st, q]
+            accX += (_RK4_W[q] * hs)[:, None] * kX
+        X = X + accX
+        if on_block is not None and ((st + 1) % block == 0 or st == S - 1):
+            on_block(slice(st - st % block, st + 1))
+    return X, Xq_all, u_all
+
+
+def rk4_step_maps(Xq: np.ndarray, u: np.ndarray, ref: np.ndarray, cm: np.ndarray,
+                  hs: np.ndarray, L: np.ndarray, mu: float) -> np.ndarray:
+    """Derivative of every RK4 step of eq. 4 w.r.t. its start state and the nodal thrusts.
+
+    From the stage points of :func:`rk4_nonlinear_states` (Xq (k,S,4,7), u (k,S,4,3)):
+    with J_q = df/dX and B_q = df/du dU/dU_nodes at stage q, the stage derivatives are
+    D_1 = [J_1 | B_1], D_q = [J_q | B_q] + c_q h J_q D_(q-1), and the step map is
+    M = [I | 0] + h sum_q w_q D_q, shape (k, S, 7, 7 + 3p). All steps of all elements go
+    through each product at once (the chain rule of the RK4 map, exact); J_q D is formed
+    from J's structure (kinematic rows, gravity gradient and Coriolis block, mass column).
+    """
+    k, S, p = Xq.shape[0], Xq.shape[1], L.shape[2]
+    n = k * S * 4
+    _, Jx, Ju = nonlinear_rhs_batch(mu, Xq.reshape(n, 7), u.reshape(n, 3),
+                                    ref[..., 0].ravel(), ref[..., 1].ravel(),
+                                    ref[..., 2].ravel(), cm.ravel(), jac=True)
+    Jx = Jx.reshape(k, S, 4, 7, 7)
+    DU = np.einsum("sqj,cd->sqcjd", L, np.eye(3)).reshape(S, 4, 3, 3 * p)
+    B = Ju.reshape(k, S, 4, 7, 3) @ DU[None]  # (k, S, 4, 7, 3p)
+    base = np.concatenate([Jx, B], axis=-1)  # [J_q | B_q], (k, S, 4, 7, 7 + 3p)
+    h = hs[:, None, None, None]
+    D = base[:, :, 0]
+    M = (_RK4_W[0] * h) * D
+    for q in range(1, 4):
+        Jq = Jx[:, :, q]
+        JD = np.empty_like(D)  # J_q D by blocks (rows 0-2: velocity, row 6: zero)
+        JD[:, :, 0:3] = D[:, :, 3:6]
+        JD[:, :, 3:6] = Jq[:, :, 3:6, 0:3] @ D[:, :, 0:3]
+        JD[:, :, 3:6] += Jq[:, :, 3:6, 6, None] * D[:, :, 6, None, :]
+        JD[:, :, 3] += Jq[:, :, 3, 4, None] * D[:, :, 4]
+        JD[:, :, 4] += Jq[:, :, 4, 3, None] * D[:, :, 3]
+        JD[:, :, 6] = 0.0
+        JD *= _RK4_C[q] * h
+        D = JD
+        D += base[:, :, q]
+        M += (_RK4_W[q] * h) * D
+    M[..., :7] += np.eye(7)
+    return M
+
+
+def compose_step_maps(M: np.ndarray) -> np.ndarray:
+    """Chain the step maps M (k, S, 7, 7 + 3p) into d X_end / d[X0, U] (k, 7, 7 + 3p).
+
+    Step b after step a: [Phi_b Phi_a | Phi_b Psi_a + Psi_b]; pairs of neighbouring steps
+    are composed at once (a tree over the S steps: ~log2 S batched products).
+    """
+    while M.shape[1] > 1:
+        S = M.shape[1]
+        a, b = M[:, 0:S - 1:2], M[:, 1:S:2]
+        C = b[..., :7] @ a
+        C[..., 7:] += b[..., 7:]
+        M = np.concatenate([C, M[:, S - 1:]], axis=1) if S % 2 else C
+    return M[:, 0]
+
+
+BATCH_STAGE_ELEMENTS = 512  # element RK4 steps per batched block of step derivatives
+
+
+def rk4_nonlinear_batched(X0: np.ndarray, U: np.ndarray, ref: np.ndarray, cm: np.ndarray,
+                          hs: np.ndarray, L: np.ndarray, mu: float, sens: bool,
+                          executor: ThreadPoolExecutor | None = None,
+                          ) -> tuple[np.ndarray, np.ndarray | None]:
+    """:func:`rk4_nonlinear` as a state pass plus batched step derivatives.
+
+    The states go through RK4 once (all elements together, :func:`rk4_nonlinear_states`);
+    the sensitivities are the step maps of :func:`rk4_step_maps` for blocks of steps
+    (~BATCH_STAGE_ELEMENTS element steps each, so the arrays stay in cache), chained by
+    :func:`compose_step_maps` and then block after block. With an ``executor`` (threads)
+    each block's derivatives start as soon as its states are known, so they run beside the
+    rest of the state pass and beside each other (numpy releases the GIL inside the
+    batched products). Same map as :func:`rk4_nonlinear` to round-off (tested).
+    """
+    k, S = X0.shape[0], L.shape[0]
+    block = int(max(1, min(S, BATCH_STAGE_ELEMENTS // max(1, k))))
+    u_all = np.einsum("sqj,kjc->ksqc", L, U)
+    Xq_all = np.empty((k, S, 4, 7))
+    parts: list = []
+
+    def block_map(sl: slice) -> np.ndarray:
+        return compose_step_maps(rk4_step_maps(Xq_all[:, sl], u_all[:, sl], ref[:, sl],
+                                               cm[:, sl], hs, L[sl], mu))
+
+    def on_block(sl: slice) -> None:
+        parts.append(executor.submit(block_map, sl) if executor is not None
+                     else block_map(sl))
+
+    Xe, _, _ = rk4_nonlinear_states(X0, U, ref, cm, hs, L, mu, block,
+                                    on_block if sens else None, out=(Xq_all, u_all))
+    if not sens:
+        return Xe, None
+    Y = None
+    for part in parts:
+        Mb = part.result() if executor is not None else part
+        if Y is not None:  # block b after the blocks before it
+            Mb[..., 7:] += Mb[..., :7] @ Y[..., 7:]
+            Mb[..., :7] = Mb[..., :7] @ Y[..., :7]
+        Y = Mb
+    return Xe, Y
+
+
 @dataclass
 class RK4Matrices:
     """The RK4 map of every element written as precomputed matrices (exact, not an approximation).
@@ -433,24 +591,48 @@ def _fd_sens(X0: np.ndarray, U: np.ndarray, A: np.ndarray, g: np.ndarray, cm: np
 
 
 def _integrate_chunk(X0: np.ndarray, U: np.ndarray, data: dict[str, np.ndarray], L: np.ndarray,
-                     sens: bool, gradient: str, dX: np.ndarray,
-                     dU: float) -> tuple[np.ndarray, np.ndarray | None]:
-    """Worker body: one chunk of elements (module-level so processes can pickle it)."""
+                     sens: bool, gradient: str, dX: np.ndarray, dU: float,
+                     stepwise: bool = False) -> tuple[np.ndarray, np.ndarray | None]:
+    """Worker body: one chunk of elements (module-level so processes can pickle it).
+
+    Nonlinear dynamics: the batched path, or with ``stepwise`` the RK4 of state and
+    variational equations stage by stage (:func:`rk4_nonlinear`, the sequential baseline).
+    """
     if "ref" in data:  # nonlinear dynamics (exact sensitivities only)
-        return rk4_nonlinear(X0, U, data["ref"], data["cm"], data["hs"], L, float(data["mu"]),
-                             sens)
+        f = rk4_nonlinear if stepwise else rk4_nonlinear_batched
+        return f(X0, U, data["ref"], data["cm"], data["hs"], L, float(data["mu"]), sens)
     if not sens or gradient == "exact":
         return rk4_elements(X0, U, data["A"], data["g"], data["cm"], data["hs"], L, sens)
     Xe, _ = rk4_elements(X0, U, data["A"], data["g"], data["cm"], data["hs"], L, False)
     return Xe, _fd_sens(X0, U, data["A"], data["g"], data["cm"], data["hs"], L, dX, dU)
 
 
+AUTO_THREADS_MIN_STEPS = 512  # element RK4 steps (K x steps) from which auto uses threads
+
+
+def resolve_segment_mode(mode: SegmentMode, nonlinear: bool, n_jobs: int,
+                         n_steps: int) -> SegmentMode:
+    """The mode ``auto`` stands for: rk4_matrices on linear models; on the nonlinear model
+    threads when n_jobs >= 2 and the grid has at least AUTO_THREADS_MIN_STEPS element RK4
+    steps (the batched step derivatives then outweigh the serial state pass), else
+    vectorized. Other modes are returned as given, rk4_matrices on the nonlinear model as
+    vectorized."""
+    if mode == "auto":
+        if not nonlinear:
+            return "rk4_matrices"
+        return "threads" if n_jobs >= 2 and n_steps >= AUTO_THREADS_MIN_STEPS else "vectorized"
+    if mode == "rk4_matrices" and nonlinear:
+        return "vectorized"
+    return mode
+
+
 @dataclass
 class ElementIntegrator:
-    """Integrates all elements of a grid in the configured mode (RK4 matrices by default)."""
+    """Integrates all elements of a grid in the configured mode (``auto`` by default);
+    ``mode_used`` is the mode that runs."""
 
     grid: Grid
-    mode: SegmentMode = "rk4_matrices"
+    mode: SegmentMode = "auto"
     n_jobs: int = 1
     prefer: Literal["threads", "processes"] = "threads"
     gradient: Gradient = "exact"
@@ -464,15 +646,21 @@ class ElementIntegrator:
         nonlin = g.ref_stage is not None and not self.linearised
         if nonlin and self.gradient != "exact":
             raise ValueError("gradient='fd' is not available for model='nonlinear'")
+        mode = resolve_segment_mode(self.mode, nonlin, self.n_jobs, K * g.steps)
+        if self.linearised:
+            mode = "rk4_matrices"
+        if mode == "processes" and self.prefer != "processes":
+            mode = "threads"  # no processes inside a worker
+        self.mode_used: SegmentMode = mode
+        self._nonlin = nonlin
         self._maps = (RK4Matrices.build(g.A_stage, g.g_stage, g.cm_stage, g.hs, g.L_stage)
-                      if (self.mode == "rk4_matrices" and not nonlin) or self.linearised
-                      else None)
-        if self.mode == "sequential":
+                      if mode == "rk4_matrices" else None)
+        n_par = max(1, self.n_jobs) if mode in ("threads", "processes") else 1
+        if mode == "sequential":
             self._chunks = [np.array([i]) for i in range(K)]
-        elif self.mode in ("threads", "processes"):
-            self._chunks = [c for c in np.array_split(np.arange(K), max(1, self.n_jobs))
-                            if len(c)]
-        else:
+        elif mode == "processes" or (mode == "threads" and not nonlin):
+            self._chunks = [c for c in np.array_split(np.arange(K), n_par) if len(c)]
+        else:  # one batch (nonlinear threads split the batched derivatives inside)
             self._chunks = [np.arange(K)]
         self._data = [self.grid.chunk(c) for c in self._chunks]
         if not nonlin:
@@ -480,12 +668,14 @@ class ElementIntegrator:
                 d.pop("ref", None)
         if self.fd_dX is None:
             self.fd_dX = np.full(7, 1e-6)
-        backend = "processes" if (self.mode == "processes" and self.prefer == "processes") \
-            else "threads"
-        self.backend = backend
+        self.backend = "processes" if mode == "processes" else "threads"
         self._pool = None
-        if self.mode in ("threads", "processes") and len(self._chunks) > 1:
-            self._pool = Parallel(n_jobs=len(self._chunks), prefer=backend)
+        self._executor = None
+        if n_par > 1 and K > 1:
+            if nonlin and mode == "threads":
+                self._executor = ThreadPoolExecutor(n_par)
+            else:
+                self._pool = Parallel(n_jobs=n_par, prefer=self.backend)
 
     def __call__(self, X0: np.ndarray, U: np.ndarray,
                  sens: bool) -> tuple[np.ndarray, np.ndarray | None]:
@@ -493,7 +683,11 @@ class ElementIntegrator:
         if self._maps is not None and (not sens or self.gradient == "exact"):
             return self._maps(X0, U, sens=sens)
         L = self.grid.L_stage
-        args = (sens, self.gradient, self.fd_dX, self.fd_dU)
+        if self._nonlin and self.mode_used in ("vectorized", "threads"):
+            d = self._data[0]
+            return rk4_nonlinear_batched(X0, U, d["ref"], d["cm"], d["hs"], L,
+                                         float(d["mu"]), sens, executor=self._executor)
+        args = (sens, self.gradient, self.fd_dX, self.fd_dU, self.mode_used == "sequential")
         if self._pool is None and len(self._chunks) == 1:
             return _integrate_chunk(X0, U, self._data[0], L, *args)
         jobs = [delayed(_integrate_chunk)(X0[c], U[c], d, L, *args)

@@ -13,7 +13,13 @@ Prints ``name: ratio`` lines, all relative to a baseline measured in the same pr
   trust-constr) solving the subproblems instead of our Newton steps;
 * ``segments/K=<k>/<mode>_speedup``: one evaluation of all element maps with exact
   sensitivities, sequential loop time over the mode's time (threads/processes: 2 workers;
-  rk4_matrices: the RK4 map as precomputed matrices).
+  rk4_matrices: the RK4 map as precomputed matrices);
+* ``segments/nonlinear/N=32/steps=40/<mode>/workers=<w>_speedup``: the same on the nonlinear
+  model (eq. 4), 32 phases x 2 elements x 40 RK4 steps, over the vectorised batch with one
+  worker (``vectorized``, what auto runs with one worker); ``..._over_one_worker`` is the
+  mode with 2 workers over itself with 1 (the parallel pay-off, goal >= 1.5 on 2 cores).
+Cases include the nonlinear model (``nl_*``, started from the linear optimum as task.run
+does) and the active limit at 0 -> 38 deg.
 Needs casadi for the peer lines (pip install casadi); they are skipped without it.
 """
 
@@ -28,7 +34,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
 from tasks.orbit.barrier import barrier_solve, solve_subproblem  # noqa: E402
 from tasks.orbit.task import OrbitParams, build_problem  # noqa: E402
-from tasks.orbit.transcription import ElementIntegrator  # noqa: E402
+from tasks.orbit.transcription import ElementIntegrator, ShootingNLP  # noqa: E402
 from tasks.result import RunContext  # noqa: E402
 
 try:
@@ -37,9 +43,24 @@ except ImportError:  # pragma: no cover
     threadpool_limits = None
 
 ECC = {"model": "ltv", "ref_a_m": 26570e3, "ref_e": 0.7, "rk4_steps": 16}
+NL = {"model": "nonlinear"}
 CASES = {"circ_tilt30": {}, "circ_tilt35_active": {"incl1_deg": 35.0},
          "circ_tilt38_active": {"incl1_deg": 38.0},
-         "ecc_tilt30": ECC, "circ_init": {"start_kind": "point"}}
+         "ecc_tilt30": ECC, "circ_init": {"start_kind": "point"},
+         "nl_circ_tilt30": NL, "nl_circ_tilt35_active": {**NL, "incl1_deg": 35.0},
+         "nl_ecc_tilt30": {**NL, "ref_a_m": 26570e3, "ref_e": 0.7, "rk4_steps": 32}}
+
+
+def start(p: OrbitParams, B: dict) -> object:
+    """The NLP start both solvers get: the blend guess, or on the nonlinear model the
+    linear optimum of the same grid (task.run's warm start; not timed)."""
+    if p.model != "nonlinear":
+        return B["z_blend"]
+    nlp = B["nlp"]
+    lnlp = ShootingNLP(nlp.grid, ElementIntegrator(nlp.grid, linearised=True), nlp.x_init,
+                       nlp.x_final, nlp.u_max, nlp.xs, ineq_scale=nlp.ineq_scale,
+                       state_var_scale=nlp.state_var_scale)
+    return barrier_solve(lnlp, B["z_blend"], B["opt"]).z
 
 
 def ours(p: OrbitParams) -> tuple[float, float, float, str]:
@@ -53,10 +74,11 @@ def ours(p: OrbitParams) -> tuple[float, float, float, str]:
     for _ in range(3):
         B = build_problem(p)
         nlp, opt = B["nlp"], B["opt"]
+        z0 = start(p, B)
         t0 = time.perf_counter()
         solve_subproblem(nlp, B["z_blend"], 0.0, "none", opt)  # task.run's reference
         t1 = time.perf_counter()
-        br = barrier_solve(nlp, B["z_blend"], opt)
+        br = barrier_solve(nlp, z0, opt)
         t2 = time.perf_counter()
         if t2 - t1 < best[0]:
             best = (t2 - t1, t2 - t0, nlp.J_of(br.z), br.status)
@@ -70,7 +92,7 @@ def peer(p: OrbitParams) -> tuple[float, float, float, str]:
     best = None
     for _ in range(3):
         B = build_problem(p)
-        r = solve_ipopt(B["nlp"], B["z_blend"])
+        r = solve_ipopt(B["nlp"], start(p, B))
         if best is None or r["solve_s"] < best["solve_s"]:
             best = r
     return (float(best["solve_s"]), float(best["build_s"]), float(best["J"]),
@@ -94,6 +116,36 @@ def segments(K: int, reps: int) -> None:
         print(f"segments/K={K}/{mode}_speedup: {times['sequential'] / times[mode]:.3g}")
 
 
+def nonlinear_segments(reps: int) -> None:
+    """Nonlinear element maps (32 phases x 2 elements, 40 RK4 steps) in every mode at 1 and
+    2 workers, over the one-worker vectorised batch."""
+    p = OrbitParams(model="nonlinear", n_phases=32, n_elements=2, rk4_steps=40)
+    nlp = build_problem(p)["nlp"]
+    X, U = nlp.unpack(build_problem(p)["z_blend"] + 0.01)
+    runs = [("vectorized", 1), ("threads", 1), ("threads", 2), ("processes", 1),
+            ("processes", 2), ("sequential", 1)]
+    integs = {r: ElementIntegrator(nlp.grid, mode=r[0], n_jobs=r[1], prefer="processes")
+              for r in runs}
+    times = dict.fromkeys(runs, math.inf)
+    for integ in integs.values():
+        integ(X, U, True)  # warm-up (worker start)
+    for _ in range(reps):  # interleaved, best of reps: the machine may be shared
+        for r, integ in integs.items():
+            if r[0] == "sequential" and times[r] < math.inf:
+                continue
+            t0 = time.perf_counter()
+            integ(X, U, True)
+            times[r] = min(times[r], time.perf_counter() - t0)
+    base = times[("vectorized", 1)]
+    tag = "segments/nonlinear/N=32/steps=40"
+    print(f"# {tag}: vectorized, 1 worker {base * 1e3:.1f} ms per evaluation")
+    for (mode, w), t in times.items():
+        print(f"{tag}/{mode}/workers={w}_speedup: {base / t:.3g}")
+    for mode in ("threads", "processes"):
+        print(f"{tag}/{mode}/two_workers_over_one_worker: "
+              f"{times[(mode, 1)] / times[(mode, 2)]:.3g}")
+
+
 def main() -> None:
     quick = "--quick" in sys.argv
     try:
@@ -102,6 +154,7 @@ def main() -> None:
     except ImportError:
         have_peer = False
         print("# casadi not installed: peer lines skipped")
+    nonlinear_segments(3 if quick else 10)
     for K, reps in ((64, 5), (256, 2)):
         segments(K, reps)
     for name, kw in CASES.items():
@@ -112,6 +165,8 @@ def main() -> None:
             n_var = N * 2 * (7 + 3 * p.control_nodes)
             res = {}
             for eng in ("newton", "slsqp", "trust-constr"):
+                if eng != "newton" and p.model == "nonlinear":
+                    continue  # the scipy engines are compared on the linear models
                 if eng == "slsqp" and n_var > 600:
                     print(f"# {tag}: slsqp skipped ({n_var} variables: minutes per case)")
                     continue

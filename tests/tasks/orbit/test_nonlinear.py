@@ -44,12 +44,16 @@ def test_nonlinear_jacobian_matches_central_differences(e: float) -> None:
     assert np.max(np.abs(Je - Jf)) < 1e-6 * np.max(np.abs(Je))
 
 
-@pytest.mark.parametrize("mode,n_jobs", [("sequential", 1), ("threads", 2),
-                                         ("rk4_matrices", 1)])
+@pytest.mark.parametrize("mode,n_jobs", [("sequential", 1), ("threads", 2), ("threads", 3),
+                                         ("processes", 2), ("rk4_matrices", 1), ("auto", 2)])
 def test_nonlinear_segment_modes_give_the_same_map(mode: str, n_jobs: int) -> None:
     ref = _nlp(0.0)
     z = _point(ref)
     other = _nlp(0.0, mode=mode, n_jobs=n_jobs)
+    if mode == "processes":
+        other.integrator.prefer = "processes"
+        other.integrator.__post_init__()
+        assert other.integrator.mode_used == "processes"
     np.testing.assert_allclose(other.eq(z), ref.eq(z), rtol=1e-13, atol=1e-13)
     np.testing.assert_allclose(other.eq_jac(z), ref.eq_jac(z), rtol=1e-12, atol=1e-12)
 
@@ -74,7 +78,7 @@ def test_nonlinear_control_hits_the_target_when_replayed() -> None:
     assert nl.scalars["nonlinear_miss_m"] < 0.2 * cw.scalars["nonlinear_miss_m"]
     assert nl.scalars["thrust_peak_N"] <= 2e-3 * (1 + 1e-6)
     assert abs(nl.scalars["J_linearisation_rel"]) < 1e-3
-    assert "ran vectorized" in nl.message
+    assert nl.scalars["segment_mode_used"] == "vectorized"  # auto, one inner worker
 
 
 def test_nonlinear_rejects_finite_differences() -> None:
@@ -91,3 +95,37 @@ def test_nonlinear_replay_miss_falls_with_the_fourth_power_of_the_node_count() -
     assert 12.0 < ratio < 20.0
     assert out[16].scalars["thrust_peak_linearisation_rel"] == pytest.approx(0.0, abs=1e-4)
     assert out[8].scalars["J_N2s"] == pytest.approx(out[16].scalars["J_N2s"], rel=1e-3)
+
+
+def test_auto_segment_mode_follows_model_and_grid() -> None:
+    """auto: RK4 matrices on linear models; nonlinear: threads only with 2 workers and
+    enough RK4 steps to split, else one vectorised batch."""
+    from tasks.orbit.transcription import resolve_segment_mode
+
+    assert resolve_segment_mode("auto", False, 2, 10_000) == "rk4_matrices"
+    assert resolve_segment_mode("auto", True, 1, 10_000) == "vectorized"
+    assert resolve_segment_mode("auto", True, 2, 64 * 40) == "threads"
+    assert resolve_segment_mode("auto", True, 2, 16 * 4) == "vectorized"
+    assert resolve_segment_mode("rk4_matrices", True, 2, 10) == "vectorized"
+
+
+def test_nonlinear_optimum_is_the_same_in_every_segment_mode() -> None:
+    """The whole solve (warm start, barrier, replay) gives the same J, peak and miss
+    whichever way the element integrations run (16 phases x 2 elements, 16 RK4 steps:
+    auto runs threads with 2 workers; the sequential and process modes are checked on the
+    element map above)."""
+    from tasks.result import RunContext
+
+    kw = dict(model="nonlinear", incl1_deg=35.0, n_phases=16, rk4_steps=16)
+    out = {}
+    for mode, ctx in (("auto", RunContext(inner_n_jobs=2)), ("vectorized", RunContext()),
+                      ("threads", RunContext(inner_n_jobs=3))):
+        out[mode] = run(OrbitParams(**kw, segment_mode=mode), ctx)
+        assert out[mode].status == "ok", out[mode].message
+    assert out["auto"].scalars["segment_mode_used"] == "threads"
+    ref = out["vectorized"].scalars
+    for mode, r in out.items():
+        for col in ("J_N2s", "thrust_peak_N", "J_linearisation_rel"):
+            assert r.scalars[col] == pytest.approx(ref[col], rel=1e-9, abs=1e-12), (mode, col)
+        assert r.scalars["nonlinear_miss_m"] == pytest.approx(ref["nonlinear_miss_m"],
+                                                              rel=1e-6), mode
