@@ -86,6 +86,8 @@ nlp_solver: barrier          # "", barrier (paper, eq. 31-33) | ipopt_peer (CasA
 sqp_engine: newton           # "", subproblem engine: newton (ours, sparse KKT Newton) | slsqp | trust-constr (scipy, for comparison)
 barrier_mu0: 0.01            # 1, initial barrier weight (chosen)
 barrier_b: 0.3               # 1, mu_{k+1} = b mu_k (eq. 33, 0.25 < b < 1; chosen)
+barrier_update: superlinear   # "", superlinear min(b mu, mu^1.5) once feasible (IPOPT's rule, ours) | linear b mu (eq. 33)
+barrier_primal_dual: true    # "", newton engine: log-barrier curvature lambda/c from carried multipliers (primal-dual, ours) | false: primal mu/c^2
 barrier_mu_final: 1.0e-7     # 1, last barrier weight (chosen)
 barrier_mu_max: 1000.0       # 1, largest weight tried while infeasible (our addition)
 restoration: true            # "", exterior-penalty feasibility restoration before giving up (our addition; false: paper's barrier alone)

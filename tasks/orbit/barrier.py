@@ -137,6 +137,13 @@ class BarrierOptions:
     restore: bool = True
     restore_mu_max: float = 1e12  # largest exterior-penalty weight of the restoration
     time_limit: float = 600.0
+    # decrease of mu once feasible: "linear" mu b (eq. 33) or "superlinear"
+    # min(b mu, mu^mu_power) (IPOPT's monotone Fiacco-McCormick rule; ours)
+    mu_update: Literal["linear", "superlinear"] = "linear"
+    mu_power: float = 1.5
+    # newton engine: primal-dual curvature lam / c of the log barrier (multipliers carried
+    # from one barrier weight to the next) instead of the primal mu / c^2
+    primal_dual: bool = False
 
 
 @dataclass
@@ -173,7 +180,8 @@ def cost_hessian_sparse(prob: BarrierProblem) -> csr_matrix:
 
 
 def solve_subproblem(prob: BarrierProblem, z: np.ndarray, mu: float, kind: str,
-                opt: BarrierOptions, tol: float | None = None) -> tuple[np.ndarray, int, bool, str]:
+                     opt: BarrierOptions, tol: float | None = None,
+                     warm: dict | None = None) -> tuple[np.ndarray, int, bool, str]:
     """Solve one equality-constrained barrier subproblem; returns (z, nit, success, msg).
 
     ``kind``: "log" (eq. 31), "modified" (eq. 32), "restore" (exterior penalty) or "none".
@@ -201,7 +209,7 @@ def solve_subproblem(prob: BarrierProblem, z: np.ndarray, mu: float, kind: str,
         return H + mu * ((Jc.T * p2) @ Jc + prob.ineq_hess(x, p1))
 
     if opt.engine == "newton":
-        return newton_subproblem(prob, z, mu, kind, opt, tol)  # type: ignore[arg-type]
+        return newton_subproblem(prob, z, mu, kind, opt, tol, warm)  # type: ignore[arg-type]
     if opt.engine == "slsqp":
         res = minimize(fun, z, jac=True, method="SLSQP",
                        constraints=[{"type": "eq", "fun": prob.eq, "jac": prob.eq_jac}],
@@ -331,9 +339,83 @@ def _assembler(prob: SparseBarrierProblem) -> _KKTAssembler:
     return kkt
 
 
+@dataclass
+class NewtonSystem:
+    """Gradient and Hessian pieces of cost + barrier at one point (scaled problem).
+
+    H = diag(hd) + blocks hb (n_ineq, b, b) on each constraint's variables + the constant
+    cost blocks; ``sigma`` is the barrier's curvature weight along each constraint
+    gradient (mu phi'' primal, lambda / c primal-dual).
+    """
+
+    g: np.ndarray
+    hd: np.ndarray
+    hb: np.ndarray
+    G: np.ndarray
+    sigma: np.ndarray
+
+
+def _newton_system(prob: SparseBarrierProblem, z: np.ndarray, c: np.ndarray, mu: float,
+                   phi, lam: np.ndarray | None) -> NewtonSystem:  # noqa: ANN001
+    """Cost + mu sum phi(c) at z: gradient and Hessian pieces. With multipliers ``lam``
+    (primal-dual log barrier) the curvature mu / c^2 becomes lam / c, and the constraint
+    Hessians are weighted by -lam instead of mu phi'(c) = -mu / c."""
+    _, g = prob.cost(z)
+    icols = np.asarray(prob.ineq_cols)
+    hd = prob.cost_hess_diag().copy()
+    if phi is None:
+        nb = icols.shape[1]
+        return NewtonSystem(g, hd, np.zeros(icols.shape + (nb,)), np.zeros(icols.shape),
+                            np.zeros(icols.shape[0]))
+    _, p1, p2 = phi(c)
+    G = prob.ineq_grad_blocks(z)  # (nc, b)
+    np.add.at(g, icols, mu * p1[:, None] * G)
+    w, sigma = mu * p1, mu * p2
+    if lam is not None:
+        w, sigma = -lam, lam / c
+    hd += prob.ineq_hess_diag(z, w)
+    hb = sigma[:, None, None] * G[:, :, None] * G[:, None, :]
+    return NewtonSystem(g, hd, hb, G, sigma)
+
+
+def _decrement(prob: SparseBarrierProblem, sysm: NewtonSystem, dz: np.ndarray) -> float:
+    """Newton decrement dz' H dz of the step dz."""
+    icols = np.asarray(prob.ineq_cols)
+    dec = float(sysm.hd @ dz**2)
+    dec += float(sysm.sigma @ np.einsum("ib,ib->i", sysm.G, dz[icols]) ** 2)
+    blk = cost_hess_blocks(prob)
+    if blk is not None:
+        dzb = dz[blk[0]]
+        dec += float(np.einsum("ki,kij,kj->", dzb, blk[1], dzb))
+    return dec
+
+
+def _fraction_to_boundary(prob: SparseBarrierProblem, z: np.ndarray, dz: np.ndarray,
+                          c: np.ndarray, tau: float) -> float:
+    """Largest alpha in 1, 1/2, 1/4, ... with c(z + alpha dz) >= (1 - tau) c(z)."""
+    alpha = 1.0
+    for _ in range(60):
+        if np.all(prob.ineq(z + alpha * dz) >= (1.0 - tau) * c):
+            break
+        alpha *= 0.5
+    return alpha
+
+
+def _dual_update(lam: np.ndarray, sysm: NewtonSystem, dz: np.ndarray, c: np.ndarray,
+                 c_new: np.ndarray, mu: float, icols: np.ndarray, tau: float) -> np.ndarray:
+    """Primal-dual multipliers after a step: dlam = mu / c - lam - (lam / c) dc, the
+    fraction-to-the-boundary rule on lam > 0, then lam kept within [1e-10, 1e10] mu / c_new
+    (IPOPT's safeguard)."""
+    dc = np.einsum("ib,ib->i", sysm.G, dz[icols])
+    dlam = mu / c - lam - sysm.sigma * dc
+    neg = dlam < 0.0
+    a = min(1.0, float(np.min(-tau * lam[neg] / dlam[neg]))) if np.any(neg) else 1.0
+    return np.clip(lam + a * dlam, 1e-10 * mu / c_new, 1e10 * mu / c_new)
+
+
 def newton_subproblem(prob: SparseBarrierProblem, z: np.ndarray, mu: float, kind: str,
-                      opt: BarrierOptions,
-                      tol: float | None = None) -> tuple[np.ndarray, int, bool, str]:
+                      opt: BarrierOptions, tol: float | None = None,
+                      warm: dict | None = None) -> tuple[np.ndarray, int, bool, str]:
     """Equality-constrained SQP with the exact Hessian of cost + barrier (our engine).
 
     Each iteration solves the sparse KKT system
@@ -341,69 +423,51 @@ def newton_subproblem(prob: SparseBarrierProblem, z: np.ndarray, mu: float, kind
         [ H   A^T ] [ dz ]     [ grad f_mu ]
         [ A    0  ] [ lam] = - [    h      ]
 
-    (H = Hessian of F + mu sum phi(c); A = dh/dz, exact; the curvature of h, which only
-    the mass coupling u/m and |u| give, is left out), by SuperLU (scipy.sparse.linalg.splu;
-    in the problem's ``kkt_order`` if it has one, else with COLAMD),
-    then backtracks on the l1 merit f_mu + rho |h|_1 (rho >= 1.1 max |lam|) with a
-    fraction-to-boundary rule (c >= 0.005 c_now) under the log barrier. Stops when the
-    Newton decrement dz^T H dz <= tol and max |h| <= eq_tol / 10. Returns (z, nit, ok, msg).
+    (H = Hessian of F + mu sum phi(c), :func:`_newton_system`; A = dh/dz, exact; the
+    curvature of h, which only the mass coupling u/m and |u| give, is left out) by SuperLU
+    (in the problem's ``kkt_order`` if it has one), then backtracks on the l1 merit
+    f_mu + rho |h|_1 (rho >= 1.1 max |lam|) after a fraction-to-boundary rule
+    (c >= 0.005 c_now) under the log barrier. With ``opt.primal_dual`` the log barrier's
+    curvature uses multipliers of the inequalities (kept in ``warm["lam"]`` from one
+    subproblem to the next) instead of mu / c^2: the primal-dual step of interior-point
+    methods, same merit and same stopping rule. Stops when the Newton decrement
+    dz^T H dz <= tol and max |h| <= eq_tol / 10. Returns (z, nit, ok, msg).
     """
     tol = opt.sub_tol if tol is None else tol
-    phi = _phi_fn(kind, mu)
-    kkt = _assembler(prob)
-    hdiag_cost = prob.cost_hess_diag()
-    blk = cost_hess_blocks(prob)
-    icols = np.asarray(prob.ineq_cols)
-    n = prob.n
-    h_tol = 0.1 * opt.eq_tol
-    tau = 0.995
-    rho = 0.0
     barrier = kind != "none"
+    phi = _phi_fn(kind, mu) if barrier else None
+    kkt = _assembler(prob)
+    icols = np.asarray(prob.ineq_cols)
+    n, h_tol, tau, rho = prob.n, 0.1 * opt.eq_tol, 0.995, 0.0
 
     def evaluate(x: np.ndarray) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
         """f_mu, c, h and A's values at x (one propagation with sensitivities)."""
         jv = prob.eq_jac_values(x)
-        F, _ = prob.cost(x)
         c = prob.ineq(x)
-        fb = F + (mu * float(np.sum(phi(c)[0])) if barrier else 0.0)
+        fb = prob.cost(x)[0] + (mu * float(np.sum(phi(c)[0])) if barrier else 0.0)
         return fb, c, prob.eq(x), jv
 
     f_mu, c, h, jvals = evaluate(z)
+    lam = None
+    if kind == "log" and opt.primal_dual:
+        lam0 = None if warm is None else warm.get("lam")
+        lam = (np.array(lam0) if lam0 is not None and len(lam0) == len(c)
+               else mu / c)  # the last subproblem's multipliers, else the primal mu / c
+        lam = np.clip(lam, 1e-10 * mu / c, 1e10 * mu / c)
     nit = 0
     for nit in range(1, opt.sub_maxiter + 1):
-        _, g = prob.cost(z)
-        Hd = hdiag_cost.copy()
-        if barrier:
-            _, p1, p2 = phi(c)
-            G = prob.ineq_grad_blocks(z)  # (nc, b)
-            np.add.at(g, icols, mu * p1[:, None] * G)
-            Hd += mu * prob.ineq_hess_diag(z, p1)
-            Hb = (mu * p2)[:, None, None] * G[:, :, None] * G[:, None, :]
-        else:
-            G = np.zeros(icols.shape)
-            p2 = np.zeros(icols.shape[0])
-            Hb = np.zeros(icols.shape + (icols.shape[1],))
+        sysm = _newton_system(prob, z, c, mu, phi, lam)
         try:
-            sol = kkt.solve(kkt.matrix(Hd, Hb, jvals), -np.r_[g, h])
+            sol = kkt.solve(kkt.matrix(sysm.hd, sysm.hb, jvals), -np.r_[sysm.g, h])
         except RuntimeError as exc:  # singular KKT matrix
             return z, nit, False, f"KKT factorisation failed: {exc}"
-        dz, lam = sol[:n], sol[n:]
-        dec = float(Hd @ dz**2)
-        if barrier:
-            dec += float(mu * p2 @ np.einsum("ib,ib->i", G, dz[icols]) ** 2)
-        if blk is not None:
-            dzb = dz[blk[0]]
-            dec += float(np.einsum("ki,kij,kj->", dzb, blk[1], dzb))
-        rho = max(rho, 1.1 * float(np.max(np.abs(lam), initial=0.0)))
-        alpha = 1.0
-        if kind == "log":  # fraction to the boundary: stay strictly inside
-            for _ in range(60):
-                if np.all(prob.ineq(z + alpha * dz) >= (1.0 - tau) * c):
-                    break
-                alpha *= 0.5
+        dz, y = sol[:n], sol[n:]
+        dec = _decrement(prob, sysm, dz)
+        rho = max(rho, 1.1 * float(np.max(np.abs(y), initial=0.0)))
+        alpha = _fraction_to_boundary(prob, z, dz, c, tau) if kind == "log" else 1.0
         h1 = float(np.sum(np.abs(h)))
         merit0 = f_mu + rho * h1
-        slope = min(float(g @ dz) - rho * h1, 0.0)
+        slope = min(float(sysm.g @ dz) - rho * h1, 0.0)
         for _ in range(40):
             zt = z + alpha * dz
             ft, ct, ht, jt = evaluate(zt)
@@ -415,10 +479,21 @@ def newton_subproblem(prob: SparseBarrierProblem, z: np.ndarray, mu: float, kind
             hmax = float(np.max(np.abs(h), initial=0.0))
             return z, nit, dec <= 1e3 * tol and hmax <= h_tol, (
                 f"line search stalled (decrement {dec:.2e}, max |h| {hmax:.2e})")
+        if lam is not None:
+            lam = _dual_update(lam, sysm, alpha * dz, c, ct, mu, icols, tau)
+            if warm is not None:
+                warm["lam"] = lam
         z, f_mu, c, h, jvals = zt, ft, ct, ht, jt
         if dec <= tol and float(np.max(np.abs(h), initial=0.0)) <= h_tol:
             return z, nit, True, f"converged: decrement {dec:.2e} in {nit} Newton steps"
     return z, nit, False, "Newton iteration limit"
+
+
+def next_mu(mu: float, opt: BarrierOptions) -> float:
+    """The next barrier weight: b mu (eq. 33) or min(b mu, mu^mu_power) (superlinear)."""
+    if opt.mu_update == "superlinear":
+        return min(opt.b * mu, mu**opt.mu_power)
+    return opt.b * mu
 
 
 def _extrapolate(prob: BarrierProblem, z: np.ndarray, mu: float,
@@ -485,6 +560,7 @@ def barrier_solve(prob: BarrierProblem, z0: np.ndarray, opt: BarrierOptions,
     restore_ran = False
     status: Literal["ok", "not_converged", "infeasible"] = "not_converged"
     message = f"barrier method stopped after {opt.max_outer} outer iterations"
+    warm: dict = {}  # primal-dual multipliers carried between log subproblems
     prev: tuple[float, np.ndarray] | None = None  # (mu, z) of the log subproblem before
     mu_now: float | None = None  # mu of the last solved log subproblem (z is its solution)
     for k in range(opt.max_outer):
@@ -495,7 +571,7 @@ def barrier_solve(prob: BarrierProblem, z0: np.ndarray, opt: BarrierOptions,
             z = _extrapolate(prob, z, mu, prev, mu_now)
         last = mu <= opt.mu_final * (1 + 1e-12)
         tol = opt.sub_tol if last else max(opt.sub_tol, opt.sub_tol_mu * mu)
-        z, nit, success, sub_msg = solve_subproblem(prob, z, mu, kind, opt, tol)
+        z, nit, success, sub_msg = solve_subproblem(prob, z, mu, kind, opt, tol, warm)
         n_inner += nit
         prev = (mu_now, z_solved) if kind == "log" and mu_now is not None else None
         mu_now = mu if kind == "log" else None
@@ -539,7 +615,7 @@ def barrier_solve(prob: BarrierProblem, z0: np.ndarray, opt: BarrierOptions,
                     break
             mu = min(mu / opt.b, opt.mu_max)
         else:
-            mu = max(mu * opt.b, opt.mu_final)
+            mu = max(next_mu(mu, opt), opt.mu_final)
         if time.perf_counter() - t_start > opt.time_limit:
             message = f"time limit {opt.time_limit:.0f} s reached after {k + 1} outer iterations"
             break

@@ -22,7 +22,7 @@ def solve_ipopt(nlp: ShootingNLP, z0: np.ndarray, tol: float = 1e-10,
     """Solve ``nlp`` (our scaled layout, beta = nlp.state_var_scale) with CasADi + IPOPT.
 
     Returns z (same layout as ours), J (N^2 s), status, iterations, build and solve wall
-    times (s).
+    times (s) and the solve's CPU time (s, this process).
     """
     import casadi as ca
 
@@ -95,10 +95,11 @@ def solve_ipopt(nlp: ShootingNLP, z0: np.ndarray, tol: float = 1e-10,
     solver = ca.nlpsol("peer", "ipopt", {"x": z, "f": F, "g": G},
                        {"ipopt.tol": tol, "ipopt.print_level": 0, "print_time": False,
                         "ipopt.max_iter": max_iter, "ipopt.constr_viol_tol": 1e-12})
-    t1 = time.perf_counter()
+    t1, c1 = time.perf_counter(), time.process_time()
     sol = solver(x0=z0, lbg=lbg, ubg=ubg)
-    t2 = time.perf_counter()
+    t2, c2 = time.perf_counter(), time.process_time()
     stats = solver.stats()
     zs = np.array(sol["x"]).ravel()
     return {"z": zs, "J": nlp.J_of(zs), "status": str(stats["return_status"]),
-            "iterations": float(stats["iter_count"]), "build_s": t1 - t0, "solve_s": t2 - t1}
+            "iterations": float(stats["iter_count"]), "build_s": t1 - t0, "solve_s": t2 - t1,
+            "solve_cpu_s": c2 - c1}

@@ -153,6 +153,16 @@ class OrbitParams(Params):
                            gt=0.0, le=1e3)
     barrier_b: float = P(0.3, "1", "barrier reduction mu_{k+1} = b mu_k (eq. 33, 0.25 < b < 1)",
                          gt=0.25, lt=1.0)
+    barrier_update: Literal["superlinear", "linear"] = P(
+        "superlinear", "", "decrease of the barrier weight once feasible: superlinear "
+        "mu_{k+1} = min(b mu_k, mu_k^1.5) (IPOPT's monotone Fiacco-McCormick rule, ours: "
+        "5 instead of 11 weights from 1e-2 to 1e-7) or linear mu_{k+1} = b mu_k (eq. 33)")
+    barrier_primal_dual: bool = P(
+        True, "", "newton engine: the log barrier's curvature from multipliers of the "
+        "thrust constraints (lambda / c, carried from one barrier weight to the next: the "
+        "primal-dual step of interior-point methods; ours) instead of the primal mu / c^2 "
+        "(false: the paper's primal barrier; same optimum, ~30 % more Newton steps with "
+        "the limit active)")
     barrier_mu_final: float = P(1.0e-7, "1", "last barrier weight (duality gap ~ mu * nodes; "
                                 "chosen for J to ~1e-5)", gt=0.0, le=1.0)
     barrier_mu_max: float = P(1.0e3, "1", "largest weight tried while infeasible before "
@@ -490,7 +500,8 @@ def build_problem(p: OrbitParams, ctx: RunContext = RunContext()) -> dict:
                          mu_max=p.barrier_mu_max, max_outer=p.max_outer, engine=engine,
                          sub_maxiter=p.sqp_maxiter, sub_tol=p.sqp_tol, sub_tol_mu=p.sqp_tol_mu,
                          eq_tol=p.defect_tol, time_limit=p.time_limit_s,
-                         restore=p.restoration)
+                         restore=p.restoration, mu_update=p.barrier_update,
+                         primal_dual=p.barrier_primal_dual)
     z_blend = _guess("blend", nlp, grid, S, Phi, p)
     return {"S": S, "grid": grid, "nlp": nlp, "opt": opt, "Phi": Phi, "x_final": x_final,
             "z_blend": z_blend, "note": note}

@@ -118,3 +118,33 @@ def test_impossible_request_is_infeasible_with_the_best_violation() -> None:
     bound = (7.0 / 6.0) ** 2 - 1.0  # equal vectors 7/6: no point violates less
     assert bound <= res.best_violation <= 1.03 * bound  # the cost still tilts it, by ~w/mu
     np.testing.assert_allclose(prob.eq(res.z), 0.0, atol=1e-8)
+
+
+def test_barrier_weight_updates() -> None:
+    """Eq. 33 divides mu by 1/b; the superlinear rule takes min(b mu, mu^1.5)."""
+    from tasks.orbit.barrier import next_mu
+
+    lin = BarrierOptions(b=0.3)
+    sup = BarrierOptions(b=0.3, mu_update="superlinear")
+    assert next_mu(1e-2, lin) == pytest.approx(3e-3)
+    assert next_mu(1e-2, sup) == pytest.approx(1e-3)
+    assert next_mu(0.5, sup) == pytest.approx(0.15)  # b mu is the smaller while mu > b^2
+
+
+@pytest.mark.parametrize("incl", [30.0, 38.0])
+def test_primal_dual_and_superlinear_reach_the_paper_barrier_optimum(incl: float) -> None:
+    """The barrier of eq. 31-33 as printed (primal curvature, mu b) and ours (primal-dual
+    curvature, superlinear mu) land on the same optimum; ours in fewer Newton steps when
+    the limit is active (0 -> 38 deg)."""
+    from tasks.orbit.task import OrbitParams, run
+
+    kw = dict(incl1_deg=incl, n_phases=4, nonlinear_check=False)
+    paper = run(OrbitParams(**kw, barrier_update="linear", barrier_primal_dual=False))
+    ours = run(OrbitParams(**kw))
+    assert paper.status == ours.status == "ok"
+    assert ours.scalars["J_N2s"] == pytest.approx(paper.scalars["J_N2s"], rel=1e-8)
+    assert ours.scalars["thrust_peak_N"] == pytest.approx(paper.scalars["thrust_peak_N"],
+                                                          rel=1e-6)
+    assert ours.scalars["outer_iterations"] < paper.scalars["outer_iterations"]
+    if incl == 38.0:
+        assert ours.scalars["sqp_iterations"] < paper.scalars["sqp_iterations"]
