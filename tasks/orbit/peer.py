@@ -16,6 +16,47 @@ import numpy as np
 
 from tasks.orbit.transcription import Grid, ShootingNLP
 
+_C_RK = (0.0, 0.5, 0.5, 1.0)
+_W_RK = (1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0)
+
+
+def _rhs(ca, g: Grid, x, u, k: int, st: int, q: int):  # noqa: ANN001, ANN202
+    """d[r, v, m]/ds at stage (k, st, q) of the grid: the linear model's A, gain and mass
+    flow, or eq. 4 with the cancellation-free relative gravity of dynamics.py."""
+    cm = float(g.cm_stage[k, st, q])
+    if g.ref_stage is not None:
+        mu = g.model.ref.mu
+        r0, thd, thdd = (float(v) for v in g.ref_stage[k, st, q])
+        qq = (2.0 * r0 * x[0] + ca.sumsqr(x[:3])) / r0**2
+        s = ca.expm1(-1.5 * ca.log1p(qq))
+        kk = -mu / r0**3
+        acc = ca.vertcat(
+            2 * thd * x[4] + thdd * x[1] + thd**2 * x[0] + kk * (x[0] + s * (r0 + x[0])),
+            -2 * thd * x[3] - thdd * x[0] + thd**2 * x[1] + kk * (1 + s) * x[1],
+            kk * (1 + s) * x[2]) + u / x[6]
+    else:
+        acc = (ca.mtimes(ca.DM(g.A_stage[k, st, q]), x[:6])
+               + float(g.g_stage[k, st, q]) * u / x[6])
+    return ca.vertcat(x[3:6], acc, -cm * ca.sqrt(ca.sumsqr(u) + 1e-30))
+
+
+def _element_ends(ca, g: Grid, X: list, U: list) -> list:  # noqa: ANN001
+    """The same fixed-step RK4 as ours from each element's start state, as CasADi graphs."""
+    ends = []
+    for k in range(g.K):
+        x = X[k]
+        h = float(g.hs[k])
+        for st in range(g.steps):
+            ks = []
+            for q in range(4):
+                xq = x if q == 0 else x + _C_RK[q] * h * ks[-1]
+                Lq = g.L_stage[st, q]
+                u = sum(float(Lq[j]) * U[k][j] for j in range(g.p))
+                ks.append(_rhs(ca, g, xq, u, k, st, q))
+            x = x + h * sum(w * kk for w, kk in zip(_W_RK, ks, strict=True))
+        ends.append(x)
+    return ends
+
 
 def solve_ipopt(nlp: ShootingNLP, z0: np.ndarray, tol: float = 1e-10,
                 max_iter: int = 3000) -> dict[str, float | str | np.ndarray]:
@@ -35,41 +76,7 @@ def solve_ipopt(nlp: ShootingNLP, z0: np.ndarray, tol: float = 1e-10,
     us = nlp.us.reshape(K, p)
     U = [[z[nlp.nX + 3 * (k * p + j):nlp.nX + 3 * (k * p + j) + 3] * us[k, j]
           for j in range(p)] for k in range(K)]
-    c_rk = (0.0, 0.5, 0.5, 1.0)
-    w_rk = (1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0)
-
-    nonlinear = g.ref_stage is not None
-    mu = g.model.ref.mu
-
-    def rhs(x, u, A, gq, cm, ref):  # noqa: ANN001, ANN202
-        if nonlinear:  # eq. 4 with the cancellation-free relative gravity (dynamics.py)
-            r0, thd, thdd = (float(v) for v in ref)
-            q = (2.0 * r0 * x[0] + ca.sumsqr(x[:3])) / r0**2
-            s = ca.expm1(-1.5 * ca.log1p(q))
-            k = -mu / r0**3
-            acc = ca.vertcat(
-                2 * thd * x[4] + thdd * x[1] + thd**2 * x[0] + k * (x[0] + s * (r0 + x[0])),
-                -2 * thd * x[3] - thdd * x[0] + thd**2 * x[1] + k * (1 + s) * x[1],
-                k * (1 + s) * x[2]) + u / x[6]
-        else:
-            acc = ca.mtimes(ca.DM(A), x[:6]) + gq * u / x[6]
-        return ca.vertcat(x[3:6], acc, -cm * ca.sqrt(ca.sumsqr(u) + 1e-30))
-
-    ends = []
-    for k in range(K):
-        x = X[k]
-        h = float(g.hs[k])
-        for st in range(g.steps):
-            ks = []
-            for q in range(4):
-                xq = x if q == 0 else x + c_rk[q] * h * ks[-1]
-                Lq = g.L_stage[st, q]
-                u = sum(float(Lq[j]) * U[k][j] for j in range(p))
-                ks.append(rhs(xq, u, g.A_stage[k, st, q], float(g.g_stage[k, st, q]),
-                              float(g.cm_stage[k, st, q]),
-                              None if not nonlinear else g.ref_stage[k, st, q]))
-            x = x + h * sum(w * kk for w, kk in zip(w_rk, ks, strict=True))
-        ends.append(x)
+    ends = _element_ends(ca, g, X, U)
     xs = ca.DM(nlp.xs)
     eqs = [(X[0] - ca.DM(nlp.x_init)) / xs]
     for k in range(K - 1):

@@ -24,7 +24,9 @@ along-track axis and is tilted by ``incl`` from the orbital plane.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from contextlib import nullcontext
+from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
@@ -237,7 +239,40 @@ class OrbitParams(Params):
 
 
 # --------------------------------------------------------------------------------------
-def _setup(p: OrbitParams) -> dict:
+@dataclass(frozen=True)
+class TransferSetup:
+    """One transfer before transcription: reference orbit and model, the domain [s0, sf]
+    of the independent variable (s for time, rad for the LTV true anomaly), start and
+    target-orbit states x0, x1 (model variables: m, m/s or m/rad), the state scales xs
+    (7,) and the linear model's transition matrix stm(s) (..., 6, 6) from s0."""
+
+    ref: ReferenceOrbit
+    model: LinearModel
+    s0: float
+    sf: float
+    x0: np.ndarray
+    x1: np.ndarray
+    xs: np.ndarray
+    stm: Callable[[np.ndarray], np.ndarray]
+
+
+@dataclass
+class TransferProblem:
+    """A transcribed case (:func:`build_problem`): setup, grid, scaled NLP and barrier
+    options, the transition matrices Phi at the element bounds, the target state at sf
+    (x_final, m and m/s or m/rad), the blend start z_blend and a note for the message."""
+
+    setup: TransferSetup
+    grid: Grid
+    nlp: ShootingNLP
+    opt: BarrierOptions
+    Phi: np.ndarray
+    x_final: np.ndarray
+    z_blend: np.ndarray
+    note: str
+
+
+def _setup(p: OrbitParams) -> TransferSetup:
     """Reference orbit, model, boundary states (model variables) and state scales."""
     ref = ReferenceOrbit(p.ref_a_m, p.ref_e)
     model = LinearModel(p.model, ref)
@@ -288,8 +323,7 @@ def _setup(p: OrbitParams) -> dict:
     L = max(p.rho0_m, p.rho1_m, float(np.max(np.abs(x0[:3]))), float(np.max(np.abs(x1[:3]))),
             1.0)
     xs = np.array([L, L, L, L * vel, L * vel, L * vel, p.mass0_kg])
-    return {"ref": ref, "model": model, "s0": s0, "sf": sf, "x0": x0, "x1": x1, "xs": xs,
-            "stm": stm}
+    return TransferSetup(ref=ref, model=model, s0=s0, sf=sf, x0=x0, x1=x1, xs=xs, stm=stm)
 
 
 def _coast(ref: ReferenceOrbit, x: np.ndarray, T: float) -> np.ndarray:
@@ -300,33 +334,33 @@ def _coast(ref: ReferenceOrbit, x: np.ndarray, T: float) -> np.ndarray:
     return sol.y[:6, -1]
 
 
-def _guess(kind: str, nlp: ShootingNLP, grid: Grid, S: dict, Phi: np.ndarray,
+def _guess(kind: str, nlp: ShootingNLP, grid: Grid, S: TransferSetup, Phi: np.ndarray,
            p: OrbitParams) -> np.ndarray:
     """Initial NLP vector (see ``initial_guess``)."""
-    drift = np.einsum("kij,j->ki", Phi[:-1], S["x0"])
-    target = np.einsum("kij,j->ki", Phi[:-1], S["x1"])
+    drift = np.einsum("kij,j->ki", Phi[:-1], S.x0)
+    target = np.einsum("kij,j->ki", Phi[:-1], S.x1)
     w = ((grid.bounds[:-1] - grid.s0) / (grid.sf - grid.s0))[:, None]
     X6 = drift if kind == "drift" else (1.0 - w) * drift + w * target
     X = np.c_[X6, np.full(grid.K, p.mass0_kg)]
     return nlp.pack(X, np.zeros((grid.K, grid.p, 3)))
 
 
-def _min_peak(p: OrbitParams, S: dict, Phi_T: np.ndarray, x_final: np.ndarray) -> float:
+def _min_peak(p: OrbitParams, S: TransferSetup, Phi_T: np.ndarray, x_final: np.ndarray) -> float:
     """Smallest peak thrust (N) any control can have for this transfer (linear model).
 
     Minimum-norm duality on the model's transition matrices (dynamics.min_peak_thrust),
     trapezoidal quadrature on 2000 points per reference period, constant mass.
     """
     ns = int(2000 * p.revolutions) + 1
-    s = np.linspace(S["s0"], S["sf"], ns)
-    Phi_s = S["stm"](s)  # (ns, 6, 6): Phi(s, s0)
+    s = np.linspace(S.s0, S.sf, ns)
+    Phi_s = S.stm(s)  # (ns, 6, 6): Phi(s, s0)
     # B^T Phi(T, s)^T = rows 3:6 of (Phi(T, s0) Phi(s, s0)^-1)^T
     PhiTs = np.einsum("ij,sjk->sik", Phi_T, np.linalg.inv(Phi_s))
     lam_map = np.swapaxes(PhiTs, 1, 2)[:, 3:6, :]
-    w = np.full(ns, (S["sf"] - S["s0"]) / (ns - 1))
+    w = np.full(ns, (S.sf - S.s0) / (ns - 1))
     w[[0, -1]] *= 0.5
-    w = w * S["model"].gain(s)
-    d = x_final - Phi_T @ S["x0"]
+    w = w * S.model.gain(s)
+    d = x_final - Phi_T @ S.x0
     return min_peak_thrust(lam_map, w, d, p.mass0_kg)[0]
 
 
@@ -360,12 +394,12 @@ def _peak_dense(grid: Grid, U: np.ndarray) -> float:
     return float(np.sqrt(np.max(np.einsum("kmc,kmc->km", u, u))))
 
 
-def _min_peak_one_period(p: OrbitParams, S: dict) -> float:
+def _min_peak_one_period(p: OrbitParams, S: TransferSetup) -> float:
     """U* (N) of the same start and target orbits (and phases) in one reference period."""
     one = p.model_copy(update={"revolutions": 1.0})
     S1 = _setup(one)
-    Phi = S1["stm"](np.array([S1["s0"], S1["sf"]]))
-    return _min_peak(one, S1, Phi[-1], Phi[-1] @ S1["x1"])
+    Phi = S1.stm(np.array([S1.s0, S1.sf]))
+    return _min_peak(one, S1, Phi[-1], Phi[-1] @ S1.x1)
 
 
 def _gramian(n: float, x0: np.ndarray, xf: np.ndarray, T: float,
@@ -408,15 +442,16 @@ def _dense(grid: Grid, X: np.ndarray, U: np.ndarray) -> tuple[np.ndarray, np.nda
     return s_all, x_all
 
 
-def _replay(p: OrbitParams, S: dict, grid: Grid, U: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _replay(p: OrbitParams, S: TransferSetup, grid: Grid,
+            U: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Integrate eq. 4 and its linearisation in time with the optimal control (scipy DOP853).
 
     Returns the final [r (m), v (m/s), m (kg)] of the nonlinear and of the linearised model.
     Elements are integrated one by one (the control is only piecewise smooth); the
     reference true anomaly is carried as a state.
     """
-    ref, model = S["ref"], S["model"]
-    x0 = S["x0"]
+    ref, model = S.ref, S.model
+    x0 = S.x0
     if p.model == "ltv":
         x0 = ltv_to_time_velocity(ref, 0.0, x0)
     y0 = np.r_[x0, 0.0, p.mass0_kg]  # theta(0) = 0: phase 0 / pericentre
@@ -437,16 +472,16 @@ def _replay(p: OrbitParams, S: dict, grid: Grid, U: np.ndarray) -> tuple[np.ndar
             return out
 
         sol = solve_ivp(f, (tb[k], tb[k + 1]), y, method="DOP853", rtol=1e-10,
-                        atol=1e-10 * float(np.max(S["xs"][:3])))
+                        atol=1e-10 * float(np.max(S.xs[:3])))
         y = sol.y[:, -1]
     return np.r_[y[:6], y[7]], np.r_[y[8:14], y[15]]
 
 
-def _series(res: CaseResult, p: OrbitParams, S: dict, grid: Grid, X: np.ndarray,
+def _series(res: CaseResult, p: OrbitParams, S: TransferSetup, grid: Grid, X: np.ndarray,
             U: np.ndarray, hist: list[dict[str, float]]) -> None:
     """Trajectory, thrust, mass and solver-history series."""
     s_all, x_all = _dense(grid, X, U)
-    t_all = S["model"].time(s_all)
+    t_all = S.model.time(s_all)
     res.series["trajectory/relative"] = Series(x=t_all, values=x_all[:, :3], unit="m",
                                                kind="points3d")
     # thrust on a finer grid than the nodes (polynomials evaluated between them)
@@ -454,7 +489,7 @@ def _series(res: CaseResult, p: OrbitParams, S: dict, grid: Grid, X: np.ndarray,
     u_f = _control_at(grid, U, s_f)
     mag = np.linalg.norm(u_f, axis=1)
     res.series["thrust/u"] = Series(
-        x=S["model"].time(s_f), values=np.c_[u_f, mag, np.full_like(mag, p.thrust_max_N)],
+        x=S.model.time(s_f), values=np.c_[u_f, mag, np.full_like(mag, p.thrust_max_N)],
         unit="N", labels=("u_x", "u_y", "u_z", "|u|", "U_max"))
     res.series["mass/m"] = Series(x=t_all, values=x_all[:, 6], unit="kg")
     it = np.arange(1, len(hist) + 1, dtype=float)
@@ -467,17 +502,14 @@ def _series(res: CaseResult, p: OrbitParams, S: dict, grid: Grid, X: np.ndarray,
 def run(p: OrbitParams, ctx: RunContext = RunContext()) -> CaseResult:
     """Solve one transfer; see the module docstring."""
     limiter = threadpool_limits(1) if threadpool_limits is not None else nullcontext()
-    with limiter:
-        try:
-            return _run(p, ctx)
-        except (np.linalg.LinAlgError, ValueError, FloatingPointError) as exc:
-            return CaseResult.failure(f"{type(exc).__name__}: {exc}")
+    with limiter:  # numeric errors propagate: the pipeline reports them with file:line
+        return _run(p, ctx)
 
 
-def build_problem(p: OrbitParams, ctx: RunContext = RunContext()) -> dict:
+def build_problem(p: OrbitParams, ctx: RunContext = RunContext()) -> TransferProblem:
     """Setup, grid, NLP and barrier options of a case (also used by the peer/benchmark)."""
     S = _setup(p)
-    grid = Grid(S["model"], S["s0"], S["sf"], p.n_phases, p.n_elements, p.control_nodes,
+    grid = Grid(S.model, S.s0, S.sf, p.n_phases, p.n_elements, p.control_nodes,
                 p.rk4_steps, p.isp_s * G0, basis=p.control_basis)
     mode = p.segment_mode
     note = ""
@@ -485,15 +517,15 @@ def build_problem(p: OrbitParams, ctx: RunContext = RunContext()) -> dict:
         note = " (segment_mode processes ran as threads: no processes inside a worker)"
     integ = ElementIntegrator(grid, mode=mode, n_jobs=max(1, ctx.inner_n_jobs),
                               prefer=ctx.inner_prefer, gradient=p.gradient,
-                              fd_dX=p.fd_step * S["xs"], fd_dU=p.fd_step * p.thrust_max_N)
+                              fd_dX=p.fd_step * S.xs, fd_dU=p.fd_step * p.thrust_max_N)
     if p.model == "nonlinear" and mode == "rk4_matrices":
         note += " (segment_mode rk4_matrices is for the linear models: ran vectorized)"
     note += f" (segments: {integ.mode_used})" if mode == "auto" else ""
-    x_init = np.r_[S["x0"], p.mass0_kg]
-    Phi = S["stm"](grid.bounds)
-    x_final = (Phi[-1] @ S["x1"] if p.model != "nonlinear"
-               else _coast(S["ref"], S["x1"], S["sf"]))
-    nlp = ShootingNLP(grid, integ, x_init, x_final, p.thrust_max_N, S["xs"],
+    x_init = np.r_[S.x0, p.mass0_kg]
+    Phi = S.stm(grid.bounds)
+    x_final = (Phi[-1] @ S.x1 if p.model != "nonlinear"
+               else _coast(S.ref, S.x1, S.sf))
+    nlp = ShootingNLP(grid, integ, x_init, x_final, p.thrust_max_N, S.xs,
                       ineq_scale=p.ineq_scale, state_var_scale=p.state_var_scale)
     engine = p.sqp_engine
     opt = BarrierOptions(mu0=p.barrier_mu0, b=p.barrier_b, mu_final=p.barrier_mu_final,
@@ -503,8 +535,8 @@ def build_problem(p: OrbitParams, ctx: RunContext = RunContext()) -> dict:
                          restore=p.restoration, mu_update=p.barrier_update,
                          primal_dual=p.barrier_primal_dual)
     z_blend = _guess("blend", nlp, grid, S, Phi, p)
-    return {"S": S, "grid": grid, "nlp": nlp, "opt": opt, "Phi": Phi, "x_final": x_final,
-            "z_blend": z_blend, "note": note}
+    return TransferProblem(setup=S, grid=grid, nlp=nlp, opt=opt, Phi=Phi, x_final=x_final,
+                           z_blend=z_blend, note=note)
 
 
 def _solve_peer(nlp: ShootingNLP, z0: np.ndarray, opt: BarrierOptions) -> BarrierResult | None:
@@ -530,71 +562,138 @@ def _solve_peer(nlp: ShootingNLP, z0: np.ndarray, opt: BarrierOptions) -> Barrie
                          n_inner=int(r["iterations"]), best_violation=viol)
 
 
-def _run(p: OrbitParams, ctx: RunContext) -> CaseResult:
-    B = build_problem(p, ctx)
-    S, grid, nlp, opt, Phi = B["S"], B["grid"], B["nlp"], B["opt"], B["Phi"]
-    x_final, z_blend, note = B["x_final"], B["z_blend"], B["note"]
+@dataclass
+class TransferSolution:
+    """The solves of one case: the unconstrained optimum z_unc of the transcription, the
+    barrier (or IPOPT) result br on the case's model, and on the nonlinear model the
+    linearised NLP lnlp with its optimum lin (the warm start)."""
+
+    z_unc: np.ndarray
+    br: BarrierResult
+    lnlp: ShootingNLP | None = None
+    lin: BarrierResult | None = None
+
+
+def _solve(p: OrbitParams, B: TransferProblem) -> TransferSolution | None:
+    """Unconstrained reference, initial guess, warm start (nonlinear: the same NLP on eq. 4
+    linearised, issue 15) and the constrained solve; None if the IPOPT peer is missing."""
+    S, grid, nlp, opt = B.setup, B.grid, B.nlp, B.opt
     cost_scale = p.thrust_max_N**2 * nlp.t_total
-    # unconstrained optimum of the transcription (no thrust limit): reference and guess
-    z_unc, nit_unc, ok_unc, _ = solve_subproblem(nlp, z_blend, 0.0, "none", opt)
-    J_unc = nlp.J_of(z_unc)
-    z0 = {"unconstrained": z_unc, "blend": z_blend}.get(
-        p.initial_guess, _guess("drift", nlp, grid, S, Phi, p))
-    lin = None
-    if p.model == "nonlinear":  # warm start: the same NLP on eq. 4 linearised (issue 15)
+    z_unc = solve_subproblem(nlp, B.z_blend, 0.0, "none", opt)[0]
+    z0 = {"unconstrained": z_unc, "blend": B.z_blend}.get(
+        p.initial_guess, _guess("drift", nlp, grid, S, B.Phi, p))
+    lnlp = lin = None
+    if p.model == "nonlinear":
         lnlp = ShootingNLP(grid, ElementIntegrator(grid, linearised=True), nlp.x_init,
-                           nlp.x_final, p.thrust_max_N, S["xs"], ineq_scale=p.ineq_scale,
+                           nlp.x_final, p.thrust_max_N, S.xs, ineq_scale=p.ineq_scale,
                            state_var_scale=p.state_var_scale)
         lin = barrier_solve(lnlp, z0, opt, cost_scale=cost_scale)
         z0 = lin.z
-    if p.nlp_solver == "ipopt_peer":
-        br = _solve_peer(nlp, z0, opt)
-        if br is None:
-            return CaseResult.failure("nlp_solver='ipopt_peer' needs the casadi package "
-                                      "(pip install casadi)")
-    else:
-        br = barrier_solve(nlp, z0, opt, cost_scale=cost_scale)
-    X, U = nlp.unpack(br.z)
-    umag = np.linalg.norm(U, axis=2)
-    J = nlp.J_of(br.z)
-    peak_nodes = float(np.max(umag))
-    peak = _peak_dense(grid, U)
-    U_min = _min_peak(p, S, Phi[-1], x_final)
-    U_min_h = _min_peak_transcription(nlp, p.mass0_kg)
+    br = (_solve_peer(nlp, z0, opt) if p.nlp_solver == "ipopt_peer"
+          else barrier_solve(nlp, z0, opt, cost_scale=cost_scale))
+    return None if br is None else TransferSolution(z_unc, br, lnlp, lin)
+
+
+def _status(p: OrbitParams, br: BarrierResult, peak: float, U_min: float,
+            U_min_h: float) -> tuple[str, str]:
+    """Status and message: a node-only bound flown above the limit is not ok; an
+    'infeasible' request that U* shows feasible is not_converged; both say why."""
     status, message = br.status, br.message
     mn = 1e3  # N -> mN in messages
     if status == "ok" and peak > p.thrust_max_N * (1.0 + 1e-6):
-        status = "not_converged"
-        message = (f"the limit holds at the control nodes but not between them: the flown "
-                   f"thrust peaks at {peak * mn:.5g} mN > U_MAX = {p.thrust_max_N * mn:.4g} mN "
-                   f"(control_basis='{p.control_basis}' with {p.control_nodes} nodes bounds "
-                   f"the polynomial only at its nodes; piecewise_linear bounds it everywhere)"
-                   f" ({br.message})")
-    elif status == "infeasible":
-        peak_best = p.thrust_max_N * math.sqrt(1.0 + br.best_violation / p.ineq_scale)
-        how = ("the paper's modified barrier (eq. 32) alone" if not p.restoration else
-               "the modified barrier (eq. 32) and the restoration phase")
-        facts = (f"any control needs a peak of at least U* = {U_min * mn:.4g} mN (minimum-norm "
-                 f"duality, continuous time), this transcription's controls at least "
-                 f"{U_min_h * mn:.4g} mN; the returned point is the least violating one "
-                 f"{how} found (peak {peak_best * mn:.4g} mN), not a minimum-peak control")
-        if p.thrust_max_N > U_min_h * (1.0 + 1e-3):
-            status = "not_converged"
-            message = (f"no feasible point found with |u| <= {p.thrust_max_N * mn:.4g} mN by "
-                       f"{how}, although the transfer is feasible: {facts} ({br.message})")
-        else:
-            message = (f"infeasible with |u| <= {p.thrust_max_N * mn:.4g} mN in "
-                       f"{p.revolutions:g} period(s): {facts} ({br.message})")
-    res = CaseResult(status=status, message=message + note, iterations=br.n_inner,
+        return "not_converged", (
+            f"the limit holds at the control nodes but not between them: the flown "
+            f"thrust peaks at {peak * mn:.5g} mN > U_MAX = {p.thrust_max_N * mn:.4g} mN "
+            f"(control_basis='{p.control_basis}' with {p.control_nodes} nodes bounds "
+            f"the polynomial only at its nodes; piecewise_linear bounds it everywhere)"
+            f" ({br.message})")
+    if status != "infeasible":
+        return status, message
+    peak_best = p.thrust_max_N * math.sqrt(1.0 + br.best_violation / p.ineq_scale)
+    how = ("the paper's modified barrier (eq. 32) alone" if not p.restoration else
+           "the modified barrier (eq. 32) and the restoration phase")
+    facts = (f"any control needs a peak of at least U* = {U_min * mn:.4g} mN (minimum-norm "
+             f"duality, continuous time), this transcription's controls at least "
+             f"{U_min_h * mn:.4g} mN; the returned point is the least violating one "
+             f"{how} found (peak {peak_best * mn:.4g} mN), not a minimum-peak control")
+    if p.thrust_max_N > U_min_h * (1.0 + 1e-3):
+        return "not_converged", (
+            f"no feasible point found with |u| <= {p.thrust_max_N * mn:.4g} mN by "
+            f"{how}, although the transfer is feasible: {facts} ({br.message})")
+    return status, (f"infeasible with |u| <= {p.thrust_max_N * mn:.4g} mN in "
+                    f"{p.revolutions:g} period(s): {facts} ({br.message})")
+
+
+def _add_linearisation(res: CaseResult, grid: Grid, sol: TransferSolution, J: float,
+                       peak: float) -> None:
+    """Nonlinear model: J and peak of the linear optimum, and the relative cost of
+    linearising (issue 15)."""
+    if sol.lin is None or sol.lnlp is None:
+        return
+    J_lin = sol.lnlp.J_of(sol.lin.z)
+    res.add("J_linearised_N2s", J_lin, "N^2 s")
+    res.add("J_linearisation_rel", J / J_lin - 1.0 if J_lin > 0 else 0.0, "1")
+    peak_lin = _peak_dense(grid, sol.lnlp.unpack(sol.lin.z)[1])
+    res.add("thrust_peak_linearised_N", peak_lin, "N")
+    res.add("thrust_peak_linearisation_rel", peak / peak_lin - 1.0 if peak_lin > 0 else 0.0,
+            "1")
+
+
+def _add_references(res: CaseResult, p: OrbitParams, S: TransferSetup,
+                    x_final: np.ndarray, U_min: float) -> None:
+    """The same orbits in one reference period (the paper's multi-revolution remark, sec.
+    4: "the fuel consumption will remain almost the same", "the required level of thrust
+    could be considerably lower") and, on CW, the Gramian optimum."""
+    U_min_1 = U_min if p.revolutions == 1.0 else _min_peak_one_period(p, S)
+    res.add("thrust_peak_min_one_period_N", U_min_1, "N")
+    res.add("thrust_lower_than_one_period", bool(U_min < 0.5 * U_min_1), "")
+    if p.model != "cw":
+        return
+    ref = S.ref
+    Jg, peak_g, prop_g = _gramian(ref.n, S.x0, x_final, S.sf, p)
+    res.add("J_gramian_N2s", Jg, "N^2 s")
+    res.add("thrust_peak_gramian_N", peak_g, "N")
+    res.add("propellant_gramian_kg", prop_g, "kg")
+    xf1 = cw_closed_form(S.x1, ref.n, ref.period)[0]
+    prop_1 = _gramian(ref.n, S.x0, xf1, ref.period, p)[2]
+    res.add("propellant_gramian_one_period_kg", prop_1, "kg")
+    res.add("propellant_close_to_one_period",
+            bool(abs(prop_g / prop_1 - 1.0) <= 0.25) if prop_1 > 0 else True, "")
+
+
+def _add_replay(res: CaseResult, p: OrbitParams, S: TransferSetup, grid: Grid,
+                x_final: np.ndarray, U: np.ndarray) -> None:
+    """Miss of the control flown on eq. 4 and on its linearisation (DOP853)."""
+    xf_si = ltv_to_time_velocity(S.ref, S.sf, x_final) if p.model == "ltv" else x_final
+    nl, lin = _replay(p, S, grid, U)
+    res.add("linear_miss_m", float(np.linalg.norm(lin[:3] - xf_si[:3])), "m")
+    res.add("nonlinear_miss_m", float(np.linalg.norm(nl[:3] - xf_si[:3])), "m")
+    res.add("nonlinear_miss_mps", float(np.linalg.norm(nl[3:6] - xf_si[3:6])), "m/s")
+
+
+def _run(p: OrbitParams, ctx: RunContext) -> CaseResult:
+    B = build_problem(p, ctx)
+    S, grid, nlp, opt = B.setup, B.grid, B.nlp, B.opt
+    sol = _solve(p, B)
+    if sol is None:
+        return CaseResult.failure("nlp_solver='ipopt_peer' needs the casadi package "
+                                  "(pip install casadi)")
+    br = sol.br
+    X, U = nlp.unpack(br.z)
+    J = nlp.J_of(br.z)
+    peak = _peak_dense(grid, U)
+    U_min = _min_peak(p, S, B.Phi[-1], B.x_final)
+    U_min_h = _min_peak_transcription(nlp, p.mass0_kg)
+    status, message = _status(p, br, peak, U_min, U_min_h)
+    res = CaseResult(status=status, message=message + B.note, iterations=br.n_inner,
                      nfev=nlp.n_integrations, residual=nlp.max_defect(br.z))
-    ref = S["ref"]
+    J_unc = nlp.J_of(sol.z_unc)
     res.add("J_N2s", J, "N^2 s")
     res.add("J_unconstrained_N2s", J_unc, "N^2 s")
     res.add("J_excess_rel", J / J_unc - 1.0 if J_unc > 0 else 0.0, "1")
     res.add("thrust_peak_N", peak, "N")
-    res.add("thrust_peak_nodes_N", peak_nodes, "N")
-    Uu = nlp.unpack(z_unc)[1]
-    res.add("thrust_peak_unconstrained_N", _peak_dense(grid, Uu), "N")
+    res.add("thrust_peak_nodes_N", float(np.max(np.linalg.norm(U, axis=2))), "N")
+    res.add("thrust_peak_unconstrained_N", _peak_dense(grid, nlp.unpack(sol.z_unc)[1]), "N")
     res.add("thrust_limit_active", bool(peak >= (1.0 - 1e-3) * p.thrust_max_N), "")
     res.add("max_violation_rel", max(0.0, peak / p.thrust_max_N - 1.0), "1")
     res.add("max_defect", nlp.max_defect(br.z), "1")
@@ -603,37 +702,12 @@ def _run(p: OrbitParams, ctx: RunContext) -> CaseResult:
     res.add("thrust_peak_min_transcription_N", U_min_h, "N")
     res.add("thrust_margin_rel", p.thrust_max_N / U_min - 1.0 if U_min > 0 else math.inf, "1")
     res.add("restoration_used", bool(br.restoration_used), "")
-    if lin is not None:
-        J_lin = lnlp.J_of(lin.z)
-        res.add("J_linearised_N2s", J_lin, "N^2 s")
-        res.add("J_linearisation_rel", J / J_lin - 1.0 if J_lin > 0 else 0.0, "1")
-        peak_lin = _peak_dense(grid, lnlp.unpack(lin.z)[1])
-        res.add("thrust_peak_linearised_N", peak_lin, "N")
-        res.add("thrust_peak_linearisation_rel", peak / peak_lin - 1.0 if peak_lin > 0 else 0.0,
-                "1")
-    # the same orbits (and phases) in one reference period: the paper's multi-revolution
-    # remark (sec. 4: over longer times "the fuel consumption will remain almost the same",
-    # "the required level of thrust could be considerably lower")
-    U_min_1 = U_min if p.revolutions == 1.0 else _min_peak_one_period(p, S)
-    res.add("thrust_peak_min_one_period_N", U_min_1, "N")
-    res.add("thrust_lower_than_one_period", bool(U_min < 0.5 * U_min_1), "")
-    if p.model == "cw":
-        Jg, peak_g, prop_g = _gramian(ref.n, S["x0"], x_final, S["sf"], p)
-        res.add("J_gramian_N2s", Jg, "N^2 s")
-        res.add("thrust_peak_gramian_N", peak_g, "N")
-        res.add("propellant_gramian_kg", prop_g, "kg")
-        T1 = ref.period
-        xf1 = cw_closed_form(S["x1"], ref.n, T1)[0]
-        prop_1 = _gramian(ref.n, S["x0"], xf1, T1, p)[2]
-        res.add("propellant_gramian_one_period_kg", prop_1, "kg")
-        res.add("propellant_close_to_one_period",
-                bool(abs(prop_g / prop_1 - 1.0) <= 0.25) if prop_1 > 0 else True, "")
-    # propellant and delta-v from the RK4 mass state and the quadrature
-    s_all, x_all = _dense(grid, X, U)
-    m_f = float(x_all[-1, 6])
+    _add_linearisation(res, grid, sol, J, peak)
+    _add_references(res, p, S, B.x_final, U_min)
+    m_f = float(_dense(grid, X, U)[1][-1, 6])  # RK4 mass state at the end
     res.add("propellant_kg", p.mass0_kg - m_f, "kg")
     res.add("delta_v_mps", p.isp_s * G0 * math.log(p.mass0_kg / m_f), "m/s")
-    res.add("duration_s", float(S["model"].time(np.array(S["sf"]))), "s")
+    res.add("duration_s", float(S.model.time(np.array(S.sf))), "s")
     res.add("n_nlp_variables", nlp.n, "1")
     res.add("sqp_engine_used", "ipopt" if p.nlp_solver == "ipopt_peer" else opt.engine, "")
     res.add("segment_mode_used", nlp.integrator.mode_used, "")
@@ -645,12 +719,7 @@ def _run(p: OrbitParams, ctx: RunContext) -> CaseResult:
     res.add("best_violation_rel", br.best_violation / p.ineq_scale
             if math.isfinite(br.best_violation) else -1.0, "1")
     if p.nonlinear_check and status != "infeasible":
-        xf_si = (ltv_to_time_velocity(ref, S["sf"], x_final) if p.model == "ltv"
-                 else x_final)
-        nl, lin = _replay(p, S, grid, U)
-        res.add("linear_miss_m", float(np.linalg.norm(lin[:3] - xf_si[:3])), "m")
-        res.add("nonlinear_miss_m", float(np.linalg.norm(nl[:3] - xf_si[:3])), "m")
-        res.add("nonlinear_miss_mps", float(np.linalg.norm(nl[3:6] - xf_si[3:6])), "m/s")
+        _add_replay(res, p, S, grid, B.x_final, U)
     _series(res, p, S, grid, X, U, br.history)
     return res
 

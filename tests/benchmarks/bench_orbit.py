@@ -33,7 +33,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
 from tasks.orbit.barrier import barrier_solve, solve_subproblem  # noqa: E402
-from tasks.orbit.task import OrbitParams, build_problem  # noqa: E402
+from tasks.orbit.task import OrbitParams, TransferProblem, build_problem  # noqa: E402
 from tasks.orbit.transcription import ElementIntegrator, ShootingNLP  # noqa: E402
 from tasks.result import RunContext  # noqa: E402
 
@@ -51,16 +51,16 @@ CASES = {"circ_tilt30": {}, "circ_tilt35_active": {"incl1_deg": 35.0},
          "nl_ecc_tilt30": {**NL, "ref_a_m": 26570e3, "ref_e": 0.7, "rk4_steps": 32}}
 
 
-def start(p: OrbitParams, B: dict) -> object:
+def start(p: OrbitParams, B: TransferProblem) -> object:
     """The NLP start both solvers get: the blend guess, or on the nonlinear model the
     linear optimum of the same grid (task.run's warm start; not timed)."""
     if p.model != "nonlinear":
-        return B["z_blend"]
-    nlp = B["nlp"]
+        return B.z_blend
+    nlp = B.nlp
     lnlp = ShootingNLP(nlp.grid, ElementIntegrator(nlp.grid, linearised=True), nlp.x_init,
                        nlp.x_final, nlp.u_max, nlp.xs, ineq_scale=nlp.ineq_scale,
                        state_var_scale=nlp.state_var_scale)
-    return barrier_solve(lnlp, B["z_blend"], B["opt"]).z
+    return barrier_solve(lnlp, B.z_blend, B.opt).z
 
 
 def ours(p: OrbitParams) -> tuple[float, float, float, str]:
@@ -73,10 +73,10 @@ def ours(p: OrbitParams) -> tuple[float, float, float, str]:
     best = (math.inf, math.inf, math.nan, "")
     for _ in range(3):
         B = build_problem(p)
-        nlp, opt = B["nlp"], B["opt"]
+        nlp, opt = B.nlp, B.opt
         z0 = start(p, B)
         t0 = time.perf_counter()
-        solve_subproblem(nlp, B["z_blend"], 0.0, "none", opt)  # task.run's reference
+        solve_subproblem(nlp, B.z_blend, 0.0, "none", opt)  # task.run's reference
         t1 = time.perf_counter()
         br = barrier_solve(nlp, z0, opt)
         t2 = time.perf_counter()
@@ -92,7 +92,7 @@ def peer(p: OrbitParams) -> tuple[float, float, float, str]:
     best = None
     for _ in range(3):
         B = build_problem(p)
-        r = solve_ipopt(B["nlp"], start(p, B))
+        r = solve_ipopt(B.nlp, start(p, B))
         if best is None or r["solve_s"] < best["solve_s"]:
             best = r
     return (float(best["solve_s"]), float(best["build_s"]), float(best["J"]),
@@ -104,9 +104,9 @@ def segments(K: int, reps: int) -> None:
     times = {}
     for mode in ("sequential", "rk4_matrices", "vectorized", "threads", "processes"):
         B = build_problem(p, RunContext(inner_n_jobs=2, inner_prefer="processes"))
-        nlp = B["nlp"]
+        nlp = B.nlp
         integ = ElementIntegrator(nlp.grid, mode=mode, n_jobs=2, prefer="processes")
-        X, U = nlp.unpack(B["z_blend"] + 0.01)
+        X, U = nlp.unpack(B.z_blend + 0.01)
         integ(X, U, True)  # warm-up (worker start)
         t0 = time.perf_counter()
         for _ in range(reps):
@@ -120,8 +120,8 @@ def nonlinear_segments(reps: int) -> None:
     """Nonlinear element maps (32 phases x 2 elements, 40 RK4 steps) in every mode at 1 and
     2 workers, over the one-worker vectorised batch."""
     p = OrbitParams(model="nonlinear", n_phases=32, n_elements=2, rk4_steps=40)
-    nlp = build_problem(p)["nlp"]
-    X, U = nlp.unpack(build_problem(p)["z_blend"] + 0.01)
+    nlp = build_problem(p).nlp
+    X, U = nlp.unpack(build_problem(p).z_blend + 0.01)
     runs = [("vectorized", 1), ("threads", 1), ("threads", 2), ("processes", 1),
             ("processes", 2), ("sequential", 1)]
     integs = {r: ElementIntegrator(nlp.grid, mode=r[0], n_jobs=r[1], prefer="processes")

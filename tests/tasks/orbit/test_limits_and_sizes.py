@@ -43,8 +43,8 @@ def _ipopt_fine_J(tilt: float, n_phases: int) -> tuple[float, float, str]:
 
     B = build_problem(OrbitParams(incl1_deg=tilt, n_phases=n_phases, n_elements=2,
                                   nonlinear_check=False))
-    out = solve_ipopt(B["nlp"], B["z_blend"], tol=1e-10)
-    _, U = B["nlp"].unpack(out["z"])
+    out = solve_ipopt(B.nlp, B.z_blend, tol=1e-10)
+    _, U = B.nlp.unpack(out["z"])
     return float(out["J"]), float(np.max(np.linalg.norm(U, axis=2))), str(out["status"])
 
 
@@ -142,8 +142,8 @@ def test_start_and_target_states_match_their_size_reading(measure: str, phase: f
                                                               "incl1_deg": 20.0}
     p = OrbitParams(size_measure=measure, rho0_m=10.0, rho1_m=100.0, phase0_deg=phase,
                     phase1_deg=phase, **tilt)
-    S = build_problem(p)["S"]
-    for x, rho, inc in ((S["x0"], 10.0, p.incl0_deg), (S["x1"], 100.0, p.incl1_deg)):
+    S = build_problem(p).setup
+    for x, rho, inc in ((S.x0, 10.0, p.incl0_deg), (S.x1, 100.0, p.incl1_deg)):
         assert cw_drift_rate(x, CIRC.n) == pytest.approx(0.0, abs=1e-12)  # eq. 7: bounded
         assert 2 * x[3] - CIRC.n * x[1] == pytest.approx(0.0, abs=1e-12)  # eq. 8: centred
         orb = _free_orbit(x)
@@ -173,10 +173,10 @@ def test_start_and_target_states_match_their_size_reading(measure: str, phase: f
 def test_eccentric_along_track_reading_is_periodic_with_the_stated_extent() -> None:
     p = OrbitParams(model="ltv", ref_a_m=26570e3, ref_e=0.7, size_measure="along_track_amplitude",
                     rho0_m=10.0, rho1_m=100.0, incl1_deg=0.0, rk4_steps=16)
-    S = build_problem(p)["S"]
+    S = build_problem(p).setup
     th = np.linspace(0.0, 2.0 * np.pi, 2001)
     Phi = ltv_stm_at(0.7, th)
-    for x, rho in ((S["x0"], 10.0), (S["x1"], 100.0)):
+    for x, rho in ((S.x0, 10.0), (S.x1, 100.0)):
         orb = Phi @ x
         np.testing.assert_allclose(orb[-1], x, atol=1e-8 * rho)  # periodic (eq. 13)
         assert 0.5 * (orb[:, 1].max() - orb[:, 1].min()) == pytest.approx(rho, rel=1e-9)
