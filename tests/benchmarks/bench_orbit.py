@@ -8,7 +8,9 @@ Prints ``name: ratio`` lines, all relative to a baseline measured in the same pr
   engine (sqp_engine="newton": sparse KKT Newton steps) wall time over CasADi+IPOPT's
   solve time, same transcription and same start (``..._with_reference_solve`` adds the
   unconstrained solve task.run does first; ``..._incl_build`` adds CasADi's graph
-  construction to IPOPT's side); ``J_ours_over_ipopt``: cost ratio (goal: 1 to 1e-3);
+  construction to IPOPT's side; ``cpu_ours_over_ipopt``: the same in CPU time of the
+  process, steadier on a shared machine); ``J_ours_over_ipopt``: cost ratio (goal: 1 to
+  1e-3);
 * ``wall_<engine>_over_newton``: the same barrier method with a scipy SQP engine (SLSQP,
   trust-constr) solving the subproblems instead of our Newton steps;
 * ``segments/K=<k>/<mode>_speedup``: one evaluation of all element maps with exact
@@ -63,40 +65,46 @@ def start(p: OrbitParams, B: TransferProblem) -> object:
     return barrier_solve(lnlp, B.z_blend, B.opt).z
 
 
-def ours(p: OrbitParams) -> tuple[float, float, float, str]:
+def ours(p: OrbitParams) -> tuple[float, float, float, str, float]:
     """Wall times (s) of our barrier solve alone and with the task's unconstrained
-    reference solve before it, J (N^2 s) and status (as in task.run, without replay).
+    reference solve before it, J (N^2 s), status (as in task.run, without replay) and the
+    solve's CPU time (s, this process; steadier than wall time on a shared machine).
 
     The setup both solvers share (build_problem: grid, boundary states, scaled NLP) is
     not timed, as for IPOPT. Best of three runs (the machine may be shared).
     """
-    best = (math.inf, math.inf, math.nan, "")
+    best = (math.inf, math.inf, math.nan, "", math.inf)
+    cpu = math.inf
     for _ in range(3):
         B = build_problem(p)
         nlp, opt = B.nlp, B.opt
         z0 = start(p, B)
         t0 = time.perf_counter()
         solve_subproblem(nlp, B.z_blend, 0.0, "none", opt)  # task.run's reference
-        t1 = time.perf_counter()
+        t1, c1 = time.perf_counter(), time.process_time()
         br = barrier_solve(nlp, z0, opt)
-        t2 = time.perf_counter()
+        t2, c2 = time.perf_counter(), time.process_time()
+        cpu = min(cpu, c2 - c1)
         if t2 - t1 < best[0]:
-            best = (t2 - t1, t2 - t0, nlp.J_of(br.z), br.status)
-    return best
+            best = (t2 - t1, t2 - t0, nlp.J_of(br.z), br.status, 0.0)
+    return best[:4] + (cpu,)
 
 
-def peer(p: OrbitParams) -> tuple[float, float, float, str]:
-    """IPOPT solve and CasADi build times (s, best of three), J and status."""
+def peer(p: OrbitParams) -> tuple[float, float, float, str, float]:
+    """IPOPT solve and CasADi build wall times (s, best of three), J, status and the
+    solve's CPU time (s, best of three)."""
     from tasks.orbit.peer import solve_ipopt
 
     best = None
+    cpu = math.inf
     for _ in range(3):
         B = build_problem(p)
         r = solve_ipopt(B.nlp, start(p, B))
+        cpu = min(cpu, float(r["solve_cpu_s"]))
         if best is None or r["solve_s"] < best["solve_s"]:
             best = r
     return (float(best["solve_s"]), float(best["build_s"]), float(best["J"]),
-            str(best["status"]))
+            str(best["status"]), cpu)
 
 
 def segments(K: int, reps: int) -> None:
@@ -173,17 +181,18 @@ def main() -> None:
                 if eng != "newton" and quick and N > 4:
                     continue
                 res[eng] = ours(p.model_copy(update={"sqp_engine": eng}))
-                w, wt, J, st = res[eng]
+                w, wt, J, st, _ = res[eng]
                 print(f"# {tag}: ours[{eng}] {w:.3f} s ({wt:.3f} s with the reference solve) "
                       f"J={J:.8g} N^2 s ({st})")
-            w, wt, J, _ = res["newton"]
+            w, wt, J, _, cpu = res["newton"]
             for eng in ("slsqp", "trust-constr"):
                 if eng in res:
                     print(f"{tag}/wall_{eng}_over_newton: {res[eng][0] / w:.3g}")
             if have_peer:
-                ws, wb, Jp, sp = peer(p)
+                ws, wb, Jp, sp, cpu_p = peer(p)
                 print(f"# {tag}: ipopt solve {ws:.3f} s + build {wb:.3f} s J={Jp:.8g} ({sp})")
                 print(f"{tag}/wall_ours_over_ipopt: {w / ws:.3g}")
+                print(f"{tag}/cpu_ours_over_ipopt: {cpu / cpu_p:.3g}")
                 print(f"{tag}/wall_ours_with_reference_solve_over_ipopt: {wt / ws:.3g}")
                 print(f"{tag}/wall_ours_over_ipopt_incl_build: {w / (ws + wb):.3g}")
                 print(f"{tag}/J_ours_over_ipopt: {J / Jp:.8f}")
