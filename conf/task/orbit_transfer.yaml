@@ -38,7 +38,7 @@
 #    eccentric cases. Intermediate subproblems to max(sqp_tol, 0.25 mu) (Newton decrement, i.e.
 #    lambda <= 1/2 for the barrier function scaled by 1/mu); the last to 1e-12.
 #    SQP engine "newton" (ours): each subproblem step solves the sparse KKT system with the exact
-#    Hessian of cost + barrier (SuperLU, element-by-element banded order), l1-merit line search,
+#    Hessian of cost + barrier (LAPACK banded LU, element-by-element order), l1-merit line search,
 #    fraction to the boundary; each log subproblem starts on the barrier path extrapolated from
 #    the two previous solutions. scipy's SLSQP (dense quasi-Newton, like the paper's SQP) and
 #    trust-constr remain selectable and reach the same J (tests); measured in

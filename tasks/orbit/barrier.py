@@ -36,6 +36,7 @@ from dataclasses import dataclass, field
 from typing import Literal, Protocol
 
 import numpy as np
+from scipy.linalg import solve_banded
 from scipy.optimize import NonlinearConstraint, minimize
 from scipy.sparse import csc_matrix, csr_matrix, diags
 from scipy.sparse.linalg import splu
@@ -314,6 +315,11 @@ class _KKTAssembler:
         self.N = N
         self.indices = (uniq % N).astype(np.int32)
         self.indptr = np.searchsorted(uniq // N, np.arange(N + 1)).astype(np.int32)
+        # banded storage of the (ordered) pattern: ab[u + i - j, j] = M[i, j]
+        col = np.repeat(np.arange(N), np.diff(self.indptr))
+        row = self.indices.astype(np.int64)
+        self.band = (int(np.max(row - col, initial=0)), int(np.max(col - row, initial=0)))
+        self.band_at = (self.band[1] + row - col, col)
 
     def matrix(self, hdiag: np.ndarray, hblocks: np.ndarray, jvals: np.ndarray) -> csc_matrix:
         """KKT matrix from the diagonal, the constraint blocks (nc, b, b) and A's values."""
@@ -322,11 +328,16 @@ class _KKTAssembler:
         return csc_matrix((data, self.indices, self.indptr), shape=(self.N, self.N))
 
     def solve(self, M: csc_matrix, rhs: np.ndarray) -> np.ndarray:
-        """Solve M x = rhs (rhs, x in the problem's order) by SuperLU."""
+        """Solve M x = rhs (rhs, x in the problem's order): SuperLU (COLAMD) without a
+        band order; in the problem's band order LAPACK's banded LU with partial pivoting
+        (scipy.linalg.solve_banded; the element-by-element order keeps the band ~20 wide)."""
         if self.order is None:
             return splu(M).solve(rhs)
+        lo, up = self.band
+        ab = np.zeros((lo + up + 1, self.N))
+        ab[self.band_at] = M.data
         x = np.empty_like(rhs)
-        x[self.order] = splu(M, permc_spec="NATURAL").solve(rhs[self.order])
+        x[self.order] = solve_banded((lo, up), ab, rhs[self.order], check_finite=False)
         return x
 
 
@@ -424,8 +435,9 @@ def newton_subproblem(prob: SparseBarrierProblem, z: np.ndarray, mu: float, kind
         [ A    0  ] [ lam] = - [    h      ]
 
     (H = Hessian of F + mu sum phi(c), :func:`_newton_system`; A = dh/dz, exact; the
-    curvature of h, which only the mass coupling u/m and |u| give, is left out) by SuperLU
-    (in the problem's ``kkt_order`` if it has one), then backtracks on the l1 merit
+    curvature of h, which only the mass coupling u/m and |u| give, is left out) by a
+    banded LU in the problem's ``kkt_order`` (SuperLU without one; _KKTAssembler.solve),
+    then backtracks on the l1 merit
     f_mu + rho |h|_1 (rho >= 1.1 max |lam|) after a fraction-to-boundary rule
     (c >= 0.005 c_now) under the log barrier. With ``opt.primal_dual`` the log barrier's
     curvature uses multipliers of the inequalities (kept in ``warm["lam"]`` from one
@@ -459,7 +471,7 @@ def newton_subproblem(prob: SparseBarrierProblem, z: np.ndarray, mu: float, kind
         sysm = _newton_system(prob, z, c, mu, phi, lam)
         try:
             sol = kkt.solve(kkt.matrix(sysm.hd, sysm.hb, jvals), -np.r_[sysm.g, h])
-        except RuntimeError as exc:  # singular KKT matrix
+        except (RuntimeError, np.linalg.LinAlgError) as exc:  # singular KKT matrix
             return z, nit, False, f"KKT factorisation failed: {exc}"
         dz, y = sol[:n], sol[n:]
         dec = _decrement(prob, sysm, dz)
