@@ -18,10 +18,7 @@ ROOT = Path(__file__).resolve().parents[1]
 MAX_LINES = 80
 # Functions known to be longer, each with who is shortening it. Listed, never skipped
 # silently: the test below fails as soon as one of them is short, so the list shrinks.
-KNOWN_LONG = {
-    ("tasks/orbit/barrier.py", "newton_subproblem"): "orbit helper, issue 16",
-    ("tasks/orbit/task.py", "_run"): "orbit helper, issue 16",
-}
+KNOWN_LONG: dict[tuple[str, str], str] = {}  # empty since the orbit functions were split
 
 
 def long_functions(base: Path = ROOT, roots: tuple[str, ...] = ("tasks", "pipeline")

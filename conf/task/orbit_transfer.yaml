@@ -38,13 +38,17 @@
 #    eccentric cases. Intermediate subproblems to max(sqp_tol, 0.25 mu) (Newton decrement, i.e.
 #    lambda <= 1/2 for the barrier function scaled by 1/mu); the last to 1e-12.
 #    SQP engine "newton" (ours): each subproblem step solves the sparse KKT system with the exact
-#    Hessian of cost + barrier (SuperLU, element-by-element banded order), l1-merit line search,
+#    Hessian of cost + barrier (LAPACK banded LU, element-by-element order), l1-merit line search,
 #    fraction to the boundary; each log subproblem starts on the barrier path extrapolated from
 #    the two previous solutions. scipy's SLSQP (dense quasi-Newton, like the paper's SQP) and
 #    trust-constr remain selectable and reach the same J (tests); measured in
 #    tests/benchmarks/bench_orbit.py against them and against CasADi + IPOPT.
 #    Element maps: segment_mode rk4_matrices writes the RK4 map as matrices precomputed per grid
-#    (exact: the mass equation does not involve r, v, m), ~150x the sequential loop.
+#    (exact: the mass equation does not involve r, v, m), ~150x the sequential loop; auto (the
+#    default) uses it on the linear models. On the nonlinear model one state pass, then the
+#    derivatives of all RK4 steps as batched products (vectorized, ~40x the loop), split over
+#    threads block by block beside the state pass (threads); auto picks threads with >= 2 inner
+#    workers and >= 512 element RK4 steps.
 #    Before declaring a request infeasible (modified barrier still violating at mu_max), an
 #    exterior-penalty restoration phase (our addition) looks for a feasible point: eq. 32's tanh
 #    branch rewards margin at satisfied nodes and can trade it for violation elsewhere. Checked

@@ -26,6 +26,7 @@ ORBIT_TRANSFER_OUTPUTS: tuple[Output, ...] = (
     Output('duration_s', 'float', 's', nullable=False),
     Output('n_nlp_variables', 'int', '1', nullable=False),
     Output('sqp_engine_used', 'str', '', nullable=False),
+    Output('segment_mode_used', 'str', ''),
     Output('n_eq_constraints', 'int', '1', nullable=False),
     Output('n_ineq_constraints', 'int', '1', nullable=False),
     Output('n_elements_total', 'int', '1', nullable=False),
@@ -49,4 +50,5 @@ ORBIT_TRANSFER_OUTPUTS: tuple[Output, ...] = (
     Output('J_linearised_N2s', 'float', 'N^2 s'),
     Output('J_linearisation_rel', 'float', '1'),
     Output('thrust_peak_linearised_N', 'float', 'N'),
+    Output('thrust_peak_linearisation_rel', 'float', '1'),
 )
