@@ -7,14 +7,17 @@ naming the study, the field, the value and the allowed range.
 from __future__ import annotations
 
 import hashlib
+import inspect
 import itertools
 import json
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, fields
-from typing import Any
+from functools import cache
+from typing import Annotated, Any
 
 import numpy as np
+from pydantic import BaseModel, ValidationError, create_model
 
 from tasks import registry
 from tasks.params import ParamError, Params
@@ -182,8 +185,275 @@ def grid_points(grid: Mapping[str, Any]) -> list[dict[str, Any]]:
 
 
 def _label(point: Mapping[str, Any]) -> str:
-    return ",".join(f"{k}={v:.6g}" if isinstance(v, float) else f"{k}={v}"
-                    for k, v in point.items())
+    return ",".join(_label_part(k, v) for k, v in point.items())
+
+
+def _label_part(k: str, v: Any) -> str:
+    return f"{k}={v:.6g}" if isinstance(v, float) else f"{k}={v}"
+
+
+# ------------------------------------------------------------------ fast grid expansion
+#
+# A grid is validated axis by axis: each axis's values once, as one list, against the field's
+# type and bounds (a model of the fields only, same annotations and config as the task's
+# Params, without its validators); then every point of the cross product is assembled from
+# the validated values without validating it again. That is the same as validating each point
+# whole when a field's validation cannot depend on another field: no field validators, no
+# before/wrap model validators, no aliases, no post-init, no private attributes, no custom
+# serialisers or computed fields (checked per class by ``_fast_ok``; any other class takes the
+# slow path, every case validated whole). Cross-field checks (``model_validator(mode=
+# "after")``) are run on every point before any case starts. Any point that fails a check is
+# validated whole, so the error message is the one the slow path gives, naming the same case.
+
+_SEP = (",", ":")
+
+
+def _fast_ok(cls: type[Params]) -> bool:
+    """True if validating a point field by field equals validating it whole (see above)."""
+    dec = cls.__pydantic_decorators__
+    if (dec.validators or dec.field_validators or dec.root_validators or dec.field_serializers
+            or dec.model_serializers or dec.computed_fields):
+        return False
+    if any(d.info.mode != "after" or len(inspect.signature(d.func).parameters) != 1
+           for d in dec.model_validators.values()):
+        return False
+    if cls.model_post_init is not BaseModel.model_post_init or cls.__private_attributes__:
+        return False
+    return all(f.alias is None and f.validation_alias is None and f.serialization_alias is None
+               and f.discriminator is None for f in cls.model_fields.values())
+
+
+@cache
+def _fields_model(cls: type[Params]) -> type[BaseModel]:
+    """The fields of ``cls`` (same annotations, bounds, defaults and config), no validators."""
+    return create_model(f"{cls.__name__}Fields", __config__=cls.model_config,  # type: ignore
+                        **{n: (f.annotation, f) for n, f in cls.model_fields.items()})
+
+
+@cache
+def _axis_model(cls: type[Params], name: str) -> type[BaseModel]:
+    """A model of one list: the values of field ``name`` of ``cls`` (its type and bounds)."""
+    f = cls.model_fields[name]
+    item = Annotated[f.annotation, *f.metadata] if f.metadata else f.annotation
+    return create_model(f"{cls.__name__}Axis", __config__=cls.model_config,  # type: ignore
+                        v=(list[item], ...))  # type: ignore[valid-type]
+
+
+def _after_validators(cls: type[Params]) -> list[Any]:
+    return [d.func for d in cls.__pydantic_decorators__.model_validators.values()]
+
+
+def _json(value: Any) -> str:
+    """``json.dumps(value, sort_keys=True, separators=(",", ":"))``, quicker for scalars."""
+    t = type(value)
+    if t is float and math.isfinite(value):
+        return float.__repr__(value)  # what json writes for a finite float
+    if t is bool:
+        return "true" if value else "false"
+    if t is int:
+        return int.__repr__(value)
+    return json.dumps(value, sort_keys=True, separators=_SEP)
+
+
+def _frag(name: str, value: Any) -> str:
+    """``"name":value`` as ``json.dumps(..., sort_keys=True, separators=(",", ":"))`` has it."""
+    return f"{json.dumps(name)}:{_json(value)}"
+
+
+class _Block:
+    """One grid of a study (its own, or an explicit case's), prepared for fast expansion."""
+
+    def __init__(self, cls: type[Params], task: str, version: str, fixed: dict[str, Any],
+                 grid: Mapping[str, Any], prefix: str | None):
+        self.cls, self.fixed, self.prefix = cls, fixed, prefix
+        self.names = list(grid)
+        self.raw = [axis_values(n, grid[n]) for n in self.names]
+        self.fast = _fast_ok(cls) and all(n in cls.model_fields for n in self.names)
+        self.bad: list[set[int]] = [set() for _ in self.names]
+        self.base_ok = True
+        if not self.fast:
+            return
+        # fixed fields (not on an axis): validated once, with the defaults
+        plain = {k: tuple(v) if isinstance(v, list) else v for k, v in fixed.items()}
+        try:
+            base = _fields_model(cls).model_validate(plain, strict=True)
+            self.base = dict(base.__dict__)
+            dumped = base.model_dump(mode="json")
+        except ValidationError:
+            self.base_ok, self.base, dumped = False, {}, {}
+        self.fields_set = frozenset(fixed) | frozenset(self.names)
+        self.values: list[list[Any]] = []
+        self.frags: list[list[str]] = []
+        for i, (n, raw) in enumerate(zip(self.names, self.raw, strict=True)):
+            model = _axis_model(cls, n)
+            try:
+                vals = model.model_validate({"v": [tuple(v) if isinstance(v, list) else v
+                                                   for v in raw]}, strict=True).v
+            except ValidationError as exc:
+                self.bad[i] = {int(e["loc"][1]) for e in exc.errors() if len(e["loc"]) > 1}
+                vals = [None] * len(raw)
+            self.values.append(vals)
+            js = model.model_construct(v=vals).model_dump(mode="json")["v"] \
+                if not self.bad[i] else [None] * len(raw)
+            key = json.dumps(n)
+            self.frags.append([f"{key}:{_json(v)}" for v in js])
+        self.labels = [[_label_part(n, v) for v in raw] for n, raw in
+                       zip(self.names, self.raw, strict=True)]
+        # canonical JSON of a point: constant fragments and one slot per axis, key order
+        keys = sorted(cls.model_fields)
+        self.slot = {n: keys.index(n) for n in self.names}
+        self.template = [_frag(k, dumped.get(k)) if k not in self.slot else "" for k in keys]
+        self.head = '{"params":{'
+        self.tail = f'}},"task":{json.dumps(task)},"version":{json.dumps(version)}}}'
+        self.unique = all(len(set(f)) == len(f) for f in self.frags)
+
+    @property
+    def size(self) -> int:
+        return math.prod(len(r) for r in self.raw)
+
+    def _make(self, combo: tuple[int, ...]) -> Params:
+        """The Params object of one point, from validated values (no validation)."""
+        d = self.base.copy()
+        for n, vals, i in zip(self.names, self.values, combo, strict=True):
+            d[n] = vals[i]
+        p = object.__new__(self.cls)
+        _setattr(p, "__dict__", d)
+        _setattr(p, "__pydantic_fields_set__", set(self.fields_set))
+        _setattr(p, "__pydantic_extra__", None)
+        _setattr(p, "__pydantic_private__", None)
+        return p
+
+    def suspects(self) -> Iterator[tuple[int, ...]]:
+        """Points (index tuples, in order) that fail a field or cross-field check."""
+        if not self.fast:
+            return
+        combos = itertools.product(*(range(len(r)) for r in self.raw))
+        if not self.base_ok:
+            yield from combos
+            return
+        checks = _after_validators(self.cls)
+        if not checks and not any(self.bad):
+            return
+        probe = self._make(tuple(0 for _ in self.names))  # its __dict__ is swapped per point
+        slots = list(zip(self.names, self.values, self.bad, strict=True))
+        for combo in combos:
+            d = self.base.copy()
+            flagged = False
+            for (n, vals, bad), i in zip(slots, combo, strict=True):
+                d[n] = vals[i]
+                flagged = flagged or i in bad
+            if flagged:
+                yield combo
+                continue
+            _setattr(probe, "__dict__", d)
+            try:
+                if any(check(probe) is not probe for check in checks):
+                    self.fast = False  # a validator that replaces the object: slow path
+                    return
+            except Exception:  # the whole-case validation gives its message
+                yield combo
+
+    def point(self, combo: tuple[int, ...]) -> tuple[str, dict[str, Any]]:
+        """(label, overrides) of one point, as the slow path builds them."""
+        pt = {n: raw[i] for n, raw, i in zip(self.names, self.raw, combo, strict=True)}
+        lab = _label(pt)
+        return (f"{self.prefix}[{lab}]" if self.prefix is not None else lab), {**self.fixed,
+                                                                               **pt}
+
+    def cases(self, study: str, task: str, version: str) -> Iterator[Case]:
+        """Every point as a Case, in order (last axis fastest), built without validation."""
+        parts = self.template.copy()
+        slots = [self.slot[n] for n in self.names]
+        sha = hashlib.sha256
+        for combo in itertools.product(*(range(len(r)) for r in self.raw)):
+            labs = []
+            for k, (s, i) in enumerate(zip(slots, combo, strict=True)):
+                parts[s] = self.frags[k][i]
+                labs.append(self.labels[k][i])
+            canon = self.head + ",".join(parts) + self.tail
+            cid = sha(canon.encode()).hexdigest()[:16]
+            lab = ",".join(labs)
+            yield Case(cid, task, version, study,
+                       f"{self.prefix}[{lab}]" if self.prefix is not None else lab,
+                       self._make(combo))
+
+
+_setattr = object.__setattr__
+
+
+class _Prepared:
+    """A study checked for expansion: its explicit cases and grids, every point validated."""
+
+    def __init__(self, study: Study):
+        try:
+            self.spec = registry.get(study.task)
+        except (KeyError, ImportError) as exc:
+            raise SweepError(f"study {study.name!r}: {exc}") from None
+        self.study = study
+        cls = self.spec.params
+        # items in order: ("one", label, overrides) or ("grid", block)
+        self.items: list[tuple[str, Any, Any]] = []
+        for i, c in enumerate(study.cases):
+            c = dict(c)
+            label = str(c.pop("label", f"case{i}"))
+            sub = c.pop("grid", None)
+            if sub:
+                self.items.append(("grid", _Block(cls, self.spec.name, self.spec.version,
+                                                  {**study.params, **c}, sub, label), None))
+            else:
+                self.items.append(("one", label, c))
+        if study.grid:
+            self.items.append(("grid", _Block(cls, self.spec.name, self.spec.version,
+                                              dict(study.params), study.grid, None), None))
+        if not self.items:
+            if study.cases or study.grid:
+                raise SweepError(f"study {study.name!r}: the sweep is empty")
+            self.items = [("one", "default", {})]
+        for kind, a, b in self.items:  # every case checked before any runs
+            if kind == "one":
+                self._params(a, b)
+                continue
+            for combo in a.suspects():
+                self._params(*a.point(combo))  # raises the whole-case error
+            if not a.fast:
+                for combo in itertools.product(*(range(len(r)) for r in a.raw)):
+                    self._params(*a.point(combo))
+
+    def _params(self, label: str, over: Mapping[str, Any]) -> Params:
+        values = {**self.study.params, **over}
+        try:
+            return self.spec.params.from_mapping(values, where=self.study.task)
+        except ParamError as exc:
+            raise SweepError(f"study {self.study.name!r}, case {label!r}: {exc}") from None
+
+    def __len__(self) -> int:
+        return sum(1 if kind == "one" else a.size for kind, a, _ in self.items)
+
+    def _all(self) -> Iterator[Case]:
+        name, ver, study = self.spec.name, self.spec.version, self.study.name
+        for kind, a, b in self.items:
+            if kind == "one":
+                params = self._params(a, b)
+                yield Case(case_id(name, ver, params), name, ver, study, a, params)
+            elif a.fast:
+                yield from a.cases(study, name, ver)
+            else:
+                for combo in itertools.product(*(range(len(r)) for r in a.raw)):
+                    label, over = a.point(combo)
+                    params = self._params(label, over)
+                    yield Case(case_id(name, ver, params), name, ver, study, label, params)
+
+    def __iter__(self) -> Iterator[Case]:
+        """The study's cases, duplicates (same case_id) kept once with the first label."""
+        if len(self.items) == 1 and self.items[0][0] == "grid" and self.items[0][1].fast \
+                and self.items[0][1].unique:
+            yield from self._all()  # distinct values on every axis: distinct cases
+            return
+        seen: set[str] = set()
+        for c in self._all():
+            if c.case_id not in seen:
+                seen.add(c.case_id)
+                yield c
 
 
 def expand(study: Study) -> list[Case]:
@@ -192,43 +462,37 @@ def expand(study: Study) -> list[Case]:
     An explicit case may also carry a grid of its own under ``grid`` (crossed with it).
     Duplicate cases (same case_id) are kept once, with the first label.
     """
-    try:
-        spec = registry.get(study.task)
-    except (KeyError, ImportError) as exc:
-        raise SweepError(f"study {study.name!r}: {exc}") from None
-    overrides: list[tuple[str, dict[str, Any]]] = []
-    for i, c in enumerate(study.cases):
-        c = dict(c)
-        label = str(c.pop("label", f"case{i}"))
-        sub = c.pop("grid", None)
-        if sub:
-            for point in grid_points(sub):
-                overrides.append((f"{label}[{_label(point)}]", {**c, **point}))
-        else:
-            overrides.append((label, c))
-    overrides += [(_label(p), p) for p in grid_points(study.grid)]
-    if not overrides:
-        if study.cases or study.grid:
-            raise SweepError(f"study {study.name!r}: the sweep is empty")
-        overrides = [("default", {})]
-    cases: list[Case] = []
-    seen: set[str] = set()
-    for label, over in overrides:
-        values = {**study.params, **over}
-        try:
-            params = spec.params.from_mapping(values, where=study.task)
-        except ParamError as exc:
-            raise SweepError(f"study {study.name!r}, case {label!r}: {exc}") from None
-        cid = case_id(spec.name, spec.version, params)
-        if cid in seen:
-            continue
-        seen.add(cid)
-        cases.append(Case(cid, spec.name, spec.version, study.name, label, params))
-    return cases
+    return list(_Prepared(study))
 
 
-def expand_all(studies: Sequence[Study], max_cases: int = DEFAULT_MAX_CASES) -> list[Case]:
-    """Expand every study; fails before anything runs if any study is bad or too big.
+class Sweep:
+    """The cases of some studies, made lazily as they are iterated (each pass makes them anew).
+
+    Every case was checked when the sweep was built; ``len()`` is the number of cases before
+    duplicates are dropped (known without making any), ``tasks`` the (task, version) pairs.
+    Iterating gives each study's cases in order, each study's duplicates dropped (a case that
+    two studies share comes once from each, under its labels there).
+    """
+
+    def __init__(self, prepared: Sequence[_Prepared]):
+        self._prepared = list(prepared)
+        self.total = sum(len(p) for p in self._prepared)
+        self.tasks = {(p.spec.name, str(p.spec.version)) for p in self._prepared}
+
+    def __len__(self) -> int:
+        return self.total
+
+    def __iter__(self) -> Iterator[Case]:
+        for p in self._prepared:
+            yield from p
+
+    def __bool__(self) -> bool:
+        return self.total > 0
+
+
+def expand_all(studies: Sequence[Study], max_cases: int = DEFAULT_MAX_CASES) -> Sweep:
+    """Check every study and return their cases as a lazy :class:`Sweep`; fails before
+    anything runs if any study is bad or too big.
 
     The size check uses the grid sizes only, so an oversized sweep stops at once.
     """
@@ -241,10 +505,7 @@ def expand_all(studies: Sequence[Study], max_cases: int = DEFAULT_MAX_CASES) -> 
         big = ", ".join(f"{k}: {v:,}" for k, v in sorted(sizes.items(), key=lambda kv: -kv[1])[:3])
         raise SweepError(f"the sweep has {total:,} cases ({big}), more than max_cases = "
                          f"{max_cases:,}; set max_cases={total} to run it anyway")
-    out: list[Case] = []
-    for s in studies:
-        out += expand(s)
-    return out
+    return Sweep([_Prepared(s) for s in studies])
 
 
 STUDY_KEYS: tuple[str, ...] = tuple(f.name for f in fields(Study) if f.name != "name")

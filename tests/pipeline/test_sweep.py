@@ -61,3 +61,136 @@ def test_case_grid_inside_case():
     cases = expand(s)
     assert [c.label for c in cases] == ["c[x=1]", "c[x=2]"]
     assert all(c.params.a == 5.0 for c in cases)
+
+
+# ---------------------------------------------------------------- fast grid expansion
+
+def _whole(study):
+    """The reference expansion: every point validated whole (the slow path)."""
+    from pipeline.sweep import _label, grid_points
+    from tasks import registry
+
+    spec = registry.get(study.task)
+    out = []
+    for p in grid_points(study.grid):
+        params = spec.params.from_mapping({**study.params, **p}, where=study.task)
+        out.append((case_id(spec.name, spec.version, params), _label(p), params))
+    return out
+
+
+def _axes(cls):
+    """A small grid over up to two float fields and one int field of a Params class."""
+    grid = {}
+    for name, f in cls.model_fields.items():
+        d = f.default
+        if type(d) is float and d and len([k for k in grid if type(cls.model_fields[k].default)
+                                           is float]) < 2:
+            vals = [d, d * (1 + 1e-3), d * (1 - 1e-3)]
+        elif type(d) is int and not any(type(cls.model_fields[k].default) is int for k in grid):
+            vals = [d, d + 1]
+        else:
+            continue
+        ok = [v for v in vals if not _refuses(cls, name, v)]
+        if len(ok) > 1:
+            grid[name] = ok
+    return grid
+
+
+def _refuses(cls, name, v):
+    from tasks.params import ParamError
+
+    try:
+        cls.from_mapping({name: v})
+    except ParamError:
+        return True
+    return False
+
+
+def test_fast_expansion_equals_whole_validation_for_every_task():
+    from pipeline.sweep import _fast_ok
+    from tasks import registry
+
+    fast = 0
+    for name in registry.available():
+        spec = registry.get(name)
+        grid = _axes(spec.params)
+        if not grid:
+            continue
+        s = Study("s", name, grid=grid)
+        got, ref = expand(s), _whole(s)
+        assert len(got) == len(ref) > 1, name
+        for c, (cid, label, params) in zip(got, ref, strict=True):
+            assert (c.case_id, c.label) == (cid, label), name
+            assert c.params == params and type(c.params) is type(params)
+            assert c.params.__dict__ == params.__dict__
+            assert c.params.model_fields_set == params.model_fields_set
+            assert c.params.to_dict() == params.to_dict()
+            assert c.params.__pydantic_extra__ == params.__pydantic_extra__
+            assert c.params.__pydantic_private__ == params.__pydantic_private__
+        fast += _fast_ok(spec.params)
+    assert fast >= 5  # most tasks take the fast path
+
+
+def test_fast_expansion_with_fixed_params_ints_for_floats_and_a_case_grid():
+    s = Study("s", "demo", params={"a": 3, "mode": "extra"},
+              grid={"x": [1, 2.5, -3], "n": {"start": 2, "stop": 6, "step": 2}})
+    got = expand(s)
+    ref = _whole(s)
+    assert [(c.case_id, c.label, c.params) for c in got] == ref
+    assert got[0].label == "x=1,n=2" and type(got[0].params.x) is float
+    # a case's own grid: labels carry the case's label
+    s2 = Study("s", "demo", params={"a": 3.0}, cases=[{"label": "c", "n": 7,
+                                                         "grid": {"x": [0.5, 1.5]}}])
+    c = expand(s2)
+    assert [x.label for x in c] == ["c[x=0.5]", "c[x=1.5]"]
+    assert c[1].case_id == case_id("demo", "1", DemoParams(a=3.0, n=7, x=1.5))
+    assert c[1].params.model_fields_set == {"a", "n", "x"}
+
+
+def test_cross_field_check_fails_on_one_point_only_with_the_whole_case_message():
+    from tasks.hydraulics.relief import ReliefParams
+
+    grid = {"p_R": [1e5, 5e6], "p_set": [2e6, 2e7]}
+    with pytest.raises(SweepError) as err:
+        expand_all([Study("relief", "hydraulic_relief", grid=grid)])
+    bad = {"p_R": 5e6, "p_set": 2e6}
+    with pytest.raises(ValueError) as whole:
+        ReliefParams.from_mapping(bad, where="hydraulic_relief")
+    assert str(err.value) == f"study 'relief', case 'p_R=5e+06,p_set=2e+06': {whole.value}"
+    assert "need p_vap < p_R < p_set" in str(err.value)
+    # the same values where every point is consistent pass, and make all four cases
+    ok = expand(Study("relief", "hydraulic_relief", grid={"p_R": [1e5, 2e5],
+                                                          "p_set": [2e7, 2.9e7]}))
+    assert len(ok) == 4
+
+
+def test_first_bad_point_in_order_is_named():
+    # last axis fastest: x=-99 (second axis, index 1) comes before a=999 (first axis, index 1)
+    s = Study("s", "demo", grid={"a": [1.0, 999.0], "x": [0.0, -99.0]})
+    with pytest.raises(SweepError, match=r"case 'a=1,x=-99'.*demo\.x = -99\.0.*\[-10\.0, "
+                                         r"10\.0\]"):
+        expand(s)
+    with pytest.raises(SweepError, match=r"case 'a=999,x=0'.*demo\.a = 999\.0"):
+        expand(Study("s", "demo", grid={"a": [1.0, 999.0], "x": [0.0, 1.0]}))
+    with pytest.raises(SweepError, match=r"demo\.mode = 'nope'"):
+        expand(Study("s", "demo", params={"mode": "nope"}, grid={"x": [0.0, 1.0]}))
+    with pytest.raises(SweepError, match=r"unknown field 'demo\.y'"):
+        expand(Study("s", "demo", grid={"y": [0.0, 1.0]}))
+    with pytest.raises(SweepError, match=r"demo\.n = 2\.5"):
+        expand(Study("s", "demo", grid={"n": [2, 2.5]}))
+
+
+def test_sweep_is_lazy_counted_and_reiterable():
+    from pipeline.sweep import Sweep
+
+    s = expand_all([Study("a", "demo", grid={"x": {"start": -1, "stop": 1, "num": 5}}),
+                    Study("b", "demo", cases=[{"label": "one", "x": 0.0}])])
+    assert isinstance(s, Sweep) and len(s) == 6 and s.tasks == {("demo", "1")}
+    first, again = list(s), list(s)
+    assert [c.case_id for c in first] == [c.case_id for c in again]
+    # x=0.0 is in both studies: each study keeps its own label for it
+    assert [(c.study, c.label) for c in first][-1] == ("b", "one")
+    assert first[2].case_id == first[-1].case_id
+    with pytest.raises(SweepError, match="max_cases"):
+        expand_all([Study("a", "demo", grid={"x": {"start": 0, "stop": 1, "num": 10**9}})],
+                   max_cases=10**6)
