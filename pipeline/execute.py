@@ -12,6 +12,7 @@ vectorised code) inside a case; when cases run sequentially, a task may use proc
 from __future__ import annotations
 
 import contextlib
+import itertools
 import os
 import platform
 import subprocess
@@ -19,7 +20,7 @@ import sys
 import time
 import traceback
 from collections import Counter
-from collections.abc import Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence, Sized
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from functools import cache
@@ -208,8 +209,13 @@ def run_case(case: Case, opts: ExecOptions, ctx: RunContext) -> Finished:
     return _finish(case, res, started, time.perf_counter() - t0, opts)
 
 
-def run_batch(cases: Sequence[Case], opts: ExecOptions, ctx: RunContext) -> list[Finished]:
-    """Run cases of one task through its vectorised ``run_batch``; per-case on error."""
+def run_batch(cases: Sequence[Case], opts: ExecOptions,
+              ctx: RunContext) -> list[Finished] | BatchFinished:
+    """Run cases of one task through its vectorised ``run_batch``; per-case on error.
+
+    A task with declared outputs gets its rows back as one columnar :class:`BatchFinished`
+    (the same rows, built column by column); otherwise one Finished per case.
+    """
     spec = registry.get(cases[0].task)
     started, t0 = time.time(), time.perf_counter()
     try:
@@ -220,24 +226,172 @@ def run_batch(cases: Sequence[Case], opts: ExecOptions, ctx: RunContext) -> list
     except Exception:
         return [run_case(c, opts, ctx) for c in cases]
     wall = (time.perf_counter() - t0) / len(cases)
+    if spec.outputs is not None:
+        return BatchFinished.build(cases, results, started, wall, opts)
     return [_finish(c, r, started, wall, opts) for c, r in zip(cases, results, strict=True)]
 
 
-def _chunks(cases: Sequence[Case], opts: ExecOptions) -> list[list[Case]]:
-    """Work units: single cases, or per-task batches when vectorised mode applies."""
+class BatchFinished:
+    """The finished cases of one vectorised batch, rows built columnar (one Arrow table).
+
+    Holds what :data:`Finished` holds for each case, for the whole batch: ``rows`` (the
+    task's contract schema, the same values :func:`_row` gives), ``units``, per-case
+    ``tables`` and one tidy ``series`` table. Iterating gives the batch once, then a
+    placeholder per further case, so a loop that adds and counts each finished case
+    (``for f in batch: writer.add(f); bar.update(1)``) stores the batch once and counts
+    every case.
+    """
+
+    def __init__(self, task: str, version: str, rows: pa.Table, units: dict[str, str],
+                 tables: dict[str, list[pa.Table]], series: pa.Table | None):
+        self.task, self.version, self.rows, self.units = task, version, rows, units
+        self.tables, self.series = tables, series
+
+    def __len__(self) -> int:
+        return self.rows.num_rows
+
+    def __iter__(self) -> Iterator[Any]:
+        yield self
+        yield from itertools.repeat(COUNTED, self.rows.num_rows - 1)
+
+    def row_dicts(self, n: int) -> list[dict[str, Any]]:
+        """The first ``n`` rows as :func:`_row` makes them (absent outputs left out)."""
+        outputs = {o.name for o in registry.get(self.task).outputs or ()}
+        lists = [f.name for f in self.rows.schema if pa.types.is_list(f.type)]
+        out = []
+        for r in self.rows.slice(0, n).to_pylist():
+            for k in lists:
+                if r[k] is not None:
+                    r[k] = tuple(r[k])
+            out.append({k: v for k, v in r.items() if not (v is None and k in outputs)})
+        return out
+
+    @classmethod
+    def build(cls, cases: Sequence[Case], results: Sequence[CaseResult], started: float,
+              wall: float, opts: ExecOptions) -> BatchFinished:
+        """The batch's rows, tables and series, as :func:`_finish` makes them case by case."""
+        spec = registry.get(cases[0].task)
+        task, version = spec.name, str(cases[0].task_version)
+        schema = _schema(spec.params, spec.outputs)
+        stamp = datetime.fromtimestamp(started, UTC)
+        n = len(cases)
+        status, message, keep = [], [], []
+        tables: dict[str, list[pa.Table]] = {}
+        series_items = []
+        units = {**store.META_UNITS, **spec.params.units()}
+        taken = {f.name for f in schema if f.metadata.get(b"role") != b"output"}
+        suspect = _contract_suspects(spec.outputs, results)  # type: ignore[arg-type]
+        for j, (case, res) in enumerate(zip(cases, results, strict=True)):
+            if opts.record and res.series:
+                try:
+                    recorder.write_recording(case.task, case.case_id, res.series,
+                                             {"task": case.task, "label": case.label,
+                                              "status": res.status, "message": res.message},
+                                             root=opts.recordings_root)
+                except Exception as exc:  # a broken recording must not lose the row
+                    res.message = f"{res.message} [recording failed: {exc}]".strip()
+            problem = None
+            if suspect is None or j in suspect:
+                problem = check_outputs(spec.outputs, res)  # type: ignore[arg-type]
+            clash = [k for k in res.scalars if k in taken]
+            if clash:
+                problem = f"output names clash with columns: {clash}"
+            units.update(res.units)
+            if problem:
+                status.append("failed")
+                message.append(f"output contract broken: {problem} (task said: "
+                               f"{res.message})")
+                keep.append(False)
+                continue
+            status.append(res.status)
+            message.append(res.message)
+            keep.append(True)
+            for name, t in res.tables.items():
+                tables.setdefault(name, []).append(
+                    store.table_part(case.case_id, stamp, t.columns, t.units))
+            if opts.store_series and res.series:
+                series_items.append((case.case_id, stamp, res.series))
+        prov = provenance()
+        cols: dict[str, list[Any]] = {
+            "case_id": [c.case_id for c in cases], "task": [c.task for c in cases],
+            "task_version": [c.task_version for c in cases], "study": [c.study for c in cases],
+            "label": [c.label for c in cases], "status": status, "message": message,
+            "iterations": [r.iterations for r in results], "nfev": [r.nfev for r in results],
+            "residual": [r.residual for r in results], "wall_time_s": [wall] * n,
+            "started_at": [stamp] * n, "worker_pid": [os.getpid()] * n,
+            **{k: [v] * n for k, v in prov.items()},
+        }
+        for name in spec.params.model_fields:
+            vals = [c.params.__dict__[name] for c in cases]
+            cols[name] = [tuple(v) if isinstance(v, list) else v for v in vals]
+        for o in spec.outputs:  # type: ignore[union-attr]
+            cols[o.name] = [r.scalars.get(o.name) if k else None
+                            for r, k in zip(results, keep, strict=True)]
+        arrays = [pa.array(cols[f.name], f.type) if f.name in cols else
+                  pa.nulls(n, f.type) for f in schema]
+        rows = pa.Table.from_arrays(arrays, schema=schema)
+        series = store.series_batch(series_items) if series_items else None
+        return cls(task, version, rows, units, tables, series)
+
+
+COUNTED = object()  # a finished case of a batch already added (see BatchFinished)
+
+# Python types a declared output column takes exactly (anything else: checked case by case)
+_EXACT_TYPES: dict[str, tuple[type, ...]] = {"float": (float, int), "int": (int,),
+                                             "bool": (bool,), "str": (str,)}
+
+
+def _contract_suspects(outputs: Sequence[Any], results: Sequence[CaseResult]) -> set[int] | None:
+    """Cases of a batch that ``check_outputs`` must look at: every other case keeps the
+    declaration (declared names only, values of exactly the declared Python types, declared
+    units, no required output missing from an ok case). None: check them all."""
+    names = {o.name for o in outputs}
+    unit_items = {o.name: o.unit for o in outputs}.items()
+    required = {o.name for o in outputs if not o.nullable}
+    suspect = set()
+    for j, r in enumerate(results):
+        keys = r.scalars.keys()
+        if not (keys <= names and r.units.items() <= unit_items
+                and (r.status != "ok" or required <= keys)):
+            suspect.add(j)
+    for o in outputs:
+        allowed = _EXACT_TYPES.get(o.dtype)
+        if allowed is None:
+            return None
+        types = {type(r.scalars[o.name]) for r in results if o.name in r.scalars}
+        if not types <= set(allowed):
+            return None
+    return suspect
+
+
+def _chunks(cases: Iterable[Case], opts: ExecOptions,
+            sizes: Mapping[str, int] | None = None) -> Iterator[list[Case]]:
+    """Work units, made as the cases stream in: single cases, or per-task batches when
+    vectorised mode applies. A batch has at most ``batch_cases`` cases, and a task's cases
+    (``sizes``: how many there are, or at most) are spread over the workers."""
     if opts.mode != "vectorized":
-        return [[c] for c in cases]
-    units: list[list[Case]] = []
-    by_task: dict[str, list[Case]] = {}
+        for c in cases:
+            yield [c]
+        return
+    size: dict[str, int] = {}  # batch size per task; 0: the task has no batch path
+    buf: dict[str, list[Case]] = {}
     for c in cases:
-        by_task.setdefault(c.task, []).append(c)
-    for task, group in by_task.items():
-        if registry.get(task).run_batch is None:
-            units += [[c] for c in group]
+        n = size.get(c.task)
+        if n is None:
+            total = (sizes or {}).get(c.task, opts.batch_cases)
+            n = size[c.task] = 0 if registry.get(c.task).run_batch is None else \
+                max(1, min(opts.batch_cases, -(-max(1, total) // max(1, _workers(opts)))))
+        if not n:
+            yield [c]
             continue
-        n = max(1, min(opts.batch_cases, -(-len(group) // max(1, _workers(opts)))))
-        units += [group[i:i + n] for i in range(0, len(group), n)]
-    return units
+        b = buf.setdefault(c.task, [])
+        b.append(c)
+        if len(b) >= n:
+            yield b
+            buf[c.task] = []
+    for b in buf.values():
+        if b:
+            yield b
 
 
 def _workers(opts: ExecOptions) -> int:
@@ -265,19 +419,36 @@ class _Writer:
 
     def __init__(self, opts: ExecOptions, summary: RunSummary):
         self.opts, self.summary = opts, summary
-        self.rows: dict[tuple[str, str], list[dict]] = {}
+        # per dataset: row dicts and columnar batches (Arrow tables), in arrival order
+        self.rows: dict[tuple[str, str], list[dict | pa.Table]] = {}
         self.tables: dict[tuple[str, str, str], list[pa.Table]] = {}
         self.series: dict[tuple[str, str], list[pa.Table]] = {}
         self.units: dict[str, dict[str, str]] = {}
         self.last = time.monotonic()
         self.stored = 0
+        self.pending = 0  # rows buffered
         self.first = True
         self.errors: list[str] = []  # write errors of the flush in progress
 
-    def add(self, finished: Finished) -> None:
+    def add(self, finished: Finished | BatchFinished | object) -> None:
+        """Buffer one finished case (or a whole columnar batch; a batch's placeholders are
+        already in it), flushing by count or time."""
+        if finished is COUNTED:
+            return
+        if isinstance(finished, BatchFinished):
+            self._add_batch(finished)
+        else:
+            self._add_one(finished)  # type: ignore[arg-type]
+        if (self.first or self.pending >= self.opts.flush_every
+                or time.monotonic() - self.last > self.opts.flush_seconds):
+            self.first = False
+            self.flush()
+
+    def _add_one(self, finished: Finished) -> None:
         row, units, tables, series = finished
         task, ver = row["task"], str(row["task_version"])
         self.rows.setdefault((task, ver), []).append(row)
+        self.pending += 1
         self.units.setdefault(task, {}).update(units)
         for name, t in tables.items():
             self.tables.setdefault((task, name, ver), []).append(t)
@@ -286,11 +457,22 @@ class _Writer:
         if len(self.summary.rows) < ROWS_KEPT:
             self.summary.rows[row["case_id"]] = row
         self.summary.counts[row["status"]] = self.summary.counts.get(row["status"], 0) + 1
-        n = sum(len(b) for b in self.rows.values())
-        if (self.first or n >= self.opts.flush_every
-                or time.monotonic() - self.last > self.opts.flush_seconds):
-            self.first = False
-            self.flush()
+
+    def _add_batch(self, b: BatchFinished) -> None:
+        key = (b.task, b.version)
+        self.rows.setdefault(key, []).append(b.rows)
+        self.pending += b.rows.num_rows
+        self.units.setdefault(b.task, {}).update(b.units)
+        for name, parts in b.tables.items():
+            self.tables.setdefault((b.task, name, b.version), []).extend(parts)
+        if b.series is not None and b.series.num_rows:
+            self.series.setdefault(key, []).append(b.series)
+        room = ROWS_KEPT - len(self.summary.rows)
+        if room > 0:
+            for row in b.row_dicts(room):
+                self.summary.rows[row["case_id"]] = row
+        for st, k in Counter(b.rows.column("status").to_pylist()).items():
+            self.summary.counts[st] = self.summary.counts.get(st, 0) + k
 
     def _write(self, what: str, make: Any) -> bool:
         """Write one buffered dataset (retried once); False, noting the error, if it fails."""
@@ -326,36 +508,45 @@ class _Writer:
             else:
                 failed_tasks.add(task)
         for (task, ver), rows in list(self.rows.items()):
+            n = _count(rows)
             if task in failed_tasks:  # rows wait for their series and tables
-                self.errors.append(f"{len(rows)} row(s) of {task} held back: their series "
+                self.errors.append(f"{n} row(s) of {task} held back: their series "
                                    "or tables could not be written")
                 continue
-            if self._write(f"{len(rows)} row(s) of {task}",
+            if self._write(f"{n} row(s) of {task}",
                            lambda r=rows, t=task, v=ver: self._write_rows(t, v, r)):
-                self.stored += len(rows)
+                self.stored += n
+                self.pending -= n
                 del self.rows[(task, ver)]
         self.last = time.monotonic()
         if self.errors:
-            pending = sum(len(r) for r in self.rows.values())
+            pending = self.pending
             raise StoreError(
                 "could not store results: " + "; ".join(self.errors) +
                 f". {self.stored} row(s) of this run were stored, {pending} could not be; "
                 "nothing stored before was changed. Free space or fix the folder's "
                 "permissions, then run again (stored cases are skipped).")
 
-    def _write_rows(self, task: str, version: str, rows: list[dict]) -> Any:
+    def _write_rows(self, task: str, version: str, rows: list[dict | pa.Table]) -> Any:
         spec = registry.get(task)
         provenance_ = {**provenance(), "written_at": datetime.now(UTC).isoformat()}
         if spec.outputs is not None and str(spec.version) == version:
-            return store.write_part(task, rows, {}, {}, provenance_, root=self.opts.results_root,
-                                    schema=_schema(spec.params, spec.outputs),
-                                    version=version)
+            schema = _schema(spec.params, spec.outputs)
+            pieces = [store.rows_table(list(g), schema) if is_dict else pa.concat_tables(g)
+                      for is_dict, g in itertools.groupby(rows, lambda r: isinstance(r, dict))]
+            return store.write_rows(task, version, pa.concat_tables(pieces), provenance_,
+                                    root=self.opts.results_root)
+        rows = [d for r in rows for d in ([r] if isinstance(r, dict) else r.to_pylist())]
         units = self.units[task]
         roles = {c: ("param" if c in spec.params.model_fields else
                      "meta" if c in store.META_UNITS or c in provenance() else "output")
                  for c in units}
         return store.write_part(task, rows, units, roles, provenance_,
                                 root=self.opts.results_root, version=version)
+
+
+def _count(rows: list[dict | pa.Table]) -> int:
+    return sum(1 if isinstance(r, dict) else r.num_rows for r in rows)
 
 
 @cache
@@ -375,42 +566,91 @@ def check_writable(root: Path) -> None:
                          f"{exc.strerror or exc}") from exc
 
 
-def execute(cases: Sequence[Case], opts: ExecOptions) -> RunSummary:
-    """Run every case not already stored (unless forced); store rows as they complete."""
+def _todo(cases: Iterable[Case], opts: ExecOptions, summary: RunSummary,
+          stored: dict[tuple[str, str], dict[str, str]], unique: bool) -> Iterator[Case]:
+    """The cases to run, as they stream in: each case_id once, stored cases skipped (and
+    counted in ``summary``) unless forced or listed in ``retry``. ``stored``: latest stored
+    status per (task, version), read once per pair when first needed."""
+    resume = opts.resume and not opts.force
+    seen: set[str] = set()
+    checked: set[str] = set()
+    for c in cases:
+        if not unique:
+            if c.case_id in seen:
+                continue
+            seen.add(c.case_id)
+        if resume:
+            key = (c.task, str(c.task_version))
+            st = stored.get(key)
+            if st is None:
+                st = stored[key] = store.stored_status(c.task, opts.results_root, key[1])
+            old = st.get(c.case_id)
+            if old is not None and old not in opts.retry:
+                summary.skipped += 1
+                summary.stored_counts[old] = summary.stored_counts.get(old, 0) + 1
+                continue
+        if c.task not in checked:
+            _check_contract(c.task)
+            checked.add(c.task)
+        yield c
+
+
+def _check_contract(task: str) -> None:
+    """A task whose contract schema cannot be built fails here, before its cases run."""
+    spec = registry.get(task)
+    if spec.outputs is not None:
+        _schema(spec.params, spec.outputs)
+
+
+def execute(cases: Iterable[Case], opts: ExecOptions) -> RunSummary:
+    """Run every case not already stored (unless forced); store rows as they complete.
+
+    ``cases``: a list, or a stream such as a :class:`~pipeline.sweep.Sweep` (then only
+    counts, the ids seen and bounded buffers are kept: cases are made, filtered, batched and
+    run as they come). Stored statuses are read once per (task, version).
+    """
     opts = opts.checked()
     t0 = time.perf_counter()
     summary = RunSummary()
-    unique: dict[str, Case] = {}
-    for c in cases:
-        unique.setdefault(c.case_id, c)
-    todo = list(unique.values())
-    if opts.resume and not opts.force:
-        stored: dict[str, str] = {}
-        for task, ver in {(c.task, str(c.task_version)) for c in todo}:
-            stored |= store.stored_status(task, opts.results_root, ver)
-        skip = [c for c in todo if c.case_id in stored and stored[c.case_id] not in opts.retry]
-        summary.skipped = len(skip)
-        summary.stored_counts = dict(Counter(stored[c.case_id] for c in skip))
-        skipped = {c.case_id for c in skip}
-        todo = [c for c in todo if c.case_id not in skipped]
-    for task in {c.task for c in todo}:  # a task whose contract cannot be built: before work
-        spec = registry.get(task)
-        if spec.outputs is not None:
-            _schema(spec.params, spec.outputs)
-    units = _chunks(todo, opts)
-    n_workers = min(_workers(opts), max(1, len(units)))
+    resume = opts.resume and not opts.force
+    stored: dict[tuple[str, str], dict[str, str]] = {}
+    listed = isinstance(cases, Sequence)
+    known = getattr(cases, "tasks", None) if not listed else \
+        {(c.task, str(c.task_version)) for c in cases}
+    for task, ver in sorted(known or ()):
+        _check_contract(task)  # before any work
+        if resume:
+            stored[(task, ver)] = store.stored_status(task, opts.results_root, ver)
+    stream = _todo(cases, opts, summary, stored, unique=bool(getattr(cases, "unique", False)))
+    if listed:  # all in memory already: exact batch sizes and progress total
+        todo = list(stream)
+        sizes: Mapping[str, int] = Counter(c.task for c in todo)
+        units: Iterator[list[Case]] = _chunks(todo, opts, sizes)
+        n_cases: int | None = len(todo)
+    else:
+        sizes = dict(getattr(cases, "task_counts", {}) or {})
+        for (task, _), st in stored.items():  # spread what is left over the workers
+            if task in sizes:
+                sizes[task] = max(1, sizes[task] - len(st))
+        units = _chunks(stream, opts, sizes)
+        n_cases = len(cases) if isinstance(cases, Sized) and not any(stored.values()) \
+            else None  # a count known up front only when nothing is stored
+    workers = _workers(opts)
+    head = list(itertools.islice(units, workers))  # fewer than workers: all of them
+    n_workers = min(workers, max(1, len(head)))
     remote = opts.backend == "dask" and bool(opts.dask_address)  # a cluster: always use it
-    pooled = bool(units) and (n_workers > 1 or remote)
+    pooled = bool(head) and (n_workers > 1 or remote)
     in_processes = pooled and opts.backend in ("loky", "multiprocessing", "dask")
     ctx = RunContext(inner_n_jobs=opts.inner_n_jobs,
                      inner_prefer="threads" if in_processes else "processes")
     with contextlib.ExitStack() as stack:
         if pooled:  # reach the cluster (or start the pool) before anything is written
             stack.enter_context(backends.backend(opts))
-        if todo:
+        if head:
             check_writable(opts.results_root)
         writer = _Writer(opts, summary)
-        stopped = _run_units(units, opts, ctx, n_workers, pooled, writer, summary, t0)
+        stopped = _run_units(itertools.chain(head, units), opts, ctx, n_workers, pooled,
+                             writer, summary, t0, n_cases if head else 0)
     if stopped is not None:
         raise StoreError(f"{stopped} [the run stopped at this error; the buffered rows were "
                          f"then stored on retry ({writer.stored} row(s) in all); run again "
@@ -418,15 +658,14 @@ def execute(cases: Sequence[Case], opts: ExecOptions) -> RunSummary:
     return summary
 
 
-def _run_units(units: list[list[Case]], opts: ExecOptions, ctx: RunContext, n_workers: int,
-               pooled: bool, writer: _Writer, summary: RunSummary,
-               t0: float) -> StoreError | None:
+def _run_units(units: Iterable[list[Case]], opts: ExecOptions, ctx: RunContext,
+               n_workers: int, pooled: bool, writer: _Writer, summary: RunSummary,
+               t0: float, n_cases: int | None) -> StoreError | None:
     """Run the work units (in this process or the pool) and store rows as they come; the
     StoreError that stopped the run, if any (the final flush has retried what was buffered).
     """
     stopped: StoreError | None = None
-    n_cases = sum(len(u) for u in units)
-    bar = tqdm(total=n_cases, disable=not opts.progress or not n_cases, unit="case",
+    bar = tqdm(total=n_cases, disable=not opts.progress or n_cases == 0, unit="case",
                file=sys.stderr, dynamic_ncols=True)
     try:
         if not pooled:

@@ -20,6 +20,7 @@ and its cases count as missing.
 from __future__ import annotations
 
 import contextlib
+import functools
 import json
 import os
 import re
@@ -158,6 +159,12 @@ def contract_schema(params: type, outputs: Sequence[Output]) -> pa.Schema:
 
 def _pandas_metadata(schema: pa.Schema) -> bytes:
     """pandas metadata so plain ``pd.read_parquet`` restores nullable ints and bools."""
+    return _pandas_metadata_of(schema.remove_metadata().serialize().to_pybytes())
+
+
+@functools.lru_cache(maxsize=64)
+def _pandas_metadata_of(serialized: bytes) -> bytes:
+    schema = pa.ipc.read_schema(pa.py_buffer(serialized))
     df = pa.Table.from_pylist([], schema=schema).to_pandas(types_mapper=_nullable)
     return pa.Table.from_pandas(df, schema=schema, preserve_index=False).schema.metadata[
         b"pandas"]
@@ -264,6 +271,53 @@ def series_part(case_id: str, started_at: Any, series: Mapping[str, Series]) -> 
     return pa.Table.from_arrays(arrays, schema=schema).combine_chunks()
 
 
+def series_batch(items: Sequence[tuple[str, Any, Mapping[str, Series]]]) -> pa.Table:
+    """The series of many cases ((case_id, started_at, series) each) as one tidy table: the
+    rows of ``series_part`` of each case, concatenated, built column-wise for the batch."""
+    seg_case: list[int] = []  # per segment (one component of one series of one case)
+    seg_name: list[str] = []
+    seg_comp: list[str] = []
+    seg_axis: list[str] = []
+    seg_unit: list[str] = []
+    seg_len: list[int] = []
+    xs: list[np.ndarray] = []
+    vs: list[np.ndarray] = []
+    for k, (_, _, series) in enumerate(items):
+        for name, s in series.items():
+            n = len(s.x)
+            if s.values.ndim == 1:
+                comps: Sequence[str] = ("",)
+                vals = s.values
+            else:
+                comps = s.labels or (("x", "y", "z") if s.kind == "points3d"
+                                     else tuple(str(i) for i in range(s.values.shape[1])))
+                vals = s.values.T.reshape(-1)
+            xs.append(np.tile(np.asarray(s.x, dtype=float), len(comps)))
+            vs.append(np.asarray(vals, dtype=float).reshape(-1))
+            for c in comps:
+                seg_case.append(k)
+                seg_name.append(name)
+                seg_comp.append(c)
+                seg_axis.append(s.axis)
+                seg_unit.append(s.unit)
+                seg_len.append(n)
+    take = pa.array(np.repeat(np.arange(len(seg_len)), seg_len))
+    case_take = pa.array(np.repeat(np.asarray(seg_case, dtype=np.int64), seg_len))
+    cols = {
+        "case_id": pa.array([i[0] for i in items], pa.string()).take(case_take),
+        "series": pa.array(seg_name, pa.string()).take(take),
+        "component": pa.array(seg_comp, pa.string()).take(take),
+        "timeline": pa.array(seg_axis, pa.string()).take(take),
+        "timeline_value": pa.array(np.concatenate(xs) if xs else np.zeros(0), pa.float64()),
+        "value": pa.array(np.concatenate(vs) if vs else np.zeros(0), pa.float64()),
+        "unit": pa.array(seg_unit, pa.string()).take(take),
+        "started_at": pa.array([i[1] for i in items], TIMESTAMP).take(case_take),
+    }
+    schema = pa.schema([_field(n, t, u, "meta" if n in ("case_id", "started_at") else "output")
+                        for n, t, u in SERIES_FIELDS])
+    return pa.Table.from_arrays([cols[n] for n, _, _ in SERIES_FIELDS], schema=schema)
+
+
 # ---------------------------------------------------------------- writing
 
 _HOST = re.sub(r"[^A-Za-z0-9.-]", "_", socket.gethostname() or "host")[:40]
@@ -328,6 +382,14 @@ def write_part(task: str, rows: list[dict[str, Any]], units: Mapping[str, str],
     version = str(version if version is not None else rows[0].get("task_version") or "0")
     table = rows_table(rows, schema) if schema is not None else \
         _inferred_table(rows, units, roles)
+    return write_table(_with_metadata(table, provenance), dataset_dir(task, version, root))
+
+
+def write_rows(task: str, version: str, table: pa.Table, provenance: Mapping[str, Any],
+               root: str | Path = DEFAULT_ROOT) -> Path | None:
+    """Write case rows already in a table (the task's contract schema) as one new part."""
+    if not table.num_rows:
+        return None
     return write_table(_with_metadata(table, provenance), dataset_dir(task, version, root))
 
 

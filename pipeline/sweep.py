@@ -469,7 +469,8 @@ class Sweep:
     """The cases of some studies, made lazily as they are iterated (each pass makes them anew).
 
     Every case was checked when the sweep was built; ``len()`` is the number of cases before
-    duplicates are dropped (known without making any), ``tasks`` the (task, version) pairs.
+    duplicates are dropped (known without making any), ``tasks`` the (task, version) pairs,
+    ``task_counts`` the cases per task (before duplicates are dropped).
     Iterating gives each study's cases in order, each study's duplicates dropped (a case that
     two studies share comes once from each, under its labels there).
     """
@@ -478,6 +479,11 @@ class Sweep:
         self._prepared = list(prepared)
         self.total = sum(len(p) for p in self._prepared)
         self.tasks = {(p.spec.name, str(p.spec.version)) for p in self._prepared}
+        self.task_counts: dict[str, int] = {}
+        for p in self._prepared:
+            self.task_counts[p.spec.name] = self.task_counts.get(p.spec.name, 0) + len(p)
+        # one study: iterating already gives each case_id once
+        self.unique = len(self._prepared) == 1
 
     def __len__(self) -> int:
         return self.total

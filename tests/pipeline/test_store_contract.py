@@ -165,3 +165,77 @@ def test_store_series_off_writes_no_series(out):
     execute(expand(Study("s", "demo", grid={"x": [1.0]})), _opts(out, store_series=False))
     assert not (out / "series").exists()
     assert load_series("demo", root=out / "results").empty
+
+
+# ------------------------------------------------ columnar batches store the same rows
+
+TIMING = ["wall_time_s", "started_at", "worker_pid"]
+
+
+def _stored(root, task):
+    """Results, series and tables of a run as Arrow tables in case_id order (timing dropped)."""
+    out = {}
+    rdir = root / "results" / task
+    res = pa.concat_tables([pq.read_table(p) for p in sorted(rdir.rglob("part-*.parquet"))])
+    out["results"] = res.drop_columns(TIMING).sort_by("case_id")
+    sdir = root / "series" / task
+    parts = sorted(sdir.rglob("part-*.parquet"))
+    if parts:
+        s = pa.concat_tables([pq.read_table(p) for p in parts]).drop_columns(["started_at"])
+        out["series"] = s.sort_by([("case_id", "ascending"), ("series", "ascending"),
+                                   ("component", "ascending"),
+                                   ("timeline_value", "ascending")])
+    tdir = root / "tables" / task
+    for p in sorted(tdir.glob("*")):
+        t = pa.concat_tables([pq.read_table(q) for q in sorted(p.rglob("part-*.parquet"))])
+        out[p.name] = t.drop_columns(["started_at"]).sort_by([("case_id", "ascending"),
+                                                              ("row", "ascending")])
+    return out
+
+
+@pytest.mark.parametrize("task,study", [
+    ("demo", Study("s", "demo", cases=[{"label": m, "mode": m} for m in
+                                       ("extra", "undeclared", "badtype", "int_y",
+                                        "not_converged")],
+                   grid={"x": [0.5, -1.0, 2.0], "n": [3, 7]})),
+    ("hydraulic_relief", Study("s", "hydraulic_relief",
+                               grid={"Q_u": {"start": -0.003, "stop": 0.007, "num": 40}})),
+])
+def test_vectorized_columnar_rows_equal_case_by_case_rows(tmp_path, task, study):
+    from pipeline.execute import BatchFinished, run_batch
+    from tasks.result import RunContext
+
+    cases = expand(study)
+    a = execute(cases, _opts(tmp_path / "a"))
+    b = execute(cases, _opts(tmp_path / "b", mode="vectorized", batch_cases=7))
+    got, ref = _stored(tmp_path / "b", task), _stored(tmp_path / "a", task)
+    assert set(got) == set(ref)
+    for k in ref:
+        assert got[k].schema == ref[k].schema, k
+        assert got[k].equals(ref[k]), k
+    assert a.counts == b.counts
+    for cid, row in a.rows.items():  # the rows the summary keeps, as _row makes them
+        assert {k: v for k, v in b.rows[cid].items() if k not in TIMING} == \
+            {k: v for k, v in row.items() if k not in TIMING}
+    # the vectorised path really was columnar
+    assert isinstance(run_batch(cases[-3:], _opts(tmp_path / "c"), RunContext()),
+                      BatchFinished)
+    # a wrong output type or name breaks the contract of that case only
+    if task == "demo":
+        st = dict(zip(got["results"]["label"].to_pylist(),
+                      got["results"]["status"].to_pylist(), strict=True))
+        assert st["undeclared"] == st["badtype"] == "failed"
+        assert st["extra"] == st["int_y"] == "ok" and st["not_converged"] == "not_converged"
+
+
+def test_series_batch_equals_series_parts():
+    from datetime import UTC, datetime
+
+    from pipeline.store import series_batch, series_part
+
+    items = []
+    for k, p in enumerate([demo_task.DemoParams(x=0.5, n=4), demo_task.DemoParams(x=2.0)]):
+        items.append((f"c{k}", datetime(2026, 1, 1, k, tzinfo=UTC), demo_task.run(p).series))
+    ref = pa.concat_tables([series_part(*i) for i in items])
+    got = series_batch(items)
+    assert got.schema == ref.schema and got.equals(ref)
