@@ -31,6 +31,7 @@ import types
 import typing
 import warnings
 from collections.abc import Mapping, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -421,21 +422,53 @@ def quarantine(path: Path, reason: str) -> Path | None:
     return dest
 
 
+def _open(path: Path, columns: Sequence[str] | None = None,
+          filters: Any = None) -> pa.Table | str | None:
+    """A part's table (or some columns), the reason it is unreadable, or None if it is gone
+    (moved away by another reader meanwhile). One open: footer and data."""
+    try:
+        f = pq.ParquetFile(path)
+        schema = f.schema_arrow
+        if META_KEY not in (schema.metadata or {}) or "case_id" not in schema.names:
+            return "not a mechsweep part: no case_id column or metadata"
+        cols = None if columns is None else [c for c in columns if c in schema.names]
+        if filters is not None:
+            return pq.read_table(path, columns=cols, filters=filters)
+        return f.read(columns=cols, use_threads=False)
+    except (OSError, pa.ArrowException, ValueError) as exc:
+        if not path.exists():
+            return None
+        return f"{type(exc).__name__}: {exc}"
+
+
 def _read(path: Path, columns: Sequence[str] | None = None,
           filters: Any = None) -> pa.Table | None:
     """A part's table (or some columns); None, after quarantining it, if it is unreadable."""
-    try:
-        schema = pq.read_schema(path)
-        if META_KEY not in (schema.metadata or {}) or "case_id" not in schema.names:
-            quarantine(path, "not a mechsweep part: no case_id column or metadata")
-            return None
-        cols = None if columns is None else [c for c in columns if c in schema.names]
-        return pq.read_table(path, columns=cols, filters=filters)
-    except (OSError, pa.ArrowException, ValueError) as exc:
-        if not path.exists():  # moved away by another reader meanwhile
-            return None
-        quarantine(path, f"{type(exc).__name__}: {exc}")
+    t = _open(path, columns, filters)
+    if isinstance(t, str):
+        quarantine(path, t)
         return None
+    return t
+
+
+READ_THREADS = 4  # parts read at once (I/O and decoding release the GIL)
+
+
+def _read_all(parts: Sequence[Path], columns: Sequence[str] | None = None) -> list[pa.Table]:
+    """The readable parts' tables, in order, read a few at a time; unreadable parts are
+    quarantined (one warning each, in order) and left out."""
+    if len(parts) < 2:
+        got = [_open(p, columns) for p in parts]
+    else:
+        with ThreadPoolExecutor(min(READ_THREADS, len(parts))) as pool:
+            got = list(pool.map(lambda p: _open(p, columns), parts))
+    out = []
+    for p, t in zip(parts, got, strict=True):
+        if isinstance(t, str):
+            quarantine(p, t)
+        elif t is not None:
+            out.append(t)
+    return out
 
 
 def _meta(t: pa.Table | pa.Schema) -> dict[str, Any]:
@@ -449,10 +482,7 @@ def _frame(parts: Sequence[Path], columns: Sequence[str] | None = None,
     not depend on how rows were grouped into parts (an all-null part stays float).
     ``columns``: read only these; ``where``: keep only the rows it selects."""
     tables, units, roles = [], {}, {}
-    for p in parts:
-        t = _read(p, columns)
-        if t is None:
-            continue
+    for t in _read_all(parts, columns):
         meta = _meta(t)
         units.update(meta.get("units", {}))
         roles.update(meta.get("roles", {}))
@@ -475,22 +505,29 @@ def _frame(parts: Sequence[Path], columns: Sequence[str] | None = None,
 
 def stored_status(task: str, root: str | Path = DEFAULT_ROOT,
                   version: str | None = None) -> dict[str, str]:
-    """Latest stored status per case_id (reads only case_id, status, started_at)."""
-    latest: dict[str, tuple[Any, str]] = {}
-    for p in _parts(task, root, version):
-        t = _read(p, columns=["case_id", "status", "started_at"])
-        if t is None:
+    """Latest stored status per case_id (reads only case_id, status, started_at).
+
+    The latest is the row with the greatest ``started_at`` (the last part in name order on a
+    tie); a row without ``started_at`` counts only for a case that has no other row.
+    """
+    frames = []
+    for t in _read_all(_parts(task, root, version), ["case_id", "status", "started_at"]):
+        n = t.num_rows
+        if not n:
             continue
-        ids = t.column("case_id").to_pylist()
-        sts = t.column("status").to_pylist() if "status" in t.column_names else \
-            ["ok"] * len(ids)
-        when = t.column("started_at").to_pylist() if "started_at" in t.column_names else \
-            [None] * len(ids)
-        for cid, st, w in zip(ids, sts, when, strict=True):
-            old = latest.get(cid)
-            if old is None or (w is not None and (old[0] is None or w >= old[0])):
-                latest[cid] = (w, st)
-    return {k: v[1] for k, v in latest.items()}
+        st = t.column("status") if "status" in t.column_names else pa.array(["ok"] * n)
+        when = t.column("started_at") if "started_at" in t.column_names else \
+            pa.nulls(n, TIMESTAMP)
+        frames.append(pa.table({"case_id": t.column("case_id"), "status": st,
+                                "started_at": pc.cast(when, TIMESTAMP)}))
+    if not frames:
+        return {}
+    df = pa.concat_tables(frames, promote_options="permissive").to_pandas()
+    df = df.sort_values("started_at", kind="stable", na_position="first") \
+        .drop_duplicates("case_id", keep="last")
+    codes, names = pd.factorize(df["status"])  # one str object per status, not per case
+    return dict(zip(df["case_id"].tolist(), names.to_numpy(object)[codes].tolist(),
+                    strict=True))
 
 
 def stored_case_ids(task: str, root: str | Path = DEFAULT_ROOT) -> set[str]:
@@ -505,8 +542,10 @@ def stored_case_ids(task: str, root: str | Path = DEFAULT_ROOT) -> set[str]:
 
 def _latest(df: pd.DataFrame) -> pd.DataFrame:
     attrs = df.attrs
-    df = (df.sort_values("started_at", kind="stable").drop_duplicates("case_id", keep="last")
-          .reset_index(drop=True))
+    df = df.sort_values("started_at", kind="stable")
+    if not df["case_id"].is_unique:  # (a quick check: most datasets hold each case once)
+        df = df.drop_duplicates("case_id", keep="last")
+    df = df.reset_index(drop=True)
     df.attrs = attrs
     return df
 

@@ -172,10 +172,10 @@ def test_retry_recomputes_only_the_named_statuses(out, monkeypatch):
     s = execute(cases, _opts(out))
     assert s.n_run == 0 and s.stored_counts == {"ok": 6, "failed": 1, "not_converged": 1}
     calls = []
-    real = pq.read_table
-    monkeypatch.setattr(store.pq, "read_table",
-                        lambda p, columns=None, **kw: calls.append(columns) or real(
-                            p, columns=columns, **kw))
+    real = pq.ParquetFile.read
+    monkeypatch.setattr(store.pq.ParquetFile, "read",
+                        lambda self, columns=None, **kw: calls.append(columns) or real(
+                            self, columns=columns, **kw))
     s = execute(cases, _opts(out, retry=("failed",)))
     assert s.n_run == 1 and s.counts["failed"] == 1
     assert s.stored_counts == {"ok": 6, "not_converged": 1}
