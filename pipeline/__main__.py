@@ -1,6 +1,6 @@
 """``python -m pipeline`` / ``mechsweep``: with no task or experiment chosen, run ``paper``.
 
-Subcommands (``regress``, ``nightly``, ``report``, ``describe``) go to their
+Subcommands (``regress``, ``nightly``, ``report``, ``describe``, ``compact``) go to their
 module's ``main(argv) -> int``; anything else is a Hydra run of :func:`pipeline.app.app`,
 whose exit code the summary callback writes into a temporary file read here.
 """
@@ -20,6 +20,7 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "nightly": ("pipeline.nightly", "main"),
     "report": ("pipeline.report", "main"),
     "describe": ("pipeline.app", "describe"),
+    "compact": ("pipeline.compact", "main"),
 }
 # Flags that only show something: no experiment is added for Hydra's help pages.
 HELP_FLAGS = ("--help", "-h", "--hydra-help", "--info", "-i", "--shell-completion", "-sc")

@@ -20,6 +20,7 @@ and its cases count as missing.
 from __future__ import annotations
 
 import contextlib
+import fcntl
 import functools
 import json
 import os
@@ -30,7 +31,7 @@ import time
 import types
 import typing
 import warnings
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
@@ -343,6 +344,23 @@ def _fsync_dir(d: Path) -> None:
         os.close(fd)
 
 
+def lock_path(d: Path) -> Path:
+    """The lock file of dataset folder ``d`` (beside it, hidden)."""
+    return d.parent / f".{d.name}.lock"
+
+
+@contextlib.contextmanager
+def locked(d: Path, exclusive: bool) -> Iterator[None]:
+    """Hold dataset ``d``'s lock: shared while a writer renames a part in, exclusive while
+    ``compact`` swaps the folder (so no part lands in the folder being swapped out)."""
+    fd = os.open(lock_path(d), os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX if exclusive else fcntl.LOCK_SH)
+        yield
+    finally:
+        os.close(fd)  # releases the lock
+
+
 def write_table(table: pa.Table, dest: Path) -> Path:
     """Write a table as a new part in folder ``dest``: staged, fsynced, renamed, dir fsynced.
 
@@ -358,7 +376,8 @@ def write_table(table: pa.Table, dest: Path) -> Path:
             pq.write_table(table, f)
             f.flush()
             os.fsync(f.fileno())
-        os.replace(tmp, dest / name)
+        with locked(dest, exclusive=False):
+            os.replace(tmp, dest / name)
     except OSError as exc:
         with contextlib.suppress(OSError):
             tmp.unlink(missing_ok=True)
@@ -454,21 +473,37 @@ def _read(path: Path, columns: Sequence[str] | None = None,
 READ_THREADS = 4  # parts read at once (I/O and decoding release the GIL)
 
 
-def _read_all(parts: Sequence[Path], columns: Sequence[str] | None = None) -> list[pa.Table]:
+def _read_all(parts: Sequence[Path] | Callable[[], Sequence[Path]],
+              columns: Sequence[str] | None = None, filters: Any = None) -> list[pa.Table]:
     """The readable parts' tables, in order, read a few at a time; unreadable parts are
-    quarantined (one warning each, in order) and left out."""
-    if len(parts) < 2:
-        got = [_open(p, columns) for p in parts]
-    else:
-        with ThreadPoolExecutor(min(READ_THREADS, len(parts))) as pool:
-            got = list(pool.map(lambda p: _open(p, columns), parts))
-    out = []
-    for p, t in zip(parts, got, strict=True):
-        if isinstance(t, str):
-            quarantine(p, t)
-        elif t is not None:
-            out.append(t)
-    return out
+    quarantined (one warning each, in order) and left out.
+
+    ``parts`` may be a function listing them: then, if a listed part is gone when it is
+    opened (``compact`` merged it meanwhile), the parts are listed and read again. A part
+    whose rows a merged part read with it holds (its ``compacted_from``) is left out, so
+    every row is read once while a compaction commits.
+    """
+    relist = parts if callable(parts) else None
+    for attempt in range(5):
+        listed = list(relist() if relist else parts)  # type: ignore[operator]
+        if len(listed) < 2:
+            got = [_open(p, columns, filters) for p in listed]
+        else:
+            with ThreadPoolExecutor(min(READ_THREADS, len(listed))) as pool:
+                got = list(pool.map(lambda p: _open(p, columns, filters), listed))
+        gone = any(t is None for t in got)
+        if gone and relist is not None and attempt < 4:
+            continue
+        merged: set[str] = set()
+        out: list[tuple[Path, pa.Table]] = []
+        for p, t in zip(listed, got, strict=True):
+            if isinstance(t, str):
+                quarantine(p, t)
+            elif t is not None:
+                merged.update(_meta(t).get("compacted_from", ()))
+                out.append((p, t))
+        return [t for p, t in out if p.name not in merged]
+    return []  # not reached
 
 
 def _meta(t: pa.Table | pa.Schema) -> dict[str, Any]:
@@ -476,7 +511,8 @@ def _meta(t: pa.Table | pa.Schema) -> dict[str, Any]:
     return json.loads((schema.metadata or {}).get(META_KEY, b"{}"))
 
 
-def _frame(parts: Sequence[Path], columns: Sequence[str] | None = None,
+def _frame(parts: Sequence[Path] | Callable[[], Sequence[Path]],
+           columns: Sequence[str] | None = None,
            where: pc.Expression | None = None) -> pd.DataFrame:
     """Parts as one DataFrame, converted once from one Arrow table, so a column's dtype does
     not depend on how rows were grouped into parts (an all-null part stays float).
@@ -511,7 +547,8 @@ def stored_status(task: str, root: str | Path = DEFAULT_ROOT,
     tie); a row without ``started_at`` counts only for a case that has no other row.
     """
     frames = []
-    for t in _read_all(_parts(task, root, version), ["case_id", "status", "started_at"]):
+    for t in _read_all(lambda: _parts(task, root, version),
+                       ["case_id", "status", "started_at"]):
         n = t.num_rows
         if not n:
             continue
@@ -533,10 +570,8 @@ def stored_status(task: str, root: str | Path = DEFAULT_ROOT,
 def stored_case_ids(task: str, root: str | Path = DEFAULT_ROOT) -> set[str]:
     """Case ids already stored for a task (reads only the case_id column)."""
     ids: set[str] = set()
-    for p in _parts(task, root):
-        t = _read(p, columns=["case_id"])
-        if t is not None:
-            ids.update(t.column("case_id").to_pylist())
+    for t in _read_all(lambda: _parts(task, root), ["case_id"]):
+        ids.update(t.column("case_id").to_pylist())
     return ids
 
 
@@ -579,7 +614,9 @@ def load_results(task: str, root: str | Path = DEFAULT_ROOT, latest: bool = True
     expression or pandas-style tuples; with ``latest`` they select among each case's latest
     rows (an older row that matches is not returned in place of a newer one that does not).
     """
-    parts = _parts(task, root, version)
+    def parts() -> list[Path]:
+        return _parts(task, root, version)
+
     where = _expression(filters)
     used = _filter_columns(filters)
     read = None if columns is None or used is None else list(dict.fromkeys(
@@ -592,7 +629,7 @@ def load_results(task: str, root: str | Path = DEFAULT_ROOT, latest: bool = True
         df = _latest(df)
     if columns is not None:
         missing = [c for c in columns if c not in df.columns]
-        if missing and parts:
+        if missing and parts():
             raise KeyError(f"load_results({task!r}): no column(s) {missing}")
         attrs = df.attrs
         df = df[[c for c in columns if c in df.columns]]
@@ -614,9 +651,12 @@ def load_table(task: str, table: str, root: str | Path = DEFAULT_ROOT,
                version: str | None = None) -> pd.DataFrame:
     """A task's per-case table (e.g. a Pareto front): one row per entry, with ``case_id`` and
     ``row``; for each case only the rows of its latest run. ``root``: the results folder."""
-    parts = _dataset_parts(_kind_root(root, "tables") / task / table, version)
-    if version is None:
-        parts += _parts_in(results_dir(task, root) / table)  # layout before this one
+    def parts() -> list[Path]:
+        found = _dataset_parts(_kind_root(root, "tables") / task / table, version)
+        if version is None:
+            found += _parts_in(results_dir(task, root) / table)  # layout before this one
+        return found
+
     df = _frame(parts)
     if len(df):
         attrs = df.attrs
@@ -644,11 +684,9 @@ def load_series(task: str, case_id: str | None = None, root: str | Path = DEFAUL
     timeline_value (s, or iteration number), value, unit, started_at; for each case only its
     latest run. ``root`` is the results folder (series live in ``<root>/../series``)."""
     filters = [("case_id", "==", case_id)] if case_id is not None else None
-    frames = []
-    for p in _dataset_parts(_kind_root(root, "series") / task, version):
-        t = _read(p, filters=filters)
-        if t is not None and t.num_rows:
-            frames.append(t.to_pandas())
+    frames = [t.to_pandas() for t in _read_all(
+        lambda: _dataset_parts(_kind_root(root, "series") / task, version), filters=filters)
+        if t.num_rows]
     if not frames:
         return pd.DataFrame(columns=[f[0] for f in SERIES_FIELDS])
     df = pd.concat(frames, ignore_index=True)

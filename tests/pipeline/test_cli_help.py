@@ -10,7 +10,7 @@ import yaml
 from tests.conftest import DEMO_CONF, ROOT
 from tests.pipeline.test_app import cli
 
-SUBCOMMANDS = ("regress", "nightly", "report", "describe")
+SUBCOMMANDS = ("regress", "nightly", "report", "describe", "compact")
 
 
 def pipeline(*args, timeout=120):

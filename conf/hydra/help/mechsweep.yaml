@@ -13,6 +13,7 @@ header: |
     python -m pipeline regress --results DIR    compare a results folder with the baselines
     python -m pipeline nightly [--bless]        reference suite in every parallel mode, then regress
     python -m pipeline report                   figures and pages from the stored results
+    python -m pipeline compact [--task T] [--output-dir D]   merge small part files into large ones (atomic)
 footer: |
   SI units throughout. Exit codes: 0 ok, 1 a case with a status in fail_on, 2 bad input
   (nothing ran), 130 interrupted. Hydra's own flags: --hydra-help.
