@@ -1,0 +1,219 @@
+"""compact: many small parts become few large ones; no reader sees a row twice or missing,
+and a compaction stopped at any step loses nothing and is finished by the next one."""
+
+import shutil
+from dataclasses import replace
+
+import pandas as pd
+import pytest
+
+from pipeline import compact as cp
+from pipeline import store
+from pipeline.execute import ExecOptions, execute
+from pipeline.sweep import Study, expand
+
+
+class Crash(BaseException):
+    """Stands for the process dying at this point (not caught by the code under test)."""
+
+
+def _opts(out, **kw):
+    return ExecOptions(results_root=out / "results", recordings_root=out / "rec",
+                       progress=False, backend="sequential", record=False, flush_every=1,
+                       **kw)
+
+
+def _sweep(out, **kw):
+    cases = expand(Study("s", "demo", cases=[{"label": "boom", "mode": "raise"}],
+                         grid={"x": [0.5, 1.0, 1.5, 2.0, 2.5, 3.0], "n": [4, 6]}))
+    execute(cases, _opts(out, **kw))
+    return cases
+
+
+def _dirs(out):
+    return cp.datasets(out / "results", "demo")
+
+
+def _snapshot(out):
+    """What every reader sees, in a canonical order."""
+    root = out / "results"
+    key = ["case_id", "started_at"]
+    res = store.load_results("demo", root, latest=False).sort_values(key)
+    plain = {d: pd.read_parquet(d) for d in _dirs(out)}  # any Parquet reader of the folder
+    return {
+        "all": res.drop(columns=["worker_pid"]).reset_index(drop=True),
+        "latest": store.load_results("demo", root).sort_values("case_id")
+        .reset_index(drop=True),
+        "status": store.stored_status("demo", root, "1"),
+        "series": store.load_series("demo", root=root).sort_values(
+            ["case_id", "series", "component", "timeline_value"]).reset_index(drop=True),
+        "table": store.load_table("demo", "front", root).reset_index(drop=True),
+        "plain": {str(d.relative_to(out)): len(t) for d, t in plain.items()},
+        "plain_ids": {str(d.relative_to(out)): sorted(zip(t["case_id"], t["started_at"],
+                                                                  strict=True))
+                      for d, t in plain.items()},
+    }
+
+
+def _same(a, b):
+    for k in ("all", "latest", "series", "table"):
+        pd.testing.assert_frame_equal(a[k], b[k], check_like=False)
+    assert a["status"] == b["status"]
+    assert a["plain"] == b["plain"] and a["plain_ids"] == b["plain_ids"]
+
+
+def _n_parts(out):
+    return {str(d.relative_to(out)): len(store._parts_in(d)) for d in _dirs(out)}
+
+
+def test_compact_merges_parts_and_every_reader_sees_the_same_rows(out):
+    cases = _sweep(out)
+    execute(cases, replace(_opts(out), force=True))  # every case twice: reruns are kept
+    before, parts = _snapshot(out), _n_parts(out)
+    assert set(parts) == {"results/demo/v1", "series/demo/v1", "tables/demo/front/v1"}
+    assert min(parts.values()) > 10
+    done = cp.compact(out / "results", "demo")
+    assert all(c.exchanged for c in done)
+    assert _n_parts(out) == dict.fromkeys(parts, 1)
+    assert len(before["all"]) == 2 * 13
+    _same(before, _snapshot(out))
+    # the merged part names its sources and sorts where its first source was
+    d = out / "results" / "demo" / "v1"
+    (merged,) = store._parts_in(d)
+    assert len(store.read_metadata("demo", out / "results")[0]["compacted_from"]) == \
+        parts["results/demo/v1"]
+    assert not list(d.parent.glob(".v1.compact-*"))  # nothing left behind
+    # resume still skips every stored case, and new parts go beside the merged one
+    s = execute(cases, _opts(out))
+    assert s.n_run == 0 and s.skipped == 13
+    _sweep(out, force=True)
+    assert len(store.load_results("demo", out / "results", latest=False)) == 3 * 13
+    assert cp.compact(out / "results", "demo")[0].parts_after == 1
+
+
+def test_compact_cli(out, capsys):
+    _sweep(out)
+    assert cp.main(["--task", "demo", "--output-dir", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "results/demo/v1: " in text and "-> 1 part(s)" in text
+    assert cp.main(["--task", "nope", "--output-dir", str(out)]) == 2
+    assert "no stored datasets of task 'nope'" in capsys.readouterr().err
+    assert cp.main(["--output-dir", str(out), "--target-mb", "0"]) == 2
+    from pipeline.__main__ import SUBCOMMANDS
+
+    assert SUBCOMMANDS["compact"] == ("pipeline.compact", "main")
+
+
+def test_target_size_keeps_runs_in_order(out):
+    _sweep(out)
+    d = out / "results" / "demo" / "v1"
+    parts = store._parts_in(d)
+    size = parts[0].stat().st_size
+    groups = cp._groups(parts, int(size * 3.5))
+    assert groups and all(2 <= len(g) <= 3 for g in groups)
+    flat = [p for g in groups for p in g]
+    assert flat == sorted(flat) and set(flat) <= set(parts)
+    before = _snapshot(out)
+    cp.compact_dataset(d, int(size * 3.5))
+    assert 1 < len(store._parts_in(d)) < len(parts)
+    _same(before, _snapshot(out))
+
+
+def test_crash_before_the_exchange_changes_nothing_and_is_cleaned_up(out, monkeypatch):
+    _sweep(out)
+    before, parts = _snapshot(out), _n_parts(out)
+
+    def crash(a, b):
+        raise Crash
+
+    monkeypatch.setattr(cp, "exchange", crash)
+    with pytest.raises(Crash):
+        cp.compact(out / "results", "demo")
+    d = out / "results" / "demo" / "v1"
+    assert list(d.parent.glob(".v1.compact-*"))  # the unfinished build, hidden
+    assert _n_parts(out) == parts
+    _same(before, _snapshot(out))
+    monkeypatch.undo()
+    cp.compact(out / "results", "demo")
+    assert not list(d.parent.glob(".v1.compact-*"))
+    _same(before, _snapshot(out))
+
+
+def test_crash_after_the_exchange_keeps_a_part_written_meanwhile(out, monkeypatch):
+    cases = _sweep(out)
+    d = out / "results" / "demo" / "v1"
+    first = _snapshot(out)
+    real = shutil.rmtree
+    calls = []
+
+    def crash(path, *a, **kw):
+        calls.append(path)
+        raise Crash
+
+    monkeypatch.setattr(cp.shutil, "rmtree", crash)
+    with pytest.raises(Crash):
+        cp.compact_dataset(d)
+    monkeypatch.setattr(cp.shutil, "rmtree", real)
+    assert len(store._parts_in(d)) == 1  # exchanged: the dataset is complete
+    _same(first, _snapshot(out))
+    (left,) = [p for p in d.parent.glob(".v1.compact-*") if p.is_dir()]
+    # a writer that put a part into the old folder (no lock on this file system)
+    new = _sweep(out / "other", force=True)
+    part = store._parts_in(out / "other" / "results" / "demo" / "v1")[0]
+    shutil.copy(part, left / part.name)
+    n = len(store.load_results("demo", out / "results", latest=False))
+    cp.compact_dataset(d)  # recovers first: the straggler moves in, the old folder goes
+    assert not list(d.parent.glob(".v1.compact-*"))
+    got = store.load_results("demo", out / "results", latest=False)
+    assert len(got) == n + len(pd.read_parquet(part)) and len(new) == len(cases)
+
+
+def test_fallback_without_exchange_and_a_crash_between_rename_and_removal(out, monkeypatch):
+    _sweep(out)
+    d = out / "results" / "demo" / "v1"
+    before, n = _snapshot(out), len(store._parts_in(d))
+
+    def unsupported(a, b):
+        raise OSError(22, "Invalid argument")
+
+    real_unlink = type(d).unlink
+
+    def crash_on_source(self, *a, **kw):
+        if self.parent == d:
+            raise Crash
+        return real_unlink(self, *a, **kw)
+
+    monkeypatch.setattr(cp, "exchange", unsupported)
+    monkeypatch.setattr(type(d), "unlink", crash_on_source)
+    with pytest.raises(Crash):
+        cp.compact_dataset(d)
+    monkeypatch.setattr(type(d), "unlink", real_unlink)
+    # merged part and all its sources side by side: mechsweep's readers still exact
+    assert len(store._parts_in(d)) == n + 1 > 2
+    got = store.load_results("demo", out / "results", latest=False).sort_values(
+        ["case_id", "started_at"]).drop(columns=["worker_pid"]).reset_index(drop=True)
+    pd.testing.assert_frame_equal(got, before["all"])
+    assert store.stored_status("demo", out / "results", "1") == before["status"]
+    c = cp.compact_dataset(d)  # recovery removes the sources the merged part holds
+    assert len(store._parts_in(d)) == 1 and c.parts_before == 1
+    _same(before, _snapshot(out))
+    monkeypatch.undo()
+
+
+def test_reader_that_listed_before_a_compaction_reads_again(out, monkeypatch):
+    _sweep(out)
+    before = _snapshot(out)
+    real = store._open
+    state = {"done": False}
+
+    def open_after_compaction(path, *a, **kw):
+        if not state["done"]:  # the listing is made; now a compaction commits
+            state["done"] = True
+            cp.compact(out / "results", "demo")
+        return real(path, *a, **kw)
+
+    monkeypatch.setattr(store, "_open", open_after_compaction)
+    got = store.load_results("demo", out / "results", latest=False).sort_values(
+        ["case_id", "started_at"]).drop(columns=["worker_pid"]).reset_index(drop=True)
+    assert state["done"]
+    pd.testing.assert_frame_equal(got, before["all"])
