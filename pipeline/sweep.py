@@ -139,23 +139,48 @@ def axis_size(name: str, spec: Any) -> int:
     return len(spec)
 
 
-def axis_values(name: str, spec: Any) -> list[Any]:
-    """Values of one grid axis: a list, a scalar, {start, stop, num} or {start, stop, step}.
+class _NumAxis(Sequence[Any]):
+    """The values of a range axis, kept as one numpy array (8 bytes a value), given out as
+    Python floats (or ints for a whole-number range)."""
 
-    A range is floats, or ints when its bounds (and step) are ints and every value is whole.
-    """
+    def __init__(self, arr: np.ndarray, kind: type):
+        self.arr, self.kind = arr, kind
+
+    def __len__(self) -> int:
+        return len(self.arr)
+
+    def __getitem__(self, i: Any) -> Any:
+        if isinstance(i, slice):
+            return [self.kind(v) for v in self.arr[i]]
+        return self.kind(self.arr[i])
+
+    def __iter__(self) -> Iterator[Any]:
+        for v in self.arr:
+            yield self.kind(v)
+
+
+def _axis(name: str, spec: Any) -> Sequence[Any]:
+    """Values of one grid axis (see :func:`axis_values`), a range kept as an array."""
     if isinstance(spec, Mapping):
         start, stop, n, step = _range(name, spec)
         vals = np.linspace(start, stop, n) if step is None else start + step * np.arange(n)
         whole = all(isinstance(spec[k], int) and not isinstance(spec[k], bool)
                     for k in ("start", "stop", "step") if k in spec)
         if whole and np.all(vals == np.round(vals)):  # an integer range stays integer
-            return [int(round(v)) for v in vals]
-        return [float(v) for v in vals]
+            return _NumAxis(np.round(vals).astype(np.int64), int)
+        return _NumAxis(np.asarray(vals, dtype=np.float64), float)
     axis_size(name, spec)
     if isinstance(spec, str) or not isinstance(spec, Sequence):
         return [spec]
     return list(spec)
+
+
+def axis_values(name: str, spec: Any) -> list[Any]:
+    """Values of one grid axis: a list, a scalar, {start, stop, num} or {start, stop, step}.
+
+    A range is floats, or ints when its bounds (and step) are ints and every value is whole.
+    """
+    return list(_axis(name, spec))
 
 
 def grid_size(grid: Mapping[str, Any]) -> int:
@@ -260,6 +285,46 @@ def _frag(name: str, value: Any) -> str:
     return f"{json.dumps(name)}:{_json(value)}"
 
 
+BIG_AXIS = 10_000  # longer range axes: fragments and labels made as cases are made
+CHUNK = 100_000  # axis values validated this many at a time
+
+
+class _Lazy(Sequence[str]):
+    """A sequence whose items are made when asked for (no list of them is kept)."""
+
+    def __init__(self, n: int, make: Any):
+        self.n, self.make = n, make
+
+    def __len__(self) -> int:
+        return self.n
+
+    def __getitem__(self, i: Any) -> Any:
+        return self.make(i)
+
+
+def _validated(model: type[BaseModel], raw: Sequence[Any]) -> tuple[Sequence[Any], set[int]]:
+    """(validated values, indices of refused values) of one axis, checked CHUNK at a time.
+    The values stay ``raw`` itself when validation returns every value unchanged (same type,
+    same value: e.g. floats for a float field)."""
+    out: list[Any] | None = None
+    bad: set[int] = set()
+    for start in range(0, len(raw), CHUNK):
+        chunk = [tuple(v) if isinstance(v, list) else v for v in raw[start:start + CHUNK]]
+        try:
+            got = model.model_validate({"v": chunk}, strict=True).v  # type: ignore[attr-defined]
+        except ValidationError as exc:
+            bad |= {start + int(e["loc"][1]) for e in exc.errors() if len(e["loc"]) > 1}
+            continue
+        if out is None and not all(type(g) is type(r) and g == r
+                                   for g, r in zip(got, chunk, strict=True)):
+            out = list(raw[:start])
+        if out is not None:
+            out.extend(got)
+    if bad:
+        return raw, bad  # only the error path uses them: the refused points are re-checked
+    return (raw if out is None else out), bad
+
+
 class _Block:
     """One grid of a study (its own, or an explicit case's), prepared for fast expansion."""
 
@@ -267,7 +332,7 @@ class _Block:
                  grid: Mapping[str, Any], prefix: str | None):
         self.cls, self.fixed, self.prefix = cls, fixed, prefix
         self.names = list(grid)
-        self.raw = [axis_values(n, grid[n]) for n in self.names]
+        self.raw = [_axis(n, grid[n]) for n in self.names]
         self.fast = _fast_ok(cls) and all(n in cls.model_fields for n in self.names)
         self.bad: list[set[int]] = [set() for _ in self.names]
         self.base_ok = True
@@ -282,30 +347,32 @@ class _Block:
         except ValidationError:
             self.base_ok, self.base, dumped = False, {}, {}
         self.fields_set = frozenset(fixed) | frozenset(self.names)
-        self.values: list[list[Any]] = []
-        self.frags: list[list[str]] = []
+        self.values: list[Sequence[Any]] = []
+        self.frags: list[Sequence[str]] = []
+        self.labels: list[Sequence[str]] = []
+        self.unique = True
         for i, (n, raw) in enumerate(zip(self.names, self.raw, strict=True)):
-            model = _axis_model(cls, n)
-            try:
-                vals = model.model_validate({"v": [tuple(v) if isinstance(v, list) else v
-                                                   for v in raw]}, strict=True).v
-            except ValidationError as exc:
-                self.bad[i] = {int(e["loc"][1]) for e in exc.errors() if len(e["loc"]) > 1}
-                vals = [None] * len(raw)
+            vals, self.bad[i] = _validated(_axis_model(cls, n), raw)
             self.values.append(vals)
-            js = model.model_construct(v=vals).model_dump(mode="json")["v"] \
-                if not self.bad[i] else [None] * len(raw)
             key = json.dumps(n)
-            self.frags.append([f"{key}:{_json(v)}" for v in js])
-        self.labels = [[_label_part(n, v) for v in raw] for n, raw in
-                       zip(self.names, self.raw, strict=True)]
+            if isinstance(vals, _NumAxis) and len(vals) > BIG_AXIS:
+                # float/int values as they are: fragments and labels made when used
+                self.frags.append(_Lazy(len(vals), lambda j, k=key, v=vals: f"{k}:{_json(v[j])}"))
+                self.labels.append(_Lazy(len(vals), lambda j, k=n, r=raw: _label_part(k, r[j])))
+                self.unique = self.unique and len(np.unique(vals.arr)) == len(vals)
+                continue
+            js = _axis_model(cls, n).model_construct(v=list(vals)).model_dump(mode="json")["v"] \
+                if not self.bad[i] else [None] * len(raw)
+            frags = [f"{key}:{_json(v)}" for v in js]
+            self.frags.append(frags)
+            self.labels.append([_label_part(n, v) for v in raw])
+            self.unique = self.unique and len(set(frags)) == len(frags)
         # canonical JSON of a point: constant fragments and one slot per axis, key order
         keys = sorted(cls.model_fields)
         self.slot = {n: keys.index(n) for n in self.names}
         self.template = [_frag(k, dumped.get(k)) if k not in self.slot else "" for k in keys]
         self.head = '{"params":{'
         self.tail = f'}},"task":{json.dumps(task)},"version":{json.dumps(version)}}}'
-        self.unique = all(len(set(f)) == len(f) for f in self.frags)
 
     @property
     def size(self) -> int:

@@ -194,3 +194,19 @@ def test_sweep_is_lazy_counted_and_reiterable():
     with pytest.raises(SweepError, match="max_cases"):
         expand_all([Study("a", "demo", grid={"x": {"start": 0, "stop": 1, "num": 10**9}})],
                    max_cases=10**6)
+
+
+def test_long_range_axes_kept_as_arrays_give_the_same_cases():
+    from pipeline.sweep import BIG_AXIS, _NumAxis, _Prepared
+
+    n = BIG_AXIS + 1
+    for grid in ({"x": {"start": -10, "stop": 10.0, "num": n}, "a": [1.0, 2]},
+                 {"n": {"start": 2, "stop": n + 1, "step": 1}}):
+        s = Study("s", "demo", params={"mode": "extra"}, grid=grid)
+        prep = _Prepared(s)
+        block = prep.items[0][1]
+        assert block.fast and any(isinstance(v, _NumAxis) for v in block.values)
+        got = [(c.case_id, c.label, c.params) for c in prep]
+        assert got == _whole(s)
+    with pytest.raises(SweepError, match=r"case 'x=10\.002'.*demo\.x = 10\.002"):
+        expand(Study("s", "demo", grid={"x": {"start": -10, "stop": 10.002, "num": n}}))
