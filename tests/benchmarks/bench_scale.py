@@ -1,0 +1,197 @@
+"""Scale benchmarks (issue 14). Run: python tests/benchmarks/bench_scale.py [--quick] [--million]
+
+Prints `name: value` lines. Each sweep size runs in a fresh child process (the pipeline as a
+user runs it: expand the grid, skip stored cases, run, store; ``parallel=vectorized``
+settings: sequential, batches of 20,000, ``record=false``); ratios compare figures measured
+by this one script:
+
+(a) peak RSS (VmHWM) of the sweep process, vectorised ``hydraulic_relief`` over a Q_u grid,
+    200,000 cases vs 20,000 (target ratio <= 1.5); with ``--million`` also 1,000,000;
+(b) end-to-end throughput of the 200,000-case sweep (child process start to last row
+    stored) as a fraction of the bare ``run_batch`` throughput on the same cases in the same
+    batches, timed here (target >= 0.5);
+(c) a no-op resume of 100,000 stored cases in 500 parts (the whole ``execute`` call, and the
+    stored-status read alone; target < 2 s);
+(d) ``load_results`` of 3 columns on those 100,000 rows in 500 parts, before and after
+    ``compact`` (target < 0.5 s).
+
+``--quick`` runs every step at 1/100 of the size (a smoke run: the figures mean nothing).
+"""
+
+from __future__ import annotations
+
+import argparse
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT))
+
+BATCH = 20_000  # conf/parallel/vectorized.yaml batch_cases
+
+
+def _study(n: int):
+    from pipeline.sweep import Study
+
+    return Study("bench", "hydraulic_relief",
+                 grid={"Q_u": {"start": -0.003, "stop": 0.007, "num": n}})
+
+
+def _opts(root: Path, **kw):
+    from pipeline.execute import ExecOptions
+
+    base = dict(results_root=root / "results", recordings_root=root / "recordings",
+                record=False, progress=False, backend="sequential", mode="vectorized",
+                batch_cases=BATCH, n_jobs=1)
+    return ExecOptions(**{**base, **kw})
+
+
+def _vm_hwm_mb() -> float:
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith("VmHWM:"):
+            return int(line.split()[1]) / 1024
+    import resource
+
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
+def child(n: int, out: Path, store_series: bool) -> None:
+    """The sweep process: expand, run, store n cases; prints its peak RSS and counts."""
+    from pipeline.execute import execute
+    from pipeline.sweep import expand_all
+
+    s = execute(expand_all([_study(n)], max_cases=max(n, 1)),
+                _opts(out, store_series=store_series))
+    print(f"peak_rss_mb: {_vm_hwm_mb():.1f}")
+    print(f"n_run: {s.n_run}")
+
+
+def run_child(n: int, out: Path, store_series: bool = True) -> tuple[float, float]:
+    """(peak RSS MB, wall s from process start to exit) of a fresh sweep process."""
+    t0 = time.perf_counter()
+    r = subprocess.run([sys.executable, __file__, "--child", str(n), "--out", str(out),
+                        "--series", str(int(store_series))], capture_output=True, text=True,
+                       cwd=ROOT, check=False)
+    wall = time.perf_counter() - t0
+    if r.returncode:
+        raise SystemExit(f"child sweep of {n} cases failed:\n{r.stderr}")
+    vals = dict(line.split(": ") for line in r.stdout.splitlines() if ": " in line)
+    assert int(vals["n_run"]) == n, vals
+    return float(vals["peak_rss_mb"]), wall
+
+
+def bare_batches(n: int) -> float:
+    """Seconds of the task's run_batch alone on the sweep's cases, in the sweep's batches."""
+    from pipeline.sweep import expand_all
+    from tasks import registry
+    from tasks.result import RunContext
+
+    spec = registry.get("hydraulic_relief")
+    params = [c.params for c in expand_all([_study(n)], max_cases=max(n, 1))]
+    t = 0.0
+    for i in range(0, n, BATCH):
+        t0 = time.perf_counter()
+        spec.run_batch(params[i:i + BATCH], RunContext())  # type: ignore[misc]
+        t += time.perf_counter() - t0
+    return t
+
+
+def resume_and_reads(n: int, parts: int, tmp: Path) -> None:
+    """(c) and (d) on n stored cases in ``parts`` part files."""
+    from pipeline import compact, store
+    from pipeline.execute import execute
+    from pipeline.sweep import expand_all
+
+    out = tmp / "stored"
+    per = max(1, n // parts)  # one part per batch
+    s = execute(expand_all([_study(n)], max_cases=n),
+                _opts(out, batch_cases=per, flush_every=per, store_series=False))
+    assert s.n_run == n
+    root = out / "results"
+    got = len(list(root.rglob("part-*.parquet")))
+    print(f"stored_cases: {n}")
+    print(f"stored_parts: {got}")
+    t0 = time.perf_counter()
+    s = execute(expand_all([_study(n)], max_cases=n), _opts(out, store_series=False))
+    t_resume = time.perf_counter() - t0
+    assert s.n_run == 0 and s.skipped == n
+    t0 = time.perf_counter()
+    st = store.stored_status("hydraulic_relief", root, "2")
+    t_status = time.perf_counter() - t0
+    assert len(st) == n
+    cols = ["Q_u", "p_C1", "status"]
+    t0 = time.perf_counter()
+    df = store.load_results("hydraulic_relief", root, columns=cols)
+    t_before = time.perf_counter() - t0
+    assert len(df) == n
+    t0 = time.perf_counter()
+    compact.compact(root, "hydraulic_relief")
+    t_compact = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    df2 = store.load_results("hydraulic_relief", root, columns=cols)
+    t_after = time.perf_counter() - t0
+    assert df2.equals(df)
+    t0 = time.perf_counter()
+    s = execute(expand_all([_study(n)], max_cases=n), _opts(out, store_series=False))
+    t_resume_after = time.perf_counter() - t0
+    assert s.skipped == n
+    k = _k(n)
+    print(f"noop_resume_{k}_s: {t_resume:.3f}")
+    print(f"resume_stored_status_{k}_{got}parts_s: {t_status:.3f}")
+    print(f"load_results_3cols_{k}_{got}parts_s: {t_before:.3f}")
+    print(f"compact_{k}_{got}parts_s: {t_compact:.3f}")
+    print(f"parts_after_compact: {len(list(root.rglob('part-*.parquet')))}")
+    print(f"load_results_3cols_{k}_after_compact_s: {t_after:.3f}")
+    print(f"noop_resume_{k}_after_compact_s: {t_resume_after:.3f}")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--quick", action="store_true", help="1/100 of the sizes (smoke run)")
+    ap.add_argument("--million", action="store_true", help="also 1,000,000 cases")
+    ap.add_argument("--child", type=int, help=argparse.SUPPRESS)
+    ap.add_argument("--out", type=Path, help=argparse.SUPPRESS)
+    ap.add_argument("--series", type=int, default=1, help=argparse.SUPPRESS)
+    a = ap.parse_args()
+    if a.child is not None:
+        child(a.child, a.out, bool(a.series))
+        return
+    scale = 100 if a.quick else 1
+    small, big, stored = 20_000 // scale, 200_000 // scale, 100_000 // scale
+    with tempfile.TemporaryDirectory(prefix="scale-bench-") as d:
+        tmp = Path(d)
+        rss_small, _ = run_child(small, tmp / "small")
+        rss_big, wall_big = run_child(big, tmp / "big")
+        print(f"peak_rss_mb_{_k(small)}: {rss_small:.1f}")
+        print(f"peak_rss_mb_{_k(big)}: {rss_big:.1f}")
+        print(f"peak_rss_{_k(big)}_vs_{_k(small)}_ratio: {rss_big / rss_small:.3f}")
+        t_bare = bare_batches(big)
+        print(f"e2e_{_k(big)}_s: {wall_big:.2f}")
+        print(f"bare_run_batch_{_k(big)}_s: {t_bare:.2f}")
+        print(f"e2e_vs_bare_throughput_ratio: {t_bare / wall_big:.3f}")
+        shutil_rm(tmp / "big")
+        if a.million:
+            n = 1_000_000 // scale
+            rss_m, wall_m = run_child(n, tmp / "million")
+            print(f"peak_rss_mb_{_k(n)}: {rss_m:.1f}")
+            print(f"peak_rss_{_k(n)}_vs_{_k(small)}_ratio: {rss_m / rss_small:.3f}")
+            print(f"e2e_{_k(n)}_s: {wall_m:.2f}")
+            shutil_rm(tmp / "million")
+        resume_and_reads(stored, 500 // (5 if a.quick else 1), tmp)
+
+
+def _k(n: int) -> str:
+    return f"{n // 1000}k" if n >= 1000 and n % 1000 == 0 else str(n)
+
+
+def shutil_rm(p: Path) -> None:
+    import shutil
+
+    shutil.rmtree(p, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    main()
