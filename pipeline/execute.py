@@ -236,14 +236,15 @@ class BatchFinished:
 
     Holds what :data:`Finished` holds for each case, for the whole batch: ``rows`` (the
     task's contract schema, the same values :func:`_row` gives), ``units``, per-case
-    ``tables`` and one tidy ``series`` table. Iterating gives the batch once, then a
+    ``tables`` and ``series`` (each case's (case_id, started_at, series), made into tidy
+    tables by the writer a slice at a time). Iterating gives the batch once, then a
     placeholder per further case, so a loop that adds and counts each finished case
     (``for f in batch: writer.add(f); bar.update(1)``) stores the batch once and counts
     every case.
     """
 
     def __init__(self, task: str, version: str, rows: pa.Table, units: dict[str, str],
-                 tables: dict[str, list[pa.Table]], series: pa.Table | None):
+                 tables: dict[str, list[pa.Table]], series: list[tuple[str, Any, Any]]):
         self.task, self.version, self.rows, self.units = task, version, rows, units
         self.tables, self.series = tables, series
 
@@ -330,8 +331,7 @@ class BatchFinished:
         arrays = [pa.array(cols[f.name], f.type) if f.name in cols else
                   pa.nulls(n, f.type) for f in schema]
         rows = pa.Table.from_arrays(arrays, schema=schema)
-        series = store.series_batch(series_items) if series_items else None
-        return cls(task, version, rows, units, tables, series)
+        return cls(task, version, rows, units, tables, series_items)
 
 
 COUNTED = object()  # a finished case of a batch already added (see BatchFinished)
@@ -422,7 +422,8 @@ class _Writer:
         # per dataset: row dicts and columnar batches (Arrow tables), in arrival order
         self.rows: dict[tuple[str, str], list[dict | pa.Table]] = {}
         self.tables: dict[tuple[str, str, str], list[pa.Table]] = {}
-        self.series: dict[tuple[str, str], list[pa.Table]] = {}
+        # per dataset: tidy tables (case by case) and batches' series still to tabulate
+        self.series: dict[tuple[str, str], list[pa.Table | _SeriesItems]] = {}
         self.units: dict[str, dict[str, str]] = {}
         self.last = time.monotonic()
         self.stored = 0
@@ -465,8 +466,8 @@ class _Writer:
         self.units.setdefault(b.task, {}).update(b.units)
         for name, parts in b.tables.items():
             self.tables.setdefault((b.task, name, b.version), []).extend(parts)
-        if b.series is not None and b.series.num_rows:
-            self.series.setdefault(key, []).append(b.series)
+        if b.series:
+            self.series.setdefault(key, []).append(_SeriesItems(b.series))
         room = ROWS_KEPT - len(self.summary.rows)
         if room > 0:
             for row in b.row_dicts(room):
@@ -496,8 +497,7 @@ class _Writer:
         root = self.opts.results_root
         failed_tasks: set[str] = set()
         for (task, ver), parts in list(self.series.items()):
-            if self._write(f"series of {task}", lambda p=parts, t=task, v=ver:
-                           store.write_tables(p, t, v, "series", provenance(), root)):
+            if self._write_series(task, ver, parts):
                 del self.series[(task, ver)]
             else:
                 failed_tasks.add(task)
@@ -527,6 +527,29 @@ class _Writer:
                 "nothing stored before was changed. Free space or fix the folder's "
                 "permissions, then run again (stored cases are skipped).")
 
+    def _write_series(self, task: str, ver: str, parts: list[pa.Table | _SeriesItems]) -> bool:
+        """Write a dataset's buffered series: the case-by-case tables as one part, each
+        batch's as parts of at most SERIES_ROWS rows made one at a time (memory stays
+        bounded). What could not be written stays in ``parts``; False then."""
+        root = self.opts.results_root
+        tables = [p for p in parts if isinstance(p, pa.Table)]
+        if tables:
+            if not self._write(f"series of {task}", lambda: store.write_tables(
+                    tables, task, ver, "series", provenance(), root)):
+                return False
+            parts[:] = [p for p in parts if not isinstance(p, pa.Table)]
+        while parts:
+            items = parts[0]
+            assert isinstance(items, _SeriesItems)
+            while items:
+                n = items.slice_len(SERIES_ROWS)
+                if not self._write(f"series of {task}", lambda i=items, k=n: store.write_tables(
+                        [store.series_batch(i[:k])], task, ver, "series", provenance(), root)):
+                    return False
+                del items[:n]
+            parts.pop(0)
+        return True
+
     def _write_rows(self, task: str, version: str, rows: list[dict | pa.Table]) -> Any:
         spec = registry.get(task)
         provenance_ = {**provenance(), "written_at": datetime.now(UTC).isoformat()}
@@ -543,6 +566,22 @@ class _Writer:
                  for c in units}
         return store.write_part(task, rows, units, roles, provenance_,
                                 root=self.opts.results_root, version=version)
+
+
+SERIES_ROWS = 500_000  # a vectorised batch's series go to parts of about this many rows
+
+
+class _SeriesItems(list):
+    """A batch's (case_id, started_at, series) items, waiting to be made into tables."""
+
+    def slice_len(self, max_rows: int) -> int:
+        """How many leading items make at most ``max_rows`` tidy rows (at least one)."""
+        total = 0
+        for k, (_, _, series) in enumerate(self):
+            total += sum(s.values.size for s in series.values())
+            if total > max_rows:
+                return max(1, k)
+        return len(self)
 
 
 def _count(rows: list[dict | pa.Table]) -> int:

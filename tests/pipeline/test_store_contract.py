@@ -239,3 +239,16 @@ def test_series_batch_equals_series_parts():
     ref = pa.concat_tables([series_part(*i) for i in items])
     got = series_batch(items)
     assert got.schema == ref.schema and got.equals(ref)
+
+
+def test_batch_series_written_in_slices_hold_the_same_rows(tmp_path, monkeypatch):
+    from pipeline import execute as ex
+
+    cases = expand(Study("s", "demo", grid={"x": [0.5, -1.0, 2.0], "n": [3, 7]}))
+    execute(cases, _opts(tmp_path / "a", mode="vectorized"))
+    monkeypatch.setattr(ex, "SERIES_ROWS", 40)  # a case has 3 * n + 2 * n + ... rows
+    execute(cases, _opts(tmp_path / "b", mode="vectorized"))
+    parts = list((tmp_path / "b" / "series").rglob("part-*.parquet"))
+    assert len(parts) > 3
+    got, ref = _stored(tmp_path / "b", "demo"), _stored(tmp_path / "a", "demo")
+    assert got["series"].equals(ref["series"])
