@@ -609,25 +609,33 @@ def _todo(cases: Iterable[Case], opts: ExecOptions, summary: RunSummary,
           stored: dict[tuple[str, str], dict[str, str]], unique: bool) -> Iterator[Case]:
     """The cases to run, as they stream in: each case_id once, stored cases skipped (and
     counted in ``summary``) unless forced or listed in ``retry``. ``stored``: latest stored
-    status per (task, version), read once per pair when first needed."""
+    status per (task, version), read once per pair when first needed. A
+    :class:`~pipeline.sweep.Sweep` does not even make the cases this leaves out."""
     resume = opts.resume and not opts.force
     seen: set[str] = set()
     checked: set[str] = set()
-    for c in cases:
+
+    def drop(cid: str, task: str, version: str) -> bool:
         if not unique:
-            if c.case_id in seen:
-                continue
-            seen.add(c.case_id)
+            if cid in seen:
+                return True
+            seen.add(cid)
         if resume:
-            key = (c.task, str(c.task_version))
+            key = (task, str(version))
             st = stored.get(key)
             if st is None:
-                st = stored[key] = store.stored_status(c.task, opts.results_root, key[1])
-            old = st.get(c.case_id)
+                st = stored[key] = store.stored_status(task, opts.results_root, key[1])
+            old = st.get(cid)
             if old is not None and old not in opts.retry:
                 summary.skipped += 1
                 summary.stored_counts[old] = summary.stored_counts.get(old, 0) + 1
-                continue
+                return True
+        return False
+
+    iterate = getattr(cases, "iterate", None)
+    source = iterate(drop) if iterate is not None else \
+        (c for c in cases if not drop(c.case_id, c.task, c.task_version))
+    for c in source:
         if c.task not in checked:
             _check_contract(c.task)
             checked.add(c.task)

@@ -11,7 +11,7 @@ import inspect
 import itertools
 import json
 import math
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, fields
 from functools import cache
 from typing import Annotated, Any
@@ -427,8 +427,10 @@ class _Block:
         return (f"{self.prefix}[{lab}]" if self.prefix is not None else lab), {**self.fixed,
                                                                                **pt}
 
-    def cases(self, study: str, task: str, version: str) -> Iterator[Case]:
-        """Every point as a Case, in order (last axis fastest), built without validation."""
+    def cases(self, study: str, task: str, version: str,
+              drop: Drop | None = None) -> Iterator[Case]:
+        """Every point as a Case, in order (last axis fastest), built without validation;
+        a point whose case_id ``drop`` refuses is not made further (no label, no params)."""
         parts = self.template.copy()
         slots = [self.slot[n] for n in self.names]
         sha = hashlib.sha256
@@ -439,6 +441,8 @@ class _Block:
                 labs.append(self.labels[k][i])
             canon = self.head + ",".join(parts) + self.tail
             cid = sha(canon.encode()).hexdigest()[:16]
+            if drop is not None and drop(cid, task, version):
+                continue
             lab = ",".join(labs)
             yield Case(cid, task, version, study,
                        f"{self.prefix}[{lab}]" if self.prefix is not None else lab,
@@ -446,6 +450,10 @@ class _Block:
 
 
 _setattr = object.__setattr__
+
+
+# drop(case_id, task, version) -> True: leave the case out (a duplicate, or stored)
+Drop = Callable[[str, str, str], bool]
 
 
 class _Prepared:
@@ -496,19 +504,23 @@ class _Prepared:
     def __len__(self) -> int:
         return sum(1 if kind == "one" else a.size for kind, a, _ in self.items)
 
-    def _all(self) -> Iterator[Case]:
+    def _all(self, drop: Drop | None = None) -> Iterator[Case]:
         name, ver, study = self.spec.name, self.spec.version, self.study.name
         for kind, a, b in self.items:
             if kind == "one":
                 params = self._params(a, b)
-                yield Case(case_id(name, ver, params), name, ver, study, a, params)
+                cid = case_id(name, ver, params)
+                if drop is None or not drop(cid, name, ver):
+                    yield Case(cid, name, ver, study, a, params)
             elif a.fast:
-                yield from a.cases(study, name, ver)
+                yield from a.cases(study, name, ver, drop)
             else:
                 for combo in itertools.product(*(range(len(r)) for r in a.raw)):
                     label, over = a.point(combo)
                     params = self._params(label, over)
-                    yield Case(case_id(name, ver, params), name, ver, study, label, params)
+                    cid = case_id(name, ver, params)
+                    if drop is None or not drop(cid, name, ver):
+                        yield Case(cid, name, ver, study, label, params)
 
     def __iter__(self) -> Iterator[Case]:
         """The study's cases, duplicates (same case_id) kept once with the first label."""
@@ -558,6 +570,13 @@ class Sweep:
     def __iter__(self) -> Iterator[Case]:
         for p in self._prepared:
             yield from p
+
+    def iterate(self, drop: Drop) -> Iterator[Case]:
+        """Every case of every study in order, except those ``drop(case_id, task, version)``
+        refuses, which are not made further (no label, no params object). No duplicate is
+        dropped here: ``drop`` decides (it sees each case's id, duplicates included)."""
+        for p in self._prepared:
+            yield from p._all(drop)
 
     def __bool__(self) -> bool:
         return self.total > 0

@@ -210,3 +210,29 @@ def test_long_range_axes_kept_as_arrays_give_the_same_cases():
         assert got == _whole(s)
     with pytest.raises(SweepError, match=r"case 'x=10\.002'.*demo\.x = 10\.002"):
         expand(Study("s", "demo", grid={"x": {"start": -10, "stop": 10.002, "num": n}}))
+
+
+def test_execute_streams_a_sweep_with_duplicates_and_resume_like_a_list(tmp_path):
+    from pipeline.execute import ExecOptions, execute
+
+    def sweep():
+        return expand_all([Study("a", "demo", grid={"x": [0.0, 1.0, 2.0]},
+                                 cases=[{"label": "again", "x": 1.0}]),
+                           Study("b", "demo", cases=[{"label": "one", "x": 0.0},
+                                                     {"label": "boom", "mode": "raise"}])])
+
+    def opts(d, **kw):
+        return ExecOptions(results_root=tmp_path / d, progress=False, backend="sequential",
+                           record=False, **kw)
+
+    for mode in ("cases", "vectorized"):
+        a = execute(sweep(), opts(f"s-{mode}", mode=mode))
+        b = execute(list(sweep()), opts(f"l-{mode}", mode=mode))
+        assert a.counts == b.counts and a.n_run == 4 and a.counts["failed"] == 1
+        assert sorted(a.rows) == sorted(b.rows)
+        assert a.rows[next(c.case_id for c in sweep() if c.label == "again")]["study"] == "a"
+        again = execute(sweep(), opts(f"s-{mode}", mode=mode))
+        assert again.n_run == 0 and again.skipped == 4
+        assert again.stored_counts == {"ok": 3, "failed": 1}
+        retry = execute(sweep(), opts(f"s-{mode}", mode=mode, retry=("failed",)))
+        assert retry.n_run == 1 and retry.skipped == 3
