@@ -6,10 +6,14 @@ settings: sequential, batches of 20,000, ``record=false``); ratios compare figur
 by this one script:
 
 (a) peak RSS (VmHWM) of the sweep process, vectorised ``hydraulic_relief`` over a Q_u grid,
-    200,000 cases vs 20,000 (target ratio <= 1.5); with ``--million`` also 1,000,000;
-(b) end-to-end throughput of the 200,000-case sweep (child process start to last row
-    stored) as a fraction of the bare ``run_batch`` throughput on the same cases in the same
-    batches, timed here (target >= 0.5);
+    200,000 cases vs 20,000 (target ratio <= 1.5); with ``--million`` also 1,000,000. Two
+    grids: ``alike`` (Q_u 0.5-1.5 l/s, every case about the same work, so every 20,000-case
+    batch is alike and the ratio shows what grows with the number of cases) and ``wide``
+    (-3 to 7 l/s: 20,000 cases are one batch of average cases, 200,000 are ten batches of
+    which the heaviest sets the peak);
+(b) end-to-end throughput of the 200,000-case wide sweep (child process start to last row
+    stored), time series stored or not, as a fraction of the bare ``run_batch`` throughput on
+    the same cases in the same batches, timed here (target >= 0.5);
 (c) a no-op resume of 100,000 stored cases in 500 parts (the whole ``execute`` call, and the
     stored-status read alone; target < 2 s);
 (d) ``load_results`` of 3 columns on those 100,000 rows in 500 parts, before and after
@@ -33,11 +37,15 @@ sys.path.insert(0, str(ROOT))
 BATCH = 20_000  # conf/parallel/vectorized.yaml batch_cases
 
 
-def _study(n: int):
+WIDE = (-0.003, 0.007)  # m^3/s: backflow to cavitation; cases differ much in solver steps
+NARROW = (0.0005, 0.0015)  # m^3/s: VLP open, cases alike (every batch the same work)
+
+
+def _study(n: int, q: tuple[float, float] = WIDE):
     from pipeline.sweep import Study
 
     return Study("bench", "hydraulic_relief",
-                 grid={"Q_u": {"start": -0.003, "stop": 0.007, "num": n}})
+                 grid={"Q_u": {"start": q[0], "stop": q[1], "num": n}})
 
 
 def _opts(root: Path, **kw):
@@ -58,22 +66,24 @@ def _vm_hwm_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 
 
-def child(n: int, out: Path, store_series: bool) -> None:
+def child(n: int, out: Path, store_series: bool, q: tuple[float, float]) -> None:
     """The sweep process: expand, run, store n cases; prints its peak RSS and counts."""
     from pipeline.execute import execute
     from pipeline.sweep import expand_all
 
-    s = execute(expand_all([_study(n)], max_cases=max(n, 1)),
+    s = execute(expand_all([_study(n, q)], max_cases=max(n, 1)),
                 _opts(out, store_series=store_series))
     print(f"peak_rss_mb: {_vm_hwm_mb():.1f}")
     print(f"n_run: {s.n_run}")
 
 
-def run_child(n: int, out: Path, store_series: bool = True) -> tuple[float, float]:
+def run_child(n: int, out: Path, store_series: bool = True,
+              q: tuple[float, float] = WIDE) -> tuple[float, float]:
     """(peak RSS MB, wall s from process start to exit) of a fresh sweep process."""
     t0 = time.perf_counter()
     r = subprocess.run([sys.executable, __file__, "--child", str(n), "--out", str(out),
-                        "--series", str(int(store_series))], capture_output=True, text=True,
+                        "--series", str(int(store_series)), "--q", str(q[0]), str(q[1])],
+                       capture_output=True, text=True,
                        cwd=ROOT, check=False)
     wall = time.perf_counter() - t0
     if r.returncode:
@@ -83,14 +93,14 @@ def run_child(n: int, out: Path, store_series: bool = True) -> tuple[float, floa
     return float(vals["peak_rss_mb"]), wall
 
 
-def bare_batches(n: int) -> float:
+def bare_batches(n: int, q: tuple[float, float] = WIDE) -> float:
     """Seconds of the task's run_batch alone on the sweep's cases, in the sweep's batches."""
     from pipeline.sweep import expand_all
     from tasks import registry
     from tasks.result import RunContext
 
     spec = registry.get("hydraulic_relief")
-    params = [c.params for c in expand_all([_study(n)], max_cases=max(n, 1))]
+    params = [c.params for c in expand_all([_study(n, q)], max_cases=max(n, 1))]
     t = 0.0
     for i in range(0, n, BATCH):
         t0 = time.perf_counter()
@@ -155,29 +165,39 @@ def main() -> None:
     ap.add_argument("--child", type=int, help=argparse.SUPPRESS)
     ap.add_argument("--out", type=Path, help=argparse.SUPPRESS)
     ap.add_argument("--series", type=int, default=1, help=argparse.SUPPRESS)
+    ap.add_argument("--q", type=float, nargs=2, default=WIDE, help=argparse.SUPPRESS)
     a = ap.parse_args()
     if a.child is not None:
-        child(a.child, a.out, bool(a.series))
+        child(a.child, a.out, bool(a.series), tuple(a.q))
         return
     scale = 100 if a.quick else 1
     small, big, stored = 20_000 // scale, 200_000 // scale, 100_000 // scale
     with tempfile.TemporaryDirectory(prefix="scale-bench-") as d:
         tmp = Path(d)
-        rss_small, _ = run_child(small, tmp / "small")
-        rss_big, wall_big = run_child(big, tmp / "big")
-        print(f"peak_rss_mb_{_k(small)}: {rss_small:.1f}")
-        print(f"peak_rss_mb_{_k(big)}: {rss_big:.1f}")
-        print(f"peak_rss_{_k(big)}_vs_{_k(small)}_ratio: {rss_big / rss_small:.3f}")
+        for name, q in (("alike", NARROW), ("wide", WIDE)):
+            rss_small, _ = run_child(small, tmp / "small", q=q)
+            rss_big, wall_big = run_child(big, tmp / "big", q=q)
+            shutil_rm(tmp / "small")
+            shutil_rm(tmp / "big")
+            print(f"peak_rss_mb_{_k(small)}_{name}: {rss_small:.1f}")
+            print(f"peak_rss_mb_{_k(big)}_{name}: {rss_big:.1f}")
+            print(f"peak_rss_{_k(big)}_vs_{_k(small)}_{name}_ratio: {rss_big / rss_small:.3f}")
+            if name == "alike":
+                rss_alike = rss_small
+        # throughput: the wide grid, with and without the time series stored
         t_bare = bare_batches(big)
-        print(f"e2e_{_k(big)}_s: {wall_big:.2f}")
         print(f"bare_run_batch_{_k(big)}_s: {t_bare:.2f}")
-        print(f"e2e_vs_bare_throughput_ratio: {t_bare / wall_big:.3f}")
+        print(f"e2e_{_k(big)}_series_on_s: {wall_big:.2f}")
+        print(f"e2e_vs_bare_throughput_ratio_series_on: {t_bare / wall_big:.3f}")
+        _, wall_off = run_child(big, tmp / "big", store_series=False)
         shutil_rm(tmp / "big")
+        print(f"e2e_{_k(big)}_series_off_s: {wall_off:.2f}")
+        print(f"e2e_vs_bare_throughput_ratio_series_off: {t_bare / wall_off:.3f}")
         if a.million:
             n = 1_000_000 // scale
-            rss_m, wall_m = run_child(n, tmp / "million")
-            print(f"peak_rss_mb_{_k(n)}: {rss_m:.1f}")
-            print(f"peak_rss_{_k(n)}_vs_{_k(small)}_ratio: {rss_m / rss_small:.3f}")
+            rss_m, wall_m = run_child(n, tmp / "million", q=NARROW)
+            print(f"peak_rss_mb_{_k(n)}_alike: {rss_m:.1f}")
+            print(f"peak_rss_{_k(n)}_vs_{_k(small)}_alike_ratio: {rss_m / rss_alike:.3f}")
             print(f"e2e_{_k(n)}_s: {wall_m:.2f}")
             shutil_rm(tmp / "million")
         resume_and_reads(stored, 500 // (5 if a.quick else 1), tmp)

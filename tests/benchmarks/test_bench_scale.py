@@ -13,7 +13,9 @@ def test_bench_scale_quick_prints_every_figure():
                        text=True, timeout=300, check=False)
     assert r.returncode == 0, r.stderr
     vals = dict(line.split(": ", 1) for line in r.stdout.splitlines() if ": " in line)
-    for name in ("peak_rss_2k_vs_200_ratio", "e2e_vs_bare_throughput_ratio",
+    for name in ("peak_rss_2k_vs_200_alike_ratio", "peak_rss_2k_vs_200_wide_ratio",
+                 "e2e_vs_bare_throughput_ratio_series_on",
+                 "e2e_vs_bare_throughput_ratio_series_off",
                  "noop_resume_1k_s", "load_results_3cols_1k_100parts_s",
                  "load_results_3cols_1k_after_compact_s"):
         assert name in vals, r.stdout
