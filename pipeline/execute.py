@@ -247,24 +247,21 @@ class BatchFinished:
                  tables: dict[str, list[pa.Table]], series: list[tuple[str, Any, Any]]):
         self.task, self.version, self.rows, self.units = task, version, rows, units
         self.tables, self.series = tables, series
+        self.n = rows.num_rows
 
     def __len__(self) -> int:
-        return self.rows.num_rows
+        return self.n
 
     def __iter__(self) -> Iterator[Any]:
+        n = self.n
         yield self
-        yield from itertools.repeat(COUNTED, self.rows.num_rows - 1)
+        yield from itertools.repeat(COUNTED, n - 1)
 
-    def row_dicts(self, n: int) -> list[dict[str, Any]]:
-        """The first ``n`` rows as :func:`_row` makes them (absent outputs left out)."""
-        outputs = {o.name for o in registry.get(self.task).outputs or ()}
-        lists = [f.name for f in self.rows.schema if pa.types.is_list(f.type)]
-        out = []
-        for r in self.rows.slice(0, n).to_pylist():
-            for k in lists:
-                if r[k] is not None:
-                    r[k] = tuple(r[k])
-            out.append({k: v for k, v in r.items() if not (v is None and k in outputs)})
+    def take(self) -> tuple[pa.Table, dict[str, list[pa.Table]], list[tuple[str, Any, Any]]]:
+        """(rows, tables, series), handed over once: the batch keeps no reference to them,
+        so they are freed as soon as the writer has stored them."""
+        out = (self.rows, self.tables, self.series)
+        self.rows, self.tables, self.series = pa.table({}), {}, []
         return out
 
     @classmethod
@@ -335,6 +332,19 @@ class BatchFinished:
 
 
 COUNTED = object()  # a finished case of a batch already added (see BatchFinished)
+
+
+def _row_dicts(task: str, rows: pa.Table, n: int) -> list[dict[str, Any]]:
+    """The first ``n`` rows of a batch as :func:`_row` makes them (absent outputs left out)."""
+    outputs = {o.name for o in registry.get(task).outputs or ()}
+    lists = [f.name for f in rows.schema if pa.types.is_list(f.type)]
+    out = []
+    for r in rows.slice(0, n).to_pylist():
+        for k in lists:
+            if r[k] is not None:
+                r[k] = tuple(r[k])
+        out.append({k: v for k, v in r.items() if not (v is None and k in outputs)})
+    return out
 
 # Python types a declared output column takes exactly (anything else: checked case by case)
 _EXACT_TYPES: dict[str, tuple[type, ...]] = {"float": (float, int), "int": (int,),
@@ -461,18 +471,19 @@ class _Writer:
 
     def _add_batch(self, b: BatchFinished) -> None:
         key = (b.task, b.version)
-        self.rows.setdefault(key, []).append(b.rows)
-        self.pending += b.rows.num_rows
+        rows, tables, series = b.take()
+        self.rows.setdefault(key, []).append(rows)
+        self.pending += rows.num_rows
         self.units.setdefault(b.task, {}).update(b.units)
-        for name, parts in b.tables.items():
+        for name, parts in tables.items():
             self.tables.setdefault((b.task, name, b.version), []).extend(parts)
-        if b.series:
-            self.series.setdefault(key, []).append(_SeriesItems(b.series))
+        if series:
+            self.series.setdefault(key, []).append(_SeriesItems(series))
         room = ROWS_KEPT - len(self.summary.rows)
         if room > 0:
-            for row in b.row_dicts(room):
+            for row in _row_dicts(b.task, rows, room):
                 self.summary.rows[row["case_id"]] = row
-        for st, k in Counter(b.rows.column("status").to_pylist()).items():
+        for st, k in Counter(rows.column("status").to_pylist()).items():
             self.summary.counts[st] = self.summary.counts.get(st, 0) + k
 
     def _write(self, what: str, make: Any) -> bool:
@@ -642,6 +653,13 @@ def _todo(cases: Iterable[Case], opts: ExecOptions, summary: RunSummary,
         yield c
 
 
+def _released(head: list[list[Case]], rest: Iterator[list[Case]]) -> Iterator[list[Case]]:
+    """``head`` then ``rest``, each unit let go of once given out (no run-long reference)."""
+    while head:
+        yield head.pop(0)
+    yield from rest
+
+
 def _check_contract(task: str) -> None:
     """A task whose contract schema cannot be built fails here, before its cases run."""
     spec = registry.get(task)
@@ -696,7 +714,7 @@ def execute(cases: Iterable[Case], opts: ExecOptions) -> RunSummary:
         if head:
             check_writable(opts.results_root)
         writer = _Writer(opts, summary)
-        stopped = _run_units(itertools.chain(head, units), opts, ctx, n_workers, pooled,
+        stopped = _run_units(_released(head, units), opts, ctx, n_workers, pooled,
                              writer, summary, t0, n_cases if head else 0)
     if stopped is not None:
         raise StoreError(f"{stopped} [the run stopped at this error; the buffered rows were "
