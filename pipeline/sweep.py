@@ -522,10 +522,15 @@ class _Prepared:
                     if drop is None or not drop(cid, name, ver):
                         yield Case(cid, name, ver, study, label, params)
 
+    @property
+    def unique(self) -> bool:
+        """True if no two cases can share a case_id: one grid, distinct values on each axis."""
+        return len(self.items) == 1 and self.items[0][0] == "grid" and self.items[0][1].fast \
+            and self.items[0][1].unique
+
     def __iter__(self) -> Iterator[Case]:
         """The study's cases, duplicates (same case_id) kept once with the first label."""
-        if len(self.items) == 1 and self.items[0][0] == "grid" and self.items[0][1].fast \
-                and self.items[0][1].unique:
+        if self.unique:
             yield from self._all()  # distinct values on every axis: distinct cases
             return
         seen: set[str] = set()
@@ -561,8 +566,8 @@ class Sweep:
         self.task_counts: dict[str, int] = {}
         for p in self._prepared:
             self.task_counts[p.spec.name] = self.task_counts.get(p.spec.name, 0) + len(p)
-        # one study: iterating already gives each case_id once
-        self.unique = len(self._prepared) == 1
+        # no two cases share a case_id (one study, one grid of distinct values per axis)
+        self.unique = len(self._prepared) == 1 and self._prepared[0].unique
 
     def __len__(self) -> int:
         return self.total

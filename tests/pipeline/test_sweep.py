@@ -236,3 +236,16 @@ def test_execute_streams_a_sweep_with_duplicates_and_resume_like_a_list(tmp_path
         assert again.stored_counts == {"ok": 3, "failed": 1}
         retry = execute(sweep(), opts(f"s-{mode}", mode=mode, retry=("failed",)))
         assert retry.n_run == 1 and retry.skipped == 3
+
+
+def test_execute_drops_duplicates_inside_one_study(tmp_path):
+    from pipeline.execute import ExecOptions, execute
+
+    s = expand_all([Study("a", "demo", cases=[{"label": "one", "x": 1.0}],
+                          grid={"x": [0.0, 1.0]})])
+    assert not s.unique and len(list(s)) == 2
+    o = ExecOptions(results_root=tmp_path, progress=False, backend="sequential", record=False)
+    assert execute(s, o).n_run == 2
+    again = execute(s, o)
+    assert again.skipped == 2 and again.stored_counts == {"ok": 2}
+    assert expand_all([Study("a", "demo", grid={"x": [0.0, 1.0]})]).unique
