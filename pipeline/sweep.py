@@ -302,10 +302,14 @@ class _Lazy(Sequence[str]):
         return self.make(i)
 
 
+_SCALARS = (float, int, bool, str)  # a value of these, validated unchanged, is itself
+
+
 def _validated(model: type[BaseModel], raw: Sequence[Any]) -> tuple[Sequence[Any], set[int]]:
     """(validated values, indices of refused values) of one axis, checked CHUNK at a time.
-    The values stay ``raw`` itself when validation returns every value unchanged (same type,
-    same value: e.g. floats for a float field)."""
+    The values stay ``raw`` itself when validation returns every value unchanged (a scalar of
+    the same type and value: e.g. floats for a float field); containers are always replaced
+    by their validated form (a list of ints becomes a tuple of floats)."""
     out: list[Any] | None = None
     bad: set[int] = set()
     for start in range(0, len(raw), CHUNK):
@@ -315,7 +319,7 @@ def _validated(model: type[BaseModel], raw: Sequence[Any]) -> tuple[Sequence[Any
         except ValidationError as exc:
             bad |= {start + int(e["loc"][1]) for e in exc.errors() if len(e["loc"]) > 1}
             continue
-        if out is None and not all(type(g) is type(r) and g == r
+        if out is None and not all(type(r) in _SCALARS and type(g) is type(r) and g == r
                                    for g, r in zip(got, chunk, strict=True)):
             out = list(raw[:start])
         if out is not None:

@@ -249,3 +249,13 @@ def test_execute_drops_duplicates_inside_one_study(tmp_path):
     again = execute(s, o)
     assert again.skipped == 2 and again.stored_counts == {"ok": 2}
     assert expand_all([Study("a", "demo", grid={"x": [0.0, 1.0]})]).unique
+
+
+def test_list_valued_axis_values_are_validated_like_whole_cases():
+    # a grid of lists of ints for a tuple-of-floats field (conf/study/robot_weights.yaml)
+    s = Study("w", "robot_design", grid={"weights": [[1, 1, 1, 1, 1, 1, 1],
+                                                     [5, 1, 1, 1, 1, 1, 1]]})
+    got = expand(s)
+    assert [(c.case_id, c.label, c.params) for c in got] == _whole(s)
+    assert got[1].params.weights == (5.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0)
+    assert type(got[1].params.weights) is tuple and type(got[1].params.weights[0]) is float
