@@ -20,7 +20,6 @@ and its cases count as missing.
 from __future__ import annotations
 
 import contextlib
-import fcntl
 import functools
 import json
 import os
@@ -35,6 +34,11 @@ from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
+
+try:
+    import fcntl
+except ImportError:  # not POSIX: no dataset locks (compact then uses its fallback)
+    fcntl = None  # type: ignore[assignment]
 
 import numpy as np
 import pandas as pd
@@ -353,6 +357,9 @@ def lock_path(d: Path) -> Path:
 def locked(d: Path, exclusive: bool) -> Iterator[None]:
     """Hold dataset ``d``'s lock: shared while a writer renames a part in, exclusive while
     ``compact`` swaps the folder (so no part lands in the folder being swapped out)."""
+    if fcntl is None:
+        yield
+        return
     fd = os.open(lock_path(d), os.O_RDWR | os.O_CREAT, 0o644)
     try:
         fcntl.flock(fd, fcntl.LOCK_EX if exclusive else fcntl.LOCK_SH)
