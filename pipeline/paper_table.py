@@ -139,7 +139,7 @@ def _stored_row(case: Case, rows: Mapping[str, Mapping[str, Any]],
     return rec
 
 
-def paper_table(studies: Sequence[Study], cases: Sequence[Case],
+def paper_table(studies: Sequence[Study], cases: Iterable[Case],
                 rows: Mapping[str, Mapping[str, Any]] | None = None,
                 results_root: str | Path = store.DEFAULT_ROOT) -> pd.DataFrame:
     """One row per paper statement: paper value, ours, difference, kind and verdict.
@@ -147,7 +147,9 @@ def paper_table(studies: Sequence[Study], cases: Sequence[Case],
     Raises PaperRowError (before reading any result) if a row breaks the 25 % rule.
     """
     check_paper_rows(studies)
-    by_label = {(c.study, c.label): c for c in cases}
+    wanted = {(s.name, r.case) for s in studies for r in s.paper}  # keep only these cases
+    by_label = {(c.study, c.label): c for c in cases if (c.study, c.label) in wanted} \
+        if wanted else {}
     rows = dict(rows or {})
     cache: dict[str, pd.DataFrame] = {}
     out = []

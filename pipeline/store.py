@@ -20,6 +20,7 @@ and its cases count as missing.
 from __future__ import annotations
 
 import contextlib
+import functools
 import json
 import os
 import re
@@ -29,9 +30,15 @@ import time
 import types
 import typing
 import warnings
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
+
+try:
+    import fcntl
+except ImportError:  # not POSIX: no dataset locks (compact then uses its fallback)
+    fcntl = None  # type: ignore[assignment]
 
 import numpy as np
 import pandas as pd
@@ -158,6 +165,12 @@ def contract_schema(params: type, outputs: Sequence[Output]) -> pa.Schema:
 
 def _pandas_metadata(schema: pa.Schema) -> bytes:
     """pandas metadata so plain ``pd.read_parquet`` restores nullable ints and bools."""
+    return _pandas_metadata_of(schema.remove_metadata().serialize().to_pybytes())
+
+
+@functools.lru_cache(maxsize=64)
+def _pandas_metadata_of(serialized: bytes) -> bytes:
+    schema = pa.ipc.read_schema(pa.py_buffer(serialized))
     df = pa.Table.from_pylist([], schema=schema).to_pandas(types_mapper=_nullable)
     return pa.Table.from_pandas(df, schema=schema, preserve_index=False).schema.metadata[
         b"pandas"]
@@ -264,6 +277,53 @@ def series_part(case_id: str, started_at: Any, series: Mapping[str, Series]) -> 
     return pa.Table.from_arrays(arrays, schema=schema).combine_chunks()
 
 
+def series_batch(items: Sequence[tuple[str, Any, Mapping[str, Series]]]) -> pa.Table:
+    """The series of many cases ((case_id, started_at, series) each) as one tidy table: the
+    rows of ``series_part`` of each case, concatenated, built column-wise for the batch."""
+    seg_case: list[int] = []  # per segment (one component of one series of one case)
+    seg_name: list[str] = []
+    seg_comp: list[str] = []
+    seg_axis: list[str] = []
+    seg_unit: list[str] = []
+    seg_len: list[int] = []
+    xs: list[np.ndarray] = []
+    vs: list[np.ndarray] = []
+    for k, (_, _, series) in enumerate(items):
+        for name, s in series.items():
+            n = len(s.x)
+            if s.values.ndim == 1:
+                comps: Sequence[str] = ("",)
+                vals = s.values
+            else:
+                comps = s.labels or (("x", "y", "z") if s.kind == "points3d"
+                                     else tuple(str(i) for i in range(s.values.shape[1])))
+                vals = s.values.T.reshape(-1)
+            xs.append(np.tile(np.asarray(s.x, dtype=float), len(comps)))
+            vs.append(np.asarray(vals, dtype=float).reshape(-1))
+            for c in comps:
+                seg_case.append(k)
+                seg_name.append(name)
+                seg_comp.append(c)
+                seg_axis.append(s.axis)
+                seg_unit.append(s.unit)
+                seg_len.append(n)
+    take = pa.array(np.repeat(np.arange(len(seg_len)), seg_len))
+    case_take = pa.array(np.repeat(np.asarray(seg_case, dtype=np.int64), seg_len))
+    cols = {
+        "case_id": pa.array([i[0] for i in items], pa.string()).take(case_take),
+        "series": pa.array(seg_name, pa.string()).take(take),
+        "component": pa.array(seg_comp, pa.string()).take(take),
+        "timeline": pa.array(seg_axis, pa.string()).take(take),
+        "timeline_value": pa.array(np.concatenate(xs) if xs else np.zeros(0), pa.float64()),
+        "value": pa.array(np.concatenate(vs) if vs else np.zeros(0), pa.float64()),
+        "unit": pa.array(seg_unit, pa.string()).take(take),
+        "started_at": pa.array([i[1] for i in items], TIMESTAMP).take(case_take),
+    }
+    schema = pa.schema([_field(n, t, u, "meta" if n in ("case_id", "started_at") else "output")
+                        for n, t, u in SERIES_FIELDS])
+    return pa.Table.from_arrays([cols[n] for n, _, _ in SERIES_FIELDS], schema=schema)
+
+
 # ---------------------------------------------------------------- writing
 
 _HOST = re.sub(r"[^A-Za-z0-9.-]", "_", socket.gethostname() or "host")[:40]
@@ -288,6 +348,26 @@ def _fsync_dir(d: Path) -> None:
         os.close(fd)
 
 
+def lock_path(d: Path) -> Path:
+    """The lock file of dataset folder ``d`` (beside it, hidden)."""
+    return d.parent / f".{d.name}.lock"
+
+
+@contextlib.contextmanager
+def locked(d: Path, exclusive: bool) -> Iterator[None]:
+    """Hold dataset ``d``'s lock: shared while a writer renames a part in, exclusive while
+    ``compact`` swaps the folder (so no part lands in the folder being swapped out)."""
+    if fcntl is None:
+        yield
+        return
+    fd = os.open(lock_path(d), os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX if exclusive else fcntl.LOCK_SH)
+        yield
+    finally:
+        os.close(fd)  # releases the lock
+
+
 def write_table(table: pa.Table, dest: Path) -> Path:
     """Write a table as a new part in folder ``dest``: staged, fsynced, renamed, dir fsynced.
 
@@ -303,7 +383,8 @@ def write_table(table: pa.Table, dest: Path) -> Path:
             pq.write_table(table, f)
             f.flush()
             os.fsync(f.fileno())
-        os.replace(tmp, dest / name)
+        with locked(dest, exclusive=False):
+            os.replace(tmp, dest / name)
     except OSError as exc:
         with contextlib.suppress(OSError):
             tmp.unlink(missing_ok=True)
@@ -328,6 +409,14 @@ def write_part(task: str, rows: list[dict[str, Any]], units: Mapping[str, str],
     version = str(version if version is not None else rows[0].get("task_version") or "0")
     table = rows_table(rows, schema) if schema is not None else \
         _inferred_table(rows, units, roles)
+    return write_table(_with_metadata(table, provenance), dataset_dir(task, version, root))
+
+
+def write_rows(task: str, version: str, table: pa.Table, provenance: Mapping[str, Any],
+               root: str | Path = DEFAULT_ROOT) -> Path | None:
+    """Write case rows already in a table (the task's contract schema) as one new part."""
+    if not table.num_rows:
+        return None
     return write_table(_with_metadata(table, provenance), dataset_dir(task, version, root))
 
 
@@ -359,21 +448,69 @@ def quarantine(path: Path, reason: str) -> Path | None:
     return dest
 
 
+def _open(path: Path, columns: Sequence[str] | None = None,
+          filters: Any = None) -> pa.Table | str | None:
+    """A part's table (or some columns), the reason it is unreadable, or None if it is gone
+    (moved away by another reader meanwhile). One open: footer and data."""
+    try:
+        f = pq.ParquetFile(path)
+        schema = f.schema_arrow
+        if META_KEY not in (schema.metadata or {}) or "case_id" not in schema.names:
+            return "not a mechsweep part: no case_id column or metadata"
+        cols = None if columns is None else [c for c in columns if c in schema.names]
+        if filters is not None:
+            return pq.read_table(path, columns=cols, filters=filters)
+        return f.read(columns=cols, use_threads=False)
+    except (OSError, pa.ArrowException, ValueError) as exc:
+        if not path.exists():
+            return None
+        return f"{type(exc).__name__}: {exc}"
+
+
 def _read(path: Path, columns: Sequence[str] | None = None,
           filters: Any = None) -> pa.Table | None:
     """A part's table (or some columns); None, after quarantining it, if it is unreadable."""
-    try:
-        schema = pq.read_schema(path)
-        if META_KEY not in (schema.metadata or {}) or "case_id" not in schema.names:
-            quarantine(path, "not a mechsweep part: no case_id column or metadata")
-            return None
-        cols = None if columns is None else [c for c in columns if c in schema.names]
-        return pq.read_table(path, columns=cols, filters=filters)
-    except (OSError, pa.ArrowException, ValueError) as exc:
-        if not path.exists():  # moved away by another reader meanwhile
-            return None
-        quarantine(path, f"{type(exc).__name__}: {exc}")
+    t = _open(path, columns, filters)
+    if isinstance(t, str):
+        quarantine(path, t)
         return None
+    return t
+
+
+READ_THREADS = 4  # parts read at once (I/O and decoding release the GIL)
+
+
+def _read_all(parts: Sequence[Path] | Callable[[], Sequence[Path]],
+              columns: Sequence[str] | None = None, filters: Any = None) -> list[pa.Table]:
+    """The readable parts' tables, in order, read a few at a time; unreadable parts are
+    quarantined (one warning each, in order) and left out.
+
+    ``parts`` may be a function listing them: then, if a listed part is gone when it is
+    opened (``compact`` merged it meanwhile), the parts are listed and read again. A part
+    whose rows a merged part read with it holds (its ``compacted_from``) is left out, so
+    every row is read once while a compaction commits.
+    """
+    relist = parts if callable(parts) else None
+    for attempt in range(5):
+        listed = list(relist() if relist else parts)  # type: ignore[operator]
+        if len(listed) < 2:
+            got = [_open(p, columns, filters) for p in listed]
+        else:
+            with ThreadPoolExecutor(min(READ_THREADS, len(listed))) as pool:
+                got = list(pool.map(lambda p: _open(p, columns, filters), listed))
+        gone = any(t is None for t in got)
+        if gone and relist is not None and attempt < 4:
+            continue
+        merged: set[str] = set()
+        out: list[tuple[Path, pa.Table]] = []
+        for p, t in zip(listed, got, strict=True):
+            if isinstance(t, str):
+                quarantine(p, t)
+            elif t is not None:
+                merged.update(_meta(t).get("compacted_from", ()))
+                out.append((p, t))
+        return [t for p, t in out if p.name not in merged]
+    return []  # not reached
 
 
 def _meta(t: pa.Table | pa.Schema) -> dict[str, Any]:
@@ -381,16 +518,14 @@ def _meta(t: pa.Table | pa.Schema) -> dict[str, Any]:
     return json.loads((schema.metadata or {}).get(META_KEY, b"{}"))
 
 
-def _frame(parts: Sequence[Path], columns: Sequence[str] | None = None,
+def _frame(parts: Sequence[Path] | Callable[[], Sequence[Path]],
+           columns: Sequence[str] | None = None,
            where: pc.Expression | None = None) -> pd.DataFrame:
     """Parts as one DataFrame, converted once from one Arrow table, so a column's dtype does
     not depend on how rows were grouped into parts (an all-null part stays float).
     ``columns``: read only these; ``where``: keep only the rows it selects."""
     tables, units, roles = [], {}, {}
-    for p in parts:
-        t = _read(p, columns)
-        if t is None:
-            continue
+    for t in _read_all(parts, columns):
         meta = _meta(t)
         units.update(meta.get("units", {}))
         roles.update(meta.get("roles", {}))
@@ -413,38 +548,46 @@ def _frame(parts: Sequence[Path], columns: Sequence[str] | None = None,
 
 def stored_status(task: str, root: str | Path = DEFAULT_ROOT,
                   version: str | None = None) -> dict[str, str]:
-    """Latest stored status per case_id (reads only case_id, status, started_at)."""
-    latest: dict[str, tuple[Any, str]] = {}
-    for p in _parts(task, root, version):
-        t = _read(p, columns=["case_id", "status", "started_at"])
-        if t is None:
+    """Latest stored status per case_id (reads only case_id, status, started_at).
+
+    The latest is the row with the greatest ``started_at`` (the last part in name order on a
+    tie); a row without ``started_at`` counts only for a case that has no other row.
+    """
+    frames = []
+    for t in _read_all(lambda: _parts(task, root, version),
+                       ["case_id", "status", "started_at"]):
+        n = t.num_rows
+        if not n:
             continue
-        ids = t.column("case_id").to_pylist()
-        sts = t.column("status").to_pylist() if "status" in t.column_names else \
-            ["ok"] * len(ids)
-        when = t.column("started_at").to_pylist() if "started_at" in t.column_names else \
-            [None] * len(ids)
-        for cid, st, w in zip(ids, sts, when, strict=True):
-            old = latest.get(cid)
-            if old is None or (w is not None and (old[0] is None or w >= old[0])):
-                latest[cid] = (w, st)
-    return {k: v[1] for k, v in latest.items()}
+        st = t.column("status") if "status" in t.column_names else pa.array(["ok"] * n)
+        when = t.column("started_at") if "started_at" in t.column_names else \
+            pa.nulls(n, TIMESTAMP)
+        frames.append(pa.table({"case_id": t.column("case_id"), "status": st,
+                                "started_at": pc.cast(when, TIMESTAMP)}))
+    if not frames:
+        return {}
+    df = pa.concat_tables(frames, promote_options="permissive").to_pandas()
+    df = df.sort_values("started_at", kind="stable", na_position="first") \
+        .drop_duplicates("case_id", keep="last")
+    codes, names = pd.factorize(df["status"])  # one str object per status, not per case
+    return dict(zip(df["case_id"].tolist(), names.to_numpy(object)[codes].tolist(),
+                    strict=True))
 
 
 def stored_case_ids(task: str, root: str | Path = DEFAULT_ROOT) -> set[str]:
     """Case ids already stored for a task (reads only the case_id column)."""
     ids: set[str] = set()
-    for p in _parts(task, root):
-        t = _read(p, columns=["case_id"])
-        if t is not None:
-            ids.update(t.column("case_id").to_pylist())
+    for t in _read_all(lambda: _parts(task, root), ["case_id"]):
+        ids.update(t.column("case_id").to_pylist())
     return ids
 
 
 def _latest(df: pd.DataFrame) -> pd.DataFrame:
     attrs = df.attrs
-    df = (df.sort_values("started_at", kind="stable").drop_duplicates("case_id", keep="last")
-          .reset_index(drop=True))
+    df = df.sort_values("started_at", kind="stable")
+    if not df["case_id"].is_unique:  # (a quick check: most datasets hold each case once)
+        df = df.drop_duplicates("case_id", keep="last")
+    df = df.reset_index(drop=True)
     df.attrs = attrs
     return df
 
@@ -478,7 +621,9 @@ def load_results(task: str, root: str | Path = DEFAULT_ROOT, latest: bool = True
     expression or pandas-style tuples; with ``latest`` they select among each case's latest
     rows (an older row that matches is not returned in place of a newer one that does not).
     """
-    parts = _parts(task, root, version)
+    def parts() -> list[Path]:
+        return _parts(task, root, version)
+
     where = _expression(filters)
     used = _filter_columns(filters)
     read = None if columns is None or used is None else list(dict.fromkeys(
@@ -491,7 +636,7 @@ def load_results(task: str, root: str | Path = DEFAULT_ROOT, latest: bool = True
         df = _latest(df)
     if columns is not None:
         missing = [c for c in columns if c not in df.columns]
-        if missing and parts:
+        if missing and parts():
             raise KeyError(f"load_results({task!r}): no column(s) {missing}")
         attrs = df.attrs
         df = df[[c for c in columns if c in df.columns]]
@@ -513,9 +658,12 @@ def load_table(task: str, table: str, root: str | Path = DEFAULT_ROOT,
                version: str | None = None) -> pd.DataFrame:
     """A task's per-case table (e.g. a Pareto front): one row per entry, with ``case_id`` and
     ``row``; for each case only the rows of its latest run. ``root``: the results folder."""
-    parts = _dataset_parts(_kind_root(root, "tables") / task / table, version)
-    if version is None:
-        parts += _parts_in(results_dir(task, root) / table)  # layout before this one
+    def parts() -> list[Path]:
+        found = _dataset_parts(_kind_root(root, "tables") / task / table, version)
+        if version is None:
+            found += _parts_in(results_dir(task, root) / table)  # layout before this one
+        return found
+
     df = _frame(parts)
     if len(df):
         attrs = df.attrs
@@ -543,11 +691,9 @@ def load_series(task: str, case_id: str | None = None, root: str | Path = DEFAUL
     timeline_value (s, or iteration number), value, unit, started_at; for each case only its
     latest run. ``root`` is the results folder (series live in ``<root>/../series``)."""
     filters = [("case_id", "==", case_id)] if case_id is not None else None
-    frames = []
-    for p in _dataset_parts(_kind_root(root, "series") / task, version):
-        t = _read(p, filters=filters)
-        if t is not None and t.num_rows:
-            frames.append(t.to_pandas())
+    frames = [t.to_pandas() for t in _read_all(
+        lambda: _dataset_parts(_kind_root(root, "series") / task, version), filters=filters)
+        if t.num_rows]
     if not frames:
         return pd.DataFrame(columns=[f[0] for f in SERIES_FIELDS])
     df = pd.concat(frames, ignore_index=True)
