@@ -6,12 +6,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 from scipy.optimize import brentq
 
 from tasks.apt import static as st
 from tasks.params import ParamError
 from tasks.registry import get
+from tests.confread import task_overrides
 
 ROOT = Path(__file__).resolve().parents[3]
 DEF = st.AptStaticParams()
@@ -30,10 +30,10 @@ def _cubic(p: st.AptStaticParams, alpha: float) -> tuple[float, float, float]:
 
 def test_registry_and_yaml_defaults():
     assert get("apt_static").params is st.AptStaticParams
-    conf = yaml.safe_load((ROOT / "conf/task/apt_static.yaml").read_text())
-    assert set(conf) == set(st.AptStaticParams.model_fields)
+    conf = task_overrides("apt_static")  # only what differs from the code's defaults
+    assert set(conf) <= set(st.AptStaticParams.model_fields)
     for k, v in conf.items():
-        assert v == getattr(DEF, k), k
+        assert v != getattr(DEF, k), k
 
 
 def test_power_terms_closed_form():

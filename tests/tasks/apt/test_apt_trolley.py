@@ -14,6 +14,7 @@ from tasks.apt.fiala import fiala_forces, fiala_scalar
 from tasks.apt.trolley import AptTrolleyParams, build_model, equilibrium, run
 from tasks.params import ParamError
 from tasks.registry import get
+from tests.confread import task_overrides
 
 ROOT = Path(__file__).resolve().parents[3]
 SHORT = {"t_settle": 3.0, "n_periods": 2}         # shorter window for the sine-road tests
@@ -32,20 +33,19 @@ def _flat(**kw):
 
 def test_registry_and_yaml_defaults():
     assert get("apt_trolley").params is AptTrolleyParams
-    conf = yaml.safe_load((ROOT / "conf/task/apt_trolley.yaml").read_text())
+    conf = task_overrides("apt_trolley")  # only what differs from the code's defaults
     d = AptTrolleyParams()
-    assert set(conf) == set(AptTrolleyParams.model_fields)
+    assert set(conf) <= set(AptTrolleyParams.model_fields)
     for k, v in conf.items():
-        assert v == getattr(d, k), k
+        assert v != getattr(d, k), k
 
 
 def test_study_cases_validate():
-    base = yaml.safe_load((ROOT / "conf/task/apt_trolley.yaml").read_text())
+    base = task_overrides("apt_trolley")
     for name, cls in (("apt_trolley_paper", AptTrolleyParams),
                       ("apt_static_paper", st.AptStaticParams)):
         study = yaml.safe_load((ROOT / f"conf/study/{name}.yaml").read_text())
-        task_base = base if cls is AptTrolleyParams else yaml.safe_load(
-            (ROOT / "conf/task/apt_static.yaml").read_text())
+        task_base = base if cls is AptTrolleyParams else task_overrides("apt_static")
         labels = set()
         for c in study["cases"]:
             c = dict(c)

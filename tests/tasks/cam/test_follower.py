@@ -6,7 +6,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 
 from tasks.cam.contact_run import Integration
 from tasks.cam.follower import (
@@ -136,12 +135,6 @@ def test_one_revolution_is_steady():
     b = run(CamFollowerParams(speed_rpm=240.0, n_revs=2)).scalars
     for k in ("peak_follower_acc", "max_contact_force", "max_gap"):
         assert b[k] == pytest.approx(a[k], rel=0.02), k
-
-
-def test_yaml_equals_defaults():
-    conf = yaml.safe_load((ROOT / "conf/task/cam_follower.yaml").read_text())
-    defaults = CamFollowerParams().to_dict()
-    assert conf == defaults
 
 
 def test_bad_input_named():

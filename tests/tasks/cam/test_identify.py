@@ -9,7 +9,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 
 import tasks.cam.procedure as procedure
 from tasks.cam.identify import DESIGN, CamIdentifyParams, run
@@ -97,11 +96,6 @@ def test_one_percent_noise_recovers_tuned_within_5_percent():
     assert s["delta_validation"] < 2 * s["noise_rms"] + 0.1
     h = res.series["identification/delta_rms"]
     assert h.axis == "iteration" and h.values[-1] <= h.values[0]
-
-
-def test_yaml_equals_defaults():
-    conf = yaml.safe_load((ROOT / "conf/task/cam_identify.yaml").read_text())
-    assert conf == CamIdentifyParams().to_dict()
 
 
 def test_noise_is_seeded_and_deterministic(bench):

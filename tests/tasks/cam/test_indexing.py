@@ -5,7 +5,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 
 from tasks.cam.indexing import CamIndexingParams, run
 from tasks.cam.indexing_model import post, simulate_indexing
@@ -82,11 +81,6 @@ def test_run_outputs_and_speed_trend():
     assert f["peak_platform_acc"] > 2 * s["peak_platform_acc"]
     assert s["backlash_impacts"] >= 1
     assert s["min_motor_speed"] < 1500 * 2 * math.pi / 60 < s["max_motor_speed"]
-
-
-def test_yaml_equals_defaults():
-    conf = yaml.safe_load((ROOT / "conf/task/cam_indexing.yaml").read_text())
-    assert conf == CamIndexingParams().to_dict()
 
 
 def test_bad_input_named():

@@ -6,7 +6,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 from scipy.optimize import brentq
 
 from tasks.hydraulics.circuit import FLOWS, NODES, CircuitBatch, CircuitParams, run, run_batch
@@ -47,14 +46,6 @@ def fig() -> dict:
         for k in labels:
             out[(k, s)] = run(_params(k, s))
     return out
-
-
-def test_yaml_equals_defaults() -> None:
-    conf = yaml.safe_load((ROOT / "conf/task/hydraulic_circuit.yaml").read_text())
-    defaults = CircuitParams().to_dict()
-    assert set(conf) == set(defaults)
-    for k, v in conf.items():
-        assert v == defaults[k] and type(v) is type(defaults[k]), (k, v, defaults[k])
 
 
 def test_calibrated_values() -> None:

@@ -6,7 +6,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 
 from tasks.hydraulics.relief import (
     PAPER_Q_U_CAV_LIMIT,
@@ -29,14 +28,6 @@ def solve(Q_u_lps: float, **kw) -> dict:
     r = run(ReliefParams(Q_u=Q_u_lps * LPS, **kw))
     assert r.status == "ok", r.message
     return r.scalars
-
-
-def test_yaml_equals_defaults() -> None:
-    conf = yaml.safe_load((ROOT / "conf/task/hydraulic_relief.yaml").read_text())
-    defaults = ReliefParams().to_dict()
-    assert set(conf) == set(defaults)
-    for k, v in conf.items():
-        assert v == defaults[k] and type(v) is type(defaults[k]), (k, v, defaults[k])
 
 
 def test_calibration_reproduces_defaults() -> None:

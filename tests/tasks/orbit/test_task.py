@@ -13,6 +13,7 @@ from tasks.orbit.dynamics import G0, ReferenceOrbit
 from tasks.orbit.task import TASK, OrbitParams, run
 from tasks.params import ParamError
 from tasks.registry import get
+from tests.confread import study_task
 
 ROOT = Path(__file__).resolve().parents[3]
 FAST = {"n_phases": 4, "n_elements": 2, "nonlinear_check": False}
@@ -30,11 +31,8 @@ def active():  # noqa: ANN201
     return run(OrbitParams(**FAST, incl1_deg=35.0, initial_guess="unconstrained"))
 
 
-def test_registry_and_defaults_yaml() -> None:
+def test_registry() -> None:
     assert get("orbit_transfer") is TASK
-    data = yaml.safe_load((ROOT / "conf/task/orbit_transfer.yaml").read_text())
-    defaults = OrbitParams().to_dict()
-    assert data == defaults
 
 
 def test_bad_input_is_rejected_with_field_names() -> None:
@@ -164,7 +162,7 @@ def test_ipopt_peer_gives_the_same_optimum(active) -> None:  # noqa: ANN001
 def test_study_cases_validate(name: str) -> None:
     """Every case of the orbit studies is a valid OrbitParams; paper rows name real cases."""
     study = yaml.safe_load((ROOT / f"conf/study/{name}.yaml").read_text())
-    assert study["task"] == "orbit_transfer"
+    assert study_task(study) == "orbit_transfer"
     base = study.get("params") or {}
     labels = set()
     for case in study.get("cases", []):

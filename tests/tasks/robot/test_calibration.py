@@ -4,7 +4,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 from scipy.optimize import brentq
 
 from tasks.params import ParamError
@@ -15,12 +14,6 @@ from tasks.robot.reach import max_reach
 CONF = Path(__file__).resolve().parents[3] / "conf" / "task" / "robot_design.yaml"
 P0 = RobotParams()
 E0 = evaluate(P0.x_init(), P0.model(), grad=False)
-
-
-def test_yaml_equals_params_defaults() -> None:
-    data = yaml.safe_load(CONF.read_text())
-    assert set(data) == set(RobotParams.model_fields)
-    assert RobotParams.from_mapping(data) == P0
 
 
 def test_joint_stop_calibrated_to_reach() -> None:

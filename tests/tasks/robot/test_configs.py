@@ -9,6 +9,7 @@ import yaml
 
 from tasks.registry import get
 from tasks.robot.params import RobotParams
+from tests.confread import study_task, task_overrides
 
 CONF = Path(__file__).resolve().parents[3] / "conf"
 STUDIES = sorted((CONF / "study").glob("robot_*.yaml"))
@@ -18,9 +19,8 @@ TASK = get("robot_design")
 @pytest.mark.parametrize("path", STUDIES, ids=lambda p: p.stem)
 def test_study_cases_validate(path: Path) -> None:
     study = yaml.safe_load(path.read_text())
-    assert study["task"] == "robot_design"
-    base = {**yaml.safe_load((CONF / "task" / "robot_design.yaml").read_text()),
-            **(study.get("params") or {})}
+    assert study_task(study) == "robot_design"
+    base = {**task_overrides("robot_design"), **(study.get("params") or {})}
     cases = [{k: v for k, v in c.items() if k != "label"} for c in study.get("cases", [])]
     grid = study.get("grid") or {}
     cases += [dict(zip(grid, combo, strict=True))

@@ -13,6 +13,7 @@ from tasks.robot import hic as hicm
 from tasks.robot.kinematics import compliance, forward, second_moment, springs
 from tasks.robot.objectives import evaluate
 from tasks.robot.params import RobotParams
+from tests.confread import task_overrides
 
 CONF = Path(__file__).resolve().parents[3] / "conf"
 L_OPT = np.array(cons.TABLE_I_OPT["L"])
@@ -133,8 +134,7 @@ def test_no_target_or_bound_is_a_paper_optimum_value() -> None:
     """Guard against steering (issue 13): every target, bound and limit of the default
     optimisation differs by more than 5 % from every number of the paper's optimum
     (Table I optimum row, Table II optimum column), and the weights are all equal."""
-    p = RobotParams.from_mapping(yaml.safe_load((CONF / "task" / "robot_design.yaml")
-                                                .read_text()))
+    p = RobotParams.from_mapping(task_overrides("robot_design"))
     assert p == RobotParams()
     targets = {"R_human": p.R_human, "M_desired": p.M_desired, "L_min": p.L_min,
                "L_max": p.L_max, "A_min": p.A_min, "A_max": p.A_max,
