@@ -35,7 +35,7 @@ from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from functools import cache
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import pyarrow as pa
 from joblib import Parallel, delayed
@@ -185,13 +185,13 @@ def _row(case: Case, res: CaseResult, started: float, wall: float) -> dict[str, 
     return row
 
 
-def _units(case: Case, res: CaseResult) -> dict[str, str]:
-    spec = registry.get(case.task)
-    return {**store.META_UNITS, **spec.params.units(), **res.units}
+class Finished(NamedTuple):
+    """One finished case as the writer takes it."""
 
-
-# (row, units, per-case tables by name, tidy series table or None)
-Finished = tuple[dict[str, Any], dict[str, str], dict[str, pa.Table], pa.Table | None]
+    row: dict[str, Any]             # the results row: meta, params, provenance, outputs
+    units: dict[str, str]           # unit of every column of the row
+    tables: dict[str, pa.Table]     # per-case tables by name (Arrow, keyed by case_id)
+    series: pa.Table | None         # tidy time series, or None (not stored / none)
 
 
 def _tables(case: Case, res: CaseResult, started: float) -> dict[str, pa.Table]:
@@ -215,7 +215,8 @@ def _finish(case: Case, res: CaseResult, started: float, wall: float,
     keep = row["status"] == res.status  # a broken output contract stores no outputs
     series = store.series_part(case.case_id, row["started_at"], res.series) \
         if opts.store_series and res.series and keep else None
-    return row, _units(case, res), _tables(case, res, started) if keep else {}, series
+    return Finished(row, store.column_units(registry.get(case.task).params, res.units),
+                    _tables(case, res, started) if keep else {}, series)
 
 
 def _where(exc: BaseException) -> str:
@@ -264,7 +265,7 @@ def run_batch(cases: Sequence[Case], opts: ExecOptions,
 class BatchFinished:
     """The finished cases of one vectorised batch, rows built columnar (one Arrow table).
 
-    Holds what :data:`Finished` holds for each case, for the whole batch: ``rows`` (the
+    Holds what :class:`Finished` holds for each case, for the whole batch: ``rows`` (the
     task's contract schema, the same values :func:`_row` gives), ``units``, per-case
     ``tables`` and ``series`` (each case's (case_id, started_at, series), made into tidy
     tables by the writer a slice at a time). Iterating gives the batch once, then a
@@ -306,7 +307,7 @@ class BatchFinished:
         status, message, keep = [], [], []
         tables: dict[str, list[pa.Table]] = {}
         series_items = []
-        units = {**store.META_UNITS, **spec.params.units()}
+        units = store.column_units(spec.params, {})
         taken = {f.name for f in schema if f.metadata.get(b"role") != b"output"}
         suspect = _contract_suspects(spec.outputs, results)  # type: ignore[arg-type]
         for j, (case, res) in enumerate(zip(cases, results, strict=True)):
@@ -618,11 +619,8 @@ class _Writer:
                                     root=self.opts.results_root)
         rows = [d for r in rows for d in ([r] if isinstance(r, dict) else r.to_pylist())]
         units = self.units[task]
-        roles = {c: ("param" if c in spec.params.model_fields else
-                     "meta" if c in store.META_UNITS or c in provenance() else "output")
-                 for c in units}
-        return store.write_part(task, rows, units, roles, provenance_,
-                                root=self.opts.results_root, version=version)
+        return store.write_part(task, rows, units, store.column_roles(units, spec.params),
+                                provenance_, root=self.opts.results_root, version=version)
 
 
 SERIES_ROWS = 500_000  # a vectorised batch's series go to parts of about this many rows

@@ -30,7 +30,7 @@ import time
 import types
 import typing
 import warnings
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
@@ -161,6 +161,20 @@ def contract_schema(params: type, outputs: Sequence[Output]) -> pa.Schema:
         raise ValueError(f"declared outputs clash with meta/param columns: {clash}")
     fields += [_field(o.name, _ARROW[o.dtype], o.unit, "output") for o in outputs]
     return pa.schema(fields)
+
+
+def column_units(params: type, output_units: Mapping[str, str]) -> dict[str, str]:
+    """Unit of every column of a row: meta columns, the task's parameters, its outputs."""
+    return {**META_UNITS, **params.units(), **output_units}  # type: ignore[attr-defined]
+
+
+def column_roles(columns: Iterable[str], params: type) -> dict[str, str]:
+    """Role of each column of a row (``param``, ``meta`` incl. provenance, or ``output``),
+    for tasks that declare no outputs (a declared task's roles are in its contract schema)."""
+    fields = params.model_fields  # type: ignore[attr-defined]
+    return {c: "param" if c in fields else
+            "meta" if c in META_UNITS or c in PROVENANCE_COLUMNS else "output"
+            for c in columns}
 
 
 def _pandas_metadata(schema: pa.Schema) -> bytes:
