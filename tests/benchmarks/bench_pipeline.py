@@ -8,7 +8,9 @@ Prints `name: value` lines, all measured in this process:
     built and embedded per case), a ratio that holds on a loaded machine;
 (b) memory of a process writing recordings: RSS after 200 and after 2,000 recordings of
     12-series cases (flat means no leak), and the .tmp-* files left behind (must be 0);
-(c) parallel efficiency of 2 loky workers vs 1 on 200 heavier cases (small pseudo-time step).
+(c) parallel efficiency of 2 loky workers vs 1 on 200 heavier cases (small pseudo-time step),
+    beside the machine's own ceiling: the same bare task calls in one process alone against
+    two processes at once (two vCPUs that share a core cannot reach 1.0).
 """
 
 from __future__ import annotations
@@ -87,6 +89,23 @@ def stream_reference(cases, results, root: Path) -> float:
     return time.perf_counter() - t0
 
 
+def _bare_chunk(cases) -> float:  # noqa: ANN001 - module level, so a process can run it
+    return bare(cases)
+
+
+def machine_ceiling(cases) -> float:  # noqa: ANN001
+    """Per-process efficiency the machine allows: the bare task calls of ``cases`` alone,
+    over the same calls in each of two processes running at once (no pipeline involved;
+    1.0 on two independent cores, lower where the two CPUs share a core or memory)."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    with ProcessPoolExecutor(2) as ex:
+        list(ex.map(_bare_chunk, [cases[:2], cases[:2]]))  # workers started and warm
+        alone = min(ex.submit(_bare_chunk, cases).result() for _ in range(2))
+        together = max(ex.map(_bare_chunk, [cases, cases]))
+    return alone / together
+
+
 def main() -> None:
     cheap = expand(Study("bench", "hydraulic_relief", params={"solver": "newton_hybr"},
                          grid={"Q_u": {"start": -0.002, "stop": 0.005, "num": 1000}}))
@@ -131,7 +150,11 @@ def main() -> None:
         s2 = execute(heavy, _opts(Path(d) / "w2", backend="loky", n_jobs=2, record=False))
     print(f"heavy_case_ms: {1e3 * s1.wall_time_s / len(heavy):.2f}")
     print(f"speedup_2_workers_vs_1: {s1.wall_time_s / s2.wall_time_s:.2f}")
-    print(f"parallel_efficiency_2_workers: {s1.wall_time_s / s2.wall_time_s / 2:.2f}")
+    eff = s1.wall_time_s / s2.wall_time_s / 2
+    print(f"parallel_efficiency_2_workers: {eff:.2f}")
+    ceiling = machine_ceiling(heavy[:40])
+    print(f"machine_two_process_efficiency_ceiling: {ceiling:.2f}")
+    print(f"parallel_efficiency_2_workers_vs_machine_ceiling: {eff / ceiling:.2f}")
 
 
 if __name__ == "__main__":
