@@ -23,6 +23,7 @@ finished unit, so a recomputed case is stored once.
 from __future__ import annotations
 
 import contextlib
+import errno
 import logging
 import os
 import sys
@@ -194,3 +195,16 @@ def backend(opts: Any) -> Iterator[None]:
             client.close()
             if cluster is not None:
                 cluster.close()
+
+
+def pid_alive(pid: int) -> bool:
+    """Whether a process of this id exists on this host (one we may not signal counts)."""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    except OSError as exc:
+        return exc.errno != errno.ESRCH
+    return True

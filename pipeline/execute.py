@@ -201,8 +201,8 @@ def _tables(case: Case, res: CaseResult, started: float) -> dict[str, pa.Table]:
             for name, t in res.tables.items()}
 
 
-def _finish(case: Case, res: CaseResult, started: float, wall: float,
-            opts: ExecOptions) -> Finished:
+def _record(case: Case, res: CaseResult, opts: ExecOptions) -> None:
+    """Write the case's rerun recording (if on); a failure is noted in the message only."""
     if opts.record and res.series:
         try:
             recorder.write_recording(case.task, case.case_id, res.series,
@@ -211,6 +211,11 @@ def _finish(case: Case, res: CaseResult, started: float, wall: float,
                                      root=opts.recordings_root)
         except Exception as exc:  # a broken recording must not lose the row
             res.message = f"{res.message} [recording failed: {exc}]".strip()
+
+
+def _finish(case: Case, res: CaseResult, started: float, wall: float,
+            opts: ExecOptions) -> Finished:
+    _record(case, res, opts)
     row = _row(case, res, started, wall)
     keep = row["status"] == res.status  # a broken output contract stores no outputs
     series = store.series_part(case.case_id, row["started_at"], res.series) \
@@ -311,14 +316,7 @@ class BatchFinished:
         taken = {f.name for f in schema if f.metadata.get(b"role") != b"output"}
         suspect = _contract_suspects(spec.outputs, results)  # type: ignore[arg-type]
         for j, (case, res) in enumerate(zip(cases, results, strict=True)):
-            if opts.record and res.series:
-                try:
-                    recorder.write_recording(case.task, case.case_id, res.series,
-                                             {"task": case.task, "label": case.label,
-                                              "status": res.status, "message": res.message},
-                                             root=opts.recordings_root)
-                except Exception as exc:  # a broken recording must not lose the row
-                    res.message = f"{res.message} [recording failed: {exc}]".strip()
+            _record(case, res, opts)
             problem = None
             if suspect is None or j in suspect:
                 problem = check_outputs(spec.outputs, res)  # type: ignore[arg-type]

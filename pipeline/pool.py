@@ -45,7 +45,7 @@ from typing import Any
 
 from pebble import ProcessExpired, ProcessPool
 
-from pipeline.backends import BackendError
+from pipeline.backends import BackendError, pid_alive
 
 WATCHDOG_S = 0.5
 """How often (s) a worker checks that the main process still lives."""
@@ -83,20 +83,10 @@ def _die_with_parent() -> None:
         libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
 
 
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except OSError:
-        return True
-    return True
-
-
 def _watchdog(main_pid: int, parent: int) -> None:
     while True:
         time.sleep(WATCHDOG_S)
-        if os.getppid() != parent or not _alive(main_pid):
+        if os.getppid() != parent or not pid_alive(main_pid):
             os._exit(70)  # orphaned: the run this worker served is gone
 
 
@@ -106,7 +96,7 @@ def init_worker(main_pid: int, setup: Callable[..., Any] | None = None,
     time limit starts), pin BLAS threads."""
     parent = os.getppid()
     _die_with_parent()
-    if os.getppid() != parent or not _alive(main_pid):  # died before prctl took effect
+    if os.getppid() != parent or not pid_alive(main_pid):  # died before prctl took effect
         os._exit(70)
     threading.Thread(target=_watchdog, args=(main_pid, parent), daemon=True,
                      name="mechsweep-watchdog").start()

@@ -22,7 +22,6 @@ are split into tabs, whole groups per tab.
 from __future__ import annotations
 
 import contextlib
-import errno
 import hashlib
 import os
 import re
@@ -38,6 +37,7 @@ from pathlib import Path
 import numpy as np
 import pyarrow as pa
 
+from pipeline.backends import pid_alive
 from tasks.result import Series
 
 DEFAULT_ROOT = Path("outputs") / "recordings"
@@ -393,18 +393,6 @@ def _tmp_name(final: Path) -> Path:
     return final.with_name(f".tmp-{os.getpid()}-{secrets.token_hex(4)}@{_HOST}@{final.name}")
 
 
-def _pid_alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    except OSError as exc:
-        return exc.errno != errno.ESRCH
-    return True
-
-
 def clean_stale_tmp(folder: Path, max_age_s: float = STALE_TMP_S) -> list[Path]:
     """Remove ``.tmp-*`` files in ``folder`` left by dead writers of this host or older
     than ``max_age_s`` (s); returns the removed paths."""
@@ -418,7 +406,7 @@ def clean_stale_tmp(folder: Path, max_age_s: float = STALE_TMP_S) -> list[Path]:
         if not e.name.startswith(".tmp-"):
             continue
         m = _TMP_RE.match(e.name)
-        dead = m is not None and m.group(2) == _HOST and not _pid_alive(int(m.group(1)))
+        dead = m is not None and m.group(2) == _HOST and not pid_alive(int(m.group(1)))
         try:
             old = now - e.stat().st_mtime > max_age_s
             if dead or old:
@@ -445,7 +433,7 @@ def _clean_staging(folder: Path, max_age_s: float, probes: bool = False) -> list
         m = (_PROBE_RE if probes else _STAGED_RE).match(e.name)
         if m is None and (probes or not e.name.endswith(".tmp")):
             continue
-        dead = m is not None and m.group(1) == _STORE_HOST and not _pid_alive(int(m.group(2)))
+        dead = m is not None and m.group(1) == _STORE_HOST and not pid_alive(int(m.group(2)))
         try:
             if dead or now - e.stat().st_mtime > max_age_s:
                 os.unlink(e.path)

@@ -262,19 +262,21 @@ def _const_str(value: str, n: int) -> pa.Array:
     return pa.StringArray.from_buffers(n, pa.py_buffer(offsets), pa.py_buffer(b * n))
 
 
+def _components(s: Series) -> tuple[Sequence[str], np.ndarray]:
+    """A series' component names and its values, component-major (each one contiguous)."""
+    if s.values.ndim == 1:
+        return ("",), s.values
+    comps = s.labels or (("x", "y", "z") if s.kind == "points3d"
+                         else tuple(str(i) for i in range(s.values.shape[1])))
+    return comps, s.values.T.reshape(-1)
+
+
 def series_part(case_id: str, started_at: Any, series: Mapping[str, Series]) -> pa.Table:
     """A case's series as tidy rows (one per sample and component), built column-wise."""
     cols: dict[str, list[pa.Array]] = {f[0]: [] for f in SERIES_FIELDS}
     for name, s in series.items():
         n = len(s.x)
-        if s.values.ndim == 1:
-            comps: Sequence[str] = ("",)
-            vals = s.values
-        else:
-            k = s.values.shape[1]
-            comps = s.labels or (("x", "y", "z") if s.kind == "points3d"
-                                 else tuple(str(i) for i in range(k)))
-            vals = s.values.T.reshape(-1)  # component-major: each component contiguous
+        comps, vals = _components(s)
         m = n * len(comps)
         cols["series"].append(_const_str(name, m))
         cols["component"] += [_const_str(c, n) for c in comps]
@@ -305,13 +307,7 @@ def series_batch(items: Sequence[tuple[str, Any, Mapping[str, Series]]]) -> pa.T
     for k, (_, _, series) in enumerate(items):
         for name, s in series.items():
             n = len(s.x)
-            if s.values.ndim == 1:
-                comps: Sequence[str] = ("",)
-                vals = s.values
-            else:
-                comps = s.labels or (("x", "y", "z") if s.kind == "points3d"
-                                     else tuple(str(i) for i in range(s.values.shape[1])))
-                vals = s.values.T.reshape(-1)
+            comps, vals = _components(s)
             xs.append(np.tile(np.asarray(s.x, dtype=float), len(comps)))
             vs.append(np.asarray(vals, dtype=float).reshape(-1))
             for c in comps:
