@@ -2,7 +2,8 @@
 
 Prints `name: value` lines, all measured in this process:
 (a) pipeline overhead per case on a 1000-case sweep of the cheapest case (scipy root on the
-    simplified hydraulic system), recording on and off, as a ratio to the bare task calls;
+    simplified hydraulic system), recording on and off, as a ratio to the bare task calls
+    (rerun's import, paid once per process, timed apart and also shown spread over the cases);
     the cost of recordings alone (on minus off, per case; target <= 2 ms) and on / off;
     the recording writer alone vs the former way (a RecordingStream per case, blueprint
     built and embedded per case), a ratio that holds on a loaded machine;
@@ -115,10 +116,18 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as d:
         for rec in (False, True):
             root = Path(d) / f"rec{int(rec)}"
+            if rec:  # rerun's import is paid once per process, not per case: timed apart
+                t0 = time.perf_counter()
+                import rerun.blueprint  # noqa: F401
+                t_import = time.perf_counter() - t0
+                print(f"rerun_import_once_per_process_s: {t_import:.3f}")
             s = execute(cheap, _opts(root, backend="sequential", record=rec))
             wall[rec] = s.wall_time_s
             per = (s.wall_time_s - t_bare) / len(cheap)
             print(f"overhead_per_case_ms_record_{'on' if rec else 'off'}: {1e3 * per:.3f}")
+            if rec:
+                print("overhead_per_case_ms_record_on_incl_import: "
+                      f"{1e3 * (per + t_import / len(cheap)):.3f}")
             print(f"pipeline_vs_bare_ratio_record_{'on' if rec else 'off'}: "
                   f"{s.wall_time_s / t_bare:.2f}")
         left = len(list((Path(d) / "rec1").rglob(".tmp-*")))
