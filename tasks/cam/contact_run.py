@@ -12,8 +12,10 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
+from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 
@@ -93,6 +95,30 @@ class ContactRun:
             return np.empty(0), np.empty((n_state, 0)), np.empty(0, bool)
         return (np.concatenate(self.out_t), np.concatenate(self.out_z, axis=1),
                 np.concatenate(self.out_c))
+
+
+def integrate_segment(run: ContactRun, rhs: Callable[[float, np.ndarray, bool], np.ndarray],
+                      fn: Callable[[float, np.ndarray], float], tf: float, t_grid: np.ndarray,
+                      method: str, rtol: float, atol: float | np.ndarray, max_step: float,
+                      stops: list | None = None) -> Any:
+    """One segment of ``run`` from ``run.t`` to at most ``tf`` (s) in its contact mode: stops
+    at the mode switch ``fn`` (leaving contact: falling through 0; impact: rising), sampled at
+    the ``t_grid`` instants inside the segment and at its ends; ``stops``: further terminal
+    events. Adds the evaluations to ``run.nfev``; returns solve_ivp's solution."""
+    contact = run.contact
+
+    def ev(tt, zz, fn=fn):
+        return fn(tt, zz)
+
+    ev.terminal = True  # type: ignore[attr-defined]
+    ev.direction = -1.0 if contact else 1.0  # type: ignore[attr-defined]
+    sel = np.r_[run.t, t_grid[(t_grid > run.t) & (t_grid < tf)], tf]  # ends, samples
+    sol = solve_ivp(lambda tt, zz, c=contact: rhs(tt, zz, c), (run.t, tf), run.z,
+                    method=method, rtol=rtol, atol=atol, t_eval=sel,
+                    events=[ev, *stops] if stops else ev, max_step=max_step,
+                    dense_output=True)
+    run.nfev += sol.nfev
+    return sol
 
 
 def locate_hidden_switch(fn: Callable[[float, np.ndarray], float], sol, ts: np.ndarray,

@@ -62,13 +62,13 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.integrate import solve_ivp
 from scipy.linalg import eig
 
 from tasks.cam.contact_run import (
     DEFAULT_INTEGRATION,
     ContactRun,
     Integration,
+    integrate_segment,
     locate_hidden_switch,
 )
 from tasks.cam.profiles import CircularArcCam
@@ -328,18 +328,8 @@ class _Segments5:
         """Integrate one segment of ``run`` in its mode; False when the run ends here."""
         sy, ph, t0, tf, contact = self.system, self.system.ph, self.t0, self.tf, run.contact
         fn = self.f_end if contact else self.f_start
-
-        def ev(tt, zz, fn=fn):
-            return fn(tt, zz)
-
-        ev.terminal = True  # type: ignore[attr-defined]
-        ev.direction = -1.0 if contact else 1.0  # type: ignore[attr-defined]
-        t_grid = self.t_grid
-        sel = np.r_[run.t, t_grid[(t_grid > run.t) & (t_grid < tf)], tf]
-        sol = solve_ivp(lambda tt, zz, c=contact: sy.rhs(tt, zz, c), (run.t, tf), run.z,
-                        method="DOP853", rtol=self.how.rtol, atol=self.atol, t_eval=sel,
-                        events=ev, max_step=self.max_step, dense_output=True)
-        run.nfev += sol.nfev
+        sol = integrate_segment(run, sy.rhs, fn, tf, self.t_grid, "DOP853", self.how.rtol,
+                                self.atol, self.max_step)
         if sol.status < 0:
             run.fail(t0, sol.message)
             return False

@@ -390,11 +390,7 @@ def run(p: CamFollowerParams, ctx: RunContext = RunContext()) -> CaseResult:
         res.add("low_limit_simulations", n_sim, "1")
         res.message += f"; low-limit search: {note} ({n_sim} simulations)"
     if p.find_onset:
-        onset, n_sim, note = find_onset(p)
-        res.add("onset_speed", omega_of(onset), "rad/s")
-        res.add("onset_speed_rpm", onset, "rpm")
-        res.add("onset_simulations", n_sim, "1")
-        res.message += f"; onset search: {note} ({n_sim} simulations)"
+        _add_onset(res, p)
     t = sim.t
     res.series["follower/lift"] = Series(t, np.c_[sim.y, sim.s], "m", labels=("y", "s_cam"))
     res.series["follower/velocity"] = Series(t, sim.v, "m/s")
@@ -452,11 +448,7 @@ def run_five(p: CamFollowerParams) -> CaseResult:
     res.add("k_c_series_equiv", eq["k_c_series"], "N/m")
     res.add("k_c_modal_equiv", eq["k_c_modal"], "N/m")
     if p.find_onset:
-        onset, n_sim, note = find_onset(p)
-        res.add("onset_speed", omega_of(onset), "rad/s")
-        res.add("onset_speed_rpm", onset, "rpm")
-        res.add("onset_simulations", n_sim, "1")
-        res.message += f"; onset search: {note} ({n_sim} simulations)"
+        _add_onset(res, p)
     t = sim.t
     res.series["follower/lift"] = Series(t, np.c_[sim.y, sim.s], "m", labels=("y", "s_cam"))
     res.series["follower/acceleration"] = Series(t, np.c_[sim.a, kin], "m/s^2",
@@ -467,6 +459,15 @@ def run_five(p: CamFollowerParams) -> CaseResult:
     res.series["cam/translation"] = Series(t, sim.y_c, "m")
     res.series["cam/shaft_twist"] = Series(t, Om * t - sim.theta, "rad")
     return res
+
+
+def _add_onset(res: CaseResult, p: CamFollowerParams) -> None:
+    """Locate the contact-loss onset speed (both models) and add it, in rad/s and rpm."""
+    onset, n_sim, note = find_onset(p)
+    res.add("onset_speed", omega_of(onset), "rad/s")
+    res.add("onset_speed_rpm", onset, "rpm")
+    res.add("onset_simulations", n_sim, "1")
+    res.message += f"; onset search: {note} ({n_sim} simulations)"
 
 
 def _add_drive_outputs(res: CaseResult, p: CamFollowerParams, sim: Simulation,

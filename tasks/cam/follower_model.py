@@ -45,12 +45,12 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from tasks.cam.contact_run import (
     DEFAULT_INTEGRATION,
     ContactRun,
     Integration,
+    integrate_segment,
     locate_hidden_switch,
 )
 from tasks.cam.profiles import CircularArcCam
@@ -278,19 +278,8 @@ class _Segments:
         """Integrate one segment of ``run`` in its mode; False when the run ends here."""
         sys_, t0, tf, contact = self.system, self.t0, self.tf, run.contact
         fn = sys_.event_contact_end if contact else sys_.event_contact_start
-
-        def ev(tt, zz, fn=fn):
-            return fn(tt, zz)
-
-        ev.terminal = True  # type: ignore[attr-defined]
-        ev.direction = -1.0 if contact else 1.0  # type: ignore[attr-defined]
-        t_grid = self.t_grid
-        sel = np.r_[run.t, t_grid[(t_grid > run.t) & (t_grid < tf)], tf]  # ends, samples
-        sol = solve_ivp(lambda tt, zz, c=contact: sys_.rhs(tt, zz, c), (run.t, tf), run.z,
-                        method=self.how.method, rtol=self.how.rtol, atol=self.atol,
-                        t_eval=sel, events=[ev, *self.stops] if self.stops else ev,
-                        max_step=self.max_step, dense_output=True)
-        run.nfev += sol.nfev
+        sol = integrate_segment(run, sys_.rhs, fn, tf, self.t_grid, self.how.method,
+                                self.how.rtol, self.atol, self.max_step, self.stops)
         if sol.status < 0:
             run.fail(t0, sol.message)
             return False

@@ -9,6 +9,7 @@ from tasks.orbit.dynamics import G0, ReferenceOrbit, cw_relative_orbit_state
 from tasks.orbit.task import OrbitParams, run
 from tasks.orbit.transcription import ElementIntegrator, Grid, LinearModel, ShootingNLP
 from tasks.params import ParamError
+from tests.numerics import central_jacobian
 
 FAST = {"n_phases": 4, "n_elements": 2}
 
@@ -36,11 +37,7 @@ def test_nonlinear_jacobian_matches_central_differences(e: float) -> None:
     nlp = _nlp(e)
     z = _point(nlp)
     Je = nlp.eq_jac(z)
-    Jf = np.empty_like(Je)
-    for i in range(nlp.n):
-        dz = np.zeros(nlp.n)
-        dz[i] = 1e-6
-        Jf[:, i] = (nlp.eq(z + dz) - nlp.eq(z - dz)) / 2e-6
+    Jf = central_jacobian(nlp.eq, z)
     assert np.max(np.abs(Je - Jf)) < 1e-6 * np.max(np.abs(Je))
 
 

@@ -8,6 +8,7 @@ import pytest
 from tasks.orbit.barrier import eq_jac_csr, ineq_jac_csr
 from tasks.orbit.dynamics import G0, ReferenceOrbit, cw_bounded_centred_state
 from tasks.orbit.transcription import ElementIntegrator, Grid, LinearModel, ShootingNLP
+from tests.numerics import central_jacobian
 
 CIRC = ReferenceOrbit(7378.0e3, 0.0)
 ECC = ReferenceOrbit(26570.0e3, 0.7)
@@ -41,11 +42,7 @@ def test_exact_jacobian_matches_central_differences(kind: str, mode: str) -> Non
     nlp = _nlp(kind, mode=mode)
     z = _point(nlp)
     Je = nlp.eq_jac(z)
-    Jf = np.empty_like(Je)
-    for i in range(nlp.n):
-        dz = np.zeros(nlp.n)
-        dz[i] = 1e-6
-        Jf[:, i] = (nlp.eq(z + dz) - nlp.eq(z - dz)) / 2e-6
+    Jf = central_jacobian(nlp.eq, z)
     assert np.max(np.abs(Je - Jf)) < 1e-6 * np.max(np.abs(Je))
 
 
