@@ -140,13 +140,21 @@ def _counts_text(counts: Mapping[str, int], nonzero: bool = False) -> str:
     return ", ".join(f"{k}={v}" for k, v in counts.items() if v or not nonzero) or "none"
 
 
+def _unreached_text(n: int | None) -> str:
+    if n is None:
+        return ""
+    return (f": {n} case(s) of the sweep not reached (not run now, not checked against the "
+            "store); run again to resume")
+
+
 def print_summary(summary: RunSummary, table_text: str | None) -> None:
     """Counts per status, skipped cases (with their stored statuses) and the paper table."""
     stored = {k: v for k, v in summary.stored_counts.items() if v}
     print(f"\nmechsweep: ran {summary.n_run} case(s) in {summary.wall_time_s:.1f} s "
           f"({_counts_text(summary.counts)}); skipped {summary.skipped} already stored"
           + (f" ({_counts_text(stored)})" if stored else "")
-          + ("; INTERRUPTED" if summary.interrupted else ""))
+          + (f"; INTERRUPTED{_unreached_text(summary.not_reached)}"
+             if summary.interrupted else ""))
     if table_text:
         print("\nPaper vs ours\n" + table_text)
 
@@ -166,7 +174,7 @@ def exit_code(summary: RunSummary, fail_on: set[str]) -> tuple[int, int]:
 def _job(**values: Any) -> dict[str, Any]:
     """A job summary (JSON-able): exit code, error, counts; ``values`` override the empty one."""
     return {"code": 0, "error": None, "counts": {}, "stored_counts": {}, "skipped": 0,
-            "n_run": 0, "bad": 0, "interrupted": False, **values}
+            "n_run": 0, "bad": 0, "interrupted": False, "not_reached": 0, **values}
 
 
 def run(cfg: dict[str, Any], choices: Mapping[str, Any]) -> dict[str, Any]:
@@ -204,7 +212,8 @@ def run(cfg: dict[str, Any], choices: Mapping[str, Any]) -> dict[str, Any]:
         print(f"mechsweep: {bad} case(s) with status in {sorted(fail_on)}", file=sys.stderr)
     return _job(code=code, counts=dict(summary.counts),
                 stored_counts=dict(summary.stored_counts), skipped=summary.skipped,
-                n_run=summary.n_run, bad=bad, interrupted=summary.interrupted)
+                n_run=summary.n_run, bad=bad, interrupted=summary.interrupted,
+                not_reached=summary.not_reached if summary.interrupted else 0)
 
 
 @hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="config")
@@ -247,6 +256,7 @@ def aggregate(jobs: list[dict[str, Any]]) -> dict[str, Any]:
             "n_run": sum(int(j.get("n_run", 0)) for j in jobs),
             "skipped": sum(int(j.get("skipped", 0)) for j in jobs),
             "bad": sum(int(j.get("bad", 0)) for j in jobs),
+            "not_reached": sum(int(j.get("not_reached") or 0) for j in jobs),
             "counts": counts, "stored_counts": stored}
 
 
@@ -263,6 +273,8 @@ def format_multirun(jobs: list[dict[str, Any]], total: dict[str, Any]) -> str:
     lines.append(f"mechsweep: all jobs: ran {total['n_run']} case(s) "
                  f"({_counts_text(total['counts'], True)}); skipped {total['skipped']} already "
                  f"stored" + (f" ({_counts_text(stored)})" if stored else "")
+                 + (f"; {total['not_reached']} case(s) not reached (interrupted)"
+                    if total.get("not_reached") else "")
                  + f"; {total['failed_jobs']} job(s) exited non-zero; exit code "
                  f"{total['code']}")
     return "\n".join(lines)

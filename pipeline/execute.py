@@ -145,7 +145,9 @@ class RunSummary:
 
     ``stored_counts``: latest stored status of each case the run skipped (already stored),
     so counts + stored_counts cover every case of the run. ``rows`` holds the rows of at
-    most ``ROWS_KEPT`` cases run (read the others from the store).
+    most ``ROWS_KEPT`` cases run (read the others from the store). ``total``: entries of
+    the sweep (None if it has no length), ``duplicates``: entries that repeated a case_id
+    seen before; so an interrupted run did not reach :attr:`not_reached` of its cases.
     """
 
     counts: dict[str, int] = field(default_factory=lambda: dict.fromkeys(STATUSES, 0))
@@ -155,10 +157,19 @@ class RunSummary:
     parts: list[Path] = field(default_factory=list)
     wall_time_s: float = 0.0
     interrupted: bool = False
+    total: int | None = None
+    duplicates: int = 0
 
     @property
     def n_run(self) -> int:
         return sum(self.counts.values())
+
+    @property
+    def not_reached(self) -> int | None:
+        """Cases of the sweep neither run now nor found stored (None: length unknown)."""
+        if self.total is None:
+            return None
+        return max(0, self.total - self.duplicates - self.skipped - self.n_run)
 
 
 def _row(case: Case, res: CaseResult, started: float, wall: float) -> dict[str, Any]:
@@ -671,6 +682,7 @@ def _todo(cases: Iterable[Case], opts: ExecOptions, summary: RunSummary,
     def drop(cid: str, task: str, version: str) -> bool:
         if not unique:
             if cid in seen:
+                summary.duplicates += 1
                 return True
             seen.add(cid)
         if resume:
@@ -718,7 +730,7 @@ def execute(cases: Iterable[Case], opts: ExecOptions) -> RunSummary:
     """
     opts = opts.checked()
     t0 = time.perf_counter()
-    summary = RunSummary()
+    summary = RunSummary(total=len(cases) if isinstance(cases, Sized) else None)
     resume = opts.resume and not opts.force
     stored: dict[tuple[str, str], dict[str, str]] = {}
     listed = isinstance(cases, Sequence)
