@@ -22,6 +22,7 @@ are split into tabs, whole groups per tab.
 from __future__ import annotations
 
 import contextlib
+import functools
 import hashlib
 import os
 import re
@@ -216,7 +217,7 @@ class _Layout:
     key_hash: str
     names_chunks: list  # static SeriesLines chunks, reused by every case of the layout
     bars: dict[str, list[tuple[str, str]]]  # series -> bar-chart entities (secondary axes)
-    blueprint_written: set[Path]
+    blueprint_written: set[str]  # folders whose blueprint file is known to exist
 
 
 _LAYOUTS: dict[tuple[str, tuple], _Layout] = {}
@@ -232,8 +233,7 @@ def _layout(task: str, series: Mapping[str, Series]) -> _Layout:
             _LAYOUTS.pop(next(iter(_LAYOUTS)))
         digest = hashlib.blake2b(repr((_BLUEPRINT_VERSION, key)).encode(),
                                  digest_size=5).hexdigest()
-        bars = _bars_of(series)
-        lay = _Layout(digest, _names_chunks(series), bars, set())
+        lay = _Layout(digest, _names_chunks(series), _bars_of(series), set())
         _LAYOUTS[key] = lay
     return lay
 
@@ -245,23 +245,32 @@ def blueprint_path(task: str, series: Mapping[str, Series],
 
 
 # --- arrow columns ----------------------------------------------------------------------
+# Chunks are made and written with rerun's native module (``rerun_bindings``, the layer
+# under ``rerun.chunk``; ``Chunk.from_columns`` and ``LazyChunkStream.write_rrd`` wrap the
+# same calls): it imports in ~10 ms, where ``import rerun`` takes 0.3-1 s.
 
-def _meta(entity: str, archetype: str, component: str, ctype: str) -> dict[bytes, bytes]:
-    return {b"rerun:kind": b"data", b"rerun:entity_path": entity.encode(),
-            b"rerun:archetype": f"rerun.archetypes.{archetype}".encode(),
-            b"rerun:component": f"{archetype}:{component}".encode(),
-            b"rerun:component_type": f"rerun.components.{ctype}".encode()}
+@functools.lru_cache(maxsize=64)
+def _desc(archetype: str, component: str, ctype: str):  # -> rerun_bindings.ComponentDescriptor
+    """The descriptor of a component of a rerun archetype (cached: same every case)."""
+    from rerun_bindings import ComponentDescriptor
+
+    return ComponentDescriptor(f"{archetype}:{component}", f"rerun.archetypes.{archetype}",
+                               f"rerun.components.{ctype}")
 
 
-def _field(entity: str, archetype: str, component: str, ctype: str,
-           typ: pa.DataType) -> pa.Field:
-    return pa.field(f"{entity}:{archetype}:{component}", typ,
-                    metadata=_meta(entity, archetype, component, ctype))
+def _chunk(entity: str, index: Mapping[str, pa.Array], components: dict):
+    """One chunk of ``entity``: temporal on the ``index`` timelines, static if none."""
+    from rerun_bindings import ChunkInternal
+
+    return ChunkInternal.from_columns(entity, index,
+                                      {_desc(*k): v for k, v in components.items()})
 
 
 _F32x3 = pa.list_(pa.field("item", pa.float32(), nullable=False), 3)
 _POINTS = pa.list_(_F32x3)
 _STRIPS = pa.list_(pa.list_(pa.field("item", _F32x3, nullable=False)))
+_SCALARS = ("Scalars", "scalars", "Scalar")
+_POSITIONS = ("Points3D", "positions", "Position3D")
 
 
 def _scalars(values: np.ndarray) -> pa.Array:
@@ -278,119 +287,122 @@ def _positions(values: np.ndarray) -> pa.Array:
     return pa.ListArray.from_arrays(offsets, pts, type=_POINTS)
 
 
-def _strings(items: Sequence[str]) -> pa.Array:
-    return pa.array([list(items)], pa.list_(pa.string()))
+def _one_row(arr: pa.Array, typ: pa.DataType | None = None) -> pa.Array:
+    """``arr`` as the single row of a list column (one component batch)."""
+    return pa.ListArray.from_arrays(pa.array([0, len(arr)], pa.int32()), arr, type=typ)
 
 
-def _index(axis: str, x: np.ndarray) -> tuple[pa.Field, pa.Array]:
-    meta = {b"rerun:kind": b"index", b"rerun:index_name": axis.encode()}
+def _index(axis: str, x: np.ndarray) -> pa.Array:
+    """A timeline column: ``t`` as a duration in whole ns, others as a sequence."""
     if axis == "t":
-        ns = np.rint(x * 1e9).astype(np.int64)
-        return pa.field(axis, pa.duration("ns"), metadata=meta), pa.array(ns, pa.duration("ns"))
-    return (pa.field(axis, pa.int64(), metadata=meta),
-            pa.array(np.rint(x).astype(np.int64), pa.int64()))
-
-
-def _static_chunks(fields: list[pa.Field], arrays: list[pa.Array]) -> list:
-    from rerun.chunk import Chunk
-
-    if not fields:
-        return []
-    return Chunk.from_record_batch(pa.RecordBatch.from_arrays(arrays, schema=pa.schema(fields)),
-                                   index=None)
+        return pa.array(np.rint(x * 1e9).astype(np.int64), pa.duration("ns"))
+    return pa.array(np.rint(x).astype(np.int64), pa.int64())
 
 
 def _names_chunks(series: Mapping[str, Series]) -> list:
+    """Static legend names (with units) of the scalar series: the same for every case."""
     shared = {n for names in _view_keys(series).values() if len(names) > 1 for n in names}
-    fields, arrays = [], []
-    for name, s in series.items():
-        if s.kind != "scalar":
-            continue
-        names = _legend_names(name, s, name in shared)
-        ent = f"/{name}"
-        fields.append(_field(ent, "SeriesLines", "names", "Name", pa.list_(pa.string())))
-        arrays.append(_strings(names))
-    return _static_chunks(fields, arrays)
+    return [_chunk(f"/{name}", {}, {("SeriesLines", "names", "Name"): _one_row(
+                pa.array(_legend_names(name, s, name in shared), pa.string()))})
+            for name, s in series.items() if s.kind == "scalar"]
 
 
-def _case_chunks(series: Mapping[str, Series], lay: _Layout,
-                 text: str | None) -> list:
-    """Per-case chunks: one temporal chunk set per shared timeline column, one static set."""
-    from rerun.chunk import Chunk
-
-    groups: list[tuple[str, np.ndarray, list[tuple[str, Series]]]] = []
+def _timeline_columns(series: Mapping[str, Series]) -> list[tuple[str, np.ndarray, list[str]]]:
+    """Series sharing a timeline and its values, in order: (axis, x, names)."""
+    groups: list[tuple[str, np.ndarray, list[str]]] = []
     for name, s in series.items():
         for axis, x, members in groups:
             if axis == s.axis and x.shape == s.x.shape and np.array_equal(x, s.x):
-                members.append((name, s))
+                members.append(name)
                 break
         else:
-            groups.append((s.axis, s.x, [(name, s)]))
+            groups.append((s.axis, s.x, [name]))
+    return groups
+
+
+def _case_chunks(series: Mapping[str, Series], lay: _Layout, text: str | None) -> list:
+    """A case's chunks: one per series on its timeline, its text, 3-D paths and bar charts
+    (static), and the layout's names chunks."""
     chunks: list = []
-    for axis, x, members in groups:
-        f_idx, a_idx = _index(axis, x)
-        fields, arrays = [f_idx], [a_idx]
-        for name, s in members:
-            ent = f"/{name}"
-            if s.kind == "points3d":
-                fields.append(_field(ent, "Points3D", "positions", "Position3D", _POINTS))
-                arrays.append(_positions(s.values))
-            else:
-                fields.append(_field(ent, "Scalars", "scalars", "Scalar",
-                                     pa.list_(pa.float64())))
-                arrays.append(_scalars(s.values))
-        batch = pa.RecordBatch.from_arrays(arrays, schema=pa.schema(fields))
-        chunks += Chunk.from_record_batch(batch, index=axis)
-    fields, arrays = [], []
+    for axis, x, names in _timeline_columns(series):
+        index = {axis: _index(axis, x)}  # one column shared by the series on it
+        for name in names:
+            s = series[name]
+            comp = {_POSITIONS: _positions(s.values)} if s.kind == "points3d" else \
+                {_SCALARS: _scalars(s.values)}
+            chunks.append(_chunk(f"/{name}", index, comp))
     if text is not None:
-        fields.append(_field("/case", "TextDocument", "text", "Text", pa.list_(pa.string())))
-        arrays.append(_strings([text]))
+        chunks.append(_chunk("/case", {}, {("TextDocument", "text", "Text"):
+                                           _one_row(pa.array([text], pa.string()))}))
     for name, s in series.items():
         if s.kind == "points3d":
-            pts = _positions(s.values).values  # (n,) fixed-size lists
-            strip = pa.ListArray.from_arrays(pa.array([0, len(pts)], pa.int32()), pts,
-                                             type=_STRIPS.value_type)
-            fields.append(_field(f"/{name}_path", "LineStrips3D", "strips", "LineStrip3D",
-                                 _STRIPS))
-            arrays.append(pa.ListArray.from_arrays(pa.array([0, 1], pa.int32()), strip,
-                                                   type=_STRIPS))
+            strip = _one_row(_positions(s.values).values, _STRIPS.value_type)
+            chunks.append(_chunk(f"/{name}_path", {}, {("LineStrips3D", "strips",
+                                                        "LineStrip3D"): _one_row(strip, _STRIPS)}))
         ents = lay.bars.get(name, ())
         for k, (ent, _) in enumerate(ents):
             v = s.values if s.values.ndim == 1 else s.values[:, k]
-            for comp, arr in _bar_arrays(v, s.x, k, len(ents)):
-                ctype = {"widths": "Length", "color": "Color"}.get(comp, "TensorData")
-                fields.append(_field(ent, "BarChart", comp, ctype, arr.type))
-                arrays.append(arr)
-    return chunks + _static_chunks(fields, arrays) + lay.names_chunks
+            chunks.append(_chunk(ent, {}, _bar_components(v, s.x, k, len(ents))))
+    return chunks + lay.names_chunks
 
 
 _PALETTE = [0x1F77B4FF, 0xFF7F0EFF, 0x2CA02CFF, 0xD62728FF, 0x9467BDFF, 0x8C564BFF,
             0xE377C2FF, 0x7F7F7FFF, 0xBCBD22FF, 0x17BECFFF]  # tab10, RGBA
 
 
-def _bar_arrays(values: np.ndarray, x: np.ndarray, k: int, n: int
-                ) -> list[tuple[str, pa.Array]]:
-    """Bar-chart components of column k of n: bars side by side, each 0.8/n of a step wide."""
-    import rerun as rr
+def _tensor_type() -> pa.DataType:
+    """Arrow type of rerun's ``TensorData`` (a struct: shape, names, union of buffers)."""
+    u8 = [("U8", pa.uint8()), ("U16", pa.uint16()), ("U32", pa.uint32()),
+          ("U64", pa.uint64()), ("I8", pa.int8()), ("I16", pa.int16()), ("I32", pa.int32()),
+          ("I64", pa.int64()), ("F16", pa.float16()), ("F32", pa.float32()),
+          ("F64", pa.float64())]
+    buffers = [pa.field("_null_markers", pa.null())] + [
+        pa.field(n, pa.list_(pa.field("item", t, nullable=False)), nullable=False)
+        for n, t in u8]
+    return pa.struct([
+        pa.field("shape", pa.list_(pa.field("item", pa.uint64(), nullable=False)),
+                 nullable=False),
+        pa.field("names", pa.list_(pa.field("item", pa.string(), nullable=False))),
+        pa.field("buffer", pa.dense_union(buffers, type_codes=list(range(12))))])
 
+
+_TENSOR = _tensor_type()
+_EMPTY_BUFFERS = [pa.array([], f.type) for f in _TENSOR.field("buffer").type]
+
+
+def _tensor_1d(values: np.ndarray) -> pa.Array:
+    """One row (a batch of one) of rerun's TensorData column: a 1-D float64 tensor."""
+    union_t = _TENSOR.field("buffer").type
+    data = _one_row(pa.array(np.asarray(values, dtype=np.float64)), union_t[11].type)
+    children = [*_EMPTY_BUFFERS[:11], data]
+    buf = pa.UnionArray.from_buffers(union_t, 1, [None, pa.py_buffer(np.int8([11]).tobytes()),
+                                                  pa.py_buffer(np.int32([0]).tobytes())],
+                                     children=children)
+    shape = pa.array([[len(values)]], _TENSOR.field("shape").type)
+    names = pa.nulls(1, _TENSOR.field("names").type)
+    tensor = pa.StructArray.from_arrays([shape, names, buf], fields=list(_TENSOR))
+    return _one_row(tensor)
+
+
+def _bar_components(values: np.ndarray, x: np.ndarray, k: int, n: int
+                    ) -> dict[tuple[str, str, str], pa.Array]:
+    """Bar-chart components (one row each) of column k of n: bars side by side, each 0.8/n
+    of a step wide."""
     step = float(np.min(np.diff(x))) if len(x) > 1 and np.all(np.diff(x) > 0) else 1.0
     w = 0.8 * step / n
     xk = np.asarray(x, dtype=float) + (k - (n - 1) / 2) * w
-    bar = rr.BarChart(np.asarray(values, dtype=np.float64), abscissa=xk,
-                      widths=np.full(len(x), w, dtype=np.float32),
-                      color=_PALETTE[k % len(_PALETTE)])
-    out = []
-    for b in bar.as_component_batches():
-        arr = b.as_arrow_array()
-        row = pa.ListArray.from_arrays(pa.array([0, len(arr)], pa.int32()), arr)
-        out.append((b.component_descriptor().component.split(":")[-1], row))
-    return out
+    color = pa.array([_PALETTE[k % len(_PALETTE)]], pa.uint32())
+    return {("BarChart", "values", "TensorData"): _tensor_1d(values),
+            ("BarChart", "color", "Color"): _one_row(color),
+            ("BarChart", "abscissa", "TensorData"): _tensor_1d(xk),
+            ("BarChart", "widths", "Length"): _one_row(pa.array(np.full(len(x), w, np.float32)))}
 
 
 # --- files ------------------------------------------------------------------------------
 
-def _tmp_name(final: Path) -> Path:
-    return final.with_name(f".tmp-{os.getpid()}-{secrets.token_hex(4)}@{_HOST}@{final.name}")
+def _tmp_name(final: str) -> str:
+    folder, name = os.path.split(final)
+    return os.path.join(folder, f".tmp-{os.getpid()}-{secrets.token_hex(4)}@{_HOST}@{name}")
 
 
 def clean_stale_tmp(folder: Path, max_age_s: float = STALE_TMP_S) -> list[Path]:
@@ -475,42 +487,53 @@ def clean_stale_temps(roots: Sequence[Path], max_age_s: float = STALE_TMP_S,
     return removed
 
 
-_CLEANED: dict[Path, float] = {}
+_CLEANED: dict[str, float] = {}
 _RECLEAN_S = 60.0  # a long-lived writer re-checks a folder at most this often (s)
 
 
-def _prepare_folder(folder: Path) -> None:
+def _prepare_folder(folder: str) -> None:
     now = time.monotonic()
     last = _CLEANED.get(folder)
     if last is not None and now - last < _RECLEAN_S:
         return
-    folder.mkdir(parents=True, exist_ok=True)
-    clean_stale_tmp(folder)
+    os.makedirs(folder, exist_ok=True)
+    clean_stale_tmp(Path(folder))
     if len(_CLEANED) > 1024:
         _CLEANED.clear()
     _CLEANED[folder] = now
 
 
-def _atomic_write(path: Path, write) -> None:
+def _atomic_write(path: str, write) -> None:
     """Call ``write(tmp)`` then rename tmp to ``path``; the temporary never survives a failure."""
     tmp = _tmp_name(path)
     try:
         write(tmp)
         os.replace(tmp, path)
     except BaseException:
-        tmp.unlink(missing_ok=True)
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
         raise
 
 
 def _ensure_blueprint(task: str, series: Mapping[str, Series], lay: _Layout,
-                      folder: Path) -> Path:
-    path = folder / f"blueprint-{lay.key_hash}.rbl"
+                      folder: str) -> str:
+    """The file name of the layout's blueprint in ``folder``, saved there if missing."""
+    name = f"blueprint-{lay.key_hash}.rbl"
     if folder not in lay.blueprint_written:
-        if not path.exists():
+        path = os.path.join(folder, name)
+        if not os.path.exists(path):
             bp = build_blueprint(series)
             _atomic_write(path, lambda tmp: bp.save(app_id(task), tmp))
         lay.blueprint_written.add(folder)
-    return path
+    return name
+
+
+def _write_rrd(chunks: list, path: str, application_id: str, recording_id: str) -> None:
+    """Write chunks (``rerun_bindings.ChunkInternal``) to an ``.rrd`` file in one pass:
+    ``rerun.chunk.LazyChunkStream.write_rrd`` without ``rerun``'s slow import."""
+    from rerun_bindings import LazyChunkStreamInternal
+
+    LazyChunkStreamInternal.from_iter(chunks).write_rrd(path, application_id, recording_id)
 
 
 def write_recording(task: str, case_id: str, series: Mapping[str, Series],
@@ -525,21 +548,17 @@ def write_recording(task: str, case_id: str, series: Mapping[str, Series],
     """
     if not series:
         return None
-    from rerun.chunk import LazyChunkStream
-
-    path = recording_path(task, case_id, root)
-    folder = path.parent
+    folder = os.path.join(os.fspath(root), task)
+    path = os.path.join(folder, f"{case_id}.rrd")
     _prepare_folder(folder)
     lay = _layout(task, series)
     lines = [f"{k}: {v}" for k, v in (properties or {}).items()]
     lines.append(f"case_id: {case_id}")
     if blueprint:
-        bp = _ensure_blueprint(task, series, lay, folder)
-        lines.append(f"blueprint: {bp.name}")
+        lines.append(f"blueprint: {_ensure_blueprint(task, series, lay, folder)}")
     chunks = _case_chunks(series, lay, "\n".join(lines))
-    _atomic_write(path, lambda tmp: LazyChunkStream.from_iter(chunks).write_rrd(
-        tmp, application_id=app_id(task), recording_id=case_id))
-    return path
+    _atomic_write(path, lambda tmp: _write_rrd(chunks, tmp, app_id(task), case_id))
+    return Path(path)
 
 
 def read_recording(path: str | Path) -> dict[str, dict[str, np.ndarray]]:

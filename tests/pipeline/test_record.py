@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from rerun.chunk import LazyChunkStream, RrdReader
+from rerun.chunk import RrdReader
 
 from pipeline import record
 from tasks.result import Series
@@ -189,11 +189,11 @@ def test_stale_temp_files_are_cleaned_on_next_write(tmp_path, monkeypatch):
 
 
 def test_failed_write_leaves_no_temp_file(tmp_path, monkeypatch):
-    def broken(self, path, **kw):
+    def broken(chunks, path, *args):
         Path(path).write_bytes(b"half a file")
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr(LazyChunkStream, "write_rrd", broken)
+    monkeypatch.setattr(record, "_write_rrd", broken)
     with pytest.raises(OSError, match="No space left"):
         record.write_recording("demo", "c1", _series(), PROPS, root=tmp_path)
     names = [p.name for p in (tmp_path / "demo").iterdir()]
