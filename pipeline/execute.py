@@ -452,7 +452,7 @@ def _warm(tasks: Sequence[str], record: bool) -> None:
     for task in tasks:
         registry.get(task)
     if record:
-        import rerun.blueprint  # noqa: F401 - ~2 s on first use, not part of a case
+        recorder.warm()  # the writer's module, imported before any case
 
 
 def _work(unit: list[Case], opts: ExecOptions, ctx: RunContext) -> list[Finished]:

@@ -2,15 +2,19 @@
 
 Series named ``group/name`` are logged at entity ``/group/name`` on their own timeline
 (``t``, a duration in s, or ``iteration``, a sequence); the case's metadata is a text
-document at ``/case``. A case's file is written in one pass with rerun's chunk API
-(``Chunk.from_record_batch`` + ``LazyChunkStream.write_rrd``: no recording stream, no
-threads), to a temporary name renamed when complete.
+document at ``/case``. A case's file is written in one pass with rerun's native chunk
+layer (``rerun_bindings``: the ``Chunk.from_columns`` and ``LazyChunkStream.write_rrd``
+of ``rerun.chunk`` without importing ``rerun``, which takes 0.3-1 s; no recording stream,
+no threads), to a temporary name renamed when complete.
 
 The blueprint (which views, their names and timelines) depends only on the task and the
-layout of its series (names, units, timelines, columns), so it is built once per layout
-and saved beside the recordings as ``<task>/blueprint-<layout>.rbl``; open a case with
+layout of its series (names, units, timelines, columns), so a writer saves the layout
+once per folder as ``<task>/blueprint-<layout>.json`` and the blueprint itself,
+``blueprint-<layout>.rbl`` beside it, is built from that when first opened: by
 ``python -m pipeline.record FILE.rrd`` (which passes the matching ``.rbl`` to the viewer)
-or ``rerun FILE.rrd DIR/blueprint-<layout>.rbl``. Blueprint rules: one unit per view (a
+or ``python -m pipeline.record --blueprints DIR`` (all missing ones; then
+``rerun FILE.rrd DIR/<task>/blueprint-<layout>.rbl`` works too). Sweeps thus never import
+rerun's Python package. Blueprint rules: one unit per view (a
 group with series in m and N becomes two views; dimensionless series get a view each),
 each view holds series of one timeline, the time panel opens on ``t`` when the case has
 time histories, and series on another timeline (a solver's ``iteration``) are drawn as
@@ -24,12 +28,14 @@ from __future__ import annotations
 import contextlib
 import functools
 import hashlib
+import json
 import os
 import re
 import secrets
 import socket
 import subprocess
 import sys
+import tempfile
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -74,8 +80,17 @@ class ViewSpec:
 
 
 def _layout_key(series: Mapping[str, Series]) -> tuple:
-    return tuple((n, s.kind, s.unit, s.axis, 1 if s.values.ndim == 1 else s.values.shape[1],
-                  s.labels) for n, s in series.items())
+    """What the blueprint depends on: per series its name, kind, unit, timeline, the shape
+    of one row of values (() or (k,)) and the labels."""
+    return tuple((n, s.kind, s.unit, s.axis, s.values.shape[1:], s.labels)
+                 for n, s in series.items())
+
+
+def _spec_series(key: tuple) -> dict[str, Series]:
+    """Stand-in series (one row of zeros) of a layout key: enough to build its blueprint."""
+    return {n: Series(np.zeros(1), np.zeros((1, *shape)), unit, axis=axis,
+                      labels=tuple(labels), kind=kind)
+            for n, kind, unit, axis, shape, labels in key}
 
 
 def _group(name: str) -> str:
@@ -217,11 +232,11 @@ class _Layout:
     key_hash: str
     names_chunks: list  # static SeriesLines chunks, reused by every case of the layout
     bars: dict[str, list[tuple[str, str]]]  # series -> bar-chart entities (secondary axes)
-    blueprint_written: set[str]  # folders whose blueprint file is known to exist
+    spec_written: set[str]  # folders whose blueprint-<layout>.json is known to exist
 
 
 _LAYOUTS: dict[tuple[str, tuple], _Layout] = {}
-_BLUEPRINT_VERSION = 2  # bump when build_blueprint changes: a new .rbl name
+_BLUEPRINT_VERSION = 3  # bump when build_blueprint or the layout key changes: new names
 _MAX_LAYOUTS = 256
 
 
@@ -515,17 +530,53 @@ def _atomic_write(path: str, write) -> None:
         raise
 
 
-def _ensure_blueprint(task: str, series: Mapping[str, Series], lay: _Layout,
-                      folder: str) -> str:
-    """The file name of the layout's blueprint in ``folder``, saved there if missing."""
-    name = f"blueprint-{lay.key_hash}.rbl"
-    if folder not in lay.blueprint_written:
-        path = os.path.join(folder, name)
+def _ensure_spec(task: str, series: Mapping[str, Series], lay: _Layout, folder: str) -> str:
+    """Save the layout's description ``blueprint-<layout>.json`` in ``folder`` if missing;
+    the name of the ``.rbl`` built from it when first viewed."""
+    stem = f"blueprint-{lay.key_hash}"
+    if folder not in lay.spec_written:
+        path = os.path.join(folder, f"{stem}.json")
         if not os.path.exists(path):
-            bp = build_blueprint(series)
-            _atomic_write(path, lambda tmp: bp.save(app_id(task), tmp))
-        lay.blueprint_written.add(folder)
-    return name
+            text = json.dumps({"version": _BLUEPRINT_VERSION, "task": task,
+                               "series": _layout_key(series)}, indent=1)
+            _atomic_write(path, lambda tmp: Path(tmp).write_text(text + "\n"))
+        lay.spec_written.add(folder)
+    return f"{stem}.rbl"
+
+
+def build_blueprint_file(spec: str | Path) -> Path:
+    """Build the ``.rbl`` of a ``blueprint-<layout>.json`` beside it (or, if that folder is
+    read-only, in the temporary folder) and return its path; rerun is imported here."""
+    spec = Path(spec)
+    data = json.loads(spec.read_text())
+    key = tuple((n, kind, unit, axis, tuple(shape), tuple(labels))
+                for n, kind, unit, axis, shape, labels in data["series"])
+    bp = build_blueprint(_spec_series(key))
+    name = spec.with_suffix(".rbl").name
+    try:
+        path = spec.parent / name
+        _atomic_write(str(path), lambda tmp: bp.save(app_id(data["task"]), tmp))
+    except OSError:  # a read-only folder: the viewer gets a copy in the temporary folder
+        path = Path(tempfile.gettempdir()) / "mechsweep-blueprints" / name
+        path.parent.mkdir(exist_ok=True)
+        _atomic_write(str(path), lambda tmp: bp.save(app_id(data["task"]), tmp))
+    return path
+
+
+def build_blueprints(roots: Sequence[str | Path]) -> list[Path]:
+    """Build the missing ``.rbl`` of every ``blueprint-*.json`` below ``roots``."""
+    built = []
+    for root in roots:
+        for spec in sorted(Path(root).rglob("blueprint-*.json")):
+            if not spec.with_suffix(".rbl").exists():
+                built.append(build_blueprint_file(spec))
+    return built
+
+
+def warm() -> None:
+    """Import what writing recordings needs (rerun's native module, ~10 ms), e.g. in a
+    worker before its first case's time limit starts."""
+    import rerun_bindings  # noqa: F401
 
 
 def _write_rrd(chunks: list, path: str, application_id: str, recording_id: str) -> None:
@@ -555,7 +606,7 @@ def write_recording(task: str, case_id: str, series: Mapping[str, Series],
     lines = [f"{k}: {v}" for k, v in (properties or {}).items()]
     lines.append(f"case_id: {case_id}")
     if blueprint:
-        lines.append(f"blueprint: {_ensure_blueprint(task, series, lay, folder)}")
+        lines.append(f"blueprint: {_ensure_spec(task, series, lay, folder)}")
     chunks = _case_chunks(series, lay, "\n".join(lines))
     _atomic_write(path, lambda tmp: _write_rrd(chunks, tmp, app_id(task), case_id))
     return Path(path)
@@ -613,14 +664,22 @@ def read_recording(path: str | Path) -> dict[str, dict[str, np.ndarray]]:
     return result
 
 
-def recording_blueprint(path: str | Path) -> Path | None:
-    """The ``.rbl`` blueprint named in a recording's case text, if it exists beside it."""
+def recording_blueprint(path: str | Path, build: bool = True) -> Path | None:
+    """The ``.rbl`` blueprint named in a recording's case text; with ``build`` (default)
+    built from the layout's ``.json`` beside it if not there yet. None if neither exists."""
     text = read_recording(path).get("case", {}).get("text")
     if text is None:
         return None
     m = re.search(r"^blueprint: (\S+)$", str(text[0]), flags=re.M)
-    bp = Path(path).parent / m.group(1) if m else None
-    return bp if bp is not None and bp.exists() else None
+    if m is None:
+        return None
+    bp = Path(path).parent / m.group(1)
+    if bp.exists():
+        return bp
+    spec = bp.with_suffix(".json")
+    if build and spec.exists():
+        return build_blueprint_file(spec)
+    return None
 
 
 def viewer_command(args: Sequence[str]) -> list[str]:
@@ -637,13 +696,18 @@ def viewer_command(args: Sequence[str]) -> list[str]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Open recordings in the rerun viewer with their blueprints.
+    """Open recordings in the rerun viewer with their blueprints (built on first use).
 
     Usage: python -m pipeline.record FILE.rrd [FILE.rrd ...] [rerun options]
+           python -m pipeline.record --blueprints DIR [DIR ...]   (build every missing .rbl)
     """
     args = list(sys.argv[1:] if argv is None else argv)
     if not args or args[0] in ("-h", "--help"):
         print(main.__doc__)
+        return 0
+    if args[0] == "--blueprints":
+        for p in build_blueprints(args[1:]):
+            print(p)
         return 0
     return subprocess.call(viewer_command(args))
 

@@ -2,9 +2,11 @@
 
 Prints `name: value` lines, all measured in this process:
 (a) pipeline overhead per case on a 1000-case sweep of the cheapest case (scipy root on the
-    simplified hydraulic system), recording on and off, as a ratio to the bare task calls
-    (rerun's import, paid once per process, timed apart and also shown spread over the cases);
-    the cost of recordings alone (on minus off, per case; target <= 2 ms) and on / off;
+    simplified hydraulic system), recording on and off, as a ratio to the bare task calls,
+    best of two interleaved rounds; with recordings on both in the process's first such run
+    (``..._incl_import``: it pays the imports, rerun's for the blueprint, once per process)
+    and in a later one (target <= 2 ms per case); the cost of recordings alone (on minus
+    off, per case) and on / off;
     the recording writer alone vs the former way (a RecordingStream per case, blueprint
     built and embedded per case), a ratio that holds on a loaded machine;
 (b) memory of a process writing recordings: RSS after 200 and after 2,000 recordings of
@@ -107,33 +109,44 @@ def machine_ceiling(cases) -> float:  # noqa: ANN001
     return alone / together
 
 
+def overheads(cases, rounds: int = 2) -> dict[str, float]:  # noqa: ANN001
+    """Wall times (s) of the bare task calls and of sequential runs with recordings off and
+    on, each the best of ``rounds`` interleaved runs (a busy neighbour inflates single
+    runs); ``on_first`` is this process's first run with recordings on, which pays the
+    once-per-process imports (the writer's rerun_bindings, rerun for the blueprint) and
+    caches; ``tmp_left`` the .tmp-* files left."""
+    walls: dict[str, list[float]] = {"bare": [], "off": [], "on": []}
+    first = None
+    with tempfile.TemporaryDirectory() as d:
+        for r in range(rounds):
+            walls["bare"].append(bare(cases))
+            for rec in (False, True):
+                s = execute(cases, _opts(Path(d) / f"r{r}-{int(rec)}", backend="sequential",
+                                         record=rec))
+                if rec and first is None:
+                    first = s.wall_time_s
+                else:
+                    walls["on" if rec else "off"].append(s.wall_time_s)
+        left = len(list(Path(d).rglob(".tmp-*")))
+    out = {k: min(v) for k, v in walls.items()}
+    return {**out, "on_first": first, "tmp_left": left}
+
+
 def main() -> None:
     cheap = expand(Study("bench", "hydraulic_relief", params={"solver": "newton_hybr"},
                          grid={"Q_u": {"start": -0.002, "stop": 0.005, "num": 1000}}))
-    t_bare = bare(cheap)
-    print(f"cheap_case_bare_ms: {1e3 * t_bare / len(cheap):.3f}")
-    wall = {}
-    with tempfile.TemporaryDirectory() as d:
-        for rec in (False, True):
-            root = Path(d) / f"rec{int(rec)}"
-            if rec:  # rerun's import is paid once per process, not per case: timed apart
-                t0 = time.perf_counter()
-                import rerun.blueprint  # noqa: F401
-                t_import = time.perf_counter() - t0
-                print(f"rerun_import_once_per_process_s: {t_import:.3f}")
-            s = execute(cheap, _opts(root, backend="sequential", record=rec))
-            wall[rec] = s.wall_time_s
-            per = (s.wall_time_s - t_bare) / len(cheap)
-            print(f"overhead_per_case_ms_record_{'on' if rec else 'off'}: {1e3 * per:.3f}")
-            if rec:
-                print("overhead_per_case_ms_record_on_incl_import: "
-                      f"{1e3 * (per + t_import / len(cheap)):.3f}")
-            print(f"pipeline_vs_bare_ratio_record_{'on' if rec else 'off'}: "
-                  f"{s.wall_time_s / t_bare:.2f}")
-        left = len(list((Path(d) / "rec1").rglob(".tmp-*")))
-    print(f"recording_overhead_ms_per_case: {1e3 * (wall[True] - wall[False]) / len(cheap):.3f}")
-    print(f"pipeline_record_on_vs_off_ratio: {wall[True] / wall[False]:.2f}")
-    print(f"recording_tmp_files_left: {left}")
+    assert "rerun" not in sys.modules and "rerun_bindings" not in sys.modules
+    w = overheads(cheap)
+    n = len(cheap)
+    print(f"cheap_case_bare_ms: {1e3 * w['bare'] / n:.3f}")
+    for key, name in (("off", "off"), ("on", "on"), ("on_first", "on_incl_import")):
+        print(f"overhead_per_case_ms_record_{name}: {1e3 * (w[key] - w['bare']) / n:.3f}")
+    print(f"pipeline_vs_bare_ratio_record_off: {w['off'] / w['bare']:.2f}")
+    print(f"pipeline_vs_bare_ratio_record_on: {w['on'] / w['bare']:.2f}")
+    print(f"recording_once_per_process_s: {w['on_first'] - w['on']:.3f}")
+    print(f"recording_overhead_ms_per_case: {1e3 * (w['on'] - w['off']) / n:.3f}")
+    print(f"pipeline_record_on_vs_off_ratio: {w['on'] / w['off']:.2f}")
+    print(f"recording_tmp_files_left: {w['tmp_left']}")
     sub = cheap[:200]
     results = [registry.get(c.task).run(c.params) for c in sub]
     with tempfile.TemporaryDirectory() as d:

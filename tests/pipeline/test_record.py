@@ -1,8 +1,10 @@
 """Recordings: series round trip, readable blueprints (one unit and one timeline per view,
-case text), one blueprint per layout, no temporary file survives."""
+case text), one blueprint per layout built when first opened, no temporary file survives,
+the writer does without rerun's slow Python import."""
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -143,23 +145,93 @@ def test_many_views_go_to_tabs_by_group(tmp_path):
     assert flat == ["case, g0, g1", "g2, g3"]  # 7 and 6 views: no group cut in two
 
 
-def test_blueprint_built_once_per_layout(tmp_path, monkeypatch):
+def test_blueprint_built_once_per_layout_when_first_opened(tmp_path, monkeypatch):
     calls = []
     real = record.build_blueprint
     monkeypatch.setattr(record, "build_blueprint", lambda s: calls.append(1) or real(s))
     monkeypatch.setattr(record, "_LAYOUTS", {})
     series = _series()
-    for i in range(4):
-        record.write_recording("demo", f"c{i}", series, PROPS, root=tmp_path)
+    paths = [record.write_recording("demo", f"c{i}", series, PROPS, root=tmp_path)
+             for i in range(4)]
     other = {"only/one": Series(np.arange(3.0), np.ones(3), "s")}
-    record.write_recording("demo", "d0", other, PROPS, root=tmp_path)
-    record.write_recording("demo", "d1", other, PROPS, root=tmp_path)
-    assert len(calls) == 2
-    assert len(list((tmp_path / "demo").glob("blueprint-*.rbl"))) == 2
-    # a second process (empty cache) reuses the saved .rbl instead of rebuilding it
+    others = [record.write_recording("demo", f"d{i}", other, PROPS, root=tmp_path)
+              for i in range(2)]
+    folder = tmp_path / "demo"
+    assert not calls and not list(folder.glob("*.rbl"))  # writers only describe the layout
+    specs = sorted(folder.glob("blueprint-*.json"))
+    assert len(specs) == 2
+    texts = [p.read_text() for p in specs]
+    bps = {record.recording_blueprint(p) for p in paths + others}
+    assert len(calls) == 2 and len(bps) == 2  # one per layout, the first time it is opened
+    assert sorted(bp.with_suffix(".json") for bp in bps) == specs
+    # a second process (empty cache) neither rewrites the layout nor rebuilds its blueprint
     monkeypatch.setattr(record, "_LAYOUTS", {})
     record.write_recording("demo", "c9", series, PROPS, root=tmp_path)
-    assert len(calls) == 2
+    assert record.recording_blueprint(folder / "c9.rrd") in bps and len(calls) == 2
+    assert [p.read_text() for p in specs] == texts
+
+
+def test_layout_description_gives_the_same_blueprint(tmp_path):
+    """The stand-in series read back from blueprint-<layout>.json give the views of the
+    real series; a (n, 1) series is another layout than a (n,) one."""
+    series = _series()
+    record.write_recording("demo", "c1", series, PROPS, root=tmp_path)
+    (spec,) = (tmp_path / "demo").glob("blueprint-*.json")
+    data = json.loads(spec.read_text())
+    key = tuple((n, k, u, a, tuple(sh), tuple(lb)) for n, k, u, a, sh, lb in data["series"])
+    assert key == record._layout_key(series)
+    stand_in = record._spec_series(key)
+    assert record.view_specs(stand_in) == record.view_specs(series)
+    assert record._bars_of(stand_in) == record._bars_of(series)
+    t = np.arange(3.0)
+    one = record._layout_key({"a/b": Series(t, t, "1", axis="iteration")})
+    col = record._layout_key({"a/b": Series(t, t[:, None], "1", axis="iteration")})
+    assert one != col
+
+
+def test_blueprints_command_builds_every_missing_blueprint(tmp_path, capsys):
+    record.write_recording("demo", "c1", _series(), PROPS, root=tmp_path)
+    t = np.arange(3.0)
+    record.write_recording("other", "c1", {"x": Series(t, t, "m")}, PROPS, root=tmp_path)
+    assert record.main(["--blueprints", str(tmp_path)]) == 0
+    built = sorted(tmp_path.rglob("blueprint-*.rbl"))
+    assert [p.parent.name for p in built] == ["demo", "other"]
+    assert capsys.readouterr().out.split() == [str(p) for p in built]
+    assert record.build_blueprints([tmp_path]) == []  # nothing left to build
+
+
+def test_read_only_folder_gets_a_temporary_blueprint(tmp_path, monkeypatch):
+    path = record.write_recording("demo", "c1", _series(), PROPS, root=tmp_path)
+    real = record._atomic_write
+
+    def refuse_beside(target, write):
+        if Path(target).parent == path.parent:
+            raise PermissionError(13, "Read-only file system")
+        real(target, write)
+
+    monkeypatch.setattr(record, "_atomic_write", refuse_beside)
+    bp = record.recording_blueprint(path)
+    assert bp is not None and bp.parent != path.parent and bp.exists()
+    views, timeline = _blueprint(bp)
+    assert timeline == "t" and any(v["class"] == "TextDocument" for v in views)
+
+
+def test_writing_does_not_import_rerun(tmp_path):
+    """The writer needs only rerun's native module: ``import rerun`` takes 0.3-1 s."""
+    code = ("import sys, numpy as np\n"
+            "from pipeline import record\n"
+            "from tasks.result import Series\n"
+            "t = np.linspace(0, 1, 5)\n"
+            "s = {'a/x': Series(t, np.c_[t, t], 'm', labels=('p', 'q')),\n"
+            "     'a/it': Series(np.arange(3.0), np.ones(3), '1', axis='iteration'),\n"
+            "     'p': Series(t, np.c_[t, t, t], 'm', kind='points3d')}\n"
+            f"record.write_recording('demo', 'c1', s, {{'task': 'demo'}}, root={str(tmp_path)!r})\n"
+            "print(sorted(m for m in sys.modules if m.split('.')[0] == 'rerun'))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True, cwd=Path(__file__).resolve().parents[2])
+    assert out.stdout.strip() == "[]"
+    rec = record.read_recording(tmp_path / "demo" / "c1.rrd")
+    np.testing.assert_array_equal(rec["a/x"]["values"][:, 1], np.linspace(0, 1, 5))
 
 
 def _dead_pid() -> int:
