@@ -3,10 +3,12 @@
 Prints `name: value` lines, all measured in this process:
 (a) pipeline overhead per case on a 1000-case sweep of the cheapest case (scipy root on the
     simplified hydraulic system), recording on and off, as a ratio to the bare task calls,
-    best of two interleaved rounds; with recordings on both in the process's first such run
-    (``..._incl_import``: it pays the imports, rerun's for the blueprint, once per process)
-    and in a later one (target <= 2 ms per case); the cost of recordings alone (on minus
-    off, per case) and on / off;
+    best of three interleaved rounds, in wall and in CPU time (``_cpu_`` lines: robust on a
+    shared machine); with recordings on (target <= 2 ms per case) also including the
+    writer's once-per-process import spread over the cases (``..._incl_import``: rerun's
+    native module, ~10 ms; blueprints are built when first viewed, so a sweep imports no
+    more, which ``rerun_package_imported_by_sweeps: 0`` checks); the cost of recordings
+    alone (on minus off, per case) and on / off;
     the recording writer alone vs the former way (a RecordingStream per case, blueprint
     built and embedded per case), a ratio that holds on a loaded machine;
 (b) memory of a process writing recordings: RSS after 200 and after 2,000 recordings of
@@ -109,44 +111,58 @@ def machine_ceiling(cases) -> float:  # noqa: ANN001
     return alone / together
 
 
-def overheads(cases, rounds: int = 2) -> dict[str, float]:  # noqa: ANN001
-    """Wall times (s) of the bare task calls and of sequential runs with recordings off and
-    on, each the best of ``rounds`` interleaved runs (a busy neighbour inflates single
-    runs); ``on_first`` is this process's first run with recordings on, which pays the
-    once-per-process imports (the writer's rerun_bindings, rerun for the blueprint) and
-    caches; ``tmp_left`` the .tmp-* files left."""
-    walls: dict[str, list[float]] = {"bare": [], "off": [], "on": []}
-    first = None
+def overheads(cases, rounds: int = 3) -> tuple[dict[str, float], dict[str, float], int]:  # noqa: ANN001
+    """Wall and CPU times (s) of the bare task calls and of sequential runs with recordings
+    off and on, each the best of ``rounds`` interleaved runs (a busy neighbour inflates
+    single runs; CPU time much less so); ``on_first`` is this process's first run with
+    recordings on, ``on`` the best later one; and the .tmp-* files left."""
+    walls: dict[str, list[float]] = {"bare": [], "off": [], "on": [], "on_first": []}
+    cpus: dict[str, list[float]] = {k: [] for k in walls}
     with tempfile.TemporaryDirectory() as d:
         for r in range(rounds):
+            c0 = time.process_time()
             walls["bare"].append(bare(cases))
+            cpus["bare"].append(time.process_time() - c0)
             for rec in (False, True):
+                c0 = time.process_time()
                 s = execute(cases, _opts(Path(d) / f"r{r}-{int(rec)}", backend="sequential",
                                          record=rec))
-                if rec and first is None:
-                    first = s.wall_time_s
-                else:
-                    walls["on" if rec else "off"].append(s.wall_time_s)
+                key = ("on_first" if not walls["on_first"] else "on") if rec else "off"
+                walls[key].append(s.wall_time_s)
+                cpus[key].append(time.process_time() - c0)
         left = len(list(Path(d).rglob(".tmp-*")))
-    out = {k: min(v) for k, v in walls.items()}
-    return {**out, "on_first": first, "tmp_left": left}
+    return ({k: min(v) for k, v in walls.items()}, {k: min(v) for k, v in cpus.items()},
+            left)
 
 
 def main() -> None:
     cheap = expand(Study("bench", "hydraulic_relief", params={"solver": "newton_hybr"},
                          grid={"Q_u": {"start": -0.002, "stop": 0.005, "num": 1000}}))
     assert "rerun" not in sys.modules and "rerun_bindings" not in sys.modules
-    w = overheads(cheap)
+    c0, t0 = time.process_time(), time.perf_counter()
+    record.warm()  # what the writer imports, once per process (a worker does it at start)
+    t_import, c_import = time.perf_counter() - t0, time.process_time() - c0
+    w, cpu, left = overheads(cheap)
     n = len(cheap)
+    late = "rerun" in sys.modules  # rerun's Python package imported by the sweeps after all
+    print(f"recording_import_once_per_process_s: {t_import:.3f}")
+    print(f"rerun_package_imported_by_sweeps: {int(late)}")
+    # once-per-process cost spread over the cases; if the sweeps imported rerun, the first
+    # record-on run paid it: use that run
+    w["incl"] = w["on_first"] if late else min(w["on"], w["on_first"]) + t_import
+    cpu["incl"] = cpu["on_first"] if late else min(cpu["on"], cpu["on_first"]) + c_import
+    w["on"], cpu["on"] = min(w["on"], w["on_first"]), min(cpu["on"], cpu["on_first"])
     print(f"cheap_case_bare_ms: {1e3 * w['bare'] / n:.3f}")
-    for key, name in (("off", "off"), ("on", "on"), ("on_first", "on_incl_import")):
+    for key, name in (("off", "off"), ("on", "on"), ("incl", "on_incl_import")):
         print(f"overhead_per_case_ms_record_{name}: {1e3 * (w[key] - w['bare']) / n:.3f}")
+        print(f"overhead_per_case_cpu_ms_record_{name}: "
+              f"{1e3 * (cpu[key] - cpu['bare']) / n:.3f}")
     print(f"pipeline_vs_bare_ratio_record_off: {w['off'] / w['bare']:.2f}")
     print(f"pipeline_vs_bare_ratio_record_on: {w['on'] / w['bare']:.2f}")
-    print(f"recording_once_per_process_s: {w['on_first'] - w['on']:.3f}")
     print(f"recording_overhead_ms_per_case: {1e3 * (w['on'] - w['off']) / n:.3f}")
+    print(f"recording_overhead_cpu_ms_per_case: {1e3 * (cpu['on'] - cpu['off']) / n:.3f}")
     print(f"pipeline_record_on_vs_off_ratio: {w['on'] / w['off']:.2f}")
-    print(f"recording_tmp_files_left: {w['tmp_left']}")
+    print(f"recording_tmp_files_left: {left}")
     sub = cheap[:200]
     results = [registry.get(c.task).run(c.params) for c in sub]
     with tempfile.TemporaryDirectory() as d:
