@@ -286,3 +286,25 @@ def test_viewer_command_adds_the_blueprint_once(tmp_path):
     assert Path(cmd[0]).name == "rerun"
     assert cmd[1:] == [str(a), str(b), "--renderer", "vulkan",
                        str(record.recording_blueprint(a))]
+
+
+def test_bar_chart_columns_are_rerun_s_own():
+    """The bar-chart components built with pyarrow equal rerun's ``rr.BarChart`` ones
+    (types and values), so the writer needs no ``import rerun``."""
+    import rerun as rr
+
+    x = np.arange(5.0)
+    v = 10.0 ** -x
+    ours = record._bar_components(v, x, 1, 2)
+    w = 0.8 / 2
+    ref = rr.BarChart(v, abscissa=x + 0.5 * w, widths=np.full(5, w, dtype=np.float32),
+                      color=record._PALETTE[1])
+    for b in ref.as_component_batches():
+        name = b.component_descriptor().component.split(":")[-1]
+        (key,) = [k for k in ours if k[1] == name]
+        got = ours[key]
+        d = b.component_descriptor()
+        assert (d.archetype, d.component_type) == ("rerun.archetypes.BarChart",
+                                                   f"rerun.components.{key[2]}")
+        assert got.type.value_type == b.as_arrow_array().type
+        assert got.to_pylist() == [b.as_arrow_array().to_pylist()]
