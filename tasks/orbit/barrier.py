@@ -32,16 +32,18 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Literal, Protocol
 
 import numpy as np
-from scipy.linalg import solve_banded
+from scipy.linalg import get_lapack_funcs
 from scipy.optimize import NonlinearConstraint, minimize
 from scipy.sparse import csc_matrix, csr_matrix, diags
 from scipy.sparse.linalg import splu
 
 Engine = Literal["newton", "slsqp", "trust-constr"]
+_GBTRF, _GBTRS = get_lapack_funcs(("gbtrf", "gbtrs"), (np.zeros(1),))
 
 
 class BarrierProblem(Protocol):
@@ -80,6 +82,8 @@ def log_barrier(c: np.ndarray, delta: float) -> tuple[np.ndarray, np.ndarray, np
     """-ln c (eq. 31) with a C2 quadratic extension below c = delta."""
     c = np.asarray(c, dtype=float)
     inside = c >= delta
+    if inside.all():  # the common case, same values as below
+        return -np.log(c), -1.0 / c, 1.0 / c**2
     cs = np.where(inside, c, delta)
     d = c - delta
     phi = np.where(inside, -np.log(cs), -math.log(delta) - d / delta + d**2 / (2 * delta**2))
@@ -315,11 +319,19 @@ class _KKTAssembler:
         self.N = N
         self.indices = (uniq % N).astype(np.int32)
         self.indptr = np.searchsorted(uniq // N, np.arange(N + 1)).astype(np.int32)
-        # banded storage of the (ordered) pattern: ab[u + i - j, j] = M[i, j]
+        # LAPACK's banded LU storage of the (ordered) pattern, lo extra rows for the
+        # pivoting: ab[lo + up + i - j, j] = M[i, j]; band_map sends each value to its slot
         col = np.repeat(np.arange(N), np.diff(self.indptr))
         row = self.indices.astype(np.int64)
         self.band = (int(np.max(row - col, initial=0)), int(np.max(col - row, initial=0)))
-        self.band_at = (self.band[1] + row - col, col)
+        lo, up = self.band
+        self.band_shape = (2 * lo + up + 1, N)
+        self.band_map = ((lo + up + row - col) * N + col)[inv]
+        # constant pieces the Newton steps reuse
+        self.icols = ic
+        self.icols_unique = bool(np.unique(ic).size == ic.size)
+        self.hdiag0 = np.asarray(prob.cost_hess_diag(), dtype=float).copy()
+        self.blocks = blk
 
     def matrix(self, hdiag: np.ndarray, hblocks: np.ndarray, jvals: np.ndarray) -> csc_matrix:
         """KKT matrix from the diagonal, the constraint blocks (nc, b, b) and A's values."""
@@ -327,18 +339,34 @@ class _KKTAssembler:
         data = np.bincount(self.map, weights=vals, minlength=self.nnz)
         return csc_matrix((data, self.indices, self.indptr), shape=(self.N, self.N))
 
-    def solve(self, M: csc_matrix, rhs: np.ndarray) -> np.ndarray:
-        """Solve M x = rhs (rhs, x in the problem's order): SuperLU (COLAMD) without a
-        band order; in the problem's band order LAPACK's banded LU with partial pivoting
-        (scipy.linalg.solve_banded; the element-by-element order keeps the band ~20 wide)."""
+    def factor(self, hdiag: np.ndarray, hblocks: np.ndarray,
+               jvals: np.ndarray) -> Callable[[np.ndarray], np.ndarray]:
+        """Factor the KKT matrix once; returns rhs -> M^-1 rhs (rhs, x in the problem's
+        order). SuperLU (COLAMD) without a band order; in the problem's band order LAPACK's
+        banded LU with partial pivoting (gbtrf/gbtrs, what scipy.linalg.solve_banded runs;
+        the element-by-element order keeps the band ~20 wide), the band filled straight
+        from the values. Raises LinAlgError on a singular matrix."""
         if self.order is None:
-            return splu(M).solve(rhs)
+            return splu(self.matrix(hdiag, hblocks, jvals)).solve
         lo, up = self.band
-        ab = np.zeros((lo + up + 1, self.N))
-        ab[self.band_at] = M.data
-        x = np.empty_like(rhs)
-        x[self.order] = solve_banded((lo, up), ab, rhs[self.order], check_finite=False)
-        return x
+        vals = np.concatenate([hdiag, hblocks.ravel(), self.cost_vals, jvals, jvals])
+        ab = np.bincount(self.band_map, weights=vals,
+                         minlength=self.band_shape[0] * self.N).reshape(self.band_shape)
+        lu, piv, info = _GBTRF(ab, lo, up, overwrite_ab=True)
+        if info > 0:
+            raise np.linalg.LinAlgError("singular matrix")
+        order = self.order
+
+        def solve(rhs: np.ndarray) -> np.ndarray:
+            y, _ = _GBTRS(lu, lo, up, rhs[order], piv)
+            x = np.empty_like(rhs)
+            x[order] = y
+            return x
+        return solve
+
+    def solve(self, M: csc_matrix, rhs: np.ndarray) -> np.ndarray:
+        """Solve M x = rhs for a matrix from :meth:`matrix` (SuperLU; tests, diagnostics)."""
+        return splu(M).solve(rhs)
 
 
 def _assembler(prob: SparseBarrierProblem) -> _KKTAssembler:
@@ -372,15 +400,19 @@ def _newton_system(prob: SparseBarrierProblem, z: np.ndarray, c: np.ndarray, mu:
     (primal-dual log barrier) the curvature mu / c^2 becomes lam / c, and the constraint
     Hessians are weighted by -lam instead of mu phi'(c) = -mu / c."""
     _, g = prob.cost(z)
-    icols = np.asarray(prob.ineq_cols)
-    hd = prob.cost_hess_diag().copy()
+    kkt = _assembler(prob)
+    icols = kkt.icols
+    hd = kkt.hdiag0.copy()
     if phi is None:
         nb = icols.shape[1]
         return NewtonSystem(g, hd, np.zeros(icols.shape + (nb,)), np.zeros(icols.shape),
                             np.zeros(icols.shape[0]))
     _, p1, p2 = phi(c)
     G = prob.ineq_grad_blocks(z)  # (nc, b)
-    np.add.at(g, icols, mu * p1[:, None] * G)
+    if kkt.icols_unique:  # each variable in one constraint at most: one scatter
+        g[icols] += mu * p1[:, None] * G
+    else:
+        np.add.at(g, icols, mu * p1[:, None] * G)
     w, sigma = mu * p1, mu * p2
     if lam is not None:
         w, sigma = -lam, lam / c
@@ -391,10 +423,10 @@ def _newton_system(prob: SparseBarrierProblem, z: np.ndarray, c: np.ndarray, mu:
 
 def _decrement(prob: SparseBarrierProblem, sysm: NewtonSystem, dz: np.ndarray) -> float:
     """Newton decrement dz' H dz of the step dz."""
-    icols = np.asarray(prob.ineq_cols)
+    kkt = _assembler(prob)
     dec = float(sysm.hd @ dz**2)
-    dec += float(sysm.sigma @ np.einsum("ib,ib->i", sysm.G, dz[icols]) ** 2)
-    blk = cost_hess_blocks(prob)
+    dec += float(sysm.sigma @ np.einsum("ib,ib->i", sysm.G, dz[kkt.icols]) ** 2)
+    blk = kkt.blocks
     if blk is not None:
         dzb = dz[blk[0]]
         dec += float(np.einsum("ki,kij,kj->", dzb, blk[1], dzb))
@@ -470,7 +502,7 @@ def newton_subproblem(prob: SparseBarrierProblem, z: np.ndarray, mu: float, kind
     for nit in range(1, opt.sub_maxiter + 1):
         sysm = _newton_system(prob, z, c, mu, phi, lam)
         try:
-            sol = kkt.solve(kkt.matrix(sysm.hd, sysm.hb, jvals), -np.r_[sysm.g, h])
+            sol = kkt.factor(sysm.hd, sysm.hb, jvals)(-np.concatenate([sysm.g, h]))
         except (RuntimeError, np.linalg.LinAlgError) as exc:  # singular KKT matrix
             return z, nit, False, f"KKT factorisation failed: {exc}"
         dz, y = sol[:n], sol[n:]
