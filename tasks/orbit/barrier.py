@@ -144,7 +144,9 @@ class BarrierOptions:
     time_limit: float = 600.0
     # decrease of mu once feasible: "linear" mu b (eq. 33) or "superlinear"
     # min(b mu, mu^mu_power) (IPOPT's monotone Fiacco-McCormick rule; ours)
-    mu_update: Literal["linear", "superlinear"] = "linear"
+    # "adaptive": once inside, Mehrotra predictor-corrector steps choose mu at every Newton
+    # step down to mu_final (newton engine with primal_dual; ours, :func:`adaptive_path`)
+    mu_update: Literal["linear", "superlinear", "adaptive"] = "linear"
     mu_power: float = 1.5
     # newton engine: primal-dual curvature lam / c of the log barrier (multipliers carried
     # from one barrier weight to the next) instead of the primal mu / c^2
@@ -378,6 +380,16 @@ def _assembler(prob: SparseBarrierProblem) -> _KKTAssembler:
     return kkt
 
 
+def _scatter_add(kkt: _KKTAssembler, g: np.ndarray, blocks: np.ndarray) -> np.ndarray:
+    """g[ineq_cols] += blocks (nc, b), in place; one scatter when each variable is in one
+    constraint at most (np.add.at otherwise). Returns g."""
+    if kkt.icols_unique:
+        g[kkt.icols] += blocks
+    else:
+        np.add.at(g, kkt.icols, blocks)
+    return g
+
+
 @dataclass
 class NewtonSystem:
     """Gradient and Hessian pieces of cost + barrier at one point (scaled problem).
@@ -409,10 +421,7 @@ def _newton_system(prob: SparseBarrierProblem, z: np.ndarray, c: np.ndarray, mu:
                             np.zeros(icols.shape[0]))
     _, p1, p2 = phi(c)
     G = prob.ineq_grad_blocks(z)  # (nc, b)
-    if kkt.icols_unique:  # each variable in one constraint at most: one scatter
-        g[icols] += mu * p1[:, None] * G
-    else:
-        np.add.at(g, icols, mu * p1[:, None] * G)
+    _scatter_add(kkt, g, mu * p1[:, None] * G)
     w, sigma = mu * p1, mu * p2
     if lam is not None:
         w, sigma = -lam, lam / c
@@ -437,6 +446,30 @@ def _fraction_to_boundary(prob: SparseBarrierProblem, z: np.ndarray, dz: np.ndar
                           c: np.ndarray, tau: float) -> float:
     """Largest alpha in 1, 1/2, 1/4, ... with c(z + alpha dz) >= (1 - tau) c(z)."""
     alpha = 1.0
+    for _ in range(60):
+        if np.all(prob.ineq(z + alpha * dz) >= (1.0 - tau) * c):
+            break
+        alpha *= 0.5
+    return alpha
+
+
+def _boundary_step(prob: SparseBarrierProblem, z: np.ndarray, dz: np.ndarray,
+                   c: np.ndarray, tau: float) -> float:
+    """Largest alpha in (0, 1] with c(z + alpha dz) >= (1 - tau) c(z), from the quadratic
+    model c + alpha dc + alpha^2 q (q = dz' Hess(c_i) dz / 2, exact for the quadratic
+    thrust constraints); checked on c itself, halved while the check fails."""
+    kkt = _assembler(prob)
+    dzb = dz[kkt.icols]
+    dc = np.einsum("ib,ib->i", prob.ineq_grad_blocks(z), dzb)
+    hd = prob.ineq_hess_diag(z, np.ones(len(c)))
+    q = 0.5 * np.einsum("ib,ib->i", hd[kkt.icols], dzb**2) if kkt.icols_unique else 0.0 * c
+    e = tau * c  # need q a^2 + dc a + e >= 0 on [0, alpha]
+    disc = np.sqrt(np.maximum(dc**2 - 4.0 * q * e, 0.0))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        roots = np.where(np.abs(q) > 1e-14 * np.abs(dc), (-dc - disc) / (2.0 * q),
+                         -e / dc)  # q < 0: the positive root; q ~ 0: the linear one
+    roots = roots[np.isfinite(roots) & (roots > 0.0)]
+    alpha = min(1.0, float(np.min(roots))) if roots.size else 1.0
     for _ in range(60):
         if np.all(prob.ineq(z + alpha * dz) >= (1.0 - tau) * c):
             break
@@ -533,9 +566,128 @@ def newton_subproblem(prob: SparseBarrierProblem, z: np.ndarray, mu: float, kind
     return z, nit, False, "Newton iteration limit"
 
 
+@dataclass
+class PCStep:
+    """One predictor-corrector direction: dz, the multipliers y of h, the inequalities'
+    change dc (linearised) and dlam, and the barrier weight mu_t it aims at."""
+
+    dz: np.ndarray
+    y: np.ndarray
+    dc: np.ndarray
+    dlam: np.ndarray
+    mu_t: float
+    corrected: bool
+
+
+def _max_step(v: np.ndarray, dv: np.ndarray, tau: float = 1.0) -> float:
+    """Largest alpha in (0, 1] with v + alpha dv >= (1 - tau) v (v > 0)."""
+    neg = dv < 0.0
+    return min(1.0, float(np.min(-tau * v[neg] / dv[neg]))) if np.any(neg) else 1.0
+
+
+def _predictor_corrector(kkt: _KKTAssembler, sysm: NewtonSystem, c: np.ndarray,
+                         h: np.ndarray, lam: np.ndarray, jvals: np.ndarray,
+                         mu_floor: float, corrector: bool = True) -> PCStep:
+    """Mehrotra's predictor-corrector direction of the primal-dual log barrier.
+
+    One factorisation of the KKT matrix (curvature lam / c) serves two solves: the affine
+    (predictor) step aims at c lam = 0; the largest steps keeping c, lam >= 0 along it give
+    the complementarity mu_aff it would reach, and the weight of the corrector is
+    mu_t = (mu_aff / mu)^3 mu (mu = c.lam / m, Mehrotra's centering rule), at least
+    ``mu_floor``; the corrector aims at c lam = mu_t - dc_aff dlam_aff (the second-order
+    term of the complementarity). ``sysm.g`` must be the cost gradient alone (mu = 0).
+    """
+    n, icols = len(sysm.g), kkt.icols
+    solve = kkt.factor(sysm.hd, sysm.hb, jvals)
+    dz = solve(-np.concatenate([sysm.g, h]))[:n]
+    dc_a = np.einsum("ib,ib->i", sysm.G, dz[icols])
+    dlam_a = -lam - sysm.sigma * dc_a
+    mu = float(c @ lam) / len(c)
+    a_p, a_d = _max_step(c, dc_a), _max_step(lam, dlam_a)
+    mu_aff = float((c + a_p * dc_a) @ (lam + a_d * dlam_a)) / len(c)
+    mu_t = max(mu_floor, min(mu, (mu_aff / mu) ** 3 * mu))
+    target = mu_t - dc_a * dlam_a if corrector else np.full(len(c), mu_t)
+    g = _scatter_add(kkt, sysm.g.copy(), -(target / c)[:, None] * sysm.G)
+    sol = solve(-np.concatenate([g, h]))
+    dz = sol[:n]
+    dc = np.einsum("ib,ib->i", sysm.G, dz[icols])
+    return PCStep(dz, sol[n:], dc, target / c - lam - sysm.sigma * dc, mu_t, corrector)
+
+
+def _merit_search(prob: SparseBarrierProblem, z: np.ndarray, dz: np.ndarray, c: np.ndarray,
+                  h: np.ndarray, mu: float, rho: float, slope: float, tau: float
+                  ) -> tuple[float, np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
+    """Fraction-to-boundary, then Armijo backtracking on F + mu sum(-ln c) + rho |h|_1
+    along dz; returns (alpha, z, c, h, A's values) at the accepted point, None if none."""
+    phi = _phi_fn("log", mu)
+
+    def merit(x: np.ndarray, cx: np.ndarray, hx: np.ndarray) -> float:
+        return (prob.cost(x)[0] + mu * float(np.sum(phi(cx)[0]))
+                + rho * float(np.sum(np.abs(hx))))
+
+    m0 = merit(z, c, h)
+    alpha = _boundary_step(prob, z, dz, c, tau)
+    for _ in range(40):
+        zt = z + alpha * dz
+        jt = prob.eq_jac_values(zt)  # one propagation with sensitivities
+        ct, ht = prob.ineq(zt), prob.eq(zt)
+        mt = merit(zt, ct, ht)
+        if np.all(ct > 0.0) and np.isfinite(mt) and mt <= m0 + 1e-4 * alpha * slope:
+            return alpha, zt, ct, ht, jt
+        alpha *= 0.5
+    return None
+
+
+def adaptive_path(prob: SparseBarrierProblem, z: np.ndarray, mu0: float, opt: BarrierOptions,
+                  max_steps: int = 60) -> tuple[np.ndarray, np.ndarray, int, bool, str]:
+    """Primal-dual log-barrier steps with the weight chosen at every step (Mehrotra's
+    predictor-corrector, :func:`_predictor_corrector`; ours) from a point with c > 0, down
+    to mu_final; returns (z, lam, steps, ok, msg) after the first step that aims at
+    mu_final (the caller then solves that subproblem to its tolerance).
+
+    Multipliers start at lam = mu0 / c. Each step: the corrector direction, shortened by
+    the fraction-to-boundary rule (c >= 0.005 c_now, lam >= 0.005 lam_now), then
+    backtracking on the l1 merit F + mu_t sum(-ln c) + rho |h|_1 of its own weight (the
+    pure Newton direction of that weight, without the corrector, when the corrector is not
+    a descent direction). Equalities need not hold at the start (Newton steps reach them).
+    """
+    kkt = _assembler(prob)
+    tau, rho, mu_final = 0.995, 0.0, opt.mu_final
+    c, h, jvals = prob.ineq(z), prob.eq(z), prob.eq_jac_values(z)
+    lam = mu0 / c
+    for it in range(1, max_steps + 1):
+        sysm = _newton_system(prob, z, c, 0.0, _phi_fn("log", 1.0), lam)
+        try:
+            st = _predictor_corrector(kkt, sysm, c, h, lam, jvals, mu_final)
+        except (RuntimeError, np.linalg.LinAlgError) as exc:
+            return z, lam, it, False, f"KKT factorisation failed: {exc}"
+        gphi = _scatter_add(kkt, sysm.g.copy(), -(st.mu_t / c)[:, None] * sysm.G)
+        rho = max(rho, 1.1 * float(np.max(np.abs(st.y), initial=0.0)))
+        h1 = float(np.sum(np.abs(h)))
+        slope = float(gphi @ st.dz) - rho * h1
+        if slope >= 0.0:  # corrector not a descent direction: the weight's Newton step
+            st = _predictor_corrector(kkt, sysm, c, h, lam, jvals, st.mu_t, corrector=False)
+            slope = min(float(gphi @ st.dz) - rho * h1, 0.0)
+        trial = _merit_search(prob, z, st.dz, c, h, st.mu_t, rho, slope, tau)
+        if trial is None:
+            return z, lam, it, False, "line search stalled in the adaptive phase"
+        alpha, z, ct, h, jvals = trial
+        a_d = min(alpha, _max_step(lam, st.dlam, tau))
+        lam = np.clip(lam + a_d * st.dlam, 1e-10 * st.mu_t / ct, 1e10 * st.mu_t / ct)
+        c = ct
+        mu_now = float(c @ lam) / len(c)
+        if st.mu_t <= mu_final and mu_now <= 10.0 * mu_final:
+            return z, lam, it, True, f"adaptive weights down to mu_final in {it} steps"
+        if mu_now > 10.0 * mu0 or alpha < 1e-3:  # the multipliers grow: no interior optimum?
+            return z, lam, it, False, (f"adaptive phase gave up after {it} steps (step "
+                                       f"{alpha:.1e}, complementarity {mu_now:.1e})")
+    return z, lam, max_steps, False, "adaptive phase: step limit"
+
+
 def next_mu(mu: float, opt: BarrierOptions) -> float:
-    """The next barrier weight: b mu (eq. 33) or min(b mu, mu^mu_power) (superlinear)."""
-    if opt.mu_update == "superlinear":
+    """The next barrier weight: b mu (eq. 33) or min(b mu, mu^mu_power) (superlinear; also
+    the fallback of "adaptive" when its predictor-corrector phase gives up)."""
+    if opt.mu_update in ("superlinear", "adaptive"):
         return min(opt.b * mu, mu**opt.mu_power)
     return opt.b * mu
 
@@ -589,6 +741,27 @@ def _restore(prob: BarrierProblem, z: np.ndarray, mu: float, opt: BarrierOptions
     return z, n_it, rows, ok
 
 
+def _history_row(prob: BarrierProblem, z: np.ndarray, mu: float, nit: int, log: bool,
+                 success: bool, cost_scale: float) -> dict[str, float]:
+    """One row of BarrierResult.history at the end of an outer iteration."""
+    c = prob.ineq(z)
+    return {"mu": mu, "cost": prob.cost(z)[0] * cost_scale,
+            "max_defect": float(np.max(np.abs(prob.eq(z)))),
+            "max_violation": float(np.max(np.maximum(-c, 0.0))) if c.size else 0.0,
+            "sqp_iterations": float(nit), "log_barrier": float(log),
+            "sub_success": float(success)}
+
+
+def _adaptive_phase(prob: SparseBarrierProblem, z: np.ndarray, mu: float, opt: BarrierOptions,
+                    cost_scale: float) -> tuple[np.ndarray, float, dict, bool, dict]:
+    """:func:`adaptive_path` from z as one outer iteration: (z, mu, warm multipliers,
+    reached, history row). Reached: z is near the mu_final subproblem's solution; if not,
+    the weight rule falls back to superlinear from the same z (no state kept)."""
+    za, lam, nit, ok, _ = adaptive_path(prob, z, mu, opt)
+    row = _history_row(prob, za, opt.mu_final if ok else mu, nit, True, ok, cost_scale)
+    return (za, opt.mu_final, {"lam": lam}, True, row) if ok else (z, mu, {}, False, row)
+
+
 def barrier_solve(prob: BarrierProblem, z0: np.ndarray, opt: BarrierOptions,
                   cost_scale: float = 1.0) -> BarrierResult:
     """Run the barrier method from z0 (feasible or not). ``cost_scale`` converts F to J."""
@@ -596,19 +769,25 @@ def barrier_solve(prob: BarrierProblem, z0: np.ndarray, opt: BarrierOptions,
     z = np.array(z0, dtype=float)
     mu = opt.mu0
     hist: list[dict[str, float]] = []
-    n_inner = 0
-    best_viol = math.inf
-    best_z = z
-    at_cap = 0
-    restored = False
-    restore_ran = False
+    n_inner, best_viol, best_z, at_cap = 0, math.inf, z, 0
+    restored = restore_ran = False
     status: Literal["ok", "not_converged", "infeasible"] = "not_converged"
     message = f"barrier method stopped after {opt.max_outer} outer iterations"
     warm: dict = {}  # primal-dual multipliers carried between log subproblems
     prev: tuple[float, np.ndarray] | None = None  # (mu, z) of the log subproblem before
     mu_now: float | None = None  # mu of the last solved log subproblem (z is its solution)
+    adapted = False  # the adaptive phase reached mu_final (log barrier from then on)
+    adapt = opt.mu_update == "adaptive" and opt.engine == "newton" and opt.primal_dual
     for k in range(opt.max_outer):
-        inside = np.all(prob.ineq(z) > 0.0) and np.max(np.abs(prob.eq(z))) <= opt.log_switch_tol
+        c = prob.ineq(z)
+        if adapt and np.all(c > 0.0):  # once: weights chosen step by step down to mu_final
+            adapt = False
+            z, mu, warm, adapted, row = _adaptive_phase(prob, z, mu, opt, cost_scale)
+            n_inner += int(row["sqp_iterations"])
+            hist.append(row)
+            continue
+        inside = np.all(c > 0.0) and (
+            adapted or np.max(np.abs(prob.eq(z))) <= opt.log_switch_tol)
         kind = "log" if inside else "modified"
         z_solved = z
         if kind == "log" and opt.extrapolate and prev is not None and mu < prev[0]:
@@ -619,13 +798,9 @@ def barrier_solve(prob: BarrierProblem, z0: np.ndarray, opt: BarrierOptions,
         n_inner += nit
         prev = (mu_now, z_solved) if kind == "log" and mu_now is not None else None
         mu_now = mu if kind == "log" else None
+        hist.append(_history_row(prob, z, mu, nit, kind == "log", success, cost_scale))
         c = prob.ineq(z)
-        viol = float(np.max(np.maximum(-c, 0.0))) if c.size else 0.0
-        defect = float(np.max(np.abs(prob.eq(z))))
-        F = prob.cost(z)[0]
-        hist.append({"mu": mu, "cost": F * cost_scale, "max_defect": defect,
-                     "max_violation": viol, "sqp_iterations": float(nit),
-                     "log_barrier": float(kind == "log"), "sub_success": float(success)})
+        viol, defect = hist[-1]["max_violation"], hist[-1]["max_defect"]
         feasible = bool(np.all(c > 0.0))
         if defect <= 1e3 * opt.eq_tol and viol < best_viol:
             best_viol, best_z = viol, z

@@ -155,8 +155,11 @@ class OrbitParams(Params):
                            gt=0.0, le=1e3)
     barrier_b: float = P(0.3, "1", "barrier reduction mu_{k+1} = b mu_k (eq. 33, 0.25 < b < 1)",
                          gt=0.25, lt=1.0)
-    barrier_update: Literal["superlinear", "linear"] = P(
-        "superlinear", "", "decrease of the barrier weight once feasible: superlinear "
+    barrier_update: Literal["adaptive", "superlinear", "linear"] = P(
+        "adaptive", "", "decrease of the barrier weight once feasible: adaptive (ours: "
+        "Mehrotra predictor-corrector steps choose the weight at every Newton step down to "
+        "barrier_mu_final, then that subproblem is solved as in the other rules; needs the "
+        "newton engine with barrier_primal_dual, else it runs as superlinear), superlinear "
         "mu_{k+1} = min(b mu_k, mu_k^1.5) (IPOPT's monotone Fiacco-McCormick rule, ours: "
         "5 instead of 11 weights from 1e-2 to 1e-7) or linear mu_{k+1} = b mu_k (eq. 33)")
     barrier_primal_dual: bool = P(
