@@ -367,8 +367,13 @@ class _KKTAssembler:
         return solve
 
     def solve(self, M: csc_matrix, rhs: np.ndarray) -> np.ndarray:
-        """Solve M x = rhs for a matrix from :meth:`matrix` (SuperLU; tests, diagnostics)."""
-        return splu(M).solve(rhs)
+        """Solve M x = rhs by SuperLU for a matrix from :meth:`matrix` (in the band order
+        if the problem has one; rhs, x in the problem's order). For tests, diagnostics."""
+        if self.order is None:
+            return splu(M).solve(rhs)
+        x = np.empty_like(rhs)
+        x[self.order] = splu(M).solve(rhs[self.order])
+        return x
 
 
 def _assembler(prob: SparseBarrierProblem) -> _KKTAssembler:
