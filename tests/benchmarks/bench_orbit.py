@@ -4,13 +4,15 @@
 
 Prints ``name: ratio`` lines, all relative to a baseline measured in the same process
 (default control_basis piecewise_linear; n_var = N * 2 * (7 + 3 * 2) NLP variables):
-* ``orbit/<case>/N=<n>/wall_ours_over_ipopt``: our barrier method with its default
-  engine (sqp_engine="newton": sparse KKT Newton steps) wall time over CasADi+IPOPT's
-  solve time, same transcription and same start (``..._with_reference_solve`` adds the
-  unconstrained solve task.run does first; ``..._incl_build`` adds CasADi's graph
-  construction to IPOPT's side; ``cpu_ours_over_ipopt``: the same in CPU time of the
-  process, steadier on a shared machine); ``J_ours_over_ipopt``: cost ratio (goal: 1 to
-  1e-3);
+* ``orbit/<case>/N=<n>/wall_ours_over_ipopt``: our barrier method with its defaults
+  (sqp_engine="newton": sparse KKT Newton steps; barrier_update="adaptive": Mehrotra
+  predictor-corrector weights down to barrier_mu_final, then that subproblem) wall time
+  over CasADi+IPOPT's solve time, same transcription and same start
+  (``..._with_reference_solve`` adds the unconstrained solve task.run does first;
+  ``..._incl_build`` adds CasADi's graph construction to IPOPT's side;
+  ``cpu_ours_over_ipopt``: the same in CPU time of the process, steadier on a shared
+  machine); ``J_ours_over_ipopt``: cost ratio (goal: 1 to 1e-3); the comment lines give
+  our Newton steps and IPOPT's iterations;
 * ``wall_<engine>_over_newton``: the same barrier method with a scipy SQP engine (SLSQP,
   trust-constr) solving the subproblems instead of our Newton steps;
 * ``segments/K=<k>/<mode>_speedup``: one evaluation of all element maps with exact
@@ -65,16 +67,17 @@ def start(p: OrbitParams, B: TransferProblem) -> object:
     return barrier_solve(lnlp, B.z_blend, B.opt).z
 
 
-def ours(p: OrbitParams) -> tuple[float, float, float, str, float]:
+def ours(p: OrbitParams) -> tuple[float, float, float, str, float, int]:
     """Wall times (s) of our barrier solve alone and with the task's unconstrained
-    reference solve before it, J (N^2 s), status (as in task.run, without replay) and the
-    solve's CPU time (s, this process; steadier than wall time on a shared machine).
+    reference solve before it, J (N^2 s), status (as in task.run, without replay), the
+    solve's CPU time (s, this process; steadier than wall time on a shared machine) and
+    its Newton steps.
 
     The setup both solvers share (build_problem: grid, boundary states, scaled NLP) is
     not timed, as for IPOPT. Best of three runs (the machine may be shared).
     """
     best = (math.inf, math.inf, math.nan, "", math.inf)
-    cpu = math.inf
+    cpu, steps = math.inf, 0
     for _ in range(3):
         B = build_problem(p)
         nlp, opt = B.nlp, B.opt
@@ -85,14 +88,15 @@ def ours(p: OrbitParams) -> tuple[float, float, float, str, float]:
         br = barrier_solve(nlp, z0, opt)
         t2, c2 = time.perf_counter(), time.process_time()
         cpu = min(cpu, c2 - c1)
+        steps = br.n_inner
         if t2 - t1 < best[0]:
             best = (t2 - t1, t2 - t0, nlp.J_of(br.z), br.status, 0.0)
-    return best[:4] + (cpu,)
+    return best[:4] + (cpu, steps)
 
 
-def peer(p: OrbitParams) -> tuple[float, float, float, str, float]:
-    """IPOPT solve and CasADi build wall times (s, best of three), J, status and the
-    solve's CPU time (s, best of three)."""
+def peer(p: OrbitParams) -> tuple[float, float, float, str, float, int]:
+    """IPOPT solve and CasADi build wall times (s, best of three), J, status, the
+    solve's CPU time (s, best of three) and IPOPT's iterations."""
     from tasks.orbit.peer import solve_ipopt
 
     best = None
@@ -104,7 +108,7 @@ def peer(p: OrbitParams) -> tuple[float, float, float, str, float]:
         if best is None or r["solve_s"] < best["solve_s"]:
             best = r
     return (float(best["solve_s"]), float(best["build_s"]), float(best["J"]),
-            str(best["status"]), cpu)
+            str(best["status"]), cpu, int(best["iterations"]))
 
 
 def segments(K: int, reps: int) -> None:
@@ -181,16 +185,17 @@ def main() -> None:
                 if eng != "newton" and quick and N > 4:
                     continue
                 res[eng] = ours(p.model_copy(update={"sqp_engine": eng}))
-                w, wt, J, st, _ = res[eng]
+                w, wt, J, st, _, nst = res[eng]
                 print(f"# {tag}: ours[{eng}] {w:.3f} s ({wt:.3f} s with the reference solve) "
-                      f"J={J:.8g} N^2 s ({st})")
-            w, wt, J, _, cpu = res["newton"]
+                      f"J={J:.8g} N^2 s ({st}, {nst} Newton/SQP steps)")
+            w, wt, J, _, cpu, _ = res["newton"]
             for eng in ("slsqp", "trust-constr"):
                 if eng in res:
                     print(f"{tag}/wall_{eng}_over_newton: {res[eng][0] / w:.3g}")
             if have_peer:
-                ws, wb, Jp, sp, cpu_p = peer(p)
-                print(f"# {tag}: ipopt solve {ws:.3f} s + build {wb:.3f} s J={Jp:.8g} ({sp})")
+                ws, wb, Jp, sp, cpu_p, itp = peer(p)
+                print(f"# {tag}: ipopt solve {ws:.3f} s + build {wb:.3f} s J={Jp:.8g} ({sp}, "
+                      f"{itp} iterations)")
                 print(f"{tag}/wall_ours_over_ipopt: {w / ws:.3g}")
                 print(f"{tag}/cpu_ours_over_ipopt: {cpu / cpu_p:.3g}")
                 print(f"{tag}/wall_ours_with_reference_solve_over_ipopt: {wt / ws:.3g}")
