@@ -26,6 +26,13 @@ argument: the minimiser is feasible once mu exceeds the multipliers) up to ``mu_
 if the violation persists there, the request is reported ``infeasible`` with the best
 violation reached. This raise is our addition: the paper does not say how mu is handled
 before feasibility.
+
+``mu_update="adaptive"`` (ours; the orbit task's default, newton engine with primal-dual
+curvature): once every c_i > 0 (the equalities need not hold), Mehrotra predictor-corrector
+steps choose the weight at every Newton step down to mu_final (:func:`adaptive_path`), and
+the mu_final subproblem is then solved as in the monotone rules, to the same tolerance, so
+the result is the same barrier minimiser. If the complementarity grows instead (no interior
+optimum), the superlinear rule runs from the same start.
 """
 
 from __future__ import annotations
