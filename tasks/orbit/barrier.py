@@ -792,7 +792,7 @@ def barrier_solve(prob: BarrierProblem, z0: np.ndarray, opt: BarrierOptions,
     adapt = opt.mu_update == "adaptive" and opt.engine == "newton" and opt.primal_dual
     for k in range(opt.max_outer):
         c = prob.ineq(z)
-        if adapt and np.all(c > 0.0):  # once: weights chosen step by step down to mu_final
+        if adapt and c.size and np.all(c > 0.0):  # once: weights step by step to mu_final
             adapt = False
             z, mu, warm, adapted, row = _adaptive_phase(prob, z, mu, opt, cost_scale)
             n_inner += int(row["sqp_iterations"])
