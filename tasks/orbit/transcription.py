@@ -10,20 +10,26 @@ control nodes (exact for CW, where |u|^2 is a polynomial of degree 2p-2 in t).
 
 Element integrations are independent. ``segment_mode``:
 
-* ``auto`` (default): ``rk4_matrices`` on the linear models; on the nonlinear model
-  ``threads`` with two or more inner workers and enough work (:func:`resolve_segment_mode`),
-  else ``vectorized``;
+* ``auto`` (default): ``rk4_matrices`` on the linear models; on the nonlinear model, with
+  two or more inner workers and enough RK4 steps, ``processes`` where processes are
+  allowed, else ``threads`` (:func:`resolve_segment_mode`); otherwise ``vectorized``;
 * ``rk4_matrices`` (linear models, fastest there): the same RK4 map written as matrices
   precomputed once per grid (:class:`RK4Matrices`; exact because the mass equation does not
   involve the position, velocity or mass), so an evaluation is a few einsums over all
   elements; on the nonlinear model it runs ``vectorized``;
 * ``vectorized``: one numpy RK4 stepping all elements at once (linear: state and
-  variational equations together; nonlinear: a state pass, then the derivatives of all RK4
-  steps of all elements as batched products, :func:`rk4_nonlinear_batched`);
-* ``threads``: linear: chunks of elements to joblib threads; nonlinear: one state pass,
-  the batched step derivatives split over the threads (numpy releases the GIL in them);
-* ``processes``: chunks of elements to joblib processes (each runs the vectorised path);
+  variational equations together; nonlinear: :class:`NonlinearRK4`, a state pass, then
+  the derivatives of blocks of RK4 steps as batched products);
+* ``threads``: linear: chunks of elements to joblib threads; nonlinear: the state pass,
+  then the blocks' step derivatives shared by the threads (numpy releases the GIL in
+  their large products);
+* ``processes``: linear: chunks of elements to joblib processes (each runs the vectorised
+  path); nonlinear: the state pass here, each finished block of steps to a loky worker
+  process while the pass goes on (:class:`_BlockProcesses`), the last block here;
 * ``sequential``: a loop over elements one by one (the baseline of the benchmark).
+
+On the nonlinear model every mode computes the same blocks with the same arithmetic, so
+the results are bit-identical across modes (tested).
 
 Sensitivities: ``exact`` differentiates the RK4 map itself (the discrete variational
 equations), ``fd`` uses central finite differences of the same map.
@@ -31,8 +37,12 @@ equations), ``fd`` uses central finite differences of the same map.
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from concurrent.futures import ThreadPoolExecutor
+import contextlib
+import hashlib
+import sys
+import threading
+from collections.abc import Callable, Iterator
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -42,7 +52,6 @@ from joblib import Parallel, delayed
 from tasks.orbit.dynamics import (
     ReferenceOrbit,
     cw_matrix,
-    differential_gravity,
     ltv_matrix,
     nonlinear_rhs_batch,
     reference_at,
@@ -326,93 +335,6 @@ def rk4_nonlinear(X0: np.ndarray, U: np.ndarray, ref: np.ndarray, cm: np.ndarray
     return X, Y
 
 
-def rk4_nonlinear_states(X0: np.ndarray, U: np.ndarray, ref: np.ndarray, cm: np.ndarray,
-                         hs: np.ndarray, L: np.ndarray, mu: float, block: int = 1,
-                         on_block: Callable[[slice], None] | None = None,
-                         out: tuple[np.ndarray, np.ndarray] | None = None,
-                         ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """RK4 of eq. 4 for the states only, keeping every stage point.
-
-    Same arguments as :func:`rk4_nonlinear` and the same map to round-off. Everything
-    that does not depend on the state is formed once for all stages: the thrust, the
-    mass flow -cm |u| (eq. 14 does not involve r, v, m) and the rotating-frame terms of
-    eq. 4 as a (3, 6) matrix. Returns X_end (k,7), the stage states Xq (k,S,4,7) and the
-    stage thrusts u (k,S,4,3) in N. ``on_block(steps)`` is called after every ``block``
-    steps with the slice of steps whose stage states are complete; ``out`` = (Xq, u)
-    arrays to fill (u already holding the stage thrusts).
-    """
-    k, S = X0.shape[0], L.shape[0]
-    if out is None:
-        u_all = np.einsum("sqj,kjc->ksqc", L, U)
-        Xq_all = np.empty((k, S, 4, 7))
-    else:
-        Xq_all, u_all = out
-    km = -cm * np.sqrt(np.einsum("ksqc,ksqc->ksq", u_all, u_all))
-    r0, thd, thdd = ref[..., 0], ref[..., 1], ref[..., 2]
-    A = np.zeros((k, S, 4, 3, 6))  # [x, y, z, vx, vy, vz] -> rotating-frame acceleration
-    A[..., 0, 0] = A[..., 1, 1] = thd**2
-    A[..., 0, 1], A[..., 1, 0] = thdd, -thdd
-    A[..., 0, 4], A[..., 1, 3] = 2 * thd, -2 * thd
-    X = X0.copy()
-    for st in range(S):
-        accX = np.zeros_like(X)
-        kX = np.empty_like(X)
-        for q in range(4):
-            Xq = X if q == 0 else X + (_RK4_C[q] * hs)[:, None] * kX
-            Xq_all[:, st, q] = Xq
-            kX = np.empty_like(X)
-            kX[:, :3] = Xq[:, 3:6]
-            acc = (A[:, st, q] @ Xq[:, :6, None])[..., 0]
-            acc += differential_gravity(mu, r0[:, st, q], Xq[:, :3])
-            kX[:, 3:6] = acc + u_all[:, st, q] / Xq[:, 6:7]
-            kX[:, 6] = km[:, st, q]
-            accX += (_RK4_W[q] * hs)[:, None] * kX
-        X = X + accX
-        if on_block is not None and ((st + 1) % block == 0 or st == S - 1):
-            on_block(slice(st - st % block, st + 1))
-    return X, Xq_all, u_all
-
-
-def rk4_step_maps(Xq: np.ndarray, u: np.ndarray, ref: np.ndarray, cm: np.ndarray,
-                  hs: np.ndarray, L: np.ndarray, mu: float) -> np.ndarray:
-    """Derivative of every RK4 step of eq. 4 w.r.t. its start state and the nodal thrusts.
-
-    From the stage points of :func:`rk4_nonlinear_states` (Xq (k,S,4,7), u (k,S,4,3)):
-    with J_q = df/dX and B_q = df/du dU/dU_nodes at stage q, the stage derivatives are
-    D_1 = [J_1 | B_1], D_q = [J_q | B_q] + c_q h J_q D_(q-1), and the step map is
-    M = [I | 0] + h sum_q w_q D_q, shape (k, S, 7, 7 + 3p). All steps of all elements go
-    through each product at once (the chain rule of the RK4 map, exact); J_q D is formed
-    from J's structure (kinematic rows, gravity gradient and Coriolis block, mass column).
-    """
-    k, S, p = Xq.shape[0], Xq.shape[1], L.shape[2]
-    n = k * S * 4
-    _, Jx, Ju = nonlinear_rhs_batch(mu, Xq.reshape(n, 7), u.reshape(n, 3),
-                                    ref[..., 0].ravel(), ref[..., 1].ravel(),
-                                    ref[..., 2].ravel(), cm.ravel(), jac=True)
-    Jx = Jx.reshape(k, S, 4, 7, 7)
-    DU = np.einsum("sqj,cd->sqcjd", L, np.eye(3)).reshape(S, 4, 3, 3 * p)
-    B = Ju.reshape(k, S, 4, 7, 3) @ DU[None]  # (k, S, 4, 7, 3p)
-    base = np.concatenate([Jx, B], axis=-1)  # [J_q | B_q], (k, S, 4, 7, 7 + 3p)
-    h = hs[:, None, None, None]
-    D = base[:, :, 0]
-    M = (_RK4_W[0] * h) * D
-    for q in range(1, 4):
-        Jq = Jx[:, :, q]
-        JD = np.empty_like(D)  # J_q D by blocks (rows 0-2: velocity, row 6: zero)
-        JD[:, :, 0:3] = D[:, :, 3:6]
-        JD[:, :, 3:6] = Jq[:, :, 3:6, 0:3] @ D[:, :, 0:3]
-        JD[:, :, 3:6] += Jq[:, :, 3:6, 6, None] * D[:, :, 6, None, :]
-        JD[:, :, 3] += Jq[:, :, 3, 4, None] * D[:, :, 4]
-        JD[:, :, 4] += Jq[:, :, 4, 3, None] * D[:, :, 3]
-        JD[:, :, 6] = 0.0
-        JD *= _RK4_C[q] * h
-        D = JD
-        D += base[:, :, q]
-        M += (_RK4_W[q] * h) * D
-    M[..., :7] += np.eye(7)
-    return M
-
-
 def compose_step_maps(M: np.ndarray) -> np.ndarray:
     """Chain the step maps M (k, S, 7, 7 + 3p) into d X_end / d[X0, U] (k, 7, 7 + 3p).
 
@@ -428,49 +350,350 @@ def compose_step_maps(M: np.ndarray) -> np.ndarray:
     return M[:, 0]
 
 
-BATCH_STAGE_ELEMENTS = 512  # element RK4 steps per batched block of step derivatives
+def chain_block_map(Y: np.ndarray | None, Mb: np.ndarray) -> np.ndarray:
+    """The map of a block of steps after the map Y of the blocks before it (both
+    (k, 7, 7 + 3p)); computed in Mb's storage."""
+    if Y is None:
+        return Mb
+    Mb[..., 7:] += Mb[..., :7] @ Y[..., 7:]
+    Mb[..., :7] = Mb[..., :7] @ Y[..., :7]
+    return Mb
 
 
-def rk4_nonlinear_batched(X0: np.ndarray, U: np.ndarray, ref: np.ndarray, cm: np.ndarray,
-                          hs: np.ndarray, L: np.ndarray, mu: float, sens: bool,
-                          executor: ThreadPoolExecutor | None = None,
-                          ) -> tuple[np.ndarray, np.ndarray | None]:
-    """:func:`rk4_nonlinear` as a state pass plus batched step derivatives.
+BATCH_STAGE_ELEMENTS = 512  # element RK4 steps per block of step derivatives (cache size)
+MIN_BLOCKS = 4  # blocks of step derivatives a grid is split into at least (when S allows)
 
-    The states go through RK4 once (all elements together, :func:`rk4_nonlinear_states`);
-    the sensitivities are the step maps of :func:`rk4_step_maps` for blocks of steps
-    (~BATCH_STAGE_ELEMENTS element steps each, so the arrays stay in cache), chained by
-    :func:`compose_step_maps` and then block after block. With an ``executor`` (threads)
-    each block's derivatives start as soon as its states are known, so they run beside the
-    rest of the state pass and beside each other (numpy releases the GIL inside the
-    batched products). Same map as :func:`rk4_nonlinear` to round-off (tested).
+
+def derivative_block(K: int, S: int) -> int:
+    """RK4 steps per block of step derivatives for K elements of S steps: ~512 element
+    steps (the arrays stay in cache), and at least MIN_BLOCKS blocks so that a worker can
+    differentiate the first blocks while the state pass computes the next. A function of
+    the grid only: every segment mode uses the same blocks (the same bits)."""
+    return int(max(1, min(S, BATCH_STAGE_ELEMENTS // max(1, K), -(-S // MIN_BLOCKS))))
+
+
+BlockData = tuple  # (slice of steps, positions, thrust, |thrust|, mass) of one block
+
+
+class NonlinearRK4:
+    """Fixed-step RK4 of eq. 4 (time domain) for k elements, with exact sensitivities.
+
+    The same map as :func:`rk4_nonlinear` (to round-off, tested), computed in two parts:
+
+    * the **state pass** (:meth:`states`): RK4 of [r, v] for all elements at once. Its
+      4S stages are a chain of small numpy calls, so everything that does not depend on
+      the state is formed before it: the stage thrusts and the mass (dm/dt = -cm |u|
+      does not involve r, v or m, so the stage masses follow from m0 and U in closed
+      form: the same RK4 sums), u/m, and the state-free factors of the gravity and of
+      the rotating-frame terms, laid out so that every call in the loop works on
+      contiguous arrays of the same shape (numpy's fast path);
+    * the **step derivatives** (:meth:`block_map`): for a block of consecutive steps,
+      the derivative of each RK4 step w.r.t. its start state and the nodal thrusts
+      (D_1 = [J_1 | B_1], D_q = [J_q | B_q] + c_q h J_q D_(q-1), M = [I | 0] +
+      h sum_q w_q D_q, with J_q = df/dX, B_q = df/du du/dU at stage q), all steps and
+      elements of the block in each batched product, chained over the block's steps by
+      :func:`compose_step_maps`; the blocks are chained in order by
+      :func:`chain_block_map`. Only the gravity gradient depends on the state; the mass
+      column and the thrust columns are state-free.
+
+    A block needs only its own stage positions, thrusts and masses (:meth:`block_data`),
+    so blocks can be differentiated anywhere (another thread or process) while the state
+    pass goes on; which process computes a block does not change its bits. Layouts: the
+    state pass keeps stage (st, q) as a contiguous (7, k) slab of P (S, 4, 7, k); the
+    derivatives work on (4, component, steps, k) arrays.
+
+    ref (k, S, 4, 3) = (r0, theta_dot, theta_ddot) at the stages (m, rad/s, rad/s^2);
+    cm (k, S, 4) mass-flow factor 1/(Isp g0) (kg/s per N); hs (k,) step (s); L (S, 4, p)
+    Lagrange values at the stages; mu (m^3/s^2); block: steps per derivative block.
     """
-    k, S = X0.shape[0], L.shape[0]
-    block = int(max(1, min(S, BATCH_STAGE_ELEMENTS // max(1, k))))
-    u_all = np.einsum("sqj,kjc->ksqc", L, U)
-    Xq_all = np.empty((k, S, 4, 7))
-    parts: list = []
 
-    def block_map(sl: slice) -> np.ndarray:
-        return compose_step_maps(rk4_step_maps(Xq_all[:, sl], u_all[:, sl], ref[:, sl],
-                                               cm[:, sl], hs, L[sl], mu))
+    def __init__(self, ref: np.ndarray, cm: np.ndarray, hs: np.ndarray, L: np.ndarray,
+                 mu: float, block: int) -> None:
+        K, S, p = ref.shape[0], ref.shape[1], L.shape[2]
+        self.K, self.S, self.p, self.mu, self.block = K, S, p, float(mu), int(block)
+        self.nc = 7 + 3 * p
+        self.hs = np.ascontiguousarray(hs, dtype=float)
+        self.L = np.ascontiguousarray(L, dtype=float)
+        self.ch = [c * self.hs for c in _RK4_C]
+        self.wh = [w * self.hs for w in _RK4_W]
+        # state pass: per stage (S, 4, ..., K)
+        r = np.transpose(np.asarray(ref, dtype=float), (1, 2, 3, 0))  # (S, 4, 3, K)
+        r0, thd, thdd = r[:, :, 0], r[:, :, 1], r[:, :, 2]
+        inv = 1.0 / (r0 * r0)
+        self._inv3 = np.ascontiguousarray(np.repeat(inv[:, :, None], 3, axis=2))
+        self._c2 = np.ascontiguousarray(2.0 * r0 * inv)
+        self._kg = np.ascontiguousarray(-self.mu / r0**3)
+        self._kgr0 = self._kg * r0
+        th2 = np.zeros((S, 4, 3, K))
+        th2[:, :, 0] = th2[:, :, 1] = thd * thd
+        self._th2 = th2
+        self._tdd = np.ascontiguousarray(np.repeat(thdd[:, :, None], 2, axis=2))
+        self._tth = np.ascontiguousarray(np.repeat(2.0 * thd[:, :, None], 2, axis=2))
+        self._CH6 = [np.ascontiguousarray(np.broadcast_to(c, (6, K))) for c in self.ch]
+        self._WH6 = [np.ascontiguousarray(np.broadcast_to(w, (6, K))) for w in self.wh]
+        self._cm_s = np.ascontiguousarray(np.transpose(cm, (1, 2, 0)))  # (S, 4, K)
+        # step derivatives: per stage (4, S, K)
+        rq = np.transpose(np.asarray(ref, dtype=float), (2, 3, 1, 0))  # (4, 3, S, K)
+        self._r0 = np.ascontiguousarray(rq[:, 0])
+        self._thd2 = rq[:, 1] ** 2
+        self._thdd = np.ascontiguousarray(rq[:, 2])
+        self._tthd = 2.0 * rq[:, 1]
+        self._cm_d = np.ascontiguousarray(np.transpose(cm, (2, 1, 0)))
+        self._Lt = np.ascontiguousarray(np.transpose(self.L, (2, 1, 0)))  # (p, 4, S)
 
-    def on_block(sl: slice) -> None:
-        parts.append(executor.submit(block_map, sl) if executor is not None
-                     else block_map(sl))
+    def blocks(self) -> list[slice]:
+        """The blocks of steps, in order."""
+        return [slice(a, min(self.S, a + self.block)) for a in range(0, self.S, self.block)]
 
-    Xe, _, _ = rk4_nonlinear_states(X0, U, ref, cm, hs, L, mu, block,
-                                    on_block if sens else None, out=(Xq_all, u_all))
-    if not sens:
-        return Xe, None
-    Y = None
-    for part in parts:
-        Mb = part.result() if executor is not None else part
-        if Y is not None:  # block b after the blocks before it
-            Mb[..., 7:] += Mb[..., :7] @ Y[..., 7:]
-            Mb[..., :7] = Mb[..., :7] @ Y[..., :7]
-        Y = Mb
-    return Xe, Y
+    def stage_inputs(self, X0: np.ndarray, U: np.ndarray) -> tuple[np.ndarray, ...]:
+        """State-free stage data: thrust u (S,4,3,k) in N, |u| (S,4,k), mass (S,4,k) in kg,
+        u/m (S,4,3,k) in m/s^2, and the end mass (k,) in kg."""
+        S, K = self.S, self.K
+        u = np.zeros((S, 4, 3, K))
+        for j in range(self.p):
+            u += self.L[:, :, j, None, None] * U[:, j, :].T[None, None]
+        un = np.sqrt(u[:, :, 0] * u[:, :, 0] + u[:, :, 1] * u[:, :, 1]
+                     + u[:, :, 2] * u[:, :, 2])
+        km = -self._cm_s * un  # dm/dt at the stages (S, 4, K)
+        inc = self.wh[0] * km[:, 0]  # RK4 mass increment of every step
+        for q in range(1, 4):
+            inc += self.wh[q] * km[:, q]
+        mst = np.cumsum(np.concatenate([X0[None, :, 6], inc]), axis=0)  # (S+1, K)
+        m = np.empty((S, 4, K))
+        m[:, 0] = mst[:-1]
+        for q in range(1, 4):
+            np.multiply(self.ch[q], km[:, q - 1], out=m[:, q])
+            m[:, q] += mst[:-1]
+        return u, un, m, u / m[:, :, None], mst[-1]
+
+    def states(self, X0: np.ndarray, U: np.ndarray,
+               on_block: Callable[..., None] | None = None,
+               ) -> tuple[np.ndarray, np.ndarray, tuple[np.ndarray, ...]]:
+        """End states X_end (k, 7), stage states P (S, 4, 7, k) (rows 0-5: [r, v]) and the
+        stage data (u, |u|, m) of :meth:`stage_inputs`. ``on_block(sl, P, u, un, m)`` is
+        called as soon as the stage states of the steps ``sl`` of a block are known."""
+        S, K = self.S, self.K
+        u, un, m, au, m_end = self.stage_inputs(X0, U)
+        P = np.empty((S, 4, 7, K))
+        X = X0[:, :6].T.copy()  # (6, k); a copy even for k = 1 (updated in place)
+        inv3, c2, kg, kgr0 = self._inv3, self._c2, self._kg, self._kgr0
+        th2, tdd, tth, CH6, WH6 = self._th2, self._tdd, self._tth, self._CH6, self._WH6
+        b = self.block
+        kX = np.empty((6, K))
+        accX = np.empty((6, K))
+        for st in range(S):
+            for q in range(4):
+                Xq = P[st, q]
+                X6 = Xq[:6]
+                if q == 0:
+                    X6[...] = X
+                else:
+                    np.multiply(kX, CH6[q], out=X6)
+                    X6 += X
+                pos = Xq[:3]
+                # differential gravity without the cancellation of its two ~7 m/s^2
+                # terms (as dynamics.differential_gravity): w = (2 r0 x + |rel|^2) / r0^2,
+                # s = (1 + w)^(-3/2) - 1, g = -mu/r0^3 [(1 + s) rel + s r0 e_x]
+                Qp = pos * inv3[st, q]
+                Qp[0] += c2[st, q]
+                Qp *= pos
+                w = Xq[6]
+                np.add(Qp[0], Qp[1], out=w)
+                w += Qp[2]
+                np.log1p(w, out=w)
+                w *= -1.5
+                np.expm1(w, out=w)
+                kgq = kg[st, q]
+                f = kgq * w
+                f += kgq
+                acc = kX[3:]
+                np.multiply(th2[st, q] + f, pos, out=acc)  # gravity + theta_dot^2 terms
+                R = tdd[st, q] * pos[:2]  # theta_ddot and Coriolis terms of eq. 4
+                R += tth[st, q] * Xq[3:5]
+                acc[0] += R[1]
+                acc[1] -= R[0]
+                acc[0] += kgr0[st, q] * w
+                acc += au[st, q]
+                kX[:3] = Xq[3:6]
+                if q == 0:
+                    np.multiply(WH6[0], kX, out=accX)
+                else:
+                    accX += WH6[q] * kX
+            X += accX
+            if on_block is not None and ((st + 1) % b == 0 or st == S - 1):
+                on_block(slice(st - st % b, st + 1), P, u, un, m)
+        Xe = np.empty((K, 7))
+        Xe[:, :6] = X.T
+        Xe[:, 6] = m_end
+        return Xe, P, (u, un, m)
+
+    @staticmethod
+    def block_data(sl: slice, P: np.ndarray, u: np.ndarray, un: np.ndarray,
+                   m: np.ndarray) -> BlockData:
+        """What :meth:`block_map` needs of the steps sl (views into the pass' arrays)."""
+        return sl, P[sl, :, :3], u[sl], un[sl], m[sl]
+
+    def block_map(self, sl: slice, Pb: np.ndarray, ub: np.ndarray, unb: np.ndarray,
+                  mb: np.ndarray) -> np.ndarray:
+        """d X(end of the steps sl) / d [X(start of sl), U] (k, 7, 7 + 3p).
+
+        Pb (b, 4, 3, k) stage positions (m), ub (b, 4, 3, k) thrusts (N), unb, mb (b, 4, k)
+        their norms (N) and the stage masses (kg), from :meth:`block_data`.
+        """
+        K, p, nc, mu = self.K, self.p, self.nc, self.mu
+        b = Pb.shape[0]
+        pos = np.ascontiguousarray(np.transpose(Pb, (1, 2, 0, 3)))  # (4, 3, b, K)
+        u = np.ascontiguousarray(np.transpose(ub, (1, 2, 0, 3)))
+        un = np.ascontiguousarray(np.transpose(unb, (1, 0, 2)))  # (4, b, K)
+        m = np.ascontiguousarray(np.transpose(mb, (1, 0, 2)))
+        x, y, z = pos[:, 0], pos[:, 1], pos[:, 2]
+        thd2, thdd, tthd = self._thd2[:, sl], self._thdd[:, sl], self._tthd[:, sl]
+        # [J_q | B_q] velocity rows, (4, 3, nc, b, K): gravity gradient + rotating frame
+        base = np.zeros((4, 3, nc, b, K))
+        Rx = x + self._r0[:, sl]
+        rho2 = Rx * Rx
+        rho2 += y * y
+        rho2 += z * z
+        i3 = np.sqrt(rho2)
+        i3 *= rho2
+        np.divide(mu, i3, out=i3)  # mu / rho^3
+        f5 = 3.0 * i3
+        f5 /= rho2  # 3 mu / rho^5
+        fx = f5 * Rx
+        np.multiply(fx, Rx, out=base[:, 0, 0])
+        base[:, 0, 0] -= i3
+        base[:, 0, 0] += thd2
+        gxy = fx * y
+        np.add(gxy, thdd, out=base[:, 0, 1])
+        np.subtract(gxy, thdd, out=base[:, 1, 0])
+        np.multiply(fx, z, out=base[:, 0, 2])
+        base[:, 2, 0] = base[:, 0, 2]
+        fy = f5 * y
+        np.multiply(fy, y, out=base[:, 1, 1])
+        base[:, 1, 1] -= i3
+        base[:, 1, 1] += thd2
+        np.multiply(fy, z, out=base[:, 1, 2])
+        base[:, 2, 1] = base[:, 1, 2]
+        np.multiply(f5 * z, z, out=base[:, 2, 2])
+        base[:, 2, 2] -= i3
+        base[:, 0, 4] = tthd
+        np.negative(tthd, out=base[:, 1, 3])
+        im = 1.0 / m
+        am = u * (im * im)[:, None]  # -d(u/m)/dm
+        np.negative(am, out=base[:, :, 6])
+        Ls = self._Lt[:, :, sl]  # (p, 4, b)
+        safe = np.where(un > 0.0, un, 1.0)
+        cdn = self._cm_d[:, sl] * (np.where(un > 0.0, 1.0, 0.0) / safe)
+        b6 = np.empty((4, 3 * p, b, K))  # mass row: d mdot / dU = -cm L_j u_c / |u|
+        for j in range(p):
+            Lj = Ls[j][:, :, None]
+            Lm = Lj * im  # d(u_c/m)/dU_(j,c)
+            for c in range(3):
+                base[:, c, 7 + 3 * j + c] = Lm
+            np.multiply(-(Lj * cdn)[:, None], u, out=b6[:, 3 * j:3 * j + 3])
+        ch, wh = self.ch, self.wh
+        for q in range(1, 4):  # c_q h (J_q's mass column) (mass row of stage q - 1)
+            base[q, :, 7:] -= (ch[q] * am[q])[:, None] * b6[q - 1][None]
+        # D_q = base_q + c_q h J_q D_(q-1): position rows Dp, velocity rows Dv
+        Dv = base[0]
+        Mv = wh[0] * Dv
+        Mp = np.zeros((3, nc, b, K))
+        idx = np.arange(3)
+        Mp[idx, 3 + idx] = wh[0]
+        Dp = None
+        for q in range(1, 4):
+            A = base[q, :, :3]  # d acceleration / d position at stage q, (3, 3, b, K)
+            if Dp is None:  # D_0's position rows are [0 I 0 | 0]
+                Ad = np.zeros((3, nc, b, K))
+                Ad[:, 3:6] = A
+            else:
+                Ad = A[:, 0, None] * Dp[0]
+                Ad += A[:, 1, None] * Dp[1]
+                Ad += A[:, 2, None] * Dp[2]
+            Dp = ch[q] * Dv
+            Dp[idx, 3 + idx] += 1.0
+            Ad[0] += tthd[q] * Dv[1]
+            Ad[1] -= tthd[q] * Dv[0]
+            Ad *= ch[q]
+            Ad += base[q]
+            Dv = Ad
+            Mp += wh[q] * Dp
+            Mv += wh[q] * Dv
+        M = np.zeros((K, b, 7, nc))
+        Mt = np.transpose(M, (2, 3, 1, 0))  # (7, nc, b, K) view
+        Mt[0:3] = Mp
+        Mt[3:6] = Mv
+        b6w = wh[0] * b6[0]
+        for q in range(1, 4):
+            b6w += wh[q] * b6[q]
+        Mt[6, 7:] = b6w
+        M[..., np.arange(7), np.arange(7)] += 1.0
+        return compose_step_maps(M)
+
+    def __call__(self, X0: np.ndarray, U: np.ndarray,
+                 sens: bool) -> tuple[np.ndarray, np.ndarray | None]:
+        """X_end (k, 7) and, if ``sens``, d X_end / d[X0, U] (k, 7, 7 + 3p), in one thread."""
+        if not sens:
+            return self.states(X0, U)[0], None
+        maps: list[np.ndarray] = []
+        Xe, _, _ = self.states(X0, U, lambda *a: maps.append(self.block_map(
+            *self.block_data(*a))))
+        Y = None
+        for Mb in maps:
+            Y = chain_block_map(Y, Mb)
+        return Xe, Y
+
+
+# ---- worker side of segment_mode processes (nonlinear) ------------------------------------
+_WORKER_MAPS: dict[str, NonlinearRK4] = {}  # grid token -> map, in a worker process
+_WORKER_READY: list[bool] = []
+
+
+def _worker_setup() -> None:
+    """Once per worker process: one BLAS thread, and glibc keeps freed memory in its heap.
+
+    A fresh process starts with malloc's 128 kB mmap threshold, so every block's
+    temporaries (~1 MB) would be mapped and unmapped again (page faults made a worker
+    1.6x slower than the same code in a long-lived process).
+    """
+    if _WORKER_READY:
+        return
+    _WORKER_READY.append(True)
+    try:
+        from threadpoolctl import threadpool_limits
+
+        _WORKER_READY.append(threadpool_limits(1))  # keep the limiter alive
+    except ImportError:  # pragma: no cover
+        pass
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL("libc.so.6")
+        libc.mallopt(-3, 64 << 20)  # M_MMAP_THRESHOLD
+        libc.mallopt(-1, 256 << 20)  # M_TRIM_THRESHOLD
+    except (OSError, AttributeError):  # not glibc: only slower
+        pass
+
+
+def _block_task(token: str, grid: tuple | None, data: BlockData) -> np.ndarray | None:
+    """Worker body: the step derivatives of one block (:meth:`NonlinearRK4.block_map`).
+
+    ``grid`` (the constructor arguments of the map) comes with the first task of a grid
+    only and is cached here by ``token``; a worker that has not seen the grid returns
+    None (the caller then differentiates that block itself and sends the grid again).
+    """
+    _worker_setup()
+    nm = _WORKER_MAPS.get(token)
+    if nm is None:
+        if grid is None:
+            return None
+        while len(_WORKER_MAPS) >= 8:
+            _WORKER_MAPS.pop(next(iter(_WORKER_MAPS)))
+        nm = _WORKER_MAPS[token] = NonlinearRK4(*grid)
+    return nm.block_map(*data)
+
+
+GIL_SWITCH_S = 1e-4  # GIL switch interval (s) while a state pass feeds other workers
 
 
 @dataclass
@@ -591,39 +814,129 @@ def _fd_sens(X0: np.ndarray, U: np.ndarray, A: np.ndarray, g: np.ndarray, cm: np
 
 
 def _integrate_chunk(X0: np.ndarray, U: np.ndarray, data: dict[str, np.ndarray], L: np.ndarray,
-                     sens: bool, gradient: str, dX: np.ndarray, dU: float,
-                     stepwise: bool = False) -> tuple[np.ndarray, np.ndarray | None]:
-    """Worker body: one chunk of elements (module-level so processes can pickle it).
-
-    Nonlinear dynamics: the batched path, or with ``stepwise`` the RK4 of state and
-    variational equations stage by stage (:func:`rk4_nonlinear`, the sequential baseline).
-    """
-    if "ref" in data:  # nonlinear dynamics (exact sensitivities only)
-        f = rk4_nonlinear if stepwise else rk4_nonlinear_batched
-        return f(X0, U, data["ref"], data["cm"], data["hs"], L, float(data["mu"]), sens)
+                     sens: bool, gradient: str, dX: np.ndarray,
+                     dU: float) -> tuple[np.ndarray, np.ndarray | None]:
+    """Worker body of the linear models: one chunk of elements (module-level so processes
+    can pickle it)."""
     if not sens or gradient == "exact":
         return rk4_elements(X0, U, data["A"], data["g"], data["cm"], data["hs"], L, sens)
     Xe, _ = rk4_elements(X0, U, data["A"], data["g"], data["cm"], data["hs"], L, False)
     return Xe, _fd_sens(X0, U, data["A"], data["g"], data["cm"], data["hs"], L, dX, dU)
 
 
-AUTO_THREADS_MIN_STEPS = 512  # element RK4 steps (K x steps) from which auto uses threads
+AUTO_PARALLEL_MIN_STEPS = 512  # element RK4 steps (K x steps) from which auto splits work
 
 
-def resolve_segment_mode(mode: SegmentMode, nonlinear: bool, n_jobs: int,
-                         n_steps: int) -> SegmentMode:
-    """The mode ``auto`` stands for: rk4_matrices on linear models; on the nonlinear model
-    threads when n_jobs >= 2 and the grid has at least AUTO_THREADS_MIN_STEPS element RK4
-    steps (the batched step derivatives then outweigh the serial state pass), else
-    vectorized. Other modes are returned as given, rk4_matrices on the nonlinear model as
-    vectorized."""
+def resolve_segment_mode(mode: SegmentMode, nonlinear: bool, n_jobs: int, n_steps: int,
+                         prefer: Literal["threads", "processes"] = "threads") -> SegmentMode:
+    """The mode ``auto`` stands for, and the mode a given one runs as.
+
+    auto: rk4_matrices on the linear models (an element is a matrix product there:
+    nothing to split). On the nonlinear model, with n_jobs >= 2 and at least
+    AUTO_PARALLEL_MIN_STEPS element RK4 steps: processes where processes are allowed
+    (``prefer``; the fastest measured, see the README), else threads; otherwise
+    vectorized. Given modes: rk4_matrices on the nonlinear model runs vectorized,
+    processes with ``prefer='threads'`` (inside a worker process) runs threads.
+    """
     if mode == "auto":
         if not nonlinear:
             return "rk4_matrices"
-        return "threads" if n_jobs >= 2 and n_steps >= AUTO_THREADS_MIN_STEPS else "vectorized"
+        if n_jobs < 2 or n_steps < AUTO_PARALLEL_MIN_STEPS:
+            return "vectorized"
+        return "processes" if prefer == "processes" else "threads"
     if mode == "rk4_matrices" and nonlinear:
         return "vectorized"
+    if mode == "processes" and prefer != "processes":
+        return "threads"
     return mode
+
+
+@contextlib.contextmanager
+def _gil_switch(interval: float) -> Iterator[None]:
+    """Lower the GIL switch interval (s) for the duration (restored after).
+
+    The state pass is a chain of small numpy calls that never release the GIL; the
+    threads that hand blocks to worker processes and take their results back (loky's
+    queue threads) would otherwise wait up to the default 5 ms for it at every block.
+    """
+    old = sys.getswitchinterval()
+    sys.setswitchinterval(min(old, interval))
+    try:
+        yield
+    finally:
+        sys.setswitchinterval(old)
+
+
+_EXECUTORS: dict[int, object] = {}  # worker count -> loky executor (this process)
+_EXECUTORS_LOCK = threading.Lock()
+WORKER_IDLE_S = 300.0  # idle workers exit after this (s); a later solve starts new ones
+
+
+def _block_executor(n_workers: int) -> object:
+    """A loky process executor with ``n_workers`` workers, kept for the whole process.
+
+    joblib's own loky executor (behind ``Parallel(backend="loky")``) is a process-wide
+    singleton that joblib reconfigures at will (and that breaks joblib when another
+    user has reconfigured it), and ``Parallel`` polls its results every 10 ms (an
+    evaluation here takes ~10 ms); so the blocks go to a separate loky executor.
+    """
+    from joblib.externals.loky.process_executor import ProcessPoolExecutor
+
+    with _EXECUTORS_LOCK:
+        ex = _EXECUTORS.get(n_workers)
+        if ex is None or ex._flags.broken or ex._flags.shutdown:
+            ex = _EXECUTORS[n_workers] = ProcessPoolExecutor(max_workers=n_workers,
+                                                             timeout=WORKER_IDLE_S)
+        return ex
+
+
+class _BlockProcesses:
+    """Worker processes (a loky executor, :func:`_block_executor`) that differentiate
+    blocks of RK4 steps (:func:`_block_task`) while the caller's state pass goes on.
+
+    The grid (the map's constructor arguments, ~0.3 MB for 64 elements x 40 steps) is
+    sent with the first block and cached in the worker by a token (a hash of its bytes:
+    the same grid in a later solve is not sent again); a block carries only its stage
+    positions, thrusts and masses. A worker that has not seen the grid answers None
+    and the caller differentiates that block itself (same bits); a broken pool makes
+    every later block local.
+    """
+
+    def __init__(self, grid: tuple, n_workers: int) -> None:
+        h = hashlib.blake2b(digest_size=16)
+        for a in grid:
+            h.update(np.ascontiguousarray(a).tobytes() if isinstance(a, np.ndarray)
+                     else repr(a).encode())
+        self.token = h.hexdigest()
+        self.grid = grid
+        self.n_workers = n_workers
+        self._send_grid = True
+        self.broken = False
+
+    def submit(self, data: BlockData) -> Future | None:
+        """Hand a block to a worker; None if the pool cannot take it."""
+        if self.broken:
+            return None
+        try:
+            fut = _block_executor(self.n_workers).submit(
+                _block_task, self.token, self.grid if self._send_grid else None, data)
+        except Exception:  # noqa: BLE001 - a pool that cannot start: compute locally
+            self.broken = True
+            return None
+        self._send_grid = False
+        return fut
+
+    def result(self, fut: Future, data: BlockData, local: NonlinearRK4) -> np.ndarray:
+        """The block map from the worker, or computed here if the worker could not."""
+        try:
+            Mb = fut.result()
+        except Exception:  # noqa: BLE001 - a worker died: this and later blocks here
+            self.broken = True
+            Mb = None
+        if Mb is None:
+            self._send_grid = True
+            Mb = local.block_map(*data)
+        return Mb
 
 
 @dataclass
@@ -646,48 +959,68 @@ class ElementIntegrator:
         nonlin = g.ref_stage is not None and not self.linearised
         if nonlin and self.gradient != "exact":
             raise ValueError("gradient='fd' is not available for model='nonlinear'")
-        mode = resolve_segment_mode(self.mode, nonlin, self.n_jobs, K * g.steps)
+        mode = resolve_segment_mode(self.mode, nonlin, self.n_jobs, K * g.steps,
+                                    self.prefer)
         if self.linearised:
             mode = "rk4_matrices"
-        if mode == "processes" and self.prefer != "processes":
-            mode = "threads"  # no processes inside a worker
         self.mode_used: SegmentMode = mode
         self._nonlin = nonlin
         self._maps = (RK4Matrices.build(g.A_stage, g.g_stage, g.cm_stage, g.hs, g.L_stage)
                       if mode == "rk4_matrices" else None)
         n_par = max(1, self.n_jobs) if mode in ("threads", "processes") else 1
-        if mode == "sequential":
-            self._chunks = [np.array([i]) for i in range(K)]
-        elif mode == "processes" or (mode == "threads" and not nonlin):
-            self._chunks = [c for c in np.array_split(np.arange(K), n_par) if len(c)]
-        else:  # one batch (nonlinear threads split the batched derivatives inside)
-            self._chunks = [np.arange(K)]
-        self._data = [self.grid.chunk(c) for c in self._chunks]
-        if not nonlin:
-            for d in self._data:
-                d.pop("ref", None)
         if self.fd_dX is None:
             self.fd_dX = np.full(7, 1e-6)
         self.backend = "processes" if mode == "processes" else "threads"
         self._pool = None
         self._executor = None
+        self._procs = None
+        if nonlin:
+            self._nonlinear_setup(mode, n_par)
+            return
+        if mode == "sequential":
+            self._chunks = [np.array([i]) for i in range(K)]
+        elif mode in ("processes", "threads"):
+            self._chunks = [c for c in np.array_split(np.arange(K), n_par) if len(c)]
+        else:
+            self._chunks = [np.arange(K)]
+        self._data = [self.grid.chunk(c) for c in self._chunks]
+        for d in self._data:
+            d.pop("ref", None)
         if n_par > 1 and K > 1:
-            if nonlin and mode == "threads":
-                self._executor = ThreadPoolExecutor(n_par)
-            else:
-                self._pool = Parallel(n_jobs=n_par, prefer=self.backend)
+            self._pool = Parallel(n_jobs=n_par, prefer=self.backend)
+
+    def _nonlinear_setup(self, mode: SegmentMode, n_par: int) -> None:
+        """The map of eq. 4 for all elements (sequential: one map per element), and the
+        threads or worker processes that differentiate its blocks of steps."""
+        g = self.grid
+        K = g.K
+        block = derivative_block(K, g.steps)
+        mu = g.model.ref.mu
+        args = (g.ref_stage, g.cm_stage, g.hs, g.L_stage, mu, block)
+        self._nl = NonlinearRK4(*args)
+        self._nl_each = ([NonlinearRK4(g.ref_stage[i:i + 1], g.cm_stage[i:i + 1],
+                                       g.hs[i:i + 1], g.L_stage, mu, block)
+                          for i in range(K)] if mode == "sequential" else None)
+        if n_par < 2 or len(self._nl.blocks()) < 2:
+            return
+        if mode == "threads":
+            self._executor = ThreadPoolExecutor(n_par - 1)
+        elif mode == "processes":
+            try:
+                self._procs = _BlockProcesses(args, n_par - 1)
+            except (ImportError, OSError, RuntimeError):  # no worker processes here
+                self.mode_used = "threads"
+                self._executor = ThreadPoolExecutor(n_par - 1)
 
     def __call__(self, X0: np.ndarray, U: np.ndarray,
                  sens: bool) -> tuple[np.ndarray, np.ndarray | None]:
         """X_end (K,7) and sensitivities (K,7,7+3p) or None."""
         if self._maps is not None and (not sens or self.gradient == "exact"):
             return self._maps(X0, U, sens=sens)
+        if self._nonlin:
+            return self._nonlinear(X0, U, sens)
         L = self.grid.L_stage
-        if self._nonlin and self.mode_used in ("vectorized", "threads"):
-            d = self._data[0]
-            return rk4_nonlinear_batched(X0, U, d["ref"], d["cm"], d["hs"], L,
-                                         float(d["mu"]), sens, executor=self._executor)
-        args = (sens, self.gradient, self.fd_dX, self.fd_dU, self.mode_used == "sequential")
+        args = (sens, self.gradient, self.fd_dX, self.fd_dU)
         if self._pool is None and len(self._chunks) == 1:
             return _integrate_chunk(X0, U, self._data[0], L, *args)
         jobs = [delayed(_integrate_chunk)(X0[c], U[c], d, L, *args)
@@ -697,6 +1030,77 @@ class ElementIntegrator:
         Xe = np.concatenate([o[0] for o in outs])
         S = np.concatenate([o[1] for o in outs]) if sens else None
         return Xe, S
+
+    def _nonlinear(self, X0: np.ndarray, U: np.ndarray,
+                   sens: bool) -> tuple[np.ndarray, np.ndarray | None]:
+        """Eq. 4 in the mode used; the same blocks, block maps and chaining in every mode
+        (bit-identical results)."""
+        nl = self._nl
+        if self._nl_each is not None:  # sequential: element after element
+            outs = [m(X0[i:i + 1], U[i:i + 1], sens) for i, m in enumerate(self._nl_each)]
+            return (np.concatenate([o[0] for o in outs]),
+                    np.concatenate([o[1] for o in outs]) if sens else None)
+        if not sens or (self._procs is None and self._executor is None):
+            return nl(X0, U, sens)
+        if self._procs is not None:
+            return self._nonlinear_processes(X0, U)
+        return self._nonlinear_threads(X0, U)
+
+    def _nonlinear_processes(self, X0: np.ndarray,
+                             U: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """State pass here; each finished block to a worker process while at most two per
+        worker are in flight (else kept here), the last block here; the caller then
+        differentiates its own blocks before it waits for the workers'."""
+        nl, procs = self._nl, self._procs
+        assert procs is not None
+        parts: list[tuple[Future | None, BlockData]] = []
+        cap = 2 * procs.n_workers
+
+        def on_block(sl: slice, *arrays: np.ndarray) -> None:
+            data = nl.block_data(sl, *arrays)
+            fut = None
+            if sl.stop < nl.S and sum(1 for f, _ in parts
+                                      if f is not None and not f.done()) < cap:
+                fut = procs.submit(data)
+            parts.append((fut, data))
+
+        with _gil_switch(GIL_SWITCH_S):
+            Xe, _, _ = nl.states(X0, U, on_block)
+        maps = [nl.block_map(*d) if f is None else None for f, d in parts]
+        Y = None
+        for (f, d), Mb in zip(parts, maps, strict=True):
+            Y = chain_block_map(Y, Mb if f is None else procs.result(f, d, nl))
+        return Xe, Y
+
+    def _nonlinear_threads(self, X0: np.ndarray,
+                           U: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """State pass here (it holds the GIL), then the blocks' step derivatives on this
+        thread and the pool's (numpy releases the GIL inside their large products),
+        each thread taking the next block until none is left."""
+        nl, ex = self._nl, self._executor
+        assert ex is not None
+        datas: list[BlockData] = []
+        Xe, _, _ = nl.states(X0, U, lambda *a: datas.append(nl.block_data(*a)))
+        maps: list[np.ndarray | None] = [None] * len(datas)
+        order = iter(range(len(datas)))
+        lock = threading.Lock()
+
+        def work() -> None:
+            while True:
+                with lock:
+                    i = next(order, None)
+                if i is None:
+                    return
+                maps[i] = nl.block_map(*datas[i])
+
+        futs = [ex.submit(work) for _ in range(ex._max_workers)]
+        work()
+        for f in futs:
+            f.result()
+        Y = None
+        for Mb in maps:
+            Y = chain_block_map(Y, Mb)
+        return Xe, Y
 
 
 # --------------------------------------------------------------------------------------
