@@ -419,16 +419,21 @@ class NonlinearRK4:
         # state pass: per stage (S, 4, ..., K)
         r = np.transpose(np.asarray(ref, dtype=float), (1, 2, 3, 0))  # (S, 4, 3, K)
         r0, thd, thdd = r[:, :, 0], r[:, :, 1], r[:, :, 2]
-        inv = 1.0 / (r0 * r0)
-        self._inv3 = np.ascontiguousarray(np.repeat(inv[:, :, None], 3, axis=2))
-        self._c2 = np.ascontiguousarray(2.0 * r0 * inv)
+        self._inv = np.ascontiguousarray(1.0 / (r0 * r0))
+        self._r0x = np.zeros((S, 4, 3, K))  # [2 r0, 0, 0]
+        self._r0x[:, :, 0] = 2.0 * r0
+        self._r0s = np.ascontiguousarray(r0)
         self._kg = np.ascontiguousarray(-self.mu / r0**3)
-        self._kgr0 = self._kg * r0
-        th2 = np.zeros((S, 4, 3, K))
-        th2[:, :, 0] = th2[:, :, 1] = thd * thd
-        self._th2 = th2
+        tk = np.empty((S, 4, 3, K))  # theta_dot^2 (x, y) - mu / r0^3
+        tk[:, :, 0] = tk[:, :, 1] = thd * thd + self._kg
+        tk[:, :, 2] = self._kg
+        self._tk = tk
         self._tdd = np.ascontiguousarray(np.repeat(thdd[:, :, None], 2, axis=2))
         self._tth = np.ascontiguousarray(np.repeat(2.0 * thd[:, :, None], 2, axis=2))
+        # the views of every stage's factors, taken once (the loop is overhead-bound)
+        self._stage_factors = [(self._inv[st, q], self._r0x[st, q], self._kg[st, q],
+                                self._tk[st, q], self._r0s[st, q], self._tdd[st, q],
+                                self._tth[st, q]) for st in range(S) for q in range(4)]
         self._CH6 = [np.ascontiguousarray(np.broadcast_to(c, (6, K))) for c in self.ch]
         self._WH6 = [np.ascontiguousarray(np.broadcast_to(w, (6, K))) for w in self.wh]
         self._cm_s = np.ascontiguousarray(np.transpose(cm, (1, 2, 0)))  # (S, 4, K)
@@ -476,14 +481,15 @@ class NonlinearRK4:
         u, un, m, au, m_end = self.stage_inputs(X0, U)
         P = np.empty((S, 4, 7, K))
         X = X0[:, :6].T.copy()  # (6, k); a copy even for k = 1 (updated in place)
-        inv3, c2, kg, kgr0 = self._inv3, self._c2, self._kg, self._kgr0
-        th2, tdd, tth, CH6, WH6 = self._th2, self._tdd, self._tth, self._CH6, self._WH6
+        factors, CH6, WH6 = self._stage_factors, self._CH6, self._WH6
         b = self.block
         kX = np.empty((6, K))
         accX = np.empty((6, K))
         for st in range(S):
+            Pst, aust = P[st], au[st]
             for q in range(4):
-                Xq = P[st, q]
+                inv, r0x, kg, tk, r0, tdd, tth = factors[4 * st + q]
+                Xq = Pst[q]
                 X6 = Xq[:6]
                 if q == 0:
                     X6[...] = X
@@ -494,26 +500,24 @@ class NonlinearRK4:
                 # differential gravity without the cancellation of its two ~7 m/s^2
                 # terms (as dynamics.differential_gravity): w = (2 r0 x + |rel|^2) / r0^2,
                 # s = (1 + w)^(-3/2) - 1, g = -mu/r0^3 [(1 + s) rel + s r0 e_x]
-                Qp = pos * inv3[st, q]
-                Qp[0] += c2[st, q]
+                Qp = pos + r0x
                 Qp *= pos
                 w = Xq[6]
-                np.add(Qp[0], Qp[1], out=w)
-                w += Qp[2]
+                np.add.reduce(Qp, axis=0, out=w)
+                w *= inv
                 np.log1p(w, out=w)
                 w *= -1.5
                 np.expm1(w, out=w)
-                kgq = kg[st, q]
-                f = kgq * w
-                f += kgq
+                t = kg * w
                 acc = kX[3:]
-                np.multiply(th2[st, q] + f, pos, out=acc)  # gravity + theta_dot^2 terms
-                R = tdd[st, q] * pos[:2]  # theta_ddot and Coriolis terms of eq. 4
-                R += tth[st, q] * Xq[3:5]
+                np.multiply(tk + t, pos, out=acc)  # gravity and theta_dot^2 terms
+                t *= r0
+                acc[0] += t
+                R = tdd * pos[:2]  # theta_ddot and Coriolis terms of eq. 4
+                R += tth * Xq[3:5]
                 acc[0] += R[1]
                 acc[1] -= R[0]
-                acc[0] += kgr0[st, q] * w
-                acc += au[st, q]
+                acc += aust[q]
                 kX[:3] = Xq[3:6]
                 if q == 0:
                     np.multiply(WH6[0], kX, out=accX)
@@ -1048,28 +1052,39 @@ class ElementIntegrator:
 
     def _nonlinear_processes(self, X0: np.ndarray,
                              U: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """State pass here; each finished block to a worker process while at most two per
-        worker are in flight (else kept here), the last block here; the caller then
-        differentiates its own blocks before it waits for the workers'."""
+        """State pass here; each finished block to a worker process while fewer than two
+        per worker are in flight (else kept here). After the pass the caller works
+        through the kept blocks from the last one back, handing the earliest ones to a
+        worker whenever it has room again, then waits for the workers' blocks."""
         nl, procs = self._nl, self._procs
         assert procs is not None
         parts: list[tuple[Future | None, BlockData]] = []
         cap = 2 * procs.n_workers
 
+        def room() -> bool:
+            return sum(1 for f, _ in parts if f is not None and not f.done()) < cap
+
         def on_block(sl: slice, *arrays: np.ndarray) -> None:
             data = nl.block_data(sl, *arrays)
-            fut = None
-            if sl.stop < nl.S and sum(1 for f, _ in parts
-                                      if f is not None and not f.done()) < cap:
-                fut = procs.submit(data)
-            parts.append((fut, data))
+            parts.append((procs.submit(data) if sl.stop < nl.S and room() else None, data))
 
         with _gil_switch(GIL_SWITCH_S):
             Xe, _, _ = nl.states(X0, U, on_block)
-        maps = [nl.block_map(*d) if f is None else None for f, d in parts]
+        maps: list[np.ndarray | None] = [None] * len(parts)
+        kept = [i for i, (f, _) in enumerate(parts) if f is None]
+        while kept:
+            if len(kept) > 1 and room():
+                i = kept.pop(0)
+                fut = procs.submit(parts[i][1])
+                if fut is not None:
+                    parts[i] = (fut, parts[i][1])
+                    continue
+            else:
+                i = kept.pop()
+            maps[i] = nl.block_map(*parts[i][1])
         Y = None
         for (f, d), Mb in zip(parts, maps, strict=True):
-            Y = chain_block_map(Y, Mb if f is None else procs.result(f, d, nl))
+            Y = chain_block_map(Y, Mb if Mb is not None else procs.result(f, d, nl))
         return Xe, Y
 
     def _nonlinear_threads(self, X0: np.ndarray,

@@ -126,17 +126,23 @@ def segments(K: int, reps: int) -> None:
 
 def nonlinear_segments(reps: int) -> None:
     """Nonlinear element maps (32 phases x 2 elements, 40 RK4 steps) in every mode at 1 and
-    2 workers, over the one-worker vectorised batch."""
+    2 workers, over the one-worker vectorised batch; then the machine's own two-process
+    ceiling and a CPU-bound estimate of the process mode."""
+    import os
+
     p = OrbitParams(model="nonlinear", n_phases=32, n_elements=2, rk4_steps=40)
-    nlp = build_problem(p).nlp
-    X, U = nlp.unpack(build_problem(p).z_blend + 0.01)
+    B = build_problem(p)
+    nlp = B.nlp
+    X, U = nlp.unpack(B.z_blend + 0.01)
     runs = [("vectorized", 1), ("threads", 1), ("threads", 2), ("processes", 1),
             ("processes", 2), ("sequential", 1)]
     integs = {r: ElementIntegrator(nlp.grid, mode=r[0], n_jobs=r[1], prefer="processes")
               for r in runs}
     times = dict.fromkeys(runs, math.inf)
     for integ in integs.values():
-        integ(X, U, True)  # warm-up (worker start)
+        integ(X, U, True)  # warm-up (worker start, grid sent)
+        integ(X, U, True)
+    load0 = os.getloadavg()[0]
     for _ in range(reps):  # interleaved, best of reps: the machine may be shared
         for r, integ in integs.items():
             if r[0] == "sequential" and times[r] < math.inf:
@@ -146,12 +152,101 @@ def nonlinear_segments(reps: int) -> None:
             times[r] = min(times[r], time.perf_counter() - t0)
     base = times[("vectorized", 1)]
     tag = "segments/nonlinear/N=32/steps=40"
-    print(f"# {tag}: vectorized, 1 worker {base * 1e3:.1f} ms per evaluation")
+    print(f"# {tag}: vectorized, 1 worker {base * 1e3:.2f} ms per evaluation (best of "
+          f"{reps}; load {load0:.2f} -> {os.getloadavg()[0]:.2f} on {os.cpu_count()} CPUs: "
+          "above ~0.5 the 2-worker figures are low)")
     for (mode, w), t in times.items():
         print(f"{tag}/{mode}/workers={w}_speedup: {base / t:.3g}")
     for mode in ("threads", "processes"):
         print(f"{tag}/{mode}/two_workers_over_one_worker: "
               f"{times[(mode, 1)] / times[(mode, 2)]:.3g}")
+    one = min((t, m) for (m, w), t in times.items() if w == 1 and m != "sequential")
+    two = min((t, m) for (m, w), t in times.items() if w == 2)
+    print(f"# {tag}: best with 1 worker {one[1]} {one[0] * 1e3:.2f} ms, with 2 workers "
+          f"{two[1]} {two[0] * 1e3:.2f} ms")
+    print(f"{tag}/best_two_workers_over_best_one_worker: {one[0] / two[0]:.3g}")
+    machine_ceiling(nlp.grid, X, U, reps, tag)
+    cpu_bound(integs[("vectorized", 1)], integs[("processes", 2)], X, U, reps, tag)
+
+
+def _evaluations(grid_args: tuple, X: object, U: object, n: int) -> float:
+    """Worker body of :func:`machine_ceiling`: best wall time (s) of n evaluations."""
+    from tasks.orbit.transcription import NonlinearRK4, _worker_setup
+
+    _worker_setup()
+    nm = NonlinearRK4(*grid_args)
+    nm(X, U, True)
+    best = math.inf
+    for _ in range(n):
+        t0 = time.perf_counter()
+        nm(X, U, True)
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def machine_ceiling(grid: object, X: object, U: object, reps: int, tag: str) -> None:
+    """The machine's own limit: the same numpy work (one whole vectorised evaluation) in
+    two worker processes at once against one alone. ``machine_two_process_efficiency``
+    = alone / at once (1 on two free cores; shared caches, memory bandwidth, frequency
+    and other jobs lower it); ``machine_two_process_ceiling`` = 2 x that, the most any
+    2-worker mode can gain over one worker here."""
+    from joblib.externals.loky.process_executor import ProcessPoolExecutor
+
+    from tasks.orbit.transcription import derivative_block
+
+    args = (grid.ref_stage, grid.cm_stage, grid.hs, grid.L_stage, grid.model.ref.mu,
+            derivative_block(grid.K, grid.steps))
+    n = 5 * reps
+    ex = ProcessPoolExecutor(max_workers=2)
+    try:
+        [f.result() for f in [ex.submit(_evaluations, args, X, U, 2) for _ in range(2)]]
+        alone, both = math.inf, math.inf
+        for _ in range(3):
+            alone = min(alone, ex.submit(_evaluations, args, X, U, n).result())
+            pair = [f.result() for f in [ex.submit(_evaluations, args, X, U, n)
+                                         for _ in range(2)]]
+            both = min(both, max(pair))
+    finally:
+        ex.shutdown()
+    print(f"# {tag}: one evaluation in a worker process {alone * 1e3:.2f} ms alone, "
+          f"{both * 1e3:.2f} ms with a second process doing the same")
+    print(f"{tag}/machine_two_process_efficiency: {alone / both:.3g}")
+    print(f"{tag}/machine_two_process_ceiling: {2 * alone / both:.3g}")
+
+
+def _cpu_s(pid: int) -> float:
+    """CPU time (s, user + system) of process ``pid`` from /proc (Linux, 10 ms ticks)."""
+    import os
+
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def cpu_bound(one: ElementIntegrator, two: ElementIntegrator, X: object, U: object,
+              reps: int, tag: str) -> None:
+    """CPU time per evaluation of the caller and of the worker (processes, 2 workers)
+    against the one-worker batch's: ``cpu_bound_estimate`` = one-worker CPU time over
+    the larger of the two, what two free cores would give (an ESTIMATE from CPU times,
+    not a wall-time measurement)."""
+    from tasks.orbit.transcription import _EXECUTORS
+
+    ex = _EXECUTORS.get(1)
+    if ex is None or not Path("/proc/self/stat").exists():
+        return
+    pids = list(ex._processes)
+    n = 20 * reps
+    c0 = time.process_time()
+    for _ in range(n):
+        one(X, U, True)
+    c_one = (time.process_time() - c0) / n
+    w0, c0 = sum(_cpu_s(q) for q in pids), time.process_time()
+    for _ in range(n):
+        two(X, U, True)
+    c_main = (time.process_time() - c0) / n
+    c_work = (sum(_cpu_s(q) for q in pids) - w0) / n
+    print(f"# {tag}: CPU per evaluation: one worker {c_one * 1e3:.2f} ms; processes with 2 "
+          f"workers: caller {c_main * 1e3:.2f} ms, worker {c_work * 1e3:.2f} ms")
+    print(f"{tag}/processes/workers=2_cpu_bound_estimate: {c_one / max(c_main, c_work):.3g}")
 
 
 def main() -> None:
