@@ -697,6 +697,22 @@ def _block_task(token: str, grid: tuple | None, data: BlockData) -> np.ndarray |
     return nm.block_map(*data)
 
 
+def _chunk_task(token: str, grid: tuple | None, X0: np.ndarray,
+                U: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """Worker body of the element split: the whole map (states and sensitivities) of a
+    chunk of elements; ``grid`` cached by ``token`` as in :func:`_block_task`."""
+    _worker_setup()
+    nm = _WORKER_MAPS.get(token)
+    if nm is None:
+        if grid is None:
+            return None
+        while len(_WORKER_MAPS) >= 8:
+            _WORKER_MAPS.pop(next(iter(_WORKER_MAPS)))
+        nm = _WORKER_MAPS[token] = NonlinearRK4(*grid)
+    return nm(X0, U, True)
+
+
+PROCESS_SPLIT = "blocks"  # segment_mode processes: "blocks" of steps or "elements"
 GIL_SWITCH_S = 1e-4  # GIL switch interval (s) while a state pass feeds other workers
 
 
@@ -828,7 +844,9 @@ def _integrate_chunk(X0: np.ndarray, U: np.ndarray, data: dict[str, np.ndarray],
     return Xe, _fd_sens(X0, U, data["A"], data["g"], data["cm"], data["hs"], L, dX, dU)
 
 
-AUTO_PARALLEL_MIN_STEPS = 512  # element RK4 steps (K x steps) from which auto splits work
+AUTO_PARALLEL_MIN_STEPS = 512  # element RK4 steps (K x steps) from which auto uses threads
+AUTO_PROCESSES_MIN_STEPS = 2048  # ... and processes (>= 4 blocks of ~512 element steps:
+# a block sent to a worker costs ~0.5 ms of pickling and wake-ups on this machine)
 
 
 def resolve_segment_mode(mode: SegmentMode, nonlinear: bool, n_jobs: int, n_steps: int,
@@ -836,18 +854,20 @@ def resolve_segment_mode(mode: SegmentMode, nonlinear: bool, n_jobs: int, n_step
     """The mode ``auto`` stands for, and the mode a given one runs as.
 
     auto: rk4_matrices on the linear models (an element is a matrix product there:
-    nothing to split). On the nonlinear model, with n_jobs >= 2 and at least
-    AUTO_PARALLEL_MIN_STEPS element RK4 steps: processes where processes are allowed
-    (``prefer``; the fastest measured, see the README), else threads; otherwise
-    vectorized. Given modes: rk4_matrices on the nonlinear model runs vectorized,
-    processes with ``prefer='threads'`` (inside a worker process) runs threads.
+    nothing to split). On the nonlinear model with n_jobs >= 2: processes where processes
+    are allowed (``prefer``) and the grid has at least AUTO_PROCESSES_MIN_STEPS element
+    RK4 steps, else threads from AUTO_PARALLEL_MIN_STEPS; otherwise vectorized. Given
+    modes: rk4_matrices on the nonlinear model runs vectorized, processes with
+    ``prefer='threads'`` (inside a worker process) runs threads.
     """
     if mode == "auto":
         if not nonlinear:
             return "rk4_matrices"
         if n_jobs < 2 or n_steps < AUTO_PARALLEL_MIN_STEPS:
             return "vectorized"
-        return "processes" if prefer == "processes" else "threads"
+        if prefer == "processes" and n_steps >= AUTO_PROCESSES_MIN_STEPS:
+            return "processes"
+        return "threads"
     if mode == "rk4_matrices" and nonlinear:
         return "vectorized"
     if mode == "processes" and prefer != "processes":
@@ -917,30 +937,30 @@ class _BlockProcesses:
         self._send_grid = True
         self.broken = False
 
-    def submit(self, data: BlockData) -> Future | None:
-        """Hand a block to a worker; None if the pool cannot take it."""
+    def submit(self, *data: object, fn: Callable = _block_task) -> Future | None:
+        """Hand a block (or a chunk to ``fn``) to a worker; None if the pool cannot."""
         if self.broken:
             return None
         try:
             fut = _block_executor(self.n_workers).submit(
-                _block_task, self.token, self.grid if self._send_grid else None, data)
+                fn, self.token, self.grid if self._send_grid else None, *data)
         except Exception:  # noqa: BLE001 - a pool that cannot start: compute locally
             self.broken = True
             return None
         self._send_grid = False
         return fut
 
-    def result(self, fut: Future, data: BlockData, local: NonlinearRK4) -> np.ndarray:
-        """The block map from the worker, or computed here if the worker could not."""
+    def result(self, fut: Future, local: Callable[[], object]) -> object:
+        """The worker's answer, or ``local()`` if the worker could not give it."""
         try:
-            Mb = fut.result()
+            out = fut.result()
         except Exception:  # noqa: BLE001 - a worker died: this and later blocks here
             self.broken = True
-            Mb = None
-        if Mb is None:
+            out = None
+        if out is None:
             self._send_grid = True
-            Mb = local.block_map(*data)
-        return Mb
+            out = local()
+        return out
 
 
 @dataclass
@@ -978,6 +998,7 @@ class ElementIntegrator:
         self._pool = None
         self._executor = None
         self._procs = None
+        self._chunk_procs = None
         if nonlin:
             self._nonlinear_setup(mode, n_par)
             return
@@ -1009,12 +1030,15 @@ class ElementIntegrator:
             return
         if mode == "threads":
             self._executor = ThreadPoolExecutor(n_par - 1)
+        elif mode == "processes" and PROCESS_SPLIT == "elements":
+            self._chunks = [c for c in np.array_split(np.arange(K), n_par) if len(c)]
+            self._nl_chunks = [NonlinearRK4(g.ref_stage[c], g.cm_stage[c], g.hs[c],
+                                            g.L_stage, mu, block) for c in self._chunks]
+            self._chunk_procs = [
+                _BlockProcesses((g.ref_stage[c], g.cm_stage[c], g.hs[c], g.L_stage, mu,
+                                 block), n_par - 1) for c in self._chunks[1:]]
         elif mode == "processes":
-            try:
-                self._procs = _BlockProcesses(args, n_par - 1)
-            except (ImportError, OSError, RuntimeError):  # no worker processes here
-                self.mode_used = "threads"
-                self._executor = ThreadPoolExecutor(n_par - 1)
+            self._procs = _BlockProcesses(args, n_par - 1)
 
     def __call__(self, X0: np.ndarray, U: np.ndarray,
                  sens: bool) -> tuple[np.ndarray, np.ndarray | None]:
@@ -1044,6 +1068,8 @@ class ElementIntegrator:
             outs = [m(X0[i:i + 1], U[i:i + 1], sens) for i, m in enumerate(self._nl_each)]
             return (np.concatenate([o[0] for o in outs]),
                     np.concatenate([o[1] for o in outs]) if sens else None)
+        if sens and self._chunk_procs is not None:
+            return self._nonlinear_chunks(X0, U)
         if not sens or (self._procs is None and self._executor is None):
             return nl(X0, U, sens)
         if self._procs is not None:
@@ -1084,8 +1110,25 @@ class ElementIntegrator:
             maps[i] = nl.block_map(*parts[i][1])
         Y = None
         for (f, d), Mb in zip(parts, maps, strict=True):
-            Y = chain_block_map(Y, Mb if Mb is not None else procs.result(f, d, nl))
+            Y = chain_block_map(Y, Mb if Mb is not None else procs.result(
+                f, lambda d=d: nl.block_map(*d)))
         return Xe, Y
+
+    def _nonlinear_chunks(self, X0: np.ndarray,
+                          U: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Element split: each chunk's whole map in a worker process, the first chunk
+        here (an element's bits do not depend on the elements beside it, tested)."""
+        assert self._chunk_procs is not None
+        futs = [pr.submit(X0[c], U[c], fn=_chunk_task)
+                for pr, c in zip(self._chunk_procs, self._chunks[1:], strict=True)]
+        with _gil_switch(GIL_SWITCH_S):
+            c0 = self._chunks[0]
+            outs = [self._nl_chunks[0](X0[c0], U[c0], True)]
+        for i, (pr, f) in enumerate(zip(self._chunk_procs, futs, strict=True), start=1):
+            c, nm = self._chunks[i], self._nl_chunks[i]
+            outs.append(nm(X0[c], U[c], True) if f is None else pr.result(
+                f, lambda nm=nm, c=c: nm(X0[c], U[c], True)))
+        return (np.concatenate([o[0] for o in outs]), np.concatenate([o[1] for o in outs]))
 
     def _nonlinear_threads(self, X0: np.ndarray,
                            U: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -123,6 +123,7 @@ def test_derivative_blocks_follow_the_grid() -> None:
 def test_auto_picks_processes_where_allowed() -> None:
     assert resolve_segment_mode("auto", True, 2, 64 * 40, "processes") == "processes"
     assert resolve_segment_mode("auto", True, 2, 64 * 40, "threads") == "threads"
+    assert resolve_segment_mode("auto", True, 2, 32 * 32, "processes") == "threads"
     assert resolve_segment_mode("auto", True, 1, 64 * 40, "processes") == "vectorized"
     assert resolve_segment_mode("auto", True, 2, 16, "processes") == "vectorized"
     assert resolve_segment_mode("auto", False, 2, 64 * 40, "processes") == "rk4_matrices"
