@@ -41,6 +41,7 @@ import contextlib
 import hashlib
 import sys
 import threading
+import time
 from collections.abc import Callable, Iterator
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
@@ -712,7 +713,7 @@ def _chunk_task(token: str, grid: tuple | None, X0: np.ndarray,
     return nm(X0, U, True)
 
 
-PROCESS_SPLIT = "blocks"  # segment_mode processes: "blocks" of steps or "elements"
+PROBE_EVERY = 16  # parallel modes: every 16th evaluation runs the other way (timing)
 GIL_SWITCH_S = 1e-4  # GIL switch interval (s) while a state pass feeds other workers
 
 
@@ -936,6 +937,10 @@ class _BlockProcesses:
         self.n_workers = n_workers
         self._send_grid = True
         self.broken = False
+        try:  # start the workers now, beside the caller's set-up
+            _block_executor(n_workers).submit(_worker_setup)
+        except Exception:  # noqa: BLE001 - cannot start: every block here
+            self.broken = True
 
     def submit(self, *data: object, fn: Callable = _block_task) -> Future | None:
         """Hand a block (or a chunk to ``fn``) to a worker; None if the pool cannot."""
@@ -976,6 +981,10 @@ class ElementIntegrator:
     fd_dX: np.ndarray | None = None
     fd_dU: float = 1e-6
     linearised: bool = False  # nonlinear grid: integrate its linearisation at the reference
+    process_split: Literal["blocks", "elements"] = "blocks"  # nonlinear processes: hand
+    # blocks of steps to the worker during the state pass, or split the elements
+    adaptive: bool = True  # nonlinear threads/processes: fall back to the one-thread
+    # batch while it measures faster (False: always the parallel path, for benchmarks)
 
     def __post_init__(self) -> None:
         K = self.grid.K
@@ -999,6 +1008,10 @@ class ElementIntegrator:
         self._executor = None
         self._procs = None
         self._chunk_procs = None
+        self._n_eval = 0
+        self._t_par: float | None = None  # recent wall time (s) of a parallel evaluation
+        self._t_loc: float | None = None  # ... of the one-thread batch
+        self.parallel_evaluations = 0  # evaluations with sensitivities run in parallel
         if nonlin:
             self._nonlinear_setup(mode, n_par)
             return
@@ -1030,7 +1043,7 @@ class ElementIntegrator:
             return
         if mode == "threads":
             self._executor = ThreadPoolExecutor(n_par - 1)
-        elif mode == "processes" and PROCESS_SPLIT == "elements":
+        elif mode == "processes" and self.process_split == "elements":
             self._chunks = [c for c in np.array_split(np.arange(K), n_par) if len(c)]
             self._nl_chunks = [NonlinearRK4(g.ref_stage[c], g.cm_stage[c], g.hs[c],
                                             g.L_stage, mu, block) for c in self._chunks]
@@ -1068,13 +1081,41 @@ class ElementIntegrator:
             outs = [m(X0[i:i + 1], U[i:i + 1], sens) for i, m in enumerate(self._nl_each)]
             return (np.concatenate([o[0] for o in outs]),
                     np.concatenate([o[1] for o in outs]) if sens else None)
-        if sens and self._chunk_procs is not None:
-            return self._nonlinear_chunks(X0, U)
-        if not sens or (self._procs is None and self._executor is None):
+        if not sens or (self._procs is None and self._executor is None
+                        and self._chunk_procs is None):
             return nl(X0, U, sens)
-        if self._procs is not None:
-            return self._nonlinear_processes(X0, U)
-        return self._nonlinear_threads(X0, U)
+        # parallel: the faster of the parallel path and the one-thread batch by recent
+        # wall times (a shared machine can make the hand-overs cost more than they
+        # save); every PROBE_EVERY-th evaluation runs the other way to keep both times
+        # current. Same bits either way.
+        self._n_eval += 1
+        if not self.adaptive:
+            par = True
+        elif self._t_par is None or self._t_loc is None:
+            par = self._t_par is None or self._n_eval <= 2
+        else:
+            par = self._t_par <= self._t_loc
+            if self._n_eval % PROBE_EVERY == 0:
+                par = not par
+        t0 = time.perf_counter()
+        if not par:
+            out = nl(X0, U, True)
+        elif self._chunk_procs is not None:
+            out = self._nonlinear_chunks(X0, U)
+        elif self._procs is not None:
+            out = self._nonlinear_processes(X0, U)
+        else:
+            out = self._nonlinear_threads(X0, U)
+        dt = time.perf_counter() - t0
+        if self._n_eval > 1:  # the first parallel call starts the workers
+            old = self._t_par if par else self._t_loc
+            new = dt if old is None else 0.7 * old + 0.3 * dt
+            if par:
+                self._t_par = new
+            else:
+                self._t_loc = new
+        self.parallel_evaluations += int(par)
+        return out
 
     def _nonlinear_processes(self, X0: np.ndarray,
                              U: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

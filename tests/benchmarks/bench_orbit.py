@@ -126,8 +126,9 @@ def segments(K: int, reps: int) -> None:
 
 def nonlinear_segments(reps: int) -> None:
     """Nonlinear element maps (32 phases x 2 elements, 40 RK4 steps) in every mode at 1 and
-    2 workers, over the one-worker vectorised batch; then the machine's own two-process
-    ceiling and a CPU-bound estimate of the process mode."""
+    2 workers, over the one-worker vectorised batch (processes: blocks of steps to the
+    worker during the state pass; processes_elements: half the elements each); then the
+    machine's own two-process ceiling and a CPU-bound estimate of the process mode."""
     import os
 
     p = OrbitParams(model="nonlinear", n_phases=32, n_elements=2, rk4_steps=40)
@@ -135,9 +136,11 @@ def nonlinear_segments(reps: int) -> None:
     nlp = B.nlp
     X, U = nlp.unpack(B.z_blend + 0.01)
     runs = [("vectorized", 1), ("threads", 1), ("threads", 2), ("processes", 1),
-            ("processes", 2), ("sequential", 1)]
-    integs = {r: ElementIntegrator(nlp.grid, mode=r[0], n_jobs=r[1], prefer="processes")
-              for r in runs}
+            ("processes", 2), ("processes_elements", 2), ("sequential", 1)]
+    integs = {r: ElementIntegrator(  # adaptive=False: always the mode's parallel path
+        nlp.grid, mode=r[0].split("_")[0], n_jobs=r[1], prefer="processes",
+        process_split="elements" if r[0].endswith("_elements") else "blocks",
+        adaptive=False) for r in runs}
     times = dict.fromkeys(runs, math.inf)
     for integ in integs.values():
         integ(X, U, True)  # warm-up (worker start, grid sent)
@@ -157,9 +160,9 @@ def nonlinear_segments(reps: int) -> None:
           "above ~0.5 the 2-worker figures are low)")
     for (mode, w), t in times.items():
         print(f"{tag}/{mode}/workers={w}_speedup: {base / t:.3g}")
-    for mode in ("threads", "processes"):
-        print(f"{tag}/{mode}/two_workers_over_one_worker: "
-              f"{times[(mode, 1)] / times[(mode, 2)]:.3g}")
+    for mode in ("threads", "processes", "processes_elements"):
+        t1 = times[(mode.split("_")[0], 1)]  # one worker: the same batch either split
+        print(f"{tag}/{mode}/two_workers_over_one_worker: {t1 / times[(mode, 2)]:.3g}")
     one = min((t, m) for (m, w), t in times.items() if w == 1 and m != "sequential")
     two = min((t, m) for (m, w), t in times.items() if w == 2)
     print(f"# {tag}: best with 1 worker {one[1]} {one[0] * 1e3:.2f} ms, with 2 workers "

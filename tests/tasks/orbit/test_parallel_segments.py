@@ -11,6 +11,7 @@ from tasks.orbit.task import OrbitParams, run
 from tasks.orbit.transcription import (
     BATCH_STAGE_ELEMENTS,
     MIN_BLOCKS,
+    PROBE_EVERY,
     ElementIntegrator,
     Grid,
     LinearModel,
@@ -24,7 +25,8 @@ from tasks.orbit.transcription import (
 from tasks.result import RunContext
 
 MODES = [("vectorized", 1), ("sequential", 1), ("threads", 2), ("threads", 3),
-         ("processes", 2), ("processes", 3), ("auto", 2)]
+         ("processes", 2), ("processes", 3), ("processes-elements", 2),
+         ("processes-elements", 3), ("auto", 2)]
 
 
 def _grid(e: float, n_phases: int = 3, n_elements: int = 2, steps: int = 10) -> Grid:
@@ -33,10 +35,14 @@ def _grid(e: float, n_phases: int = 3, n_elements: int = 2, steps: int = 10) -> 
                 2, steps, 4000 * G0, basis="piecewise_linear")
 
 
-def _nlp(g: Grid, mode: str, n_jobs: int) -> ShootingNLP:
+def _nlp(g: Grid, mode: str, n_jobs: int, adaptive: bool = False) -> ShootingNLP:
+    """The NLP with ``mode`` (``processes-elements``: processes, element split); the
+    parallel path on every evaluation unless ``adaptive``."""
     ref = g.model.ref
     xs = np.array([100, 100, 100, 100 * ref.n, 100 * ref.n, 100 * ref.n, 100.0])
-    integ = ElementIntegrator(g, mode=mode, n_jobs=n_jobs, prefer="processes")
+    split = "elements" if mode.endswith("-elements") else "blocks"
+    integ = ElementIntegrator(g, mode=mode.removesuffix("-elements"), n_jobs=n_jobs,
+                              prefer="processes", process_split=split, adaptive=adaptive)
     x0 = np.r_[cw_relative_orbit_state(ref.n, 100.0, 0.3), 100.0]
     return ShootingNLP(g, integ, x0, np.ones(6), 2e-3, xs, state_var_scale=10.0)
 
@@ -58,12 +64,30 @@ def test_segment_modes_are_bit_identical(mode: str, n_jobs: int, e: float) -> No
     g = _grid(e)
     ref = _nlp(g, "vectorized", 1)
     other = _nlp(g, mode, n_jobs)
-    expect = {"auto": "vectorized"}.get(mode, mode)  # auto: too few steps to split
-    assert other.integrator.mode_used == expect
+    expect = {"auto": "vectorized"}.get(mode, mode.removesuffix("-elements"))
+    assert other.integrator.mode_used == expect  # auto: too few steps to split
     for seed in (3, 4):
         z = _point(ref, seed)
         assert np.array_equal(other.eq(z), ref.eq(z))
         assert np.array_equal(other.eq_jac_values(z), ref.eq_jac_values(z))
+    if expect in ("threads", "processes"):
+        assert other.integrator.parallel_evaluations == 2  # the parallel path ran
+
+
+def test_adaptive_parallel_mode_probes_both_paths() -> None:
+    """adaptive (the default): the first evaluations time the parallel path and the
+    one-thread batch, later ones take the faster and every PROBE_EVERY-th the other;
+    the results are the same bits whichever runs."""
+    g = _grid(0.0)
+    ref = _nlp(g, "vectorized", 1)
+    nlp = _nlp(g, "processes", 2, adaptive=True)
+    n = PROBE_EVERY + 4
+    for i in range(n):
+        z = _point(ref, 10 + i)
+        assert np.array_equal(nlp.eq_jac_values(z), ref.eq_jac_values(z))
+    integ = nlp.integrator
+    assert integ._t_par is not None and integ._t_loc is not None
+    assert 2 <= integ.parallel_evaluations <= n - 1
 
 
 def test_blocked_map_equals_the_stepwise_variational_rk4() -> None:
