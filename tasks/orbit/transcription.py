@@ -1121,15 +1121,19 @@ class ElementIntegrator:
                              U: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """State pass here; each finished block to a worker process while fewer than two
         per worker are in flight (else kept here). After the pass the caller works
-        through the kept blocks from the last one back, handing the earliest ones to a
-        worker whenever it has room again, then waits for the workers' blocks."""
+        through the kept blocks from the last one back, handing the earliest to a worker
+        while the workers have fewer blocks left than the caller, then waits for the
+        workers' blocks."""
         nl, procs = self._nl, self._procs
         assert procs is not None
         parts: list[tuple[Future | None, BlockData]] = []
         cap = 2 * procs.n_workers
 
+        def in_flight() -> int:
+            return sum(1 for f, _ in parts if f is not None and not f.done())
+
         def room() -> bool:
-            return sum(1 for f, _ in parts if f is not None and not f.done()) < cap
+            return in_flight() < cap
 
         def on_block(sl: slice, *arrays: np.ndarray) -> None:
             data = nl.block_data(sl, *arrays)
@@ -1139,8 +1143,8 @@ class ElementIntegrator:
             Xe, _, _ = nl.states(X0, U, on_block)
         maps: list[np.ndarray | None] = [None] * len(parts)
         kept = [i for i, (f, _) in enumerate(parts) if f is None]
-        while kept:
-            if len(kept) > 1 and room():
+        while kept:  # hand the earliest while the workers have fewer left than here
+            if len(kept) > 1 and in_flight() + 1 < len(kept):
                 i = kept.pop(0)
                 fut = procs.submit(parts[i][1])
                 if fut is not None:
