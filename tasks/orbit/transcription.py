@@ -937,14 +937,18 @@ class _BlockProcesses:
         self.n_workers = n_workers
         self._send_grid = True
         self.broken = False
+        self.sent = 0  # tasks handed to a worker
+        self._started: Future | None = None
         try:  # start the workers now, beside the caller's set-up
-            _block_executor(n_workers).submit(_worker_setup)
+            self._started = _block_executor(n_workers).submit(_worker_setup)
         except Exception:  # noqa: BLE001 - cannot start: every block here
             self.broken = True
 
     def submit(self, *data: object, fn: Callable = _block_task) -> Future | None:
-        """Hand a block (or a chunk to ``fn``) to a worker; None if the pool cannot."""
-        if self.broken:
+        """Hand a block (or a chunk to ``fn``) to a worker; None if the pool cannot, or
+        while its workers are still starting (a spawned worker needs ~0.5-2 s to import
+        numpy and this module: meanwhile everything runs here)."""
+        if self.broken or (self._started is not None and not self._started.done()):
             return None
         try:
             fut = _block_executor(self.n_workers).submit(
@@ -953,7 +957,13 @@ class _BlockProcesses:
             self.broken = True
             return None
         self._send_grid = False
+        self.sent += 1
         return fut
+
+    def wait_started(self, timeout: float | None = None) -> None:
+        """Block until the workers have started (tests, benchmarks)."""
+        if self._started is not None:
+            self._started.result(timeout)
 
     def result(self, fut: Future, local: Callable[[], object]) -> object:
         """The worker's answer, or ``local()`` if the worker could not give it."""

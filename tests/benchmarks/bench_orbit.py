@@ -143,7 +143,10 @@ def nonlinear_segments(reps: int) -> None:
         adaptive=False) for r in runs}
     times = dict.fromkeys(runs, math.inf)
     for integ in integs.values():
-        integ(X, U, True)  # warm-up (worker start, grid sent)
+        for procs in [integ._procs, *(integ._chunk_procs or [])]:
+            if procs is not None:
+                procs.wait_started()  # workers up (until then blocks run in the caller)
+        integ(X, U, True)  # warm-up (grid sent)
         integ(X, U, True)
     load0 = os.getloadavg()[0]
     for _ in range(reps):  # interleaved, best of reps: the machine may be shared

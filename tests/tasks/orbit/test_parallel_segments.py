@@ -43,8 +43,15 @@ def _nlp(g: Grid, mode: str, n_jobs: int, adaptive: bool = False) -> ShootingNLP
     split = "elements" if mode.endswith("-elements") else "blocks"
     integ = ElementIntegrator(g, mode=mode.removesuffix("-elements"), n_jobs=n_jobs,
                               prefer="processes", process_split=split, adaptive=adaptive)
+    for pr in _procs(integ):
+        pr.wait_started(60.0)  # else the blocks run here until the workers are up
     x0 = np.r_[cw_relative_orbit_state(ref.n, 100.0, 0.3), 100.0]
     return ShootingNLP(g, integ, x0, np.ones(6), 2e-3, xs, state_var_scale=10.0)
+
+
+def _procs(integ: ElementIntegrator) -> list:
+    """The worker-process handles of an integrator (none, one, or one per chunk)."""
+    return ([integ._procs] if integ._procs is not None else []) + (integ._chunk_procs or [])
 
 
 def _point(nlp: ShootingNLP, seed: int = 3) -> np.ndarray:
@@ -72,6 +79,8 @@ def test_segment_modes_are_bit_identical(mode: str, n_jobs: int, e: float) -> No
         assert np.array_equal(other.eq_jac_values(z), ref.eq_jac_values(z))
     if expect in ("threads", "processes"):
         assert other.integrator.parallel_evaluations == 2  # the parallel path ran
+    if expect == "processes":  # and the workers computed part of it
+        assert sum(pr.sent for pr in _procs(other.integrator)) > 0
 
 
 def test_adaptive_parallel_mode_probes_both_paths() -> None:
