@@ -991,10 +991,11 @@ class ElementIntegrator:
     fd_dX: np.ndarray | None = None
     fd_dU: float = 1e-6
     linearised: bool = False  # nonlinear grid: integrate its linearisation at the reference
-    process_split: Literal["blocks", "elements"] = "blocks"  # nonlinear processes: hand
-    # blocks of steps to the worker during the state pass, or split the elements
-    adaptive: bool = True  # nonlinear threads/processes: fall back to the one-thread
-    # batch while it measures faster (False: always the parallel path, for benchmarks)
+    process_split: Literal["auto", "blocks", "elements"] = "auto"  # nonlinear processes:
+    # hand blocks of steps to a worker during the state pass, split the elements, or
+    # (auto) whichever measures faster
+    adaptive: bool = True  # nonlinear threads/processes: run the fastest path by recent
+    # wall times (False: always the parallel path, blocks under auto; for benchmarks)
 
     def __post_init__(self) -> None:
         K = self.grid.K
@@ -1019,8 +1020,7 @@ class ElementIntegrator:
         self._procs = None
         self._chunk_procs = None
         self._n_eval = 0
-        self._t_par: float | None = None  # recent wall time (s) of a parallel evaluation
-        self._t_loc: float | None = None  # ... of the one-thread batch
+        self._paths: dict[str, Callable] | None = None  # nonlinear: the ways to evaluate
         self.parallel_evaluations = 0  # evaluations with sensitivities run in parallel
         if nonlin:
             self._nonlinear_setup(mode, n_par)
@@ -1053,15 +1053,25 @@ class ElementIntegrator:
             return
         if mode == "threads":
             self._executor = ThreadPoolExecutor(n_par - 1)
-        elif mode == "processes" and self.process_split == "elements":
+        if mode == "processes" and self.process_split in ("auto", "elements"):
             self._chunks = [c for c in np.array_split(np.arange(K), n_par) if len(c)]
             self._nl_chunks = [NonlinearRK4(g.ref_stage[c], g.cm_stage[c], g.hs[c],
                                             g.L_stage, mu, block) for c in self._chunks]
             self._chunk_procs = [
                 _BlockProcesses((g.ref_stage[c], g.cm_stage[c], g.hs[c], g.L_stage, mu,
                                  block), n_par - 1) for c in self._chunks[1:]]
-        elif mode == "processes":
+        if mode == "processes" and self.process_split in ("auto", "blocks"):
             self._procs = _BlockProcesses(args, n_par - 1)
+        paths = {"batch": lambda X0, U: self._nl(X0, U, True)}
+        if self._executor is not None:
+            paths["threads"] = self._nonlinear_threads
+        if self._procs is not None:
+            paths["blocks"] = self._nonlinear_processes
+        if self._chunk_procs is not None:
+            paths["elements"] = self._nonlinear_chunks
+        self._paths = paths
+        self._t = dict.fromkeys(paths)  # recent wall time (s) of each path, None: untimed
+        self._samples = dict.fromkeys(paths, 0)
 
     def __call__(self, X0: np.ndarray, U: np.ndarray,
                  sens: bool) -> tuple[np.ndarray, np.ndarray | None]:
@@ -1091,41 +1101,48 @@ class ElementIntegrator:
             outs = [m(X0[i:i + 1], U[i:i + 1], sens) for i, m in enumerate(self._nl_each)]
             return (np.concatenate([o[0] for o in outs]),
                     np.concatenate([o[1] for o in outs]) if sens else None)
-        if not sens or (self._procs is None and self._executor is None
-                        and self._chunk_procs is None):
+        if not sens or self._paths is None:
             return nl(X0, U, sens)
-        # parallel: the faster of the parallel path and the one-thread batch by recent
-        # wall times (a shared machine can make the hand-overs cost more than they
-        # save); every PROBE_EVERY-th evaluation runs the other way to keep both times
-        # current. Same bits either way.
-        self._n_eval += 1
-        if not self.adaptive:
-            par = True
-        elif self._t_par is None or self._t_loc is None:
-            par = self._t_par is None or self._n_eval <= 2
-        else:
-            par = self._t_par <= self._t_loc
-            if self._n_eval % PROBE_EVERY == 0:
-                par = not par
+        name = self._pick()
+        used = self._workers_sent()
         t0 = time.perf_counter()
-        if not par:
-            out = nl(X0, U, True)
-        elif self._chunk_procs is not None:
-            out = self._nonlinear_chunks(X0, U)
-        elif self._procs is not None:
-            out = self._nonlinear_processes(X0, U)
-        else:
-            out = self._nonlinear_threads(X0, U)
+        out = self._paths[name](X0, U)
         dt = time.perf_counter() - t0
-        if self._n_eval > 1:  # the first parallel call starts the workers
-            old = self._t_par if par else self._t_loc
-            new = dt if old is None else 0.7 * old + 0.3 * dt
-            if par:
-                self._t_par = new
-            else:
-                self._t_loc = new
-        self.parallel_evaluations += int(par)
+        # time a path only when it ran as such (not while the workers were starting)
+        if name in ("batch", "threads") or self._workers_sent() > used:
+            self._samples[name] += 1
+            old = self._t[name]  # the first time of a path (grid sent) is replaced
+            self._t[name] = dt if old is None or self._samples[name] == 2 else (
+                0.7 * old + 0.3 * dt)
+        self.parallel_evaluations += int(name != "batch")
         return out
+
+    def _workers_sent(self) -> int:
+        """Tasks handed to worker processes so far."""
+        return sum(pr.sent for pr in [self._procs, *(self._chunk_procs or [])]
+                   if pr is not None)
+
+    def _pick(self) -> str:
+        """The path of this evaluation: the parallel one (blocks under process_split
+        auto) unless ``adaptive``; else first each path once (the parallel ones once the
+        workers are up), then the fastest by recent wall time, and every PROBE_EVERY-th
+        evaluation the next other one in turn (a shared machine can make the hand-overs
+        cost more than they save; the bits are the same either way)."""
+        self._n_eval += 1
+        names = list(self._paths)
+        if not self.adaptive:
+            return names[-1] if names[-1] != "elements" or len(names) == 2 else "blocks"
+        ready = [n for n in names if n in ("batch", "threads") or all(
+            pr._started is None or pr._started.done()
+            for pr in ([self._procs] if n == "blocks" else self._chunk_procs or []))]
+        untimed = [n for n in ready if self._t[n] is None or self._samples[n] < 2]
+        if untimed:
+            return untimed[-1]
+        best = min(ready, key=lambda n: self._t[n])
+        if self._n_eval % PROBE_EVERY == 0 and len(ready) > 1:
+            others = [n for n in ready if n != best]
+            return others[(self._n_eval // PROBE_EVERY) % len(others)]
+        return best
 
     def _nonlinear_processes(self, X0: np.ndarray,
                              U: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -83,20 +83,26 @@ def test_segment_modes_are_bit_identical(mode: str, n_jobs: int, e: float) -> No
         assert sum(pr.sent for pr in _procs(other.integrator)) > 0
 
 
-def test_adaptive_parallel_mode_probes_both_paths() -> None:
-    """adaptive (the default): the first evaluations time the parallel path and the
-    one-thread batch, later ones take the faster and every PROBE_EVERY-th the other;
-    the results are the same bits whichever runs."""
+def test_adaptive_process_mode_times_every_path() -> None:
+    """adaptive, process_split auto (the defaults): the first evaluations time the
+    one-thread batch, then (workers up) the element split and the block hand-over;
+    later ones take the fastest and every PROBE_EVERY-th another; the bits are the same
+    whichever runs."""
     g = _grid(0.0)
     ref = _nlp(g, "vectorized", 1)
-    nlp = _nlp(g, "processes", 2, adaptive=True)
-    n = PROBE_EVERY + 4
+    nlp = _nlp(g, "vectorized", 1)
+    integ = ElementIntegrator(g, mode="processes", n_jobs=2, prefer="processes")
+    for pr in _procs(integ):
+        pr.wait_started(60.0)
+    nlp.integrator = integ
+    assert set(integ._paths) == {"batch", "blocks", "elements"}
+    n = PROBE_EVERY + 8
     for i in range(n):
         z = _point(ref, 10 + i)
         assert np.array_equal(nlp.eq_jac_values(z), ref.eq_jac_values(z))
-    integ = nlp.integrator
-    assert integ._t_par is not None and integ._t_loc is not None
-    assert 2 <= integ.parallel_evaluations <= n - 1
+    assert all(t is not None for t in integ._t.values())
+    assert all(k >= 2 for k in integ._samples.values())
+    assert integ.parallel_evaluations >= 4
 
 
 def test_blocked_map_equals_the_stepwise_variational_rk4() -> None:
