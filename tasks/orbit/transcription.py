@@ -991,9 +991,9 @@ class ElementIntegrator:
     fd_dX: np.ndarray | None = None
     fd_dU: float = 1e-6
     linearised: bool = False  # nonlinear grid: integrate its linearisation at the reference
-    process_split: Literal["auto", "blocks", "elements"] = "auto"  # nonlinear processes:
-    # hand blocks of steps to a worker during the state pass, split the elements, or
-    # (auto) whichever measures faster
+    process_split: Literal["blocks", "elements", "auto"] = "blocks"  # nonlinear
+    # processes: hand blocks of steps to a worker during the state pass, split the
+    # elements, or (auto, with adaptive) whichever measures faster
     adaptive: bool = True  # nonlinear threads/processes: run the fastest path by recent
     # wall times (False: always the parallel path, blocks under auto; for benchmarks)
 
@@ -1135,7 +1135,7 @@ class ElementIntegrator:
         ready = [n for n in names if n in ("batch", "threads") or all(
             pr._started is None or pr._started.done()
             for pr in ([self._procs] if n == "blocks" else self._chunk_procs or []))]
-        untimed = [n for n in ready if self._t[n] is None or self._samples[n] < 2]
+        untimed = [n for n in ready if self._samples[n] < (1 if n == "batch" else 2)]
         if untimed:
             return untimed[-1]
         best = min(ready, key=lambda n: self._t[n])
