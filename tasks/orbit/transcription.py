@@ -25,11 +25,14 @@ Element integrations are independent. ``segment_mode``:
   their large products);
 * ``processes``: linear: chunks of elements to joblib processes (each runs the vectorised
   path); nonlinear: the state pass here, each finished block of steps to a loky worker
-  process while the pass goes on (:class:`_BlockProcesses`), the last block here;
+  process while the pass goes on (:class:`_BlockProcesses`), the last block here
+  (``process_split='elements'``: half the elements' whole map in a worker instead);
 * ``sequential``: a loop over elements one by one (the baseline of the benchmark).
 
 On the nonlinear model every mode computes the same blocks with the same arithmetic, so
-the results are bit-identical across modes (tested).
+the results are bit-identical across modes (tested); the parallel modes therefore time
+themselves against the one-thread batch and run whichever is faster (``adaptive``: on a
+shared machine the hand-overs can cost more than they save).
 
 Sensitivities: ``exact`` differentiates the RK4 map itself (the discrete variational
 equations), ``fd`` uses central finite differences of the same map.
