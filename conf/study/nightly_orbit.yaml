@@ -1,7 +1,8 @@
 # Nightly reference sweep of the orbit transfer: shooting node counts on the inactive and the
 # active thrust-limit cases, the segment-integration modes (all must give the same J), the
 # scipy SQP engines against the default Newton engine, the feasibility-restoration path
-# (45 deg tilt with 1 % more thrust than the smallest feasible peak U* = 2.481 mN), the
+# (45 deg tilt with 1 % more thrust than the smallest feasible peak U* = 2.481 mN; the
+# superlinear weight rule needs restoration there, the default adaptive rule does not), the
 # paper's barrier alone at 0 -> 38 deg, the paper's Lagrange p=3 controls (overshoot between
 # nodes: not_converged), and the ground-projection size reading over four periods.
 defaults:
@@ -14,7 +15,9 @@ cases:
   - {label: "tilt 0-30 segment modes", grid: {segment_mode: [sequential, threads, vectorized]}}
   - {label: "tilt 0-35 active engines", incl1_deg: 35.0, n_phases: 4,
      grid: {sqp_engine: [slsqp, trust-constr]}}
-  - {label: "tilt 0-45 at 1.01 U* (restoration)", incl1_deg: 45.0, thrust_max_N: 2.506e-3}
+  - {label: "tilt 0-45 at 1.01 U* (restoration)", incl1_deg: 45.0, thrust_max_N: 2.506e-3,
+     barrier_update: superlinear}
+  - {label: "tilt 0-45 at 1.01 U* (adaptive weights)", incl1_deg: 45.0, thrust_max_N: 2.506e-3}
   - {label: "tilt 0-38 barrier alone", incl1_deg: 38.0, n_elements: 2, restoration: false,
      initial_guess: unconstrained}
   - {label: "tilt 0-35 Lagrange p=3", incl1_deg: 35.0, n_elements: 2,

@@ -45,10 +45,13 @@
 #    tests/benchmarks/bench_orbit.py against them and against CasADi + IPOPT.
 #    Element maps: segment_mode rk4_matrices writes the RK4 map as matrices precomputed per grid
 #    (exact: the mass equation does not involve r, v, m), ~150x the sequential loop; auto (the
-#    default) uses it on the linear models. On the nonlinear model one state pass, then the
-#    derivatives of all RK4 steps as batched products (vectorized, ~40x the loop), split over
-#    threads block by block beside the state pass (threads); auto picks threads with >= 2 inner
-#    workers and >= 512 element RK4 steps.
+#    default) uses it on the linear models. On the nonlinear model one state pass with every
+#    state-free factor (thrust, closed-form stage masses, frame terms) formed once, then the
+#    derivatives of the RK4 steps by blocks (vectorized); threads share the blocks, processes
+#    hand finished blocks to a loky worker while the pass goes on. auto, with >= 2 inner
+#    workers: processes where allowed from 2048 element RK4 steps, threads from 512, else
+#    vectorized; a parallel mode times itself against the one-thread batch and runs the faster
+#    (every mode gives the same bits, tested).
 #    Before declaring a request infeasible (modified barrier still violating at mu_max), an
 #    exterior-penalty restoration phase (our addition) looks for a feasible point: eq. 32's tanh
 #    branch rewards margin at satisfied nodes and can trade it for violation elsewhere. Checked
