@@ -137,7 +137,8 @@ class OrbitParams(Params):
         "on the nonlinear model with ctx.inner_n_jobs >= 2: processes where processes are "
         "allowed and >= 2048 element RK4 steps, threads from 512, else vectorized; the "
         "parallel modes run the one-thread batch while it measures faster), the RK4 map "
-        "as precomputed matrices (linear models), one vectorised numpy batch of all elements, joblib threads/processes "
+        "as precomputed matrices (linear models), one vectorised numpy batch of all "
+        "elements, joblib threads/processes "
         "(ctx.inner_n_jobs workers), or a sequential loop; the same results in every mode "
         "(to round-off)")
     gradient: Literal["exact", "fd"] = P("exact", "", "sensitivities: exact derivative of the "
