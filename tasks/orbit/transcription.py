@@ -541,13 +541,11 @@ class NonlinearRK4:
         """What :meth:`block_map` needs of the steps sl (views into the pass' arrays)."""
         return sl, P[sl, :, :3], u[sl], un[sl], m[sl]
 
-    def block_map(self, sl: slice, Pb: np.ndarray, ub: np.ndarray, unb: np.ndarray,
-                  mb: np.ndarray) -> np.ndarray:
-        """d X(end of the steps sl) / d [X(start of sl), U] (k, 7, 7 + 3p).
-
-        Pb (b, 4, 3, k) stage positions (m), ub (b, 4, 3, k) thrusts (N), unb, mb (b, 4, k)
-        their norms (N) and the stage masses (kg), from :meth:`block_data`.
-        """
+    def _stage_rows(self, sl: slice, Pb: np.ndarray, ub: np.ndarray, unb: np.ndarray,
+                    mb: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Per stage of the steps sl: the velocity rows [J_q | B_q] (4, 3, nc, b, K) with the
+        mass column's stage coupling applied, the mass rows d mdot / dU (4, 3p, b, K) and
+        the frame rate terms (4, b, K); inputs as in :meth:`block_map`."""
         K, p, nc, mu = self.K, self.p, self.nc, self.mu
         b = Pb.shape[0]
         pos = np.ascontiguousarray(np.transpose(Pb, (1, 2, 0, 3)))  # (4, 3, b, K)
@@ -599,9 +597,22 @@ class NonlinearRK4:
             for c in range(3):
                 base[:, c, 7 + 3 * j + c] = Lm
             np.multiply(-(Lj * cdn)[:, None], u, out=b6[:, 3 * j:3 * j + 3])
-        ch, wh = self.ch, self.wh
+        ch = self.ch
         for q in range(1, 4):  # c_q h (J_q's mass column) (mass row of stage q - 1)
             base[q, :, 7:] -= (ch[q] * am[q])[:, None] * b6[q - 1][None]
+        return base, b6, tthd
+
+    def block_map(self, sl: slice, Pb: np.ndarray, ub: np.ndarray, unb: np.ndarray,
+                  mb: np.ndarray) -> np.ndarray:
+        """d X(end of the steps sl) / d [X(start of sl), U] (k, 7, 7 + 3p).
+
+        Pb (b, 4, 3, k) stage positions (m), ub (b, 4, 3, k) thrusts (N), unb, mb (b, 4, k)
+        their norms (N) and the stage masses (kg), from :meth:`block_data`.
+        """
+        K, nc = self.K, self.nc
+        b = Pb.shape[0]
+        base, b6, tthd = self._stage_rows(sl, Pb, ub, unb, mb)
+        ch, wh = self.ch, self.wh
         # D_q = base_q + c_q h J_q D_(q-1): position rows Dp, velocity rows Dv
         Dv = base[0]
         Mv = wh[0] * Dv
