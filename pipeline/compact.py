@@ -132,8 +132,9 @@ def _merge(group: Sequence[Path], dest: Path) -> int:
     md[store.META_KEY] = json.dumps({**meta, "compacted_from": [p.name for p in group],
                                      "compacted_provenance": prov}).encode()
     whole = whole.replace_schema_metadata(md)
+    series = whole.schema.names == [f[0] for f in store.SERIES_FIELDS]
     with open(dest, "wb") as f:
-        pq.write_table(whole, f)
+        pq.write_table(whole, f, **(store.SERIES_WRITE if series else {}))
         f.flush()
         os.fsync(f.fileno())
     return whole.num_rows

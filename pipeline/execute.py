@@ -31,6 +31,7 @@ import time
 import traceback
 from collections import Counter
 from collections.abc import Iterable, Iterator, Mapping, Sequence, Sized
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from functools import cache
@@ -272,15 +273,15 @@ class BatchFinished:
 
     Holds what :class:`Finished` holds for each case, for the whole batch: ``rows`` (the
     task's contract schema, the same values :func:`_row` gives), ``units``, per-case
-    ``tables`` and ``series`` (each case's (case_id, started_at, series), made into tidy
-    tables by the writer a slice at a time). Iterating gives the batch once, then a
-    placeholder per further case, so a loop that adds and counts each finished case
-    (``for f in batch: writer.add(f); bar.update(1)``) stores the batch once and counts
-    every case.
+    ``tables`` and ``series`` (a :class:`~pipeline.store.SeriesBlock` of the cases' tidy
+    series, columnar; the writer makes it into tables a slice at a time). Iterating gives
+    the batch once, then a placeholder per further case, so a loop that adds and counts
+    each finished case (``for f in batch: writer.add(f); bar.update(1)``) stores the
+    batch once and counts every case.
     """
 
     def __init__(self, task: str, version: str, rows: pa.Table, units: dict[str, str],
-                 tables: dict[str, list[pa.Table]], series: list[tuple[str, Any, Any]]):
+                 tables: dict[str, list[pa.Table]], series: store.SeriesBlock | None):
         self.task, self.version, self.rows, self.units = task, version, rows, units
         self.tables, self.series = tables, series
         self.n = rows.num_rows
@@ -293,11 +294,11 @@ class BatchFinished:
         yield self
         yield from itertools.repeat(COUNTED, n - 1)
 
-    def take(self) -> tuple[pa.Table, dict[str, list[pa.Table]], list[tuple[str, Any, Any]]]:
+    def take(self) -> tuple[pa.Table, dict[str, list[pa.Table]], store.SeriesBlock | None]:
         """(rows, tables, series), handed over once: the batch keeps no reference to them,
         so they are freed as soon as the writer has stored them."""
         out = (self.rows, self.tables, self.series)
-        self.rows, self.tables, self.series = pa.table({}), {}, []
+        self.rows, self.tables, self.series = pa.table({}), {}, None
         return out
 
     @classmethod
@@ -309,55 +310,70 @@ class BatchFinished:
         schema = _schema(spec.params, spec.outputs)
         stamp = datetime.fromtimestamp(started, UTC)
         n = len(cases)
-        status, message, keep = [], [], []
-        tables: dict[str, list[pa.Table]] = {}
-        series_items = []
-        units = store.column_units(spec.params, {})
+        if opts.record:
+            for case, res in zip(cases, results, strict=True):
+                _record(case, res, opts)
+        outputs: Sequence[Any] = spec.outputs  # type: ignore[assignment]
+        scalars = [r.scalars for r in results]
+        outs = {o.name: list(map(dict.get, scalars, itertools.repeat(o.name)))
+                for o in outputs}
         taken = {f.name for f in schema if f.metadata.get(b"role") != b"output"}
-        suspect = _contract_suspects(spec.outputs, results)  # type: ignore[arg-type]
+        problems = _contract_problems(outputs, results, outs, taken)
+        units = _batch_units(spec.params, outputs, results, problems)
+        status, message = [r.status for r in results], [r.message for r in results]
+        for j, problem in problems.items():
+            status[j] = "failed"
+            message[j] = f"output contract broken: {problem} (task said: {message[j]})"
+            for col in outs.values():
+                col[j] = None  # a broken output contract stores no outputs
+        tables: dict[str, list[pa.Table]] = {}
         for j, (case, res) in enumerate(zip(cases, results, strict=True)):
-            _record(case, res, opts)
-            problem = None
-            if suspect is None or j in suspect:
-                problem = check_outputs(spec.outputs, res)  # type: ignore[arg-type]
-            clash = [k for k in res.scalars if k in taken]
-            if clash:
-                problem = f"output names clash with columns: {clash}"
-            units.update(res.units)
-            if problem:
-                status.append("failed")
-                message.append(f"output contract broken: {problem} (task said: "
-                               f"{res.message})")
-                keep.append(False)
-                continue
-            status.append(res.status)
-            message.append(res.message)
-            keep.append(True)
-            for name, t in res.tables.items():
-                tables.setdefault(name, []).append(
-                    store.table_part(case.case_id, stamp, t.columns, t.units))
-            if opts.store_series and res.series:
-                series_items.append((case.case_id, stamp, res.series))
-        prov = provenance()
-        cols: dict[str, list[Any]] = {
+            if res.tables and j not in problems:
+                for name, t in res.tables.items():
+                    tables.setdefault(name, []).append(
+                        store.table_part(case.case_id, stamp, t.columns, t.units))
+        series = None
+        if opts.store_series:
+            items = [(c.case_id, stamp, r.series) for j, (c, r) in
+                     enumerate(zip(cases, results, strict=True)) if r.series and j not in problems]
+            series = store.SeriesBlock(items) if items else None
+        cols: dict[str, Any] = {
             "case_id": [c.case_id for c in cases], "task": [c.task for c in cases],
             "task_version": [c.task_version for c in cases], "study": [c.study for c in cases],
             "label": [c.label for c in cases], "status": status, "message": message,
             "iterations": [r.iterations for r in results], "nfev": [r.nfev for r in results],
-            "residual": [r.residual for r in results], "wall_time_s": [wall] * n,
-            "started_at": [stamp] * n, "worker_pid": [os.getpid()] * n,
-            **{k: [v] * n for k, v in prov.items()},
+            "residual": [r.residual for r in results],
+            "wall_time_s": pa.repeat(pa.scalar(wall, pa.float64()), n),
+            "started_at": pa.repeat(pa.scalar(stamp, store.TIMESTAMP), n),
+            "worker_pid": pa.repeat(pa.scalar(os.getpid(), pa.int64()), n),
+            **{k: store.const_str(v, n) for k, v in provenance().items()}, **outs,
         }
+        dicts = [c.params.__dict__ for c in cases]
         for name in spec.params.model_fields:
-            vals = [c.params.__dict__[name] for c in cases]
-            cols[name] = [tuple(v) if isinstance(v, list) else v for v in vals]
-        for o in spec.outputs:  # type: ignore[union-attr]
-            cols[o.name] = [r.scalars.get(o.name) if k else None
-                            for r, k in zip(results, keep, strict=True)]
-        arrays = [pa.array(cols[f.name], f.type) if f.name in cols else
-                  pa.nulls(n, f.type) for f in schema]
+            cols[name] = [d[name] for d in dicts]  # lists (list fields) go in as they are
+        arrays = [_column(cols.get(f.name), f.type, n) for f in schema]
         rows = pa.Table.from_arrays(arrays, schema=schema)
-        return cls(task, version, rows, units, tables, series_items)
+        return cls(task, version, rows, units, tables, series)
+
+
+def _column(values: Any, typ: pa.DataType, n: int) -> pa.Array:
+    """A row column of ``typ`` from a list or an array (None: n nulls)."""
+    if values is None:
+        return pa.nulls(n, typ)
+    return values if isinstance(values, pa.Array) else pa.array(values, typ)
+
+
+def _batch_units(params: type, outputs: Sequence[Any], results: Sequence[CaseResult],
+                 suspects: Mapping[int, str] | set[int]) -> dict[str, str]:
+    """Units of a batch's columns: the params', every declared output some case gave (a
+    case the quick contract check passed gives only declared units), and the units of the
+    cases it flagged."""
+    units = store.column_units(params, {})
+    given = set().union(*(r.units.keys() for r in results))
+    units.update({o.name: o.unit for o in outputs if o.name in given})
+    for j in sorted(suspects):
+        units.update(results[j].units)
+    return units
 
 
 COUNTED = object()  # a finished case of a batch already added (see BatchFinished)
@@ -380,10 +396,32 @@ _EXACT_TYPES: dict[str, tuple[type, ...]] = {"float": (float, int), "int": (int,
                                              "bool": (bool,), "str": (str,)}
 
 
-def _contract_suspects(outputs: Sequence[Any], results: Sequence[CaseResult]) -> set[int] | None:
+def _contract_problems(outputs: Sequence[Any], results: Sequence[CaseResult],
+                       columns: Mapping[str, list[Any]], taken: set[str]) -> dict[int, str]:
+    """The cases of a batch whose outputs break the contract, with the problem
+    (``check_outputs``, or a name clashing with a meta or param column ``taken``): only
+    the cases :func:`_contract_suspects` flags are checked. ``columns``: each declared
+    output's values (None where a case has none)."""
+    suspect = _contract_suspects(outputs, results, columns)
+    problems: dict[int, str] = {}
+    for j in (range(len(results)) if suspect is None else sorted(suspect)):
+        res = results[j]
+        problem = check_outputs(outputs, res)
+        clash = [k for k in res.scalars if k in taken]
+        if clash:
+            problem = f"output names clash with columns: {clash}"
+        if problem:
+            problems[j] = problem
+    return problems
+
+
+def _contract_suspects(outputs: Sequence[Any], results: Sequence[CaseResult],
+                       columns: Mapping[str, list[Any]] | None = None) -> set[int] | None:
     """Cases of a batch that ``check_outputs`` must look at: every other case keeps the
     declaration (declared names only, values of exactly the declared Python types, declared
-    units, no required output missing from an ok case). None: check them all."""
+    units, no required output missing from an ok case). None: check them all. A case
+    keeping it has no name clashing with a meta or param column (the contract schema
+    refuses such declarations). ``columns``: each output's values, if already made."""
     names = {o.name for o in outputs}
     unit_items = {o.name: o.unit for o in outputs}.items()
     required = {o.name for o in outputs if not o.nullable}
@@ -397,7 +435,10 @@ def _contract_suspects(outputs: Sequence[Any], results: Sequence[CaseResult]) ->
         allowed = _EXACT_TYPES.get(o.dtype)
         if allowed is None:
             return None
-        types = {type(r.scalars[o.name]) for r in results if o.name in r.scalars}
+        col = columns.get(o.name) if columns is not None else None
+        types = set(map(type, col)) if col is not None else None
+        if types is None or type(None) in types:  # (None: a missing output, or a None value)
+            types = {type(r.scalars[o.name]) for r in results if o.name in r.scalars}
         if not types <= set(allowed):
             return None
     return suspect
@@ -462,29 +503,69 @@ def _work(unit: list[Case], opts: ExecOptions, ctx: RunContext) -> list[Finished
     return [run_case(unit[0], opts, ctx)]
 
 
+class _Buffers:
+    """What a writer holds until it is stored: rows, tables and series per dataset."""
+
+    def __init__(self) -> None:
+        # per dataset: row dicts and columnar batches (Arrow tables), in arrival order
+        self.rows: dict[tuple[str, str], list[dict | pa.Table]] = {}
+        self.tables: dict[tuple[str, str, str], list[pa.Table]] = {}
+        # per dataset: tidy tables (case by case) and batches' series blocks still to write
+        self.series: dict[tuple[str, str], list[pa.Table | _BlockLeft]] = {}
+
+    def __bool__(self) -> bool:
+        return bool(self.rows or self.tables or self.series)
+
+    def extend(self, later: _Buffers) -> None:
+        """Append what ``later`` holds after what this one holds, dataset by dataset."""
+        for mine, theirs in ((self.rows, later.rows), (self.tables, later.tables),
+                             (self.series, later.series)):
+            for key, items in theirs.items():
+                mine.setdefault(key, []).extend(items)  # type: ignore[attr-defined]
+
+
+class _BlockLeft:
+    """A batch's series block and the first of its cases not yet written."""
+
+    def __init__(self, block: store.SeriesBlock):
+        self.block, self.lo = block, 0
+
+
+class _Written(NamedTuple):
+    """What one pass over the buffers stored: rows, part files, errors (what failed)."""
+
+    rows: int
+    parts: list[Path]
+    errors: list[str]
+
+
 class _Writer:
     """Buffers rows, tables and series per dataset; flushes them as part files.
 
     The first row is flushed at once (a write problem shows before much work is lost),
     then by count or by time. Series and tables are written before the rows of their
     cases, so a stored row always has its series. A failed write is retried once; if it
-    fails again its rows stay buffered and :meth:`flush` raises StoreError after writing
-    every other dataset it can.
+    fails again its rows stay buffered and StoreError is raised after every other dataset
+    it could write was written.
+
+    With ``background`` (cases run in this process), later flushes are written by one
+    writer thread while the next cases run (Parquet encoding and file writes release the
+    GIL): at most one flush is in flight, the next waits for it (memory stays bounded);
+    what it could not write goes back to the buffers and its error is raised by the next
+    :meth:`add` (or :meth:`flush`, which writes everything left here and now).
     """
 
-    def __init__(self, opts: ExecOptions, summary: RunSummary):
+    def __init__(self, opts: ExecOptions, summary: RunSummary, background: bool = False):
         self.opts, self.summary = opts, summary
-        # per dataset: row dicts and columnar batches (Arrow tables), in arrival order
-        self.rows: dict[tuple[str, str], list[dict | pa.Table]] = {}
-        self.tables: dict[tuple[str, str, str], list[pa.Table]] = {}
-        # per dataset: tidy tables (case by case) and batches' series still to tabulate
-        self.series: dict[tuple[str, str], list[pa.Table | _SeriesItems]] = {}
+        self.buf = _Buffers()
         self.units: dict[str, dict[str, str]] = {}
         self.last = time.monotonic()
         self.stored = 0
-        self.pending = 0  # rows buffered
+        self.pending = 0  # rows buffered (or being written)
         self.first = True
-        self.errors: list[str] = []  # write errors of the flush in progress
+        self._pool = ThreadPoolExecutor(1, thread_name_prefix="mechsweep-writer") \
+            if background else None
+        self._job: tuple[Future[_Written], _Buffers] | None = None
 
     def add(self, finished: Finished | BatchFinished | object) -> None:
         """Buffer one finished case (or a whole columnar batch; a batch's placeholders are
@@ -497,19 +578,22 @@ class _Writer:
             self._add_one(finished)  # type: ignore[arg-type]
         if (self.first or self.pending >= self.opts.flush_every
                 or time.monotonic() - self.last > self.opts.flush_seconds):
-            self.first = False
-            self.flush()
+            first, self.first = self.first, False
+            if self._pool is None or first:
+                self.flush()
+            else:
+                self._hand_over()
 
     def _add_one(self, finished: Finished) -> None:
         row, units, tables, series = finished
         task, ver = row["task"], str(row["task_version"])
-        self.rows.setdefault((task, ver), []).append(row)
+        self.buf.rows.setdefault((task, ver), []).append(row)
         self.pending += 1
         self.units.setdefault(task, {}).update(units)
         for name, t in tables.items():
-            self.tables.setdefault((task, name, ver), []).append(t)
+            self.buf.tables.setdefault((task, name, ver), []).append(t)
         if series is not None and series.num_rows:
-            self.series.setdefault((task, ver), []).append(series)
+            self.buf.series.setdefault((task, ver), []).append(series)
         if len(self.summary.rows) < ROWS_KEPT:
             self.summary.rows[row["case_id"]] = row
         self.summary.counts[row["status"]] = self.summary.counts.get(row["status"], 0) + 1
@@ -517,13 +601,13 @@ class _Writer:
     def _add_batch(self, b: BatchFinished) -> None:
         key = (b.task, b.version)
         rows, tables, series = b.take()
-        self.rows.setdefault(key, []).append(rows)
+        self.buf.rows.setdefault(key, []).append(rows)
         self.pending += rows.num_rows
         self.units.setdefault(b.task, {}).update(b.units)
         for name, parts in tables.items():
-            self.tables.setdefault((b.task, name, b.version), []).extend(parts)
-        if series:
-            self.series.setdefault(key, []).append(_SeriesItems(series))
+            self.buf.tables.setdefault((b.task, name, b.version), []).extend(parts)
+        if series is not None and len(series):  # (its rows are counted by the writer)
+            self.buf.series.setdefault(key, []).append(_BlockLeft(series))
         room = ROWS_KEPT - len(self.summary.rows)
         if room > 0:
             for row in _row_dicts(b.task, rows, room):
@@ -531,82 +615,112 @@ class _Writer:
         for st, k in Counter(rows.column("status").to_pylist()).items():
             self.summary.counts[st] = self.summary.counts.get(st, 0) + k
 
-    def _write(self, what: str, make: Any) -> bool:
-        """Write one buffered dataset (retried once); False, noting the error, if it fails."""
-        for attempt in range(2):
-            try:
-                p = make()
-            except StoreError as exc:
-                if attempt:
-                    self.errors.append(f"{what}: {exc}")
-                    return False
-                time.sleep(0.2)
-                continue
-            if p:
-                self.summary.parts.append(p)
-            return True
-        return False
+    def _hand_over(self) -> None:
+        """Give what is buffered to the writer thread (once the flush before it is done)."""
+        self._collect(raise_errors=True)
+        buf, self.buf = self.buf, _Buffers()
+        units = {t: dict(u) for t, u in self.units.items()}
+        assert self._pool is not None
+        self._job = (self._pool.submit(self._write_all, buf, units), buf)
+        self.last = time.monotonic()
+
+    def _collect(self, raise_errors: bool) -> None:
+        """Wait for the flush in flight; what it could not write goes back in front of the
+        buffers; its error raised as StoreError (with ``raise_errors``)."""
+        if self._job is None:
+            return
+        job, buf = self._job
+        done = job.result()  # an unexpected error of the writer thread is raised here
+        self._job = None
+        self._account(done)
+        if buf:
+            buf.extend(self.buf)
+            self.buf = buf
+        if done.errors and raise_errors:
+            raise StoreError(self._message(done.errors))
 
     def flush(self) -> None:
-        """Write every buffered dataset; StoreError if any could not be written."""
-        self.errors = []
-        root = self.opts.results_root
-        failed_tasks: set[str] = set()
-        for (task, ver), parts in list(self.series.items()):
-            if self._write_series(task, ver, parts):
-                del self.series[(task, ver)]
-            else:
-                failed_tasks.add(task)
-        for (task, name, ver), parts in list(self.tables.items()):
-            if self._write(f"table {name} of {task}", lambda p=parts, t=task, n=name, v=ver:
-                           store.write_tables(p, t, v, "tables", provenance(), root, n)):
-                del self.tables[(task, name, ver)]
-            else:
-                failed_tasks.add(task)
-        for (task, ver), rows in list(self.rows.items()):
-            n = _count(rows)
-            if task in failed_tasks:  # rows wait for their series and tables
-                self.errors.append(f"{n} row(s) of {task} held back: their series "
-                                   "or tables could not be written")
-                continue
-            if self._write(f"{n} row(s) of {task}",
-                           lambda r=rows, t=task, v=ver: self._write_rows(t, v, r)):
-                self.stored += n
-                self.pending -= n
-                del self.rows[(task, ver)]
+        """Write every buffered dataset here and now (after the flush in flight, whose
+        leftovers are retried); StoreError if any could not be written."""
+        self._collect(raise_errors=False)
+        done = self._write_all(self.buf, self.units)
+        self._account(done)
         self.last = time.monotonic()
-        if self.errors:
-            pending = self.pending
-            raise StoreError(
-                "could not store results: " + "; ".join(self.errors) +
-                f". {self.stored} row(s) of this run were stored, {pending} could not be; "
-                "nothing stored before was changed. Free space or fix the folder's "
+        if done.errors:
+            raise StoreError(self._message(done.errors))
+
+    def close(self) -> None:
+        """Stop the writer thread (after the flush in flight)."""
+        if self._pool is not None:
+            self._pool.shutdown(wait=True)
+
+    def _account(self, done: _Written) -> None:
+        self.stored += done.rows
+        self.pending -= done.rows
+        self.summary.parts.extend(done.parts)
+
+    def _message(self, errors: list[str]) -> str:
+        return ("could not store results: " + "; ".join(errors) +
+                f". {self.stored} row(s) of this run were stored, {self.pending} could not "
+                "be; nothing stored before was changed. Free space or fix the folder's "
                 "permissions, then run again (stored cases are skipped).")
 
-    def _write_series(self, task: str, ver: str, parts: list[pa.Table | _SeriesItems]) -> bool:
+    def _write_all(self, buf: _Buffers, units: Mapping[str, dict[str, str]]) -> _Written:
+        """Write every dataset of ``buf``: series, then tables, then rows (rows of a task
+        whose series or tables failed are held back). What is written leaves ``buf``."""
+        done = _Written(0, [], [])
+        root = self.opts.results_root
+        failed_tasks: set[str] = set()
+        for (task, ver), parts in list(buf.series.items()):
+            if self._write_series(task, ver, parts, done):
+                del buf.series[(task, ver)]
+            else:
+                failed_tasks.add(task)
+        for (task, name, ver), parts in list(buf.tables.items()):
+            if _write(f"table {name} of {task}", lambda p=parts, t=task, n=name, v=ver:
+                      store.write_tables(p, t, v, "tables", provenance(), root, n), done):
+                del buf.tables[(task, name, ver)]
+            else:
+                failed_tasks.add(task)
+        rows_written = 0
+        for (task, ver), rows in list(buf.rows.items()):
+            n = _count(rows)
+            if task in failed_tasks:  # rows wait for their series and tables
+                done.errors.append(f"{n} row(s) of {task} held back: their series "
+                                   "or tables could not be written")
+                continue
+            if _write(f"{n} row(s) of {task}", lambda r=rows, t=task, v=ver:
+                      self._write_rows(t, v, r, units.get(t, {})), done):
+                rows_written += n
+                del buf.rows[(task, ver)]
+        return done._replace(rows=rows_written)
+
+    def _write_series(self, task: str, ver: str, parts: list[pa.Table | _BlockLeft],
+                      done: _Written) -> bool:
         """Write a dataset's buffered series: the case-by-case tables as one part, each
-        batch's as parts of at most SERIES_ROWS rows made one at a time (memory stays
+        batch's block as parts of at most SERIES_ROWS rows made one at a time (memory stays
         bounded). What could not be written stays in ``parts``; False then."""
         root = self.opts.results_root
         tables = [p for p in parts if isinstance(p, pa.Table)]
         if tables:
-            if not self._write(f"series of {task}", lambda: store.write_tables(
-                    tables, task, ver, "series", provenance(), root)):
+            if not _write(f"series of {task}", lambda: store.write_tables(
+                    tables, task, ver, "series", provenance(), root), done):
                 return False
             parts[:] = [p for p in parts if not isinstance(p, pa.Table)]
         while parts:
-            items = parts[0]
-            assert isinstance(items, _SeriesItems)
-            while items:
-                n = items.slice_len(SERIES_ROWS)
-                if not self._write(f"series of {task}", lambda i=items, k=n: store.write_tables(
-                        [store.series_batch(i[:k])], task, ver, "series", provenance(), root)):
+            left = parts[0]
+            assert isinstance(left, _BlockLeft)
+            for lo, hi in left.block.slices(SERIES_ROWS, left.lo):
+                if not _write(f"series of {task}", lambda a=lo, b=hi, k=left.block:
+                              store.write_tables([k.table(a, b)], task, ver, "series",
+                                                 provenance(), root), done):
                     return False
-                del items[:n]
+                left.lo = hi
             parts.pop(0)
         return True
 
-    def _write_rows(self, task: str, version: str, rows: list[dict | pa.Table]) -> Any:
+    def _write_rows(self, task: str, version: str, rows: list[dict | pa.Table],
+                    units: Mapping[str, str]) -> Any:
         spec = registry.get(task)
         provenance_ = {**provenance(), "written_at": datetime.now(UTC).isoformat()}
         if spec.outputs is not None and str(spec.version) == version:
@@ -616,25 +730,28 @@ class _Writer:
             return store.write_rows(task, version, pa.concat_tables(pieces), provenance_,
                                     root=self.opts.results_root)
         rows = [d for r in rows for d in ([r] if isinstance(r, dict) else r.to_pylist())]
-        units = self.units[task]
         return store.write_part(task, rows, units, store.column_roles(units, spec.params),
                                 provenance_, root=self.opts.results_root, version=version)
 
 
+def _write(what: str, make: Any, done: _Written) -> bool:
+    """Write one buffered dataset (retried once); False, noting the error, if it fails."""
+    for attempt in range(2):
+        try:
+            p = make()
+        except StoreError as exc:
+            if attempt:
+                done.errors.append(f"{what}: {exc}")
+                return False
+            time.sleep(0.2)
+            continue
+        if p:
+            done.parts.append(p)
+        return True
+    return False
+
+
 SERIES_ROWS = 500_000  # a vectorised batch's series go to parts of about this many rows
-
-
-class _SeriesItems(list):
-    """A batch's (case_id, started_at, series) items, waiting to be made into tables."""
-
-    def slice_len(self, max_rows: int) -> int:
-        """How many leading items make at most ``max_rows`` tidy rows (at least one)."""
-        total = 0
-        for k, (_, _, series) in enumerate(self):
-            total += sum(s.values.size for s in series.values())
-            if total > max_rows:
-                return max(1, k)
-        return len(self)
 
 
 def _count(rows: list[dict | pa.Table]) -> int:
@@ -756,7 +873,8 @@ def execute(cases: Iterable[Case], opts: ExecOptions) -> RunSummary:
             stack.enter_context(backends.backend(opts))
         if head:
             check_writable(opts.results_root)
-        writer = _Writer(opts, summary)
+        # cases run here: flushes after the first are written by a writer thread
+        writer = _Writer(opts, summary, background=not pooled and not opts.limited)
         stopped = _run_units(_released(head, units), opts, ctx, n_workers, pooled,
                              writer, summary, t0, n_cases if head else 0,
                              sorted({t for t, _ in known or ()}))
@@ -803,7 +921,10 @@ def _run_units(units: Iterable[list[Case]], opts: ExecOptions, ctx: RunContext,
     finally:
         bar.close()
         summary.wall_time_s = time.perf_counter() - t0
-        writer.flush()  # raises StoreError, naming what was lost, if it still fails
+        try:
+            writer.flush()  # raises StoreError, naming what was lost, if it still fails
+        finally:
+            writer.close()
     return stopped
 
 

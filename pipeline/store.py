@@ -79,6 +79,15 @@ SERIES_FIELDS: tuple[tuple[str, pa.DataType, str], ...] = (
     ("started_at", TIMESTAMP, "UTC"),
 )
 
+# Parquet settings of series parts: no dictionary for the sample values (nearly all
+# distinct: the writer would build one and drop it), statistics only where a filter can
+# use them (a part holds every series of its cases, under random case ids). Any Parquet
+# reader reads them (plain encodings, snappy, the default of pyarrow).
+SERIES_WRITE: dict[str, Any] = {
+    "use_dictionary": [f[0] for f in SERIES_FIELDS if f[0] != "value"],
+    "write_statistics": ["timeline_value", "value", "started_at"],
+}
+
 
 class StoreError(Exception):
     """Results could not be written (full disk, read-only folder...): a user-readable message."""
@@ -255,7 +264,7 @@ def table_part(case_id: str, started_at: Any, columns: Mapping[str, np.ndarray],
     return pa.Table.from_arrays(arrays, schema=pa.schema(fields))
 
 
-def _const_str(value: str, n: int) -> pa.Array:
+def const_str(value: str, n: int) -> pa.Array:
     """n copies of one string, built from buffers (pa.repeat goes element by element)."""
     b = value.encode()
     offsets = np.arange(n + 1, dtype=np.int32) * len(b)
@@ -266,9 +275,7 @@ def _components(s: Series) -> tuple[Sequence[str], np.ndarray]:
     """A series' component names and its values, component-major (each one contiguous)."""
     if s.values.ndim == 1:
         return ("",), s.values
-    comps = s.labels or (("x", "y", "z") if s.kind == "points3d"
-                         else tuple(str(i) for i in range(s.values.shape[1])))
-    return comps, s.values.T.reshape(-1)
+    return _comp_names(s.labels, s.kind, s.values.shape[1:]), s.values.T.reshape(-1)
 
 
 def series_part(case_id: str, started_at: Any, series: Mapping[str, Series]) -> pa.Table:
@@ -278,14 +285,14 @@ def series_part(case_id: str, started_at: Any, series: Mapping[str, Series]) -> 
         n = len(s.x)
         comps, vals = _components(s)
         m = n * len(comps)
-        cols["series"].append(_const_str(name, m))
-        cols["component"] += [_const_str(c, n) for c in comps]
-        cols["timeline"].append(_const_str(s.axis, m))
+        cols["series"].append(const_str(name, m))
+        cols["component"] += [const_str(c, n) for c in comps]
+        cols["timeline"].append(const_str(s.axis, m))
         cols["timeline_value"].append(pa.array(np.tile(s.x, len(comps)), pa.float64()))
         cols["value"].append(pa.array(np.asarray(vals, dtype=float), pa.float64()))
-        cols["unit"].append(_const_str(s.unit, m))
+        cols["unit"].append(const_str(s.unit, m))
     total = sum(len(a) for a in cols["value"])
-    cols["case_id"] = [_const_str(case_id, total)]
+    cols["case_id"] = [const_str(case_id, total)]
     cols["started_at"] = [pa.repeat(pa.scalar(started_at, TIMESTAMP), total)]
     schema = pa.schema([_field(n, t, u, "meta" if n in ("case_id", "started_at") else "output")
                         for n, t, u in SERIES_FIELDS])
@@ -293,45 +300,149 @@ def series_part(case_id: str, started_at: Any, series: Mapping[str, Series]) -> 
     return pa.Table.from_arrays(arrays, schema=schema).combine_chunks()
 
 
+@functools.cache
+def _series_schema() -> pa.Schema:
+    return pa.schema([_field(n, t, u, "meta" if n in ("case_id", "started_at") else "output")
+                      for n, t, u in SERIES_FIELDS])
+
+
+def _comp_names(labels: Sequence[str], kind: str, tail: tuple[int, ...]) -> Sequence[str]:
+    """Component names of a series of values shape ``(n, *tail)``: "" for a 1-D one."""
+    if not tail:
+        return ("",)
+    return labels or (("x", "y", "z") if kind == "points3d" else
+                      tuple(str(i) for i in range(tail[0])))
+
+
+def _group_series(items: Sequence[tuple[str, Any, Mapping[str, Series]]]
+                  ) -> dict[tuple[Any, ...], tuple[list[int], list[int], list[Any], list[Any]]]:
+    """The series of many cases grouped by layout (name, timeline, unit, components): per
+    group the series' positions (in case-major, dict order), cases, x and value arrays."""
+    groups: dict[tuple[Any, ...], tuple[list[int], list[int], list[Any], list[Any]]] = {}
+    i = 0
+    for k, (_, _, series) in enumerate(items):
+        for name, s in series.items():
+            v = s.values
+            sig = (name, s.axis, s.unit, s.labels, s.kind, v.shape[1:])
+            g = groups.get(sig)
+            if g is None:
+                g = groups[sig] = ([], [], [], [])
+            g[0].append(i)
+            g[1].append(k)
+            g[2].append(s.x)
+            g[3].append(v)
+            i += 1
+    return groups
+
+
+class SeriesBlock:
+    """The tidy time series of many cases, columnar: ``value`` and ``timeline_value`` (one
+    entry per tidy row, in the row order of :func:`series_part` case after case) and one
+    entry per segment (a component of one series of one case: its case, its key (series,
+    component, timeline, unit) and length). Made from (case_id, started_at, series) items:
+    their arrays are only gathered here; they are put in row order when first needed (so a
+    writer thread can do it). Tidy tables of whole cases are made from it a slice at a time
+    (:meth:`table`); the string columns are made only then, in Arrow."""
+
+    def __init__(self, items: Sequence[tuple[str, Any, Mapping[str, Series]]]):
+        self.case_ids = pa.array([i[0] for i in items], pa.string())
+        stamps = [i[1] for i in items]
+        self.started = pa.repeat(pa.scalar(stamps[0], TIMESTAMP), len(stamps)) \
+            if stamps and all(s is stamps[0] for s in stamps) else pa.array(stamps, TIMESTAMP)
+        self._groups: dict[tuple[Any, ...], Any] | None = _group_series(items)
+
+    def __getstate__(self) -> dict[str, Any]:
+        self._ready()  # (a worker process sends the arranged arrays)
+        return self.__dict__
+
+    def _ready(self) -> None:
+        """Put the gathered arrays in row order (once)."""
+        if self._groups is None:
+            return
+        keys: dict[tuple[str, str, str, str], int] = {}
+        segs: list[tuple[np.ndarray, ...]] = []  # per group and component
+        src_x: list[np.ndarray] = []
+        src_v: list[np.ndarray] = []
+        base = 0
+        for (name, axis, unit, *how), (pos, case, xs, vs) in self._groups.items():
+            lens = np.fromiter(map(len, xs), np.int64, len(xs))
+            x = np.concatenate(xs).astype(float, copy=False)
+            v = np.concatenate(vs).astype(float, copy=False)
+            starts = np.cumsum(lens) - lens
+            if v.ndim == 2:
+                v = v.T.reshape(-1)  # component-major: each component contiguous
+            for j, c in enumerate(_comp_names(*how)):
+                key = keys.setdefault((name, c, axis, unit), len(keys))
+                segs.append((np.asarray(pos, np.int64), np.full(len(pos), j, np.int64),
+                             np.asarray(case, np.int64), np.full(len(pos), key, np.int64),
+                             lens, base + j * len(x) + starts))
+                src_x.append(x)
+            src_v.append(v)
+            base += v.size
+        self.keys = [pa.array(list(col), pa.string()) for col in zip(*keys, strict=True)] \
+            if keys else [pa.array([], pa.string())] * 4
+        self._arrange(segs, src_x, src_v)
+        self._groups = None
+
+    def _arrange(self, segs: list[tuple[np.ndarray, ...]], src_x: list[np.ndarray],
+                 src_v: list[np.ndarray]) -> None:
+        """Put the segments (and their rows) in tidy row order: case, series, component."""
+        cols = [np.concatenate(c) for c in zip(*segs, strict=True)] if segs else \
+            [np.zeros(0, np.int64)] * 6
+        pos, comp, case, key, lens, src = cols
+        order = np.lexsort((comp, pos))
+        self.seg_case, self.seg_key = case[order], key[order]
+        self.seg_len = lens[order]
+        ends = np.cumsum(self.seg_len)
+        self.seg_start = ends - self.seg_len  # first row of each segment
+        total = int(ends[-1]) if len(ends) else 0
+        take = np.repeat(src[order] - self.seg_start, self.seg_len) + np.arange(total)
+        self.value = np.concatenate(src_v)[take] if src_v else np.zeros(0)
+        self.timeline_value = np.concatenate(src_x)[take] if src_x else np.zeros(0)
+
+    @property
+    def num_rows(self) -> int:
+        self._ready()
+        return len(self.value)
+
+    def __len__(self) -> int:
+        return len(self.case_ids)
+
+    def slices(self, max_rows: int, start: int = 0) -> list[tuple[int, int]]:
+        """Case ranges [lo, hi) from case ``start`` on, each of whole cases making at most
+        ``max_rows`` tidy rows (at least one case)."""
+        self._ready()
+        rows = np.bincount(self.seg_case, weights=self.seg_len, minlength=len(self))
+        cum = np.concatenate([[0], np.cumsum(rows.astype(np.int64))])
+        out, lo = [], start
+        while lo < len(self):
+            hi = int(np.searchsorted(cum, cum[lo] + max_rows, side="right")) - 1
+            hi = min(max(hi, lo + 1), len(self))
+            out.append((lo, hi))
+            lo = hi
+        return out
+
+    def table(self, lo: int = 0, hi: int | None = None) -> pa.Table:
+        """The tidy rows of cases [lo, hi) (all by default), as :func:`series_part` has them."""
+        self._ready()
+        hi = len(self) if hi is None else hi
+        s0, s1 = np.searchsorted(self.seg_case, [lo, hi])
+        r0 = int(self.seg_start[s0]) if s0 < len(self.seg_start) else self.num_rows
+        r1 = int(self.seg_start[s1]) if s1 < len(self.seg_start) else self.num_rows
+        lens = self.seg_len[s0:s1]
+        case = pa.array(np.repeat(self.seg_case[s0:s1], lens))
+        key = pa.array(np.repeat(self.seg_key[s0:s1], lens))
+        series, comp, axis, unit = (k.take(key) for k in self.keys)
+        arrays = [self.case_ids.take(case), series, comp, axis,
+                  pa.array(self.timeline_value[r0:r1]), pa.array(self.value[r0:r1]), unit,
+                  self.started.take(case)]
+        return pa.Table.from_arrays(arrays, schema=_series_schema())
+
+
 def series_batch(items: Sequence[tuple[str, Any, Mapping[str, Series]]]) -> pa.Table:
     """The series of many cases ((case_id, started_at, series) each) as one tidy table: the
     rows of ``series_part`` of each case, concatenated, built column-wise for the batch."""
-    seg_case: list[int] = []  # per segment (one component of one series of one case)
-    seg_name: list[str] = []
-    seg_comp: list[str] = []
-    seg_axis: list[str] = []
-    seg_unit: list[str] = []
-    seg_len: list[int] = []
-    xs: list[np.ndarray] = []
-    vs: list[np.ndarray] = []
-    for k, (_, _, series) in enumerate(items):
-        for name, s in series.items():
-            n = len(s.x)
-            comps, vals = _components(s)
-            xs.append(np.tile(np.asarray(s.x, dtype=float), len(comps)))
-            vs.append(np.asarray(vals, dtype=float).reshape(-1))
-            for c in comps:
-                seg_case.append(k)
-                seg_name.append(name)
-                seg_comp.append(c)
-                seg_axis.append(s.axis)
-                seg_unit.append(s.unit)
-                seg_len.append(n)
-    take = pa.array(np.repeat(np.arange(len(seg_len)), seg_len))
-    case_take = pa.array(np.repeat(np.asarray(seg_case, dtype=np.int64), seg_len))
-    cols = {
-        "case_id": pa.array([i[0] for i in items], pa.string()).take(case_take),
-        "series": pa.array(seg_name, pa.string()).take(take),
-        "component": pa.array(seg_comp, pa.string()).take(take),
-        "timeline": pa.array(seg_axis, pa.string()).take(take),
-        "timeline_value": pa.array(np.concatenate(xs) if xs else np.zeros(0), pa.float64()),
-        "value": pa.array(np.concatenate(vs) if vs else np.zeros(0), pa.float64()),
-        "unit": pa.array(seg_unit, pa.string()).take(take),
-        "started_at": pa.array([i[1] for i in items], TIMESTAMP).take(case_take),
-    }
-    schema = pa.schema([_field(n, t, u, "meta" if n in ("case_id", "started_at") else "output")
-                        for n, t, u in SERIES_FIELDS])
-    return pa.Table.from_arrays([cols[n] for n, _, _ in SERIES_FIELDS], schema=schema)
+    return SeriesBlock(items).table()
 
 
 # ---------------------------------------------------------------- writing
@@ -378,8 +489,9 @@ def locked(d: Path, exclusive: bool) -> Iterator[None]:
         os.close(fd)  # releases the lock
 
 
-def write_table(table: pa.Table, dest: Path) -> Path:
+def write_table(table: pa.Table, dest: Path, **options: Any) -> Path:
     """Write a table as a new part in folder ``dest``: staged, fsynced, renamed, dir fsynced.
+    ``options``: of ``pyarrow.parquet.write_table``.
 
     Raises StoreError (nothing left behind) if it cannot be written.
     """
@@ -390,7 +502,7 @@ def write_table(table: pa.Table, dest: Path) -> Path:
         dest.mkdir(parents=True, exist_ok=True)
         staging.mkdir(exist_ok=True)
         with open(tmp, "wb") as f:
-            pq.write_table(table, f)
+            pq.write_table(table, f, **options)
             f.flush()
             os.fsync(f.fileno())
         with locked(dest, exclusive=False):
@@ -437,7 +549,8 @@ def write_tables(parts: Sequence[pa.Table], task: str, version: str, kind: str,
     (``kind`` tables, with ``table``, or series) as one new part file."""
     whole = pa.concat_tables(list(parts), promote_options="default")
     return write_table(_with_metadata(whole, provenance),
-                       dataset_dir(task, version, root, kind, table))
+                       dataset_dir(task, version, root, kind, table),
+                       **(SERIES_WRITE if kind == "series" else {}))
 
 
 # ---------------------------------------------------------------- reading
