@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import contextlib
 import itertools
+import operator
 import os
 import sys
 import time
@@ -146,20 +147,45 @@ class RunSummary:
 
     ``stored_counts``: latest stored status of each case the run skipped (already stored),
     so counts + stored_counts cover every case of the run. ``rows`` holds the rows of at
-    most ``ROWS_KEPT`` cases run (read the others from the store).
+    most ``ROWS_KEPT`` cases run (read the others from the store); a vectorised batch's
+    rows are made into dicts when ``rows`` is first read.
     """
 
     counts: dict[str, int] = field(default_factory=lambda: dict.fromkeys(STATUSES, 0))
     skipped: int = 0
     stored_counts: dict[str, int] = field(default_factory=dict)
-    rows: dict[str, dict[str, Any]] = field(default_factory=dict)
     parts: list[Path] = field(default_factory=list)
     wall_time_s: float = 0.0
     interrupted: bool = False
+    _kept: dict[str, dict[str, Any]] = field(default_factory=dict, repr=False)
+    _unmade: list[tuple[str, pa.Table]] = field(default_factory=list, repr=False)
+    _n_kept: int = field(default=0, repr=False)
 
     @property
     def n_run(self) -> int:
         return sum(self.counts.values())
+
+    @property
+    def rows(self) -> dict[str, dict[str, Any]]:
+        """The rows kept (at most ``ROWS_KEPT``) by case_id, in the order they came."""
+        while self._unmade:
+            task, table = self._unmade.pop(0)
+            for row in _row_dicts(task, table, table.num_rows):
+                self._kept[row["case_id"]] = row
+        return self._kept
+
+    def keep(self, row: dict[str, Any]) -> None:
+        """Keep one case's row (if there is room)."""
+        if self._n_kept < ROWS_KEPT:
+            self.rows[row["case_id"]] = row
+            self._n_kept += 1
+
+    def keep_batch(self, task: str, rows: pa.Table) -> None:
+        """Keep a batch's first rows (as many as there is room for), made dicts later."""
+        room = min(ROWS_KEPT - self._n_kept, rows.num_rows)
+        if room > 0:
+            self._unmade.append((task, rows.slice(0, room)))
+            self._n_kept += room
 
 
 def _row(case: Case, res: CaseResult, started: float, wall: float) -> dict[str, Any]:
@@ -314,9 +340,7 @@ class BatchFinished:
             for case, res in zip(cases, results, strict=True):
                 _record(case, res, opts)
         outputs: Sequence[Any] = spec.outputs  # type: ignore[assignment]
-        scalars = [r.scalars for r in results]
-        outs = {o.name: list(map(dict.get, scalars, itertools.repeat(o.name)))
-                for o in outputs}
+        outs = _output_columns(outputs, results)
         taken = {f.name for f in schema if f.metadata.get(b"role") != b"output"}
         problems = _contract_problems(outputs, results, outs, taken)
         units = _batch_units(spec.params, outputs, results, problems)
@@ -348,12 +372,33 @@ class BatchFinished:
             "worker_pid": pa.repeat(pa.scalar(os.getpid(), pa.int64()), n),
             **{k: store.const_str(v, n) for k, v in provenance().items()}, **outs,
         }
-        dicts = [c.params.__dict__ for c in cases]
-        for name in spec.params.model_fields:
-            cols[name] = [d[name] for d in dicts]  # lists (list fields) go in as they are
+        names = list(spec.params.model_fields)
+        cols.update(zip(names, _transposed([c.params.__dict__ for c in cases], names),
+                        strict=True))  # (lists of list fields go in as they are)
         arrays = [_column(cols.get(f.name), f.type, n) for f in schema]
         rows = pa.Table.from_arrays(arrays, schema=schema)
         return cls(task, version, rows, units, tables, series)
+
+
+def _transposed(dicts: Sequence[Mapping[str, Any]], names: Sequence[str]) -> list[Any]:
+    """The values of ``names`` in each dict, as one sequence per name (None where a dict
+    has no such key)."""
+    if not names:
+        return []
+    get = operator.itemgetter(*names)
+    try:
+        rows = list(map(get, dicts))
+    except KeyError:  # some dict lacks a name
+        return [list(map(dict.get, dicts, itertools.repeat(k))) for k in names]
+    return list(zip(*rows, strict=True)) if len(names) > 1 else [rows]
+
+
+def _output_columns(outputs: Sequence[Any], results: Sequence[CaseResult]
+                    ) -> dict[str, list[Any]]:
+    """Each declared output's values over a batch (None where a case has none)."""
+    names = [o.name for o in outputs]
+    cols = _transposed([r.scalars for r in results], names)
+    return {k: list(c) for k, c in zip(names, cols, strict=True)}
 
 
 def _column(values: Any, typ: pa.DataType, n: int) -> pa.Array:
@@ -369,8 +414,10 @@ def _batch_units(params: type, outputs: Sequence[Any], results: Sequence[CaseRes
     case the quick contract check passed gives only declared units), and the units of the
     cases it flagged."""
     units = store.column_units(params, {})
-    given = set().union(*(r.units.keys() for r in results))
-    units.update({o.name: o.unit for o in outputs if o.name in given})
+    declared = {o.name: o.unit for o in outputs}
+    given = declared.keys() if any(r.units == declared for r in results) else \
+        set().union(*(r.units.keys() for r in results))
+    units.update({k: u for k, u in declared.items() if k in given})
     for j in sorted(suspects):
         units.update(results[j].units)
     return units
@@ -422,12 +469,14 @@ def _contract_suspects(outputs: Sequence[Any], results: Sequence[CaseResult],
     units, no required output missing from an ok case). None: check them all. A case
     keeping it has no name clashing with a meta or param column (the contract schema
     refuses such declarations). ``columns``: each output's values, if already made."""
-    names = {o.name for o in outputs}
-    unit_items = {o.name: o.unit for o in outputs}.items()
+    declared = {o.name: o.unit for o in outputs}
+    names, unit_items = declared.keys(), declared.items()
     required = {o.name for o in outputs if not o.nullable}
     suspect = set()
     for j, r in enumerate(results):
         keys = r.scalars.keys()
+        if r.units == declared and keys == names:  # (the quick look: every output given)
+            continue
         if not (keys <= names and r.units.items() <= unit_items
                 and (r.status != "ok" or required <= keys)):
             suspect.add(j)
@@ -552,7 +601,8 @@ class _Writer:
     writer thread while the next cases run (Parquet encoding and file writes release the
     GIL): at most one flush is in flight, the next waits for it (memory stays bounded);
     what it could not write goes back to the buffers and its error is raised by the next
-    :meth:`add` (or :meth:`flush`, which writes everything left here and now).
+    flush (the first one's once the next case or batch is done), or by :meth:`flush`,
+    which writes everything left here and now.
     """
 
     def __init__(self, opts: ExecOptions, summary: RunSummary, background: bool = False):
@@ -578,8 +628,8 @@ class _Writer:
             self._add_one(finished)  # type: ignore[arg-type]
         if (self.first or self.pending >= self.opts.flush_every
                 or time.monotonic() - self.last > self.opts.flush_seconds):
-            first, self.first = self.first, False
-            if self._pool is None or first:
+            self.first = False
+            if self._pool is None:
                 self.flush()
             else:
                 self._hand_over()
@@ -594,8 +644,7 @@ class _Writer:
             self.buf.tables.setdefault((task, name, ver), []).append(t)
         if series is not None and series.num_rows:
             self.buf.series.setdefault((task, ver), []).append(series)
-        if len(self.summary.rows) < ROWS_KEPT:
-            self.summary.rows[row["case_id"]] = row
+        self.summary.keep(row)
         self.summary.counts[row["status"]] = self.summary.counts.get(row["status"], 0) + 1
 
     def _add_batch(self, b: BatchFinished) -> None:
@@ -608,10 +657,7 @@ class _Writer:
             self.buf.tables.setdefault((b.task, name, b.version), []).extend(parts)
         if series is not None and len(series):  # (its rows are counted by the writer)
             self.buf.series.setdefault(key, []).append(_BlockLeft(series))
-        room = ROWS_KEPT - len(self.summary.rows)
-        if room > 0:
-            for row in _row_dicts(b.task, rows, room):
-                self.summary.rows[row["case_id"]] = row
+        self.summary.keep_batch(b.task, rows)
         for st, k in Counter(rows.column("status").to_pylist()).items():
             self.summary.counts[st] = self.summary.counts.get(st, 0) + k
 
@@ -712,8 +758,8 @@ class _Writer:
             assert isinstance(left, _BlockLeft)
             for lo, hi in left.block.slices(SERIES_ROWS, left.lo):
                 if not _write(f"series of {task}", lambda a=lo, b=hi, k=left.block:
-                              store.write_tables([k.table(a, b)], task, ver, "series",
-                                                 provenance(), root), done):
+                              store.write_series(k, a, b, task, ver, provenance(), root),
+                              done):
                     return False
                 left.lo = hi
             parts.pop(0)

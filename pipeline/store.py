@@ -19,6 +19,7 @@ and its cases count as missing.
 
 from __future__ import annotations
 
+import base64
 import contextlib
 import functools
 import json
@@ -356,54 +357,51 @@ class SeriesBlock:
         return self.__dict__
 
     def _ready(self) -> None:
-        """Put the gathered arrays in row order (once)."""
+        """Index the gathered arrays (once): one source array of timeline values and one of
+        values (each series' arrays copied once, end to end), and per segment where its
+        rows start in them and, for the values, the stride between samples."""
         if self._groups is None:
             return
         keys: dict[tuple[str, str, str, str], int] = {}
         segs: list[tuple[np.ndarray, ...]] = []  # per group and component
-        src_x: list[np.ndarray] = []
-        src_v: list[np.ndarray] = []
-        base = 0
+        xs_all: list[np.ndarray] = []
+        vs_all: list[np.ndarray] = []
+        bx = bv = 0
         for (name, axis, unit, *how), (pos, case, xs, vs) in self._groups.items():
             lens = np.fromiter(map(len, xs), np.int64, len(xs))
-            x = np.concatenate(xs).astype(float, copy=False)
-            v = np.concatenate(vs).astype(float, copy=False)
-            starts = np.cumsum(lens) - lens
-            if v.ndim == 2:
-                v = v.T.reshape(-1)  # component-major: each component contiguous
-            for j, c in enumerate(_comp_names(*how)):
-                key = keys.setdefault((name, c, axis, unit), len(keys))
-                segs.append((np.asarray(pos, np.int64), np.full(len(pos), j, np.int64),
-                             np.asarray(case, np.int64), np.full(len(pos), key, np.int64),
-                             lens, base + j * len(x) + starts))
-                src_x.append(x)
-            src_v.append(v)
-            base += v.size
+            x0 = np.cumsum(lens) - lens  # within the group
+            width = vs[0].shape[1] if vs[0].ndim == 2 else 1
+            p, c = np.asarray(pos, np.int64), np.asarray(case, np.int64)
+            for j, comp in enumerate(_comp_names(*how)):
+                key = keys.setdefault((name, comp, axis, unit), len(keys))
+                segs.append((p, np.full(len(p), j, np.int64), c,
+                             np.full(len(p), key, np.int64), lens, bx + x0,
+                             bv + x0 * width + j, np.full(len(p), width, np.int64)))
+            xs_all += xs
+            vs_all += [v.reshape(-1) for v in vs]
+            bx += int(lens.sum())
+            bv += int(lens.sum()) * width
+        self._groups = None
         self.keys = [pa.array(list(col), pa.string()) for col in zip(*keys, strict=True)] \
             if keys else [pa.array([], pa.string())] * 4
-        self._arrange(segs, src_x, src_v)
-        self._groups = None
-
-    def _arrange(self, segs: list[tuple[np.ndarray, ...]], src_x: list[np.ndarray],
-                 src_v: list[np.ndarray]) -> None:
-        """Put the segments (and their rows) in tidy row order: case, series, component."""
+        self._src_x = np.concatenate(xs_all).astype(float, copy=False) if xs_all else \
+            np.zeros(0)
+        self._src_v = np.concatenate(vs_all).astype(float, copy=False) if vs_all else \
+            np.zeros(0)
+        del xs_all, vs_all
         cols = [np.concatenate(c) for c in zip(*segs, strict=True)] if segs else \
-            [np.zeros(0, np.int64)] * 6
-        pos, comp, case, key, lens, src = cols
-        order = np.lexsort((comp, pos))
-        self.seg_case, self.seg_key = case[order], key[order]
-        self.seg_len = lens[order]
+            [np.zeros(0, np.int64)] * 8
+        order = np.lexsort((cols[1], cols[0]))  # by position, then component
+        (self.seg_case, self.seg_key, self.seg_len, self._seg_x0, self._seg_v0,
+         self._seg_w) = (cols[k][order] for k in (2, 3, 4, 5, 6, 7))
         ends = np.cumsum(self.seg_len)
         self.seg_start = ends - self.seg_len  # first row of each segment
-        total = int(ends[-1]) if len(ends) else 0
-        take = np.repeat(src[order] - self.seg_start, self.seg_len) + np.arange(total)
-        self.value = np.concatenate(src_v)[take] if src_v else np.zeros(0)
-        self.timeline_value = np.concatenate(src_x)[take] if src_x else np.zeros(0)
+        self._rows = int(ends[-1]) if len(ends) else 0
 
     @property
     def num_rows(self) -> int:
         self._ready()
-        return len(self.value)
+        return self._rows
 
     def __len__(self) -> int:
         return len(self.case_ids)
@@ -422,21 +420,38 @@ class SeriesBlock:
             lo = hi
         return out
 
-    def table(self, lo: int = 0, hi: int | None = None) -> pa.Table:
-        """The tidy rows of cases [lo, hi) (all by default), as :func:`series_part` has them."""
+    def table(self, lo: int = 0, hi: int | None = None, dictionary: bool = False
+              ) -> pa.Table:
+        """The tidy rows of cases [lo, hi) (all by default), as :func:`series_part` has them;
+        with ``dictionary`` the string columns dictionary-encoded (what they are in the
+        Parquet file anyway; :func:`write_series` stores them as strings)."""
         self._ready()
         hi = len(self) if hi is None else hi
         s0, s1 = np.searchsorted(self.seg_case, [lo, hi])
-        r0 = int(self.seg_start[s0]) if s0 < len(self.seg_start) else self.num_rows
-        r1 = int(self.seg_start[s1]) if s1 < len(self.seg_start) else self.num_rows
         lens = self.seg_len[s0:s1]
-        case = pa.array(np.repeat(self.seg_case[s0:s1], lens))
-        key = pa.array(np.repeat(self.seg_key[s0:s1], lens))
-        series, comp, axis, unit = (k.take(key) for k in self.keys)
-        arrays = [self.case_ids.take(case), series, comp, axis,
-                  pa.array(self.timeline_value[r0:r1]), pa.array(self.value[r0:r1]), unit,
-                  self.started.take(case)]
-        return pa.Table.from_arrays(arrays, schema=_series_schema())
+        seg = np.repeat(np.arange(s0, s1), lens)  # each row's segment
+        t = np.arange(len(seg)) - (self.seg_start[seg] - (self.seg_start[s0] if len(seg)
+                                                          else 0))
+        value = self._src_v[self._seg_v0[seg] + t * self._seg_w[seg]]
+        timeline_value = self._src_x[self._seg_x0[seg] + t]
+        case = pa.array(self.seg_case[seg].astype(np.int32))
+        key = pa.array(self.seg_key[seg].astype(np.int32))
+        started = self.started.take(case)
+        if dictionary:
+            dic = pa.DictionaryArray.from_arrays
+            case_id = dic(pa.array(self.seg_case[seg].astype(np.int32) - lo),
+                          self.case_ids.slice(lo, hi - lo))
+            series, comp, axis, unit = (dic(key, k) for k in self.keys)
+        else:
+            case_id = self.case_ids.take(case)
+            series, comp, axis, unit = (k.take(key) for k in self.keys)
+        arrays = [case_id, series, comp, axis, pa.array(timeline_value), pa.array(value),
+                  unit, started]
+        schema = _series_schema()
+        if dictionary:
+            schema = pa.schema([f.with_type(a.type) for f, a in zip(schema, arrays,
+                                                                   strict=True)])
+        return pa.Table.from_arrays(arrays, schema=schema)
 
 
 def series_batch(items: Sequence[tuple[str, Any, Mapping[str, Series]]]) -> pa.Table:
@@ -489,9 +504,26 @@ def locked(d: Path, exclusive: bool) -> Iterator[None]:
         os.close(fd)  # releases the lock
 
 
+def _write_file(table: pa.Table, f: Any, stored_schema: pa.Schema | None = None,
+                **options: Any) -> None:
+    """Write ``table`` as Parquet to the open file ``f`` (``options``: of
+    ``pyarrow.parquet.write_table``). ``stored_schema``: the Arrow schema readers get (its
+    metadata included), when the table holds dictionary-encoded strings that are stored as
+    strings: Parquet dictionary-encodes string columns anyway, so the file is the one the
+    plain strings give, written without hashing every value again."""
+    if stored_schema is None:
+        pq.write_table(table, f, **options)
+        return
+    md = dict(stored_schema.metadata or {})
+    md[b"ARROW:schema"] = base64.b64encode(stored_schema.serialize().to_pybytes())
+    with pq.ParquetWriter(f, table.schema, store_schema=False, **options) as w:
+        w.write_table(table)
+        w.add_key_value_metadata(md)
+
+
 def write_table(table: pa.Table, dest: Path, **options: Any) -> Path:
     """Write a table as a new part in folder ``dest``: staged, fsynced, renamed, dir fsynced.
-    ``options``: of ``pyarrow.parquet.write_table``.
+    ``options``: of :func:`_write_file`.
 
     Raises StoreError (nothing left behind) if it cannot be written.
     """
@@ -502,7 +534,7 @@ def write_table(table: pa.Table, dest: Path, **options: Any) -> Path:
         dest.mkdir(parents=True, exist_ok=True)
         staging.mkdir(exist_ok=True)
         with open(tmp, "wb") as f:
-            pq.write_table(table, f, **options)
+            _write_file(table, f, **options)
             f.flush()
             os.fsync(f.fileno())
         with locked(dest, exclusive=False):
@@ -551,6 +583,16 @@ def write_tables(parts: Sequence[pa.Table], task: str, version: str, kind: str,
     return write_table(_with_metadata(whole, provenance),
                        dataset_dir(task, version, root, kind, table),
                        **(SERIES_WRITE if kind == "series" else {}))
+
+
+def write_series(block: SeriesBlock, lo: int, hi: int, task: str, version: str,
+                 provenance: Mapping[str, Any], root: str | Path = DEFAULT_ROOT) -> Path:
+    """Write the tidy series of cases [lo, hi) of a block as one new series part (the same
+    schema, metadata and strings as :func:`write_tables` gives them)."""
+    stored = _with_metadata(_series_schema().empty_table(), provenance).schema
+    table = block.table(lo, hi, dictionary=True).replace_schema_metadata(stored.metadata)
+    return write_table(table, dataset_dir(task, version, root, "series"),
+                       stored_schema=stored, **SERIES_WRITE)
 
 
 # ---------------------------------------------------------------- reading

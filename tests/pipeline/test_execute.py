@@ -139,3 +139,78 @@ def test_tables_stored_as_rows_latest_run_only(out):
     assert row.yk == 2.0 * cases[-1].params.a * cases[-1].params.x ** 2
     assert t.attrs["units"]["yk"] == "m"
     assert set(load_results("demo", out / "results").case_id) >= set(t.case_id)
+
+
+# ------------------------------------------------ the writer thread (cases run in this process)
+
+def _writer_threads():
+    import threading
+
+    return [t for t in threading.enumerate() if t.name.startswith("mechsweep-writer")]
+
+
+def test_interrupted_vectorised_run_keeps_every_batch_done(out, monkeypatch):
+    from tests.pipeline import demo_task
+
+    real = demo_task.run
+
+    def run(p, ctx=None):
+        if p.x > 1.0:
+            raise KeyboardInterrupt
+        return real(p)
+
+    monkeypatch.setattr(demo_task, "run", run)
+    cases = expand(Study("s", "demo", grid={"x": [0.1 * (i + 1) for i in range(16)]}))
+    s = execute(cases, _opts(out, backend="sequential", mode="vectorized", batch_cases=3,
+                             record=False, flush_every=1))
+    assert s.interrupted and s.n_run == 9  # three whole batches before x = 1.0 + 0.1
+    df = load_results("demo", out / "results")
+    assert sorted(df.x.round(6)) == [round(0.1 * (i + 1), 6) for i in range(9)]
+    from pipeline.store import load_series
+
+    series = load_series("demo", root=out / "results")
+    assert set(series.case_id) == set(df.case_id)
+    assert not list(out.rglob("*.tmp")) and not _writer_threads()
+
+
+def test_unexpected_writer_thread_error_is_raised(out, monkeypatch):
+    from pipeline import store
+
+    real, calls = store.write_rows, []
+
+    def write_rows(*a, **k):
+        calls.append(1)
+        if len(calls) == 2:  # the second flush runs on the writer thread
+            raise RuntimeError("a bug in the writer")
+        return real(*a, **k)
+
+    monkeypatch.setattr(store, "write_rows", write_rows)
+    cases = expand(Study("s", "demo", grid={"x": [0.1 * (i + 1) for i in range(9)]}))
+    with pytest.raises(RuntimeError, match="a bug in the writer"):
+        execute(cases, _opts(out, backend="sequential", mode="vectorized", batch_cases=3,
+                             record=False, flush_every=1))
+    assert not _writer_threads()
+
+
+def test_writer_thread_stores_what_the_synchronous_writer_stores(tmp_path, monkeypatch):
+    from pipeline import execute as ex
+
+    cases = expand(Study("s", "demo", grid={"x": [0.25 * (i + 1) for i in range(8)],
+                                            "n": [3, 7]}))
+    opts = {"backend": "sequential", "mode": "vectorized", "batch_cases": 3, "record": False,
+            "flush_every": 1}
+    execute(cases, _opts(tmp_path / "a", **opts))
+    init = ex._Writer.__init__
+    monkeypatch.setattr(ex._Writer, "__init__",
+                        lambda self, o, s, background=False: init(self, o, s, False))
+    execute(cases, _opts(tmp_path / "b", **opts))
+    from pipeline.store import load_series
+
+    key = ["case_id", "series", "component", "timeline_value"]
+    a, b = (load_series("demo", root=tmp_path / d / "results").drop(columns="started_at")
+            .sort_values(key).reset_index(drop=True) for d in "ab")
+    pd.testing.assert_frame_equal(a, b)
+    ra, rb = (load_results("demo", tmp_path / d / "results").drop(
+        columns=["started_at", "wall_time_s"]).sort_values("case_id").reset_index(drop=True)
+        for d in "ab")
+    pd.testing.assert_frame_equal(ra, rb)

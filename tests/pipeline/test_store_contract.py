@@ -252,3 +252,102 @@ def test_batch_series_written_in_slices_hold_the_same_rows(tmp_path, monkeypatch
     assert len(parts) > 3
     got, ref = _stored(tmp_path / "b", "demo"), _stored(tmp_path / "a", "demo")
     assert got["series"].equals(ref["series"])
+
+
+def _mixed_series_items():
+    """Cases with different series layouts: 1-D, labelled, unlabelled and points3d
+    components, empty histories, no series at all, a series of no component."""
+    from datetime import UTC, datetime
+
+    from tasks.result import Series
+
+    rng = np.random.default_rng(7)
+    kinds = [
+        lambda n: Series(rng.normal(size=n), rng.normal(size=n), "Pa"),
+        lambda n: Series(np.arange(n, dtype=float), rng.normal(size=(n, 2)), "N",
+                         axis="iteration", labels=("u", "v")),
+        lambda n: Series(rng.normal(size=n), rng.normal(size=(n, 4)), "1"),
+        lambda n: Series(np.arange(n, dtype=float), rng.normal(size=(n, 3)), "m",
+                         kind="points3d"),
+        lambda n: Series(rng.normal(size=n), np.zeros((n, 0)), "1"),
+    ]
+    items = []
+    for k in range(40):
+        names = rng.permutation(["a", "b", "c", "d"])[: rng.integers(0, 5)]
+        series = {str(nm): kinds[rng.integers(0, len(kinds))](int(rng.integers(0, 6)))
+                  for nm in names}
+        items.append((f"case{k:02d}", datetime(2026, 1, 1, k % 24, tzinfo=UTC), series))
+    return items
+
+
+def test_series_block_equals_series_parts_for_mixed_layouts():
+    from pipeline.store import SeriesBlock, series_part
+
+    items = _mixed_series_items()
+    ref = pa.concat_tables([series_part(*i) for i in items])
+    block = SeriesBlock(items)
+    assert block.num_rows == ref.num_rows > 100 and len(block) == len(items)
+    assert block.table().equals(ref)
+    for max_rows in (1, 17, 60, 10_000):
+        slices = block.slices(max_rows)
+        assert slices[0][0] == 0 and slices[-1][1] == len(items)
+        assert all(a[1] == b[0] for a, b in zip(slices, slices[1:], strict=False))
+        tables = [block.table(lo, hi) for lo, hi in slices]
+        assert all(t.num_rows <= max_rows or hi - lo == 1
+                   for t, (lo, hi) in zip(tables, slices, strict=True))
+        assert pa.concat_tables(tables).equals(ref)
+        dic = pa.concat_tables([block.table(lo, hi, dictionary=True).cast(ref.schema)
+                                for lo, hi in slices])
+        assert dic.equals(ref)
+    assert block.slices(17, start=5)[0][0] == 5
+    import pickle  # a worker process sends it arranged
+
+    assert pickle.loads(pickle.dumps(SeriesBlock(items))).table().equals(ref)
+
+
+def test_vectorised_series_parts_read_as_plain_strings_by_every_reader(tmp_path, monkeypatch):
+    duckdb = pytest.importorskip("duckdb")
+    pl = pytest.importorskip("polars")
+    from pipeline import execute as ex
+
+    cases = expand(Study("s", "demo", grid={"x": [0.5, -1.0, 2.0], "n": [3, 7]}))
+    execute(cases, _opts(tmp_path / "a"))  # case by case: plain string tables
+    monkeypatch.setattr(ex, "SERIES_ROWS", 40)
+    execute(cases, _opts(tmp_path / "b", mode="vectorized"))
+    plain = pq.read_schema(next((tmp_path / "a" / "series").rglob("part-*.parquet")))
+    d = dataset_dir("demo", "1", tmp_path / "b" / "results", kind="series")
+    parts = sorted(d.glob("part-*.parquet"))
+    assert len(parts) > 3
+    for p in parts:  # the contract schema: strings, units as field metadata
+        schema = pq.read_schema(p)
+        assert schema.equals(plain, check_metadata=False)
+        assert [f.metadata for f in schema] == [f.metadata for f in plain]
+        assert json_meta(schema)["units"] == json_meta(plain)["units"]
+    want = load_series("demo", root=tmp_path / "b" / "results")
+    key = ["case_id", "series", "component", "timeline_value"]
+    case_by_case = load_series("demo", root=tmp_path / "a" / "results")
+    pd.testing.assert_frame_equal(
+        want.drop(columns="started_at").sort_values(key).reset_index(drop=True),
+        case_by_case.drop(columns="started_at").sort_values(key).reset_index(drop=True))
+    expected = want.sort_values(key).reset_index(drop=True)
+    readers = {
+        "pandas": pd.read_parquet(d),
+        "pyarrow.dataset": ds.dataset(d).to_table().to_pandas(),
+        "duckdb": duckdb.sql(f"SELECT * FROM read_parquet('{d}/*.parquet')").df(),
+        "polars": pl.read_parquet(d).to_pandas(),
+    }
+    for name, df in readers.items():
+        assert list(df.columns) == list(want.columns), name
+        assert not isinstance(df["case_id"].dtype, pd.CategoricalDtype), name
+        got = df.sort_values(key).reset_index(drop=True)
+        for c in ("case_id", "series", "component", "timeline", "unit"):
+            assert got[c].tolist() == expected[c].tolist(), (name, c)
+        for c in ("timeline_value", "value"):  # bit for bit
+            assert got[c].to_numpy().tobytes() == expected[c].to_numpy().tobytes(), (name, c)
+        assert (pd.to_datetime(got.started_at, utc=True) == expected.started_at).all(), name
+
+
+def json_meta(schema):
+    import json
+
+    return json.loads(schema.metadata[b"mechsweep"])

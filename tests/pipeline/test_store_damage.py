@@ -10,6 +10,7 @@ import sys
 import threading
 from pathlib import Path
 
+import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
@@ -85,11 +86,12 @@ def test_foreign_part_is_quarantined(out):
 
 
 class _FullDisk:
-    """pq.write_table that succeeds ``ok`` times, then fails like a full disk."""
+    """The store's Parquet file write, succeeding ``ok`` times, then failing like a full
+    disk."""
 
     def __init__(self, ok: int):
         self.ok, self.calls = ok, 0
-        self.real = pq.write_table
+        self.real = store._write_file
 
     def __call__(self, table, where, **kw):
         self.calls += 1
@@ -105,12 +107,12 @@ def test_full_disk_stops_the_run_keeping_what_was_written(out, monkeypatch, ok_w
     execute(cases[:2], _opts(out))
     before = _digest(out)
     full = _FullDisk(ok_writes)
-    monkeypatch.setattr(store.pq, "write_table", full)
+    monkeypatch.setattr(store, "_write_file", full)
     monkeypatch.setattr("pipeline.execute.time.sleep", lambda s: None)
     with pytest.raises(StoreError, match="No space left on device") as err:
         execute(cases, _opts(out, flush_every=1))
     assert "could not store results" in str(err.value)
-    monkeypatch.setattr(store.pq, "write_table", full.real)
+    monkeypatch.setattr(store, "_write_file", full.real)
     after = _digest(out)
     assert {k: after[k] for k in before} == before  # nothing already stored touched
     assert not list(out.rglob("*.tmp"))  # no half-written leftovers
@@ -120,6 +122,37 @@ def test_full_disk_stops_the_run_keeping_what_was_written(out, monkeypatch, ok_w
     for cid in df.case_id:
         assert len(store.load_series("demo", cid, out / "results")) or cid in {
             c.case_id for c in cases if c.label == "boom"}
+
+
+@pytest.mark.parametrize("ok_writes", [0, 1, 3, 6])
+def test_full_disk_in_a_vectorised_run_stores_only_whole_cases(out, tmp_path, monkeypatch,
+                                                              ok_writes):
+    from pipeline import execute as ex
+
+    cases = expand(Study("s", "demo", grid={"x": [0.25 * (i + 1) for i in range(8)],
+                                            "n": [3, 7]}))
+    ref = tmp_path / "ref"
+    execute(cases, _opts(ref, mode="vectorized"))
+    want = store.load_series("demo", root=ref / "results").drop(columns="started_at")
+    monkeypatch.setattr(ex, "SERIES_ROWS", 60)  # several series parts per batch
+    full = _FullDisk(ok_writes)
+    monkeypatch.setattr(store, "_write_file", full)
+    monkeypatch.setattr("pipeline.execute.time.sleep", lambda s: None)
+    with pytest.raises(StoreError, match="No space left on device"):
+        execute(cases, _opts(out, mode="vectorized", batch_cases=5, flush_every=1))
+    monkeypatch.setattr(store, "_write_file", full.real)
+    assert not list(out.rglob("*.tmp"))
+    df = load_results("demo", out / "results")
+    got = store.load_series("demo", root=out / "results")
+    for cid in df.case_id:  # a stored row has all its series
+        mine = got[got.case_id == cid].drop(columns="started_at").reset_index(drop=True)
+        pd.testing.assert_frame_equal(mine, want[want.case_id == cid].reset_index(drop=True))
+    s = execute(cases, _opts(out, mode="vectorized", batch_cases=5))  # space again
+    assert s.n_run == len(cases) - len(df) and s.skipped == len(df)
+    got = store.load_series("demo", root=out / "results").drop(columns="started_at")
+    key = ["case_id", "series", "component", "timeline_value"]
+    pd.testing.assert_frame_equal(got.sort_values(key).reset_index(drop=True),
+                                  want.sort_values(key).reset_index(drop=True))
 
 
 def _mount(*args: str) -> bool:
