@@ -597,9 +597,10 @@ class _Writer:
     fails again its rows stay buffered and StoreError is raised after every other dataset
     it could write was written.
 
-    With ``background`` (cases run in this process), later flushes are written by one
-    writer thread while the next cases run (Parquet encoding and file writes release the
-    GIL): at most one flush is in flight, the next waits for it (memory stays bounded);
+    With ``background`` (cases run in this process), flushes are written by one writer
+    thread while the next cases are made and run (Parquet encoding and file writes release
+    the GIL; a vectorised batch waits for it before it computes, see :meth:`paced`): at
+    most one flush is in flight, the next waits for it (memory stays bounded);
     what it could not write goes back to the buffers and its error is raised by the next
     flush (the first one's once the next case or batch is done), or by :meth:`flush`,
     which writes everything left here and now.
@@ -667,8 +668,17 @@ class _Writer:
         buf, self.buf = self.buf, _Buffers()
         units = {t: dict(u) for t, u in self.units.items()}
         assert self._pool is not None
-        self._job = (self._pool.submit(self._write_all, buf, units), buf)
+        self._job = (self._pool.submit(self._write_job, buf, units), buf)
         self.last = time.monotonic()
+
+    def paced(self, units: Iterable[list[Case]]) -> Iterator[list[Case]]:
+        """The work units, a batch given out only once the flush in flight is written: the
+        writer thread works while the next batch's cases are made (and the batch before
+        finished), never beside a computing batch, whose memory it would add to."""
+        for unit in units:
+            if len(unit) > 1:
+                self._collect(raise_errors=True)
+            yield unit
 
     def _collect(self, raise_errors: bool) -> None:
         """Wait for the flush in flight; what it could not write goes back in front of the
@@ -710,6 +720,13 @@ class _Writer:
                 f". {self.stored} row(s) of this run were stored, {self.pending} could not "
                 "be; nothing stored before was changed. Free space or fix the folder's "
                 "permissions, then run again (stored cases are skipped).")
+
+    def _write_job(self, buf: _Buffers, units: Mapping[str, dict[str, str]]) -> _Written:
+        """:meth:`_write_all` on the writer thread, then the memory it freed handed back."""
+        try:
+            return self._write_all(buf, units)
+        finally:
+            _trim_memory()
 
     def _write_all(self, buf: _Buffers, units: Mapping[str, dict[str, str]]) -> _Written:
         """Write every dataset of ``buf``: series, then tables, then rows (rows of a task
@@ -762,6 +779,8 @@ class _Writer:
                               done):
                     return False
                 left.lo = hi
+                if self._pool is not None:
+                    _trim_memory()  # (a part's buffers, freed on the writer thread)
             parts.pop(0)
         return True
 
@@ -778,6 +797,28 @@ class _Writer:
         rows = [d for r in rows for d in ([r] if isinstance(r, dict) else r.to_pylist())]
         return store.write_part(task, rows, units, store.column_roles(units, spec.params),
                                 provenance_, root=self.opts.results_root, version=version)
+
+
+@cache
+def _malloc_trim() -> Any:
+    """glibc's malloc_trim, or None (another C library)."""
+    try:
+        import ctypes
+
+        return ctypes.CDLL("libc.so.6").malloc_trim
+    except (OSError, AttributeError):
+        return None
+
+
+def _trim_memory() -> None:
+    """Give the OS the memory this thread freed: Arrow's allocator (mimalloc) keeps a heap
+    per thread, and glibc an arena per thread; what the writer thread frees would otherwise
+    stay in the process's RSS, unusable by the main thread (Dask's workers trim the same
+    way)."""
+    pa.default_memory_pool().release_unused()
+    trim = _malloc_trim()
+    if trim is not None:
+        trim(0)
 
 
 def _write(what: str, make: Any, done: _Written) -> bool:
@@ -954,7 +995,7 @@ def _run_units(units: Iterable[list[Case]], opts: ExecOptions, ctx: RunContext,
             with contextlib.closing(results):  # stops the pool on any exit
                 _drain(results, writer, bar)
         elif not pooled:
-            _drain((_work(u, opts, ctx) for u in units), writer, bar)
+            _drain((_work(u, opts, ctx) for u in writer.paced(units)), writer, bar)
         else:
             par = Parallel(n_jobs=n_workers,
                            backend=None if opts.backend == "dask" else opts.backend,

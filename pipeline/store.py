@@ -336,72 +336,70 @@ def _group_series(items: Sequence[tuple[str, Any, Mapping[str, Series]]]
     return groups
 
 
+class _Layout:
+    """The series of one layout (name, timeline, unit, components) over a block's cases."""
+
+    def __init__(self, key: tuple[Any, ...], members: tuple[list[int], list[int], list[Any],
+                                                            list[Any]]):
+        name, axis, unit, labels, kind, tail = key
+        pos, case, self.xs, self.vs = members
+        self.pos, self.case = np.asarray(pos, np.int64), np.asarray(case, np.int64)
+        self.lens = np.fromiter(map(len, self.xs), np.int64, len(self.xs))
+        self.comps = _comp_names(labels, kind, tail)
+        self.width = tail[0] if tail else 1
+        self.keys = [(name, c, axis, unit) for c in self.comps]
+        self.x0 = self.v0 = np.zeros(0, np.int64)  # first sample in the block's sources
+
+    def copy_into(self, src_x: np.ndarray, src_v: np.ndarray, bx: int, bv: int) -> None:
+        """Copy the series' arrays into the block's sources from offsets bx and bv (then
+        let go of them)."""
+        start = np.cumsum(self.lens) - self.lens
+        self.x0, self.v0 = bx + start, bv + start * self.width
+        n = int(self.lens.sum())
+        if n:
+            np.concatenate(self.xs, out=src_x[bx:bx + n])
+            np.concatenate([v.reshape(-1) for v in self.vs],
+                           out=src_v[bv:bv + n * self.width])
+        self.xs = self.vs = []
+
+
+def _floats(n: int) -> np.ndarray:
+    """A float64 array of n values in Arrow's memory pool (not the C heap the task's arrays
+    come from, so a block written while the next batch runs does not fragment it)."""
+    return np.frombuffer(pa.allocate_buffer(8 * n), dtype=np.float64) if n else np.zeros(0)
+
+
 class SeriesBlock:
-    """The tidy time series of many cases, columnar: ``value`` and ``timeline_value`` (one
-    entry per tidy row, in the row order of :func:`series_part` case after case) and one
-    entry per segment (a component of one series of one case: its case, its key (series,
-    component, timeline, unit) and length). Made from (case_id, started_at, series) items:
-    their arrays are only gathered here; they are put in row order when first needed (so a
-    writer thread can do it). Tidy tables of whole cases are made from it a slice at a time
-    (:meth:`table`); the string columns are made only then, in Arrow."""
+    """The tidy time series of many cases, columnar: each series' timeline and values copied
+    once, end to end, into one source array each (the task's arrays are let go of), and
+    per layout where each case's samples start there. Tidy tables of whole cases are made
+    from it a slice at a time (:meth:`table`) in the row order of :func:`series_part`,
+    case after case; the string columns are made only then, in Arrow."""
 
     def __init__(self, items: Sequence[tuple[str, Any, Mapping[str, Series]]]):
         self.case_ids = pa.array([i[0] for i in items], pa.string())
         stamps = [i[1] for i in items]
         self.started = pa.repeat(pa.scalar(stamps[0], TIMESTAMP), len(stamps)) \
             if stamps and all(s is stamps[0] for s in stamps) else pa.array(stamps, TIMESTAMP)
-        self._groups: dict[tuple[Any, ...], Any] | None = _group_series(items)
-
-    def __getstate__(self) -> dict[str, Any]:
-        self._ready()  # (a worker process sends the arranged arrays)
-        return self.__dict__
-
-    def _ready(self) -> None:
-        """Index the gathered arrays (once): one source array of timeline values and one of
-        values (each series' arrays copied once, end to end), and per segment where its
-        rows start in them and, for the values, the stride between samples."""
-        if self._groups is None:
-            return
-        keys: dict[tuple[str, str, str, str], int] = {}
-        segs: list[tuple[np.ndarray, ...]] = []  # per group and component
-        xs_all: list[np.ndarray] = []
-        vs_all: list[np.ndarray] = []
-        bx = bv = 0
-        for (name, axis, unit, *how), (pos, case, xs, vs) in self._groups.items():
-            lens = np.fromiter(map(len, xs), np.int64, len(xs))
-            x0 = np.cumsum(lens) - lens  # within the group
-            width = vs[0].shape[1] if vs[0].ndim == 2 else 1
-            p, c = np.asarray(pos, np.int64), np.asarray(case, np.int64)
-            for j, comp in enumerate(_comp_names(*how)):
-                key = keys.setdefault((name, comp, axis, unit), len(keys))
-                segs.append((p, np.full(len(p), j, np.int64), c,
-                             np.full(len(p), key, np.int64), lens, bx + x0,
-                             bv + x0 * width + j, np.full(len(p), width, np.int64)))
-            xs_all += xs
-            vs_all += [v.reshape(-1) for v in vs]
-            bx += int(lens.sum())
-            bv += int(lens.sum()) * width
-        self._groups = None
+        self._layouts = [_Layout(k, m) for k, m in _group_series(items).items()]
+        keys = [k for g in self._layouts for k in g.keys]
         self.keys = [pa.array(list(col), pa.string()) for col in zip(*keys, strict=True)] \
             if keys else [pa.array([], pa.string())] * 4
-        self._src_x = np.concatenate(xs_all).astype(float, copy=False) if xs_all else \
-            np.zeros(0)
-        self._src_v = np.concatenate(vs_all).astype(float, copy=False) if vs_all else \
-            np.zeros(0)
-        del xs_all, vs_all
-        cols = [np.concatenate(c) for c in zip(*segs, strict=True)] if segs else \
-            [np.zeros(0, np.int64)] * 8
-        order = np.lexsort((cols[1], cols[0]))  # by position, then component
-        (self.seg_case, self.seg_key, self.seg_len, self._seg_x0, self._seg_v0,
-         self._seg_w) = (cols[k][order] for k in (2, 3, 4, 5, 6, 7))
-        ends = np.cumsum(self.seg_len)
-        self.seg_start = ends - self.seg_len  # first row of each segment
-        self._rows = int(ends[-1]) if len(ends) else 0
+        rows = np.zeros(len(items), np.int64)  # tidy rows of each case
+        nx = [int(g.lens.sum()) for g in self._layouts]
+        self._src_x = _floats(sum(nx))
+        self._src_v = _floats(sum(n * g.width for n, g in zip(nx, self._layouts,
+                                                              strict=True)))
+        bx = bv = 0
+        for n, g in zip(nx, self._layouts, strict=True):
+            np.add.at(rows, g.case, g.lens * len(g.comps))
+            g.copy_into(self._src_x, self._src_v, bx, bv)
+            bx, bv = bx + n, bv + n * g.width
+        self._cum = np.concatenate([[0], np.cumsum(rows)])
 
     @property
     def num_rows(self) -> int:
-        self._ready()
-        return self._rows
+        return int(self._cum[-1])
 
     def __len__(self) -> int:
         return len(self.case_ids)
@@ -409,10 +407,7 @@ class SeriesBlock:
     def slices(self, max_rows: int, start: int = 0) -> list[tuple[int, int]]:
         """Case ranges [lo, hi) from case ``start`` on, each of whole cases making at most
         ``max_rows`` tidy rows (at least one case)."""
-        self._ready()
-        rows = np.bincount(self.seg_case, weights=self.seg_len, minlength=len(self))
-        cum = np.concatenate([[0], np.cumsum(rows.astype(np.int64))])
-        out, lo = [], start
+        cum, out, lo = self._cum, [], start
         while lo < len(self):
             hi = int(np.searchsorted(cum, cum[lo] + max_rows, side="right")) - 1
             hi = min(max(hi, lo + 1), len(self))
@@ -420,31 +415,47 @@ class SeriesBlock:
             lo = hi
         return out
 
-    def table(self, lo: int = 0, hi: int | None = None, dictionary: bool = False
-              ) -> pa.Table:
+    def _segments(self, lo: int, hi: int) -> list[np.ndarray]:
+        """Cases [lo, hi): their segments in row order (case, key, length, first sample in
+        the x and value sources, value stride)."""
+        segs = []
+        base_key = 0
+        for g in self._layouts:
+            m0, m1 = np.searchsorted(g.case, [lo, hi])
+            n = int(m1 - m0)
+            for j in range(len(g.comps)):
+                segs.append((g.pos[m0:m1], np.full(n, j, np.int64), g.case[m0:m1],
+                             np.full(n, base_key + j, np.int64), g.lens[m0:m1],
+                             g.x0[m0:m1], g.v0[m0:m1] + j, np.full(n, g.width, np.int64)))
+            base_key += len(g.comps)
+        cols = [np.concatenate(c) for c in zip(*segs, strict=True)] if segs else \
+            [np.zeros(0, np.int64)] * 8
+        order = np.lexsort((cols[1], cols[0]))  # by position, then component
+        return [c[order] for c in cols[2:]]
+
+    def table(self, lo: int = 0, hi: int | None = None, dictionary: bool = False,
+              pool: pa.MemoryPool | None = None) -> pa.Table:
         """The tidy rows of cases [lo, hi) (all by default), as :func:`series_part` has them;
         with ``dictionary`` the string columns dictionary-encoded (what they are in the
-        Parquet file anyway; :func:`write_series` stores them as strings)."""
-        self._ready()
+        Parquet file anyway; :func:`write_series` stores them as strings). ``pool``: the
+        Arrow memory pool of the arrays made (default: Arrow's)."""
         hi = len(self) if hi is None else hi
-        s0, s1 = np.searchsorted(self.seg_case, [lo, hi])
-        lens = self.seg_len[s0:s1]
-        seg = np.repeat(np.arange(s0, s1), lens)  # each row's segment
-        t = np.arange(len(seg)) - (self.seg_start[seg] - (self.seg_start[s0] if len(seg)
-                                                          else 0))
-        value = self._src_v[self._seg_v0[seg] + t * self._seg_w[seg]]
-        timeline_value = self._src_x[self._seg_x0[seg] + t]
-        case = pa.array(self.seg_case[seg].astype(np.int32))
-        key = pa.array(self.seg_key[seg].astype(np.int32))
-        started = self.started.take(case)
+        case, key, lens, x0, v0, width = self._segments(lo, hi)
+        src_x, src_v = self._src_x, self._src_v
+        seg = np.repeat(np.arange(len(lens)), lens)  # each row's segment
+        t = np.arange(len(seg)) - np.repeat(np.cumsum(lens) - lens, lens)  # sample in it
+        timeline_value, value = src_x[x0[seg] + t], src_v[v0[seg] + t * width[seg]]
+        case_i = pa.array(np.repeat(case.astype(np.int32), lens))
+        key_i = pa.array(np.repeat(key.astype(np.int32), lens))
+        started = pc.take(self.started, case_i, memory_pool=pool)
         if dictionary:
             dic = pa.DictionaryArray.from_arrays
-            case_id = dic(pa.array(self.seg_case[seg].astype(np.int32) - lo),
+            case_id = dic(pa.array(np.repeat((case - lo).astype(np.int32), lens)),
                           self.case_ids.slice(lo, hi - lo))
-            series, comp, axis, unit = (dic(key, k) for k in self.keys)
+            series, comp, axis, unit = (dic(key_i, k) for k in self.keys)
         else:
-            case_id = self.case_ids.take(case)
-            series, comp, axis, unit = (k.take(key) for k in self.keys)
+            case_id = self.case_ids.take(case_i)
+            series, comp, axis, unit = (k.take(key_i) for k in self.keys)
         arrays = [case_id, series, comp, axis, pa.array(timeline_value), pa.array(value),
                   unit, started]
         schema = _series_schema()
@@ -510,7 +521,9 @@ def _write_file(table: pa.Table, f: Any, stored_schema: pa.Schema | None = None,
     ``pyarrow.parquet.write_table``). ``stored_schema``: the Arrow schema readers get (its
     metadata included), when the table holds dictionary-encoded strings that are stored as
     strings: Parquet dictionary-encodes string columns anyway, so the file is the one the
-    plain strings give, written without hashing every value again."""
+    plain strings give, written without hashing every value again. The writer's buffers
+    come from the C allocator (see :func:`write_series`)."""
+    options.setdefault("memory_pool", pa.system_memory_pool())
     if stored_schema is None:
         pq.write_table(table, f, **options)
         return
@@ -588,9 +601,13 @@ def write_tables(parts: Sequence[pa.Table], task: str, version: str, kind: str,
 def write_series(block: SeriesBlock, lo: int, hi: int, task: str, version: str,
                  provenance: Mapping[str, Any], root: str | Path = DEFAULT_ROOT) -> Path:
     """Write the tidy series of cases [lo, hi) of a block as one new series part (the same
-    schema, metadata and strings as :func:`write_tables` gives them)."""
+    schema, metadata and strings as :func:`write_tables` gives them). Its buffers come
+    from the C allocator, not Arrow's default (mimalloc keeps a heap per thread: what a
+    writer thread frees there would stay in the process's memory)."""
     stored = _with_metadata(_series_schema().empty_table(), provenance).schema
-    table = block.table(lo, hi, dictionary=True).replace_schema_metadata(stored.metadata)
+    pool = pa.system_memory_pool()
+    table = block.table(lo, hi, dictionary=True, pool=pool).replace_schema_metadata(
+        stored.metadata)
     return write_table(table, dataset_dir(task, version, root, "series"),
                        stored_schema=stored, **SERIES_WRITE)
 
