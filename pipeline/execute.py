@@ -70,6 +70,9 @@ class ExecOptions:
     inner_n_jobs: int = 1
     record: bool = True
     store_series: bool = True
+    # a vectorised batch computes while the one before is written (faster with series
+    # stored, given a free core; peak memory then holds one written batch more)
+    write_overlap: bool = False
     resume: bool = True
     force: bool = False
     progress: bool = True
@@ -674,9 +677,10 @@ class _Writer:
     def paced(self, units: Iterable[list[Case]]) -> Iterator[list[Case]]:
         """The work units, a batch given out only once the flush in flight is written: the
         writer thread works while the next batch's cases are made (and the batch before
-        finished), never beside a computing batch, whose memory it would add to."""
+        finished), never beside a computing batch, whose memory it would add to (unless
+        ``write_overlap``)."""
         for unit in units:
-            if len(unit) > 1:
+            if len(unit) > 1 and not self.opts.write_overlap:
                 self._collect(raise_errors=True)
             yield unit
 
