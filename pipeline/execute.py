@@ -70,9 +70,9 @@ class ExecOptions:
     inner_n_jobs: int = 1
     record: bool = True
     store_series: bool = True
-    # a vectorised batch computes while the one before is written (faster with series
-    # stored, given a free core; peak memory then holds one written batch more)
-    write_overlap: bool = False
+    # a vectorised batch computes while the one before is written (series stored at about
+    # the cost of none, given a free core; peak memory holds one written batch more)
+    write_overlap: bool = True
     resume: bool = True
     force: bool = False
     progress: bool = True
@@ -602,7 +602,8 @@ class _Writer:
 
     With ``background`` (cases run in this process), flushes are written by one writer
     thread while the next cases are made and run (Parquet encoding and file writes release
-    the GIL; a vectorised batch waits for it before it computes, see :meth:`paced`): at
+    the GIL; with ``write_overlap=false`` a vectorised batch waits for it before it
+    computes, see :meth:`paced`): at
     most one flush is in flight, the next waits for it (memory stays bounded);
     what it could not write goes back to the buffers and its error is raised by the next
     flush (the first one's once the next case or batch is done), or by :meth:`flush`,

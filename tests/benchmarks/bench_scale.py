@@ -14,8 +14,8 @@ by this one script:
 (b) end-to-end throughput of the 200,000-case wide sweep (child process start to last row
     stored), time series stored or not, as a fraction of the bare ``run_batch`` throughput on
     the same cases in the same batches, timed here (target >= 0.5); also with
-    ``write_overlap`` (a batch computes while the one before is written), and its peak RSS
-    against the 20,000-case wide sweep's;
+    ``write_overlap=false`` (a batch computes only once the one before is written: less
+    memory), and its peak RSS against the 20,000-case wide sweep's;
 (c) a no-op resume of 100,000 stored cases in 500 parts (the whole ``execute`` call, and the
     stored-status read alone; target < 2 s);
 (d) ``load_results`` of 3 columns on those 100,000 rows in 500 parts, before and after
@@ -69,7 +69,7 @@ def _vm_hwm_mb() -> float:
 
 
 def child(n: int, out: Path, store_series: bool, q: tuple[float, float],
-          overlap: bool = False) -> None:
+          overlap: bool = True) -> None:
     """The sweep process: expand, run, store n cases; prints its peak RSS and counts."""
     from pipeline.execute import execute
     from pipeline.sweep import expand_all
@@ -81,7 +81,7 @@ def child(n: int, out: Path, store_series: bool, q: tuple[float, float],
 
 
 def run_child(n: int, out: Path, store_series: bool = True,
-              q: tuple[float, float] = WIDE, overlap: bool = False) -> tuple[float, float]:
+              q: tuple[float, float] = WIDE, overlap: bool = True) -> tuple[float, float]:
     """(peak RSS MB, wall s from process start to exit) of a fresh sweep process."""
     t0 = time.perf_counter()
     r = subprocess.run([sys.executable, __file__, "--child", str(n), "--out", str(out),
@@ -170,7 +170,7 @@ def main() -> None:
     ap.add_argument("--out", type=Path, help=argparse.SUPPRESS)
     ap.add_argument("--series", type=int, default=1, help=argparse.SUPPRESS)
     ap.add_argument("--q", type=float, nargs=2, default=WIDE, help=argparse.SUPPRESS)
-    ap.add_argument("--overlap", type=int, default=0, help=argparse.SUPPRESS)
+    ap.add_argument("--overlap", type=int, default=1, help=argparse.SUPPRESS)
     a = ap.parse_args()
     if a.child is not None:
         child(a.child, a.out, bool(a.series), tuple(a.q), bool(a.overlap))
@@ -198,11 +198,11 @@ def main() -> None:
         shutil_rm(tmp / "big")
         print(f"e2e_{_k(big)}_series_off_s: {wall_off:.2f}")
         print(f"e2e_vs_bare_throughput_ratio_series_off: {t_bare / wall_off:.3f}")
-        rss_ov, wall_ov = run_child(big, tmp / "big", overlap=True)  # write_overlap=true
+        rss_ov, wall_ov = run_child(big, tmp / "big", overlap=False)  # write_overlap=false
         shutil_rm(tmp / "big")
-        print(f"e2e_{_k(big)}_series_on_write_overlap_s: {wall_ov:.2f}")
-        print(f"e2e_vs_bare_throughput_ratio_series_on_write_overlap: {t_bare / wall_ov:.3f}")
-        print(f"peak_rss_{_k(big)}_write_overlap_vs_{_k(small)}_wide_ratio: "
+        print(f"e2e_{_k(big)}_series_on_no_overlap_s: {wall_ov:.2f}")
+        print(f"e2e_vs_bare_throughput_ratio_series_on_no_overlap: {t_bare / wall_ov:.3f}")
+        print(f"peak_rss_{_k(big)}_no_overlap_vs_{_k(small)}_wide_ratio: "
               f"{rss_ov / rss_small:.3f}")
         if a.million:
             n = 1_000_000 // scale

@@ -16,8 +16,8 @@ def test_bench_scale_quick_prints_every_figure():
     for name in ("peak_rss_2k_vs_200_alike_ratio", "peak_rss_2k_vs_200_wide_ratio",
                  "e2e_vs_bare_throughput_ratio_series_on",
                  "e2e_vs_bare_throughput_ratio_series_off",
-                 "e2e_vs_bare_throughput_ratio_series_on_write_overlap",
-                 "peak_rss_2k_write_overlap_vs_200_wide_ratio",
+                 "e2e_vs_bare_throughput_ratio_series_on_no_overlap",
+                 "peak_rss_2k_no_overlap_vs_200_wide_ratio",
                  "noop_resume_1k_s", "load_results_3cols_1k_100parts_s",
                  "load_results_3cols_1k_after_compact_s"):
         assert name in vals, r.stdout
