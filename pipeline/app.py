@@ -60,6 +60,8 @@ class ParallelConfig(BaseModel):
     mode: Literal[MODES] | None = None  # type: ignore[valid-type]
     batch_cases: int | None = Field(None, description="vectorized mode: cases per batch")
     inner_n_jobs: int | None = Field(None, description="workers a task may use in a case")
+    write_overlap: bool | None = Field(None, description="vectorized: compute a batch while "
+                                       "the one before is written")
     dask_address: str | None = None
     verbose: bool | None = Field(None, description="dask: distributed's INFO logs")
     dask_timeout_s: float | None = Field(None, description="dask: s to reach the scheduler")

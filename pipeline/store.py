@@ -19,6 +19,7 @@ and its cases count as missing.
 
 from __future__ import annotations
 
+import base64
 import contextlib
 import functools
 import json
@@ -78,6 +79,15 @@ SERIES_FIELDS: tuple[tuple[str, pa.DataType, str], ...] = (
     ("value", pa.float64(), "given by the unit column"), ("unit", pa.string(), ""),
     ("started_at", TIMESTAMP, "UTC"),
 )
+
+# Parquet settings of series parts: no dictionary for the sample values (nearly all
+# distinct: the writer would build one and drop it), statistics only where a filter can
+# use them (a part holds every series of its cases, under random case ids). Any Parquet
+# reader reads them (plain encodings, snappy, the default of pyarrow).
+SERIES_WRITE: dict[str, Any] = {
+    "use_dictionary": [f[0] for f in SERIES_FIELDS if f[0] != "value"],
+    "write_statistics": ["timeline_value", "value", "started_at"],
+}
 
 
 class StoreError(Exception):
@@ -255,7 +265,7 @@ def table_part(case_id: str, started_at: Any, columns: Mapping[str, np.ndarray],
     return pa.Table.from_arrays(arrays, schema=pa.schema(fields))
 
 
-def _const_str(value: str, n: int) -> pa.Array:
+def const_str(value: str, n: int) -> pa.Array:
     """n copies of one string, built from buffers (pa.repeat goes element by element)."""
     b = value.encode()
     offsets = np.arange(n + 1, dtype=np.int32) * len(b)
@@ -266,9 +276,7 @@ def _components(s: Series) -> tuple[Sequence[str], np.ndarray]:
     """A series' component names and its values, component-major (each one contiguous)."""
     if s.values.ndim == 1:
         return ("",), s.values
-    comps = s.labels or (("x", "y", "z") if s.kind == "points3d"
-                         else tuple(str(i) for i in range(s.values.shape[1])))
-    return comps, s.values.T.reshape(-1)
+    return _comp_names(s.labels, s.kind, s.values.shape[1:]), s.values.T.reshape(-1)
 
 
 def series_part(case_id: str, started_at: Any, series: Mapping[str, Series]) -> pa.Table:
@@ -278,14 +286,14 @@ def series_part(case_id: str, started_at: Any, series: Mapping[str, Series]) -> 
         n = len(s.x)
         comps, vals = _components(s)
         m = n * len(comps)
-        cols["series"].append(_const_str(name, m))
-        cols["component"] += [_const_str(c, n) for c in comps]
-        cols["timeline"].append(_const_str(s.axis, m))
+        cols["series"].append(const_str(name, m))
+        cols["component"] += [const_str(c, n) for c in comps]
+        cols["timeline"].append(const_str(s.axis, m))
         cols["timeline_value"].append(pa.array(np.tile(s.x, len(comps)), pa.float64()))
         cols["value"].append(pa.array(np.asarray(vals, dtype=float), pa.float64()))
-        cols["unit"].append(_const_str(s.unit, m))
+        cols["unit"].append(const_str(s.unit, m))
     total = sum(len(a) for a in cols["value"])
-    cols["case_id"] = [_const_str(case_id, total)]
+    cols["case_id"] = [const_str(case_id, total)]
     cols["started_at"] = [pa.repeat(pa.scalar(started_at, TIMESTAMP), total)]
     schema = pa.schema([_field(n, t, u, "meta" if n in ("case_id", "started_at") else "output")
                         for n, t, u in SERIES_FIELDS])
@@ -293,45 +301,174 @@ def series_part(case_id: str, started_at: Any, series: Mapping[str, Series]) -> 
     return pa.Table.from_arrays(arrays, schema=schema).combine_chunks()
 
 
+@functools.cache
+def _series_schema() -> pa.Schema:
+    return pa.schema([_field(n, t, u, "meta" if n in ("case_id", "started_at") else "output")
+                      for n, t, u in SERIES_FIELDS])
+
+
+def _comp_names(labels: Sequence[str], kind: str, tail: tuple[int, ...]) -> Sequence[str]:
+    """Component names of a series of values shape ``(n, *tail)``: "" for a 1-D one."""
+    if not tail:
+        return ("",)
+    return labels or (("x", "y", "z") if kind == "points3d" else
+                      tuple(str(i) for i in range(tail[0])))
+
+
+def _group_series(items: Sequence[tuple[str, Any, Mapping[str, Series]]]
+                  ) -> dict[tuple[Any, ...], tuple[list[int], list[int], list[Any], list[Any]]]:
+    """The series of many cases grouped by layout (name, timeline, unit, components): per
+    group the series' positions (in case-major, dict order), cases, x and value arrays."""
+    groups: dict[tuple[Any, ...], tuple[list[int], list[int], list[Any], list[Any]]] = {}
+    i = 0
+    for k, (_, _, series) in enumerate(items):
+        for name, s in series.items():
+            v = s.values
+            sig = (name, s.axis, s.unit, s.labels, s.kind, v.shape[1:])
+            g = groups.get(sig)
+            if g is None:
+                g = groups[sig] = ([], [], [], [])
+            g[0].append(i)
+            g[1].append(k)
+            g[2].append(s.x)
+            g[3].append(v)
+            i += 1
+    return groups
+
+
+class _Layout:
+    """The series of one layout (name, timeline, unit, components) over a block's cases."""
+
+    def __init__(self, key: tuple[Any, ...], members: tuple[list[int], list[int], list[Any],
+                                                            list[Any]]):
+        name, axis, unit, labels, kind, tail = key
+        pos, case, self.xs, self.vs = members
+        self.pos, self.case = np.asarray(pos, np.int64), np.asarray(case, np.int64)
+        self.lens = np.fromiter(map(len, self.xs), np.int64, len(self.xs))
+        self.comps = _comp_names(labels, kind, tail)
+        self.width = tail[0] if tail else 1
+        self.keys = [(name, c, axis, unit) for c in self.comps]
+        self.x0 = self.v0 = np.zeros(0, np.int64)  # first sample in the block's sources
+
+    def copy_into(self, src_x: np.ndarray, src_v: np.ndarray, bx: int, bv: int) -> None:
+        """Copy the series' arrays into the block's sources from offsets bx and bv (then
+        let go of them)."""
+        start = np.cumsum(self.lens) - self.lens
+        self.x0, self.v0 = bx + start, bv + start * self.width
+        n = int(self.lens.sum())
+        if n:
+            np.concatenate(self.xs, out=src_x[bx:bx + n])
+            np.concatenate([v.reshape(-1) for v in self.vs],
+                           out=src_v[bv:bv + n * self.width])
+        self.xs = self.vs = []
+
+
+def _floats(n: int) -> np.ndarray:
+    """A float64 array of n values in Arrow's memory pool (not the C heap the task's arrays
+    come from, so a block written while the next batch runs does not fragment it)."""
+    return np.frombuffer(pa.allocate_buffer(8 * n), dtype=np.float64) if n else np.zeros(0)
+
+
+class SeriesBlock:
+    """The tidy time series of many cases, columnar: each series' timeline and values copied
+    once, end to end, into one source array each (the task's arrays are let go of), and
+    per layout where each case's samples start there. Tidy tables of whole cases are made
+    from it a slice at a time (:meth:`table`) in the row order of :func:`series_part`,
+    case after case; the string columns are made only then, in Arrow."""
+
+    def __init__(self, items: Sequence[tuple[str, Any, Mapping[str, Series]]]):
+        self.case_ids = pa.array([i[0] for i in items], pa.string())
+        stamps = [i[1] for i in items]
+        self.started = pa.repeat(pa.scalar(stamps[0], TIMESTAMP), len(stamps)) \
+            if stamps and all(s is stamps[0] for s in stamps) else pa.array(stamps, TIMESTAMP)
+        self._layouts = [_Layout(k, m) for k, m in _group_series(items).items()]
+        keys = [k for g in self._layouts for k in g.keys]
+        self.keys = [pa.array(list(col), pa.string()) for col in zip(*keys, strict=True)] \
+            if keys else [pa.array([], pa.string())] * 4
+        rows = np.zeros(len(items), np.int64)  # tidy rows of each case
+        nx = [int(g.lens.sum()) for g in self._layouts]
+        self._src_x = _floats(sum(nx))
+        self._src_v = _floats(sum(n * g.width for n, g in zip(nx, self._layouts,
+                                                              strict=True)))
+        bx = bv = 0
+        for n, g in zip(nx, self._layouts, strict=True):
+            np.add.at(rows, g.case, g.lens * len(g.comps))
+            g.copy_into(self._src_x, self._src_v, bx, bv)
+            bx, bv = bx + n, bv + n * g.width
+        self._cum = np.concatenate([[0], np.cumsum(rows)])
+
+    @property
+    def num_rows(self) -> int:
+        return int(self._cum[-1])
+
+    def __len__(self) -> int:
+        return len(self.case_ids)
+
+    def slices(self, max_rows: int, start: int = 0) -> list[tuple[int, int]]:
+        """Case ranges [lo, hi) from case ``start`` on, each of whole cases making at most
+        ``max_rows`` tidy rows (at least one case)."""
+        cum, out, lo = self._cum, [], start
+        while lo < len(self):
+            hi = int(np.searchsorted(cum, cum[lo] + max_rows, side="right")) - 1
+            hi = min(max(hi, lo + 1), len(self))
+            out.append((lo, hi))
+            lo = hi
+        return out
+
+    def _segments(self, lo: int, hi: int) -> list[np.ndarray]:
+        """Cases [lo, hi): their segments in row order (case, key, length, first sample in
+        the x and value sources, value stride)."""
+        segs = []
+        base_key = 0
+        for g in self._layouts:
+            m0, m1 = np.searchsorted(g.case, [lo, hi])
+            n = int(m1 - m0)
+            for j in range(len(g.comps)):
+                segs.append((g.pos[m0:m1], np.full(n, j, np.int64), g.case[m0:m1],
+                             np.full(n, base_key + j, np.int64), g.lens[m0:m1],
+                             g.x0[m0:m1], g.v0[m0:m1] + j, np.full(n, g.width, np.int64)))
+            base_key += len(g.comps)
+        cols = [np.concatenate(c) for c in zip(*segs, strict=True)] if segs else \
+            [np.zeros(0, np.int64)] * 8
+        order = np.lexsort((cols[1], cols[0]))  # by position, then component
+        return [c[order] for c in cols[2:]]
+
+    def table(self, lo: int = 0, hi: int | None = None, dictionary: bool = False,
+              pool: pa.MemoryPool | None = None) -> pa.Table:
+        """The tidy rows of cases [lo, hi) (all by default), as :func:`series_part` has them;
+        with ``dictionary`` the string columns dictionary-encoded (what they are in the
+        Parquet file anyway; :func:`write_series` stores them as strings). ``pool``: the
+        Arrow memory pool of the arrays made (default: Arrow's)."""
+        hi = len(self) if hi is None else hi
+        case, key, lens, x0, v0, width = self._segments(lo, hi)
+        src_x, src_v = self._src_x, self._src_v
+        seg = np.repeat(np.arange(len(lens)), lens)  # each row's segment
+        t = np.arange(len(seg)) - np.repeat(np.cumsum(lens) - lens, lens)  # sample in it
+        timeline_value, value = src_x[x0[seg] + t], src_v[v0[seg] + t * width[seg]]
+        case_i = pa.array(np.repeat(case.astype(np.int32), lens))
+        key_i = pa.array(np.repeat(key.astype(np.int32), lens))
+        started = pc.take(self.started, case_i, memory_pool=pool)
+        if dictionary:
+            dic = pa.DictionaryArray.from_arrays
+            case_id = dic(pa.array(np.repeat((case - lo).astype(np.int32), lens)),
+                          self.case_ids.slice(lo, hi - lo))
+            series, comp, axis, unit = (dic(key_i, k) for k in self.keys)
+        else:
+            case_id = self.case_ids.take(case_i)
+            series, comp, axis, unit = (k.take(key_i) for k in self.keys)
+        arrays = [case_id, series, comp, axis, pa.array(timeline_value), pa.array(value),
+                  unit, started]
+        schema = _series_schema()
+        if dictionary:
+            schema = pa.schema([f.with_type(a.type) for f, a in zip(schema, arrays,
+                                                                   strict=True)])
+        return pa.Table.from_arrays(arrays, schema=schema)
+
+
 def series_batch(items: Sequence[tuple[str, Any, Mapping[str, Series]]]) -> pa.Table:
     """The series of many cases ((case_id, started_at, series) each) as one tidy table: the
     rows of ``series_part`` of each case, concatenated, built column-wise for the batch."""
-    seg_case: list[int] = []  # per segment (one component of one series of one case)
-    seg_name: list[str] = []
-    seg_comp: list[str] = []
-    seg_axis: list[str] = []
-    seg_unit: list[str] = []
-    seg_len: list[int] = []
-    xs: list[np.ndarray] = []
-    vs: list[np.ndarray] = []
-    for k, (_, _, series) in enumerate(items):
-        for name, s in series.items():
-            n = len(s.x)
-            comps, vals = _components(s)
-            xs.append(np.tile(np.asarray(s.x, dtype=float), len(comps)))
-            vs.append(np.asarray(vals, dtype=float).reshape(-1))
-            for c in comps:
-                seg_case.append(k)
-                seg_name.append(name)
-                seg_comp.append(c)
-                seg_axis.append(s.axis)
-                seg_unit.append(s.unit)
-                seg_len.append(n)
-    take = pa.array(np.repeat(np.arange(len(seg_len)), seg_len))
-    case_take = pa.array(np.repeat(np.asarray(seg_case, dtype=np.int64), seg_len))
-    cols = {
-        "case_id": pa.array([i[0] for i in items], pa.string()).take(case_take),
-        "series": pa.array(seg_name, pa.string()).take(take),
-        "component": pa.array(seg_comp, pa.string()).take(take),
-        "timeline": pa.array(seg_axis, pa.string()).take(take),
-        "timeline_value": pa.array(np.concatenate(xs) if xs else np.zeros(0), pa.float64()),
-        "value": pa.array(np.concatenate(vs) if vs else np.zeros(0), pa.float64()),
-        "unit": pa.array(seg_unit, pa.string()).take(take),
-        "started_at": pa.array([i[1] for i in items], TIMESTAMP).take(case_take),
-    }
-    schema = pa.schema([_field(n, t, u, "meta" if n in ("case_id", "started_at") else "output")
-                        for n, t, u in SERIES_FIELDS])
-    return pa.Table.from_arrays([cols[n] for n, _, _ in SERIES_FIELDS], schema=schema)
+    return SeriesBlock(items).table()
 
 
 # ---------------------------------------------------------------- writing
@@ -378,8 +515,28 @@ def locked(d: Path, exclusive: bool) -> Iterator[None]:
         os.close(fd)  # releases the lock
 
 
-def write_table(table: pa.Table, dest: Path) -> Path:
+def _write_file(table: pa.Table, f: Any, stored_schema: pa.Schema | None = None,
+                **options: Any) -> None:
+    """Write ``table`` as Parquet to the open file ``f`` (``options``: of
+    ``pyarrow.parquet.write_table``). ``stored_schema``: the Arrow schema readers get (its
+    metadata included), when the table holds dictionary-encoded strings that are stored as
+    strings: Parquet dictionary-encodes string columns anyway, so the file is the one the
+    plain strings give, written without hashing every value again. The writer's buffers
+    come from the C allocator (see :func:`write_series`)."""
+    options.setdefault("memory_pool", pa.system_memory_pool())
+    if stored_schema is None:
+        pq.write_table(table, f, **options)
+        return
+    md = dict(stored_schema.metadata or {})
+    md[b"ARROW:schema"] = base64.b64encode(stored_schema.serialize().to_pybytes())
+    with pq.ParquetWriter(f, table.schema, store_schema=False, **options) as w:
+        w.write_table(table)
+        w.add_key_value_metadata(md)
+
+
+def write_table(table: pa.Table, dest: Path, **options: Any) -> Path:
     """Write a table as a new part in folder ``dest``: staged, fsynced, renamed, dir fsynced.
+    ``options``: of :func:`_write_file`.
 
     Raises StoreError (nothing left behind) if it cannot be written.
     """
@@ -390,7 +547,7 @@ def write_table(table: pa.Table, dest: Path) -> Path:
         dest.mkdir(parents=True, exist_ok=True)
         staging.mkdir(exist_ok=True)
         with open(tmp, "wb") as f:
-            pq.write_table(table, f)
+            _write_file(table, f, **options)
             f.flush()
             os.fsync(f.fileno())
         with locked(dest, exclusive=False):
@@ -437,7 +594,22 @@ def write_tables(parts: Sequence[pa.Table], task: str, version: str, kind: str,
     (``kind`` tables, with ``table``, or series) as one new part file."""
     whole = pa.concat_tables(list(parts), promote_options="default")
     return write_table(_with_metadata(whole, provenance),
-                       dataset_dir(task, version, root, kind, table))
+                       dataset_dir(task, version, root, kind, table),
+                       **(SERIES_WRITE if kind == "series" else {}))
+
+
+def write_series(block: SeriesBlock, lo: int, hi: int, task: str, version: str,
+                 provenance: Mapping[str, Any], root: str | Path = DEFAULT_ROOT) -> Path:
+    """Write the tidy series of cases [lo, hi) of a block as one new series part (the same
+    schema, metadata and strings as :func:`write_tables` gives them). Its buffers come
+    from the C allocator, not Arrow's default (mimalloc keeps a heap per thread: what a
+    writer thread frees there would stay in the process's memory)."""
+    stored = _with_metadata(_series_schema().empty_table(), provenance).schema
+    pool = pa.system_memory_pool()
+    table = block.table(lo, hi, dictionary=True, pool=pool).replace_schema_metadata(
+        stored.metadata)
+    return write_table(table, dataset_dir(task, version, root, "series"),
+                       stored_schema=stored, **SERIES_WRITE)
 
 
 # ---------------------------------------------------------------- reading
