@@ -5,4 +5,4 @@ defaults:
 n_jobs: 1
 backend: sequential
 mode: vectorized
-batch_cases: 20000
+batch_cases: 10000  # cases per batch; measured best of 5k/10k/20k on 200k hydraulic_relief cases (2026-12-15)

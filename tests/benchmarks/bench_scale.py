@@ -36,7 +36,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
-BATCH = 20_000  # conf/parallel/vectorized.yaml batch_cases
+BATCH = 10_000  # conf/parallel/vectorized.yaml batch_cases
 
 
 WIDE = (-0.003, 0.007)  # m^3/s: backflow to cavitation; cases differ much in solver steps
