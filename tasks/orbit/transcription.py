@@ -694,6 +694,20 @@ def _worker_setup() -> None:
         pass
 
 
+def _worker_map(token: str, grid: tuple | None) -> NonlinearRK4 | None:
+    """This worker's map of the grid ``token`` (made from ``grid`` when first sent; the 8
+    newest kept), or None if the grid was never sent here."""
+    _worker_setup()
+    nm = _WORKER_MAPS.get(token)
+    if nm is None:
+        if grid is None:
+            return None
+        while len(_WORKER_MAPS) >= 8:
+            _WORKER_MAPS.pop(next(iter(_WORKER_MAPS)))
+        nm = _WORKER_MAPS[token] = NonlinearRK4(*grid)
+    return nm
+
+
 def _block_task(token: str, grid: tuple | None, data: BlockData) -> np.ndarray | None:
     """Worker body: the step derivatives of one block (:meth:`NonlinearRK4.block_map`).
 
@@ -701,30 +715,16 @@ def _block_task(token: str, grid: tuple | None, data: BlockData) -> np.ndarray |
     only and is cached here by ``token``; a worker that has not seen the grid returns
     None (the caller then differentiates that block itself and sends the grid again).
     """
-    _worker_setup()
-    nm = _WORKER_MAPS.get(token)
-    if nm is None:
-        if grid is None:
-            return None
-        while len(_WORKER_MAPS) >= 8:
-            _WORKER_MAPS.pop(next(iter(_WORKER_MAPS)))
-        nm = _WORKER_MAPS[token] = NonlinearRK4(*grid)
-    return nm.block_map(*data)
+    nm = _worker_map(token, grid)
+    return None if nm is None else nm.block_map(*data)
 
 
 def _chunk_task(token: str, grid: tuple | None, X0: np.ndarray,
                 U: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
     """Worker body of the element split: the whole map (states and sensitivities) of a
     chunk of elements; ``grid`` cached by ``token`` as in :func:`_block_task`."""
-    _worker_setup()
-    nm = _WORKER_MAPS.get(token)
-    if nm is None:
-        if grid is None:
-            return None
-        while len(_WORKER_MAPS) >= 8:
-            _WORKER_MAPS.pop(next(iter(_WORKER_MAPS)))
-        nm = _WORKER_MAPS[token] = NonlinearRK4(*grid)
-    return nm(X0, U, True)
+    nm = _worker_map(token, grid)
+    return None if nm is None else nm(X0, U, True)
 
 
 PROBE_EVERY = 16  # parallel modes: every 16th evaluation runs the other way (timing)
