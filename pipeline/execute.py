@@ -614,11 +614,10 @@ class _Writer:
     With ``background`` (cases run in this process), flushes are written by one writer
     thread while the next cases are made and run (Parquet encoding and file writes release
     the GIL; with ``write_overlap=false`` a vectorised batch waits for it before it
-    computes, see :meth:`paced`): at
-    most one flush is in flight, the next waits for it (memory stays bounded);
-    what it could not write goes back to the buffers and its error is raised by the next
-    flush (the first one's once the next case or batch is done), or by :meth:`flush`,
-    which writes everything left here and now.
+    computes, see :meth:`paced`). At most one flush is in flight, the next waits for it
+    (memory stays bounded); what it could not write goes back to the buffers and its error
+    is raised by the next flush (the first one's once the next case or batch is done), or
+    by :meth:`flush`, which writes everything left here and now.
     """
 
     def __init__(self, opts: ExecOptions, summary: RunSummary, background: bool = False):

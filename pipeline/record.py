@@ -253,12 +253,6 @@ def _layout(task: str, series: Mapping[str, Series]) -> _Layout:
     return lay
 
 
-def blueprint_path(task: str, series: Mapping[str, Series],
-                   root: str | Path = DEFAULT_ROOT) -> Path:
-    """Where the blueprint of this task's series layout is saved."""
-    return Path(root) / task / f"blueprint-{_layout(task, series).key_hash}.rbl"
-
-
 # --- arrow columns ----------------------------------------------------------------------
 # Chunks are made and written with rerun's native module (``rerun_bindings``, the layer
 # under ``rerun.chunk``; ``Chunk.from_columns`` and ``LazyChunkStream.write_rrd`` wrap the
@@ -593,9 +587,10 @@ def write_recording(task: str, case_id: str, series: Mapping[str, Series],
     """Write a case's series to ``<root>/<task>/<case_id>.rrd``; None if no series.
 
     ``properties`` (task, label, status, ...) become the text shown in the ``case`` view.
-    With ``blueprint`` (default) the layout's ``blueprint-<layout>.rbl`` is saved beside it
-    once. Stale temporary files of dead writers in the folder are removed on the first
-    write of this process into it.
+    With ``blueprint`` (default) the layout's description ``blueprint-<layout>.json`` is
+    saved beside it once (the ``.rbl`` is built from it when first viewed). Stale
+    temporary files of dead writers in the folder are removed on the first write of this
+    process into it.
     """
     if not series:
         return None
