@@ -649,16 +649,6 @@ def _open(path: Path, columns: Sequence[str] | None = None,
         return f"{type(exc).__name__}: {exc}"
 
 
-def _read(path: Path, columns: Sequence[str] | None = None,
-          filters: Any = None) -> pa.Table | None:
-    """A part's table (or some columns); None, after quarantining it, if it is unreadable."""
-    t = _open(path, columns, filters)
-    if isinstance(t, str):
-        quarantine(path, t)
-        return None
-    return t
-
-
 READ_THREADS = 4  # parts read at once (I/O and decoding release the GIL)
 
 
