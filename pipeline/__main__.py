@@ -37,6 +37,21 @@ def _subcommand(name: str, argv: list[str]) -> int:
     return int(func(argv) or 0)
 
 
+# parallel presets and backends whose cases do not run in the process pool of pipeline.pool
+NO_POOL = ("sequential", "threads", "vectorized", "dask")
+
+
+def _may_use_pool(args: list[str]) -> bool:
+    """Whether this run will likely start the process pool (the default ``parallel=loky``,
+    no launcher that runs the jobs in other processes, not only a help page)."""
+    for a in args:
+        key, _, value = a.lstrip("+~").partition("=")
+        if key in HELP_FLAGS or key == "hydra/launcher" or key in (
+                "parallel", "parallel.backend") and value in NO_POOL:
+            return False
+    return True
+
+
 def main() -> None:
     """Console entry point; exits with the run's (or multirun's) exit code."""
     args = sys.argv[1:]
@@ -45,6 +60,12 @@ def main() -> None:
     chosen = any(a.lstrip("+~").split("=")[0] in ("task", "experiment") for a in args)
     if not chosen and not any(a.split("=")[0] in HELP_FLAGS for a in args):
         sys.argv.append("experiment=paper")
+    if _may_use_pool(args):
+        from pipeline import pool
+        from tasks import registry
+
+        # the fork server imports the tasks while Hydra composes the config (~1 s)
+        pool.prestart([registry.module_of(n) for n in registry.names()])
     from pipeline.app import EXIT_FILE_ENV, app
 
     fd, name = tempfile.mkstemp(prefix="mechsweep-exit-", suffix=".json")

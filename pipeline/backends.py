@@ -53,6 +53,13 @@ class BackendError(RuntimeError):
     """A parallel backend that cannot start (unreachable scheduler, no worker, no dask)."""
 
 
+def pin_env() -> None:
+    """Set the thread-count variables (:data:`THREAD_ENV`) to BLAS_THREADS: libraries
+    loaded afterwards by this process and its children start their pools pinned."""
+    for var in THREAD_ENV:
+        os.environ[var] = str(BLAS_THREADS)
+
+
 def pin_threads() -> None:
     """Pin BLAS / OpenMP thread pools of this process to BLAS_THREADS (idempotent, cheap).
 
@@ -69,8 +76,7 @@ def pin_threads() -> None:
             return
         from threadpoolctl import threadpool_limits
 
-        for var in THREAD_ENV:
-            os.environ[var] = str(BLAS_THREADS)
+        pin_env()
         threadpool_limits(limits=BLAS_THREADS)
         _pinned_modules = len(sys.modules)
 

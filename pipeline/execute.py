@@ -944,6 +944,10 @@ def execute(cases: Iterable[Case], opts: ExecOptions) -> RunSummary:
     listed = isinstance(cases, Sequence)
     known = getattr(cases, "tasks", None) if not listed else \
         {(c.task, str(c.task_version)) for c in cases}
+    if known and (opts.backend in PROCESS_BACKENDS or opts.limited):
+        # the fork server imports the tasks while the stored statuses are read below
+        pool.prestart([registry.module_of(t) for t in sorted({t for t, _ in known})
+                       if t in registry.names()])
     for task, ver in sorted(known or ()):
         _check_contract(task)  # before any work
         if resume:

@@ -18,7 +18,10 @@ as it completes, in completion order. Policy (also in the README):
 - **batches** (vectorised mode): a batch that times out or loses its worker is split into
   single cases, each run again with its own limit, so only the guilty case gets the status.
 
-Workers are started by ``forkserver`` (``spawn`` where forkserver does not exist), ignore
+Workers are forked by the fork server, which :func:`prestart` starts early (``python -m
+pipeline`` at entry, :func:`pipeline.execute.execute` before it reads the stored
+statuses) so that it imports numpy, the pipeline and the run's task modules once while
+the main process composes the config; ``spawn`` where forkserver does not exist. They ignore
 SIGINT (Ctrl-C stops the run from the main process) and die with the main process: on
 Linux through ``PR_SET_PDEATHSIG`` (SIGKILL when their parent, the fork server, exits,
 which it does when the main process dies), everywhere through a watchdog thread that
@@ -45,6 +48,7 @@ from typing import Any
 
 from pebble import ProcessExpired, ProcessPool
 
+from pipeline import backends
 from pipeline.backends import BackendError, pid_alive
 
 WATCHDOG_S = 0.5
@@ -66,12 +70,42 @@ def start_method() -> str:
     return "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn"
 
 
-def _context() -> Any:
+BASE_PRELOAD = ("__main__", "numpy", "pipeline.execute")
+"""What the fork server imports before it forks any worker (then every worker and
+replacement starts with them imported); :func:`prestart` adds the run's task modules."""
+_preload: list[str] = list(BASE_PRELOAD)
+_preload_lock = threading.Lock()
+
+
+def _context(modules: Sequence[str] = ()) -> Any:
     ctx = multiprocessing.get_context(start_method())
     if start_method() == "forkserver":
-        # the fork server imports these once; every worker (and replacement) starts warm
-        ctx.set_forkserver_preload(["__main__", "numpy", "pipeline.execute"])
+        with _preload_lock:  # only read when the server starts (the first pool, or prestart)
+            _preload.extend(m for m in modules if m not in _preload)
+            ctx.set_forkserver_preload(list(_preload))
     return ctx
+
+
+def prestart(modules: Sequence[str] = ()) -> bool:
+    """Start the fork server now, in the background, so that the workers of later pools
+    fork from it warm: it imports :data:`BASE_PRELOAD` and ``modules`` (e.g. the run's
+    task modules) once, while this process goes on (composing the config, expanding the
+    sweep). The thread-count variables are set first (:func:`pipeline.backends.pin_env`,
+    in this process too, which pins its own BLAS pools when it solves a case anyway), so
+    the server's BLAS pools start with one thread. No effect where there is no fork
+    server, or once it runs (modules it did not import are then imported by each
+    worker's warm-up); True if started here.
+    """
+    if start_method() != "forkserver":
+        return False
+    from multiprocessing import forkserver
+
+    server = forkserver._forkserver  # the process-wide server that the context uses
+    before = server._forkserver_pid
+    backends.pin_env()
+    _context(modules)
+    server.ensure_running()  # (re)spawns a server that is not running; returns before
+    return server._forkserver_pid != before  # its imports finish
 
 
 def _die_with_parent() -> None:
@@ -100,8 +134,6 @@ def init_worker(main_pid: int, setup: Callable[..., Any] | None = None,
         os._exit(70)
     threading.Thread(target=_watchdog, args=(main_pid, parent), daemon=True,
                      name="mechsweep-watchdog").start()
-    from pipeline import backends
-
     if setup is not None:  # a failing warm-up shows when the case runs, as its failure;
         with contextlib.suppress(Exception):  # a worker dying here would be respawned
             setup(*setup_args)

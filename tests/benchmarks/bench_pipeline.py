@@ -15,7 +15,11 @@ Prints `name: value` lines, all measured in this process:
     12-series cases (flat means no leak), and the .tmp-* files left behind (must be 0);
 (c) parallel efficiency of 2 loky workers vs 1 on 200 heavier cases (small pseudo-time step),
     beside the machine's own ceiling: the same bare task calls in one process alone against
-    two processes at once (two vCPUs that share a core cannot reach 1.0).
+    two processes at once (two vCPUs that share a core cannot reach 1.0). In this process
+    the pool's fork server starts inside the timed two-worker run (cold: it imports numpy,
+    the pipeline and the task before the first worker forks); ``..._cli`` is the same
+    comparison through ``python -m pipeline`` (sequential vs loky, the run time each
+    prints), where the fork server is started at entry and imports while Hydra composes.
 """
 
 from __future__ import annotations
@@ -193,6 +197,32 @@ def main() -> None:
     ceiling = machine_ceiling(heavy[:40])
     print(f"machine_two_process_efficiency_ceiling: {ceiling:.2f}")
     print(f"parallel_efficiency_2_workers_vs_machine_ceiling: {eff / ceiling:.2f}")
+    with tempfile.TemporaryDirectory() as d:
+        cli = {w: cli_run_s(Path(d) / f"cli{w}", w, len(heavy)) for w in (1, 2)}
+    print(f"cli_run_1_worker_s: {cli[1]:.1f}")
+    print(f"cli_run_2_workers_s: {cli[2]:.1f}")
+    print(f"parallel_efficiency_2_workers_cli: {cli[1] / cli[2] / 2:.2f}")
+
+
+def cli_run_s(out: Path, workers: int, n: int) -> float:
+    """The run time (s) that ``python -m pipeline`` reports ("ran N case(s) in X s": its
+    execute call, from the stored-status read to the last row stored) for the heavy cases
+    with ``parallel=sequential`` (1 worker) or ``parallel=loky`` (2 workers): as a user
+    runs it, the fork server started at entry, while Hydra composes the config."""
+    import re
+    import subprocess
+
+    par = ["parallel=sequential"] if workers == 1 else ["parallel=loky",
+                                                       f"parallel.n_jobs={workers}"]
+    cmd = [sys.executable, "-m", "pipeline", "task=hydraulic_relief",
+           "task.solver=pseudo_dynamic", "task.dt=1e-4",
+           f"+grid.Q_u={{start:-0.002,stop:0.005,num:{n}}}", *par, "record=false",
+           "store_series=false", "progress=false", f"output_dir={out}"]
+    res = subprocess.run(cmd, capture_output=True, text=True, check=True,
+                         cwd=Path(__file__).resolve().parents[2])
+    m = re.search(r"ran (\d+) case\(s\) in ([0-9.]+) s", res.stdout)
+    assert m is not None and int(m.group(1)) == n, res.stdout + res.stderr
+    return float(m.group(2))
 
 
 if __name__ == "__main__":
