@@ -64,8 +64,11 @@ def main() -> None:
         from pipeline import pool
         from tasks import registry
 
-        # the fork server imports the tasks while Hydra composes the config (~1 s)
-        pool.prestart([registry.module_of(n) for n in registry.names()])
+        # the fork server imports the tasks while Hydra composes the config (~1 s): the
+        # chosen task's module, or for an experiment every registered one
+        chosen_task = [v for k, _, v in (a.partition("=") for a in args) if k == "task"]
+        names = [t for t in chosen_task if t in registry.names()] or registry.names()
+        pool.prestart([registry.module_of(n) for n in names])
     from pipeline.app import EXIT_FILE_ENV, app
 
     fd, name = tempfile.mkstemp(prefix="mechsweep-exit-", suffix=".json")
