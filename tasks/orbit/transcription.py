@@ -10,29 +10,28 @@ control nodes (exact for CW, where |u|^2 is a polynomial of degree 2p-2 in t).
 
 Element integrations are independent. ``segment_mode``:
 
-* ``auto`` (default): ``rk4_matrices`` on the linear models; on the nonlinear model, with
-  two or more inner workers and enough RK4 steps, ``processes`` where processes are
-  allowed, else ``threads`` (:func:`resolve_segment_mode`); otherwise ``vectorized``;
+* ``auto`` (default): ``rk4_matrices`` on the linear models; on the nonlinear model
+  ``threads`` with two or more inner workers and at least AUTO_THREADS_MIN_STEPS element
+  RK4 steps, otherwise ``vectorized`` (:func:`resolve_segment_mode`);
 * ``rk4_matrices`` (linear models, fastest there): the same RK4 map written as matrices
   precomputed once per grid (:class:`RK4Matrices`; exact because the mass equation does not
   involve the position, velocity or mass), so an evaluation is a few einsums over all
   elements; on the nonlinear model it runs ``vectorized``;
-* ``vectorized``: one numpy RK4 stepping all elements at once (linear: state and
-  variational equations together; nonlinear: :class:`NonlinearRK4`, a state pass, then
-  the derivatives of blocks of RK4 steps as batched products);
-* ``threads``: linear: chunks of elements to joblib threads; nonlinear: the state pass,
-  then the blocks' step derivatives shared by the threads (numpy releases the GIL in
-  their large products);
+* ``vectorized``: linear: one numpy RK4 stepping all elements at once (state and
+  variational equations together); nonlinear: one call of the compiled kernel
+  (:mod:`tasks.orbit.kernels`) over all elements;
+* ``threads``: linear: chunks of elements to joblib threads; nonlinear: one chunk of
+  elements per thread of a pool kept for the process, the first chunk on the caller's
+  thread (the kernel releases the GIL);
 * ``processes``: linear: chunks of elements to joblib processes (each runs the vectorised
-  path); nonlinear: the state pass here, each finished block of steps to a loky worker
-  process while the pass goes on (:class:`_BlockProcesses`), the last block here
-  (``process_split='elements'``: half the elements' whole map in a worker instead);
+  path); nonlinear: one chunk per loky worker process, the first here
+  (:class:`_ChunkProcesses`);
 * ``sequential``: a loop over elements one by one (the baseline of the benchmark).
 
-On the nonlinear model every mode computes the same blocks with the same arithmetic, so
-the results are bit-identical across modes (tested); the parallel modes therefore time
-themselves against the one-thread batch and run whichever is faster (``adaptive``: on a
-shared machine the hand-overs can cost more than they save).
+On the nonlinear model the kernel computes every element by the same arithmetic whatever
+elements share its call, so the results are bit-identical across modes (tested).
+:class:`NonlinearRK4` and :func:`rk4_nonlinear` are the numpy forms of the same map: the
+references the kernel is tested against (round-off), and the benchmark's baseline.
 
 Sensitivities: ``exact`` differentiates the RK4 map itself (the discrete variational
 equations), ``fd`` uses central finite differences of the same map.
@@ -40,12 +39,9 @@ equations), ``fd`` uses central finite differences of the same map.
 
 from __future__ import annotations
 
-import contextlib
 import hashlib
-import sys
 import threading
-import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Literal
@@ -60,6 +56,7 @@ from tasks.orbit.dynamics import (
     nonlinear_rhs_batch,
     reference_at,
 )
+from tasks.orbit.kernels import rk4_nonlinear_elements
 
 SegmentMode = Literal["auto", "rk4_matrices", "vectorized", "threads", "processes",
                       "sequential"]
@@ -380,7 +377,9 @@ BlockData = tuple  # (slice of steps, positions, thrust, |thrust|, mass) of one 
 
 
 class NonlinearRK4:
-    """Fixed-step RK4 of eq. 4 (time domain) for k elements, with exact sensitivities.
+    """Fixed-step RK4 of eq. 4 (time domain) for k elements, with exact sensitivities, in
+    numpy (the reference of the compiled kernel in tests, and the benchmark's baseline;
+    the integrator runs :func:`~tasks.orbit.kernels.rk4_nonlinear_elements`).
 
     The same map as :func:`rk4_nonlinear` (to round-off, tested), computed in two parts:
 
@@ -663,72 +662,38 @@ class NonlinearRK4:
         return Xe, Y
 
 
-# ---- worker side of segment_mode processes (nonlinear) ------------------------------------
-_WORKER_MAPS: dict[str, NonlinearRK4] = {}  # grid token -> map, in a worker process
-_WORKER_READY: list[bool] = []
-
-
-def _worker_setup() -> None:
-    """Once per worker process: one BLAS thread, and glibc keeps freed memory in its heap.
-
-    A fresh process starts with malloc's 128 kB mmap threshold, so every block's
-    temporaries (~1 MB) would be mapped and unmapped again (page faults made a worker
-    1.6x slower than the same code in a long-lived process).
-    """
-    if _WORKER_READY:
-        return
-    _WORKER_READY.append(True)
-    try:
-        from threadpoolctl import threadpool_limits
-
-        _WORKER_READY.append(threadpool_limits(1))  # keep the limiter alive
-    except ImportError:  # pragma: no cover
-        pass
-    try:
-        import ctypes
-
-        libc = ctypes.CDLL("libc.so.6")
-        libc.mallopt(-3, 64 << 20)  # M_MMAP_THRESHOLD
-        libc.mallopt(-1, 256 << 20)  # M_TRIM_THRESHOLD
-    except (OSError, AttributeError):  # not glibc: only slower
-        pass
-
-
-def _worker_map(token: str, grid: tuple | None) -> NonlinearRK4 | None:
-    """This worker's map of the grid ``token`` (made from ``grid`` when first sent; the 8
-    newest kept), or None if the grid was never sent here."""
-    _worker_setup()
-    nm = _WORKER_MAPS.get(token)
-    if nm is None:
-        if grid is None:
-            return None
-        while len(_WORKER_MAPS) >= 8:
-            _WORKER_MAPS.pop(next(iter(_WORKER_MAPS)))
-        nm = _WORKER_MAPS[token] = NonlinearRK4(*grid)
-    return nm
-
-
-def _block_task(token: str, grid: tuple | None, data: BlockData) -> np.ndarray | None:
-    """Worker body: the step derivatives of one block (:meth:`NonlinearRK4.block_map`).
-
-    ``grid`` (the constructor arguments of the map) comes with the first task of a grid
-    only and is cached here by ``token``; a worker that has not seen the grid returns
-    None (the caller then differentiates that block itself and sends the grid again).
-    """
-    nm = _worker_map(token, grid)
-    return None if nm is None else nm.block_map(*data)
+# ---- segment_mode processes (nonlinear): element chunks to worker processes ----------------
+_WORKER_GRIDS: dict[str, tuple] = {}  # grid token -> a chunk's stage data, in a worker process
 
 
 def _chunk_task(token: str, grid: tuple | None, X0: np.ndarray,
                 U: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
-    """Worker body of the element split: the whole map (states and sensitivities) of a
-    chunk of elements; ``grid`` cached by ``token`` as in :func:`_block_task`."""
-    nm = _worker_map(token, grid)
-    return None if nm is None else nm(X0, U, True)
+    """Worker body: X_end and d X_end / d[X0, U] of a chunk of elements (the compiled
+    kernel, :func:`~tasks.orbit.kernels.rk4_nonlinear_elements`). ``grid`` (the chunk's
+    stage data: ref, cm, hs, L, mu) comes with the first task of a grid only and is cached
+    here by ``token`` (the 8 newest kept); a worker that has not seen it returns None (the
+    caller then computes the chunk itself and sends the grid again)."""
+    data = _WORKER_GRIDS.get(token)
+    if data is None:
+        if grid is None:
+            return None
+        while len(_WORKER_GRIDS) >= 8:
+            _WORKER_GRIDS.pop(next(iter(_WORKER_GRIDS)))
+        data = _WORKER_GRIDS[token] = grid
+    k = X0.shape[0]
+    Xe = np.empty((k, 7))
+    Se = np.empty((k, 7, 7 + 3 * U.shape[1]))
+    rk4_nonlinear_elements(np.arange(k), X0, U, *data, True, Xe, Se)
+    return Xe, Se
 
 
-PROBE_EVERY = 16  # parallel modes: every 16th evaluation runs the other way (timing)
-GIL_SWITCH_S = 1e-4  # GIL switch interval (s) while a state pass feeds other workers
+def _worker_ready() -> bool:
+    """First task of a worker process: import and load the compiled kernel (numba's cache)."""
+    rk4_nonlinear_elements(np.zeros(0, dtype=np.int64), np.zeros((0, 7)), np.zeros((0, 2, 3)),
+                           np.zeros((0, 1, 4, 3)), np.zeros((0, 1, 4)), np.zeros(0),
+                           np.zeros((1, 4, 2)), 1.0, True, np.zeros((0, 7)),
+                           np.zeros((0, 7, 13)))
+    return True
 
 
 @dataclass
@@ -859,9 +824,10 @@ def _integrate_chunk(X0: np.ndarray, U: np.ndarray, data: dict[str, np.ndarray],
     return Xe, _fd_sens(X0, U, data["A"], data["g"], data["cm"], data["hs"], L, dX, dU)
 
 
-AUTO_PARALLEL_MIN_STEPS = 512  # element RK4 steps (K x steps) from which auto uses threads
-AUTO_PROCESSES_MIN_STEPS = 2048  # ... and processes (>= 4 blocks of ~512 element steps:
-# a block sent to a worker costs ~0.5 ms of pickling and wake-ups on this machine)
+AUTO_THREADS_MIN_STEPS = 512  # element RK4 steps (K x steps) from which auto uses threads
+# (nonlinear, n_jobs >= 2; the break-even measured with the compiled kernel, see
+# tests/benchmarks/bench_orbit.py: below it handing a chunk to a thread costs more than
+# the chunk)
 
 
 def resolve_segment_mode(mode: SegmentMode, nonlinear: bool, n_jobs: int, n_steps: int,
@@ -869,19 +835,17 @@ def resolve_segment_mode(mode: SegmentMode, nonlinear: bool, n_jobs: int, n_step
     """The mode ``auto`` stands for, and the mode a given one runs as.
 
     auto: rk4_matrices on the linear models (an element is a matrix product there:
-    nothing to split). On the nonlinear model with n_jobs >= 2: processes where processes
-    are allowed (``prefer``) and the grid has at least AUTO_PROCESSES_MIN_STEPS element
-    RK4 steps, else threads from AUTO_PARALLEL_MIN_STEPS; otherwise vectorized. Given
-    modes: rk4_matrices on the nonlinear model runs vectorized, processes with
+    nothing to split). On the nonlinear model: threads with n_jobs >= 2 and at least
+    AUTO_THREADS_MIN_STEPS element RK4 steps (the compiled kernel releases the GIL, and
+    threads hand over no data, so they beat processes), otherwise vectorized. Given modes:
+    rk4_matrices on the nonlinear model runs vectorized, processes with
     ``prefer='threads'`` (inside a worker process) runs threads.
     """
     if mode == "auto":
         if not nonlinear:
             return "rk4_matrices"
-        if n_jobs < 2 or n_steps < AUTO_PARALLEL_MIN_STEPS:
+        if n_jobs < 2 or n_steps < AUTO_THREADS_MIN_STEPS:
             return "vectorized"
-        if prefer == "processes" and n_steps >= AUTO_PROCESSES_MIN_STEPS:
-            return "processes"
         return "threads"
     if mode == "rk4_matrices" and nonlinear:
         return "vectorized"
@@ -890,34 +854,29 @@ def resolve_segment_mode(mode: SegmentMode, nonlinear: bool, n_jobs: int, n_step
     return mode
 
 
-@contextlib.contextmanager
-def _gil_switch(interval: float) -> Iterator[None]:
-    """Lower the GIL switch interval (s) for the duration (restored after).
-
-    The state pass is a chain of small numpy calls that never release the GIL; the
-    threads that hand blocks to worker processes and take their results back (loky's
-    queue threads) would otherwise wait up to the default 5 ms for it at every block.
-    """
-    old = sys.getswitchinterval()
-    sys.setswitchinterval(min(old, interval))
-    try:
-        yield
-    finally:
-        sys.setswitchinterval(old)
-
-
+_THREADS: dict[int, ThreadPoolExecutor] = {}  # thread count -> pool (this process)
 _EXECUTORS: dict[int, object] = {}  # worker count -> loky executor (this process)
 _EXECUTORS_LOCK = threading.Lock()
 WORKER_IDLE_S = 300.0  # idle workers exit after this (s); a later solve starts new ones
 
 
-def _block_executor(n_workers: int) -> object:
+def _thread_pool(n_threads: int) -> ThreadPoolExecutor:
+    """A thread pool of ``n_threads`` kept for the whole process (no pool per call or per
+    solve; the caller's thread computes one chunk itself)."""
+    with _EXECUTORS_LOCK:
+        ex = _THREADS.get(n_threads)
+        if ex is None:
+            ex = _THREADS[n_threads] = ThreadPoolExecutor(n_threads,
+                                                          thread_name_prefix="orbit-seg")
+        return ex
+
+
+def _process_executor(n_workers: int) -> object:
     """A loky process executor with ``n_workers`` workers, kept for the whole process.
 
     joblib's own loky executor (behind ``Parallel(backend="loky")``) is a process-wide
-    singleton that joblib reconfigures at will (and that breaks joblib when another
-    user has reconfigured it), and ``Parallel`` polls its results every 10 ms (an
-    evaluation here takes ~10 ms); so the blocks go to a separate loky executor.
+    singleton that joblib reconfigures at will, and ``Parallel`` polls its results every
+    10 ms (an evaluation here takes ~1 ms); so the chunks go to a separate loky executor.
     """
     from joblib.externals.loky.process_executor import ProcessPoolExecutor
 
@@ -929,65 +888,66 @@ def _block_executor(n_workers: int) -> object:
         return ex
 
 
-class _BlockProcesses:
-    """Worker processes (a loky executor, :func:`_block_executor`) that differentiate
-    blocks of RK4 steps (:func:`_block_task`) while the caller's state pass goes on.
+class _ChunkProcesses:
+    """Worker processes (a loky executor, :func:`_process_executor`) that integrate one
+    chunk of elements each (:func:`_chunk_task`).
 
-    The grid (the map's constructor arguments, ~0.3 MB for 64 elements x 40 steps) is
-    sent with the first block and cached in the worker by a token (a hash of its bytes:
-    the same grid in a later solve is not sent again); a block carries only its stage
-    positions, thrusts and masses. A worker that has not seen the grid answers None
-    and the caller differentiates that block itself (same bits); a broken pool makes
-    every later block local.
+    A chunk's stage data is sent with its first task and cached in the worker by a token
+    (a hash of its bytes: the same grid in a later solve is not sent again); a task then
+    carries only the chunk's start states and thrusts. While the workers start (a spawned
+    worker imports numpy, numba and this module and loads the compiled kernel: ~1 s), and
+    whenever a worker cannot answer, the caller computes the chunk itself (same bits).
     """
 
-    def __init__(self, grid: tuple, n_workers: int) -> None:
-        h = hashlib.blake2b(digest_size=16)
-        for a in grid:
-            h.update(np.ascontiguousarray(a).tobytes() if isinstance(a, np.ndarray)
-                     else repr(a).encode())
-        self.token = h.hexdigest()
-        self.grid = grid
+    def __init__(self, grids: list[tuple], n_workers: int) -> None:
+        self.tokens = []
+        for grid in grids:
+            h = hashlib.blake2b(digest_size=16)
+            for a in grid:
+                h.update(np.ascontiguousarray(a).tobytes() if isinstance(a, np.ndarray)
+                         else repr(a).encode())
+            self.tokens.append(h.hexdigest())
+        self.grids = grids
         self.n_workers = n_workers
-        self._send_grid = True
+        self._send = [True] * len(grids)
         self.broken = False
         self.sent = 0  # tasks handed to a worker
-        self._started: Future | None = None
+        self._started: list[Future] = []
         try:  # start the workers now, beside the caller's set-up
-            self._started = _block_executor(n_workers).submit(_worker_setup)
-        except Exception:  # noqa: BLE001 - cannot start: every block here
+            ex = _process_executor(n_workers)
+            self._started = [ex.submit(_worker_ready) for _ in range(n_workers)]
+        except Exception:  # noqa: BLE001 - cannot start: every chunk here
             self.broken = True
 
-    def submit(self, *data: object, fn: Callable = _block_task) -> Future | None:
-        """Hand a block (or a chunk to ``fn``) to a worker; None if the pool cannot, or
-        while its workers are still starting (a spawned worker needs ~0.5-2 s to import
-        numpy and this module: meanwhile everything runs here)."""
-        if self.broken or (self._started is not None and not self._started.done()):
+    def submit(self, i: int, X0: np.ndarray, U: np.ndarray) -> Future | None:
+        """Hand chunk i to a worker; None if the pool cannot, or while its workers are
+        still starting (meanwhile everything runs here)."""
+        if self.broken or not all(f.done() for f in self._started):
             return None
         try:
-            fut = _block_executor(self.n_workers).submit(
-                fn, self.token, self.grid if self._send_grid else None, *data)
+            fut = _process_executor(self.n_workers).submit(
+                _chunk_task, self.tokens[i], self.grids[i] if self._send[i] else None, X0, U)
         except Exception:  # noqa: BLE001 - a pool that cannot start: compute locally
             self.broken = True
             return None
-        self._send_grid = False
+        self._send[i] = False
         self.sent += 1
         return fut
 
     def wait_started(self, timeout: float | None = None) -> None:
         """Block until the workers have started (tests, benchmarks)."""
-        if self._started is not None:
-            self._started.result(timeout)
+        for f in self._started:
+            f.result(timeout)
 
-    def result(self, fut: Future, local: Callable[[], object]) -> object:
-        """The worker's answer, or ``local()`` if the worker could not give it."""
+    def result(self, i: int, fut: Future, local: Callable[[], object]) -> object:
+        """The worker's answer for chunk i, or ``local()`` if the worker could not give it."""
         try:
             out = fut.result()
-        except Exception:  # noqa: BLE001 - a worker died: this and later blocks here
+        except Exception:  # noqa: BLE001 - a worker died: this chunk here, later ones too
             self.broken = True
             out = None
         if out is None:
-            self._send_grid = True
+            self._send[i] = True
             out = local()
         return out
 
@@ -1005,11 +965,6 @@ class ElementIntegrator:
     fd_dX: np.ndarray | None = None
     fd_dU: float = 1e-6
     linearised: bool = False  # nonlinear grid: integrate its linearisation at the reference
-    process_split: Literal["blocks", "elements", "auto"] = "blocks"  # nonlinear
-    # processes: hand blocks of steps to a worker during the state pass, split the
-    # elements, or (auto, with adaptive) whichever measures faster
-    adaptive: bool = True  # nonlinear threads/processes: run the fastest path by recent
-    # wall times (False: always the parallel path, blocks under auto; for benchmarks)
 
     def __post_init__(self) -> None:
         K = self.grid.K
@@ -1030,62 +985,38 @@ class ElementIntegrator:
             self.fd_dX = np.full(7, 1e-6)
         self.backend = "processes" if mode == "processes" else "threads"
         self._pool = None
-        self._executor = None
-        self._procs = None
-        self._chunk_procs = None
-        self._n_eval = 0
-        self._paths: dict[str, Callable] | None = None  # nonlinear: the ways to evaluate
-        self.parallel_evaluations = 0  # evaluations with sensitivities run in parallel
-        if nonlin:
-            self._nonlinear_setup(mode, n_par)
-            return
+        self._procs: _ChunkProcesses | None = None
+        self.parallel_evaluations = 0  # nonlinear: evaluations split over threads/processes
         if mode == "sequential":
             self._chunks = [np.array([i]) for i in range(K)]
         elif mode in ("processes", "threads"):
             self._chunks = [c for c in np.array_split(np.arange(K), n_par) if len(c)]
         else:
             self._chunks = [np.arange(K)]
+        if nonlin:
+            self._nonlinear_setup(mode)
+            return
         self._data = [self.grid.chunk(c) for c in self._chunks]
         for d in self._data:
             d.pop("ref", None)
         if n_par > 1 and K > 1:
             self._pool = Parallel(n_jobs=n_par, prefer=self.backend)
 
-    def _nonlinear_setup(self, mode: SegmentMode, n_par: int) -> None:
-        """The map of eq. 4 for all elements (sequential: one map per element), and the
-        threads or worker processes that differentiate its blocks of steps."""
+    def _nonlinear_setup(self, mode: SegmentMode) -> None:
+        """The compiled kernel's stage data (C-contiguous float64), and the worker
+        processes of mode processes (one chunk per worker, the first chunk here)."""
         g = self.grid
-        K = g.K
-        block = derivative_block(K, g.steps)
-        mu = g.model.ref.mu
-        args = (g.ref_stage, g.cm_stage, g.hs, g.L_stage, mu, block)
-        self._nl = NonlinearRK4(*args)
-        self._nl_each = ([NonlinearRK4(g.ref_stage[i:i + 1], g.cm_stage[i:i + 1],
-                                       g.hs[i:i + 1], g.L_stage, mu, block)
-                          for i in range(K)] if mode == "sequential" else None)
-        if n_par < 2 or len(self._nl.blocks()) < 2:
-            return
-        if mode == "threads":
-            self._executor = ThreadPoolExecutor(n_par - 1)
-        if mode == "processes" and self.process_split in ("auto", "elements"):
-            self._chunks = [c for c in np.array_split(np.arange(K), n_par) if len(c)]
-            self._nl_chunks = [NonlinearRK4(g.ref_stage[c], g.cm_stage[c], g.hs[c],
-                                            g.L_stage, mu, block) for c in self._chunks]
-            self._chunk_procs = [
-                _BlockProcesses((g.ref_stage[c], g.cm_stage[c], g.hs[c], g.L_stage, mu,
-                                 block), n_par - 1) for c in self._chunks[1:]]
-        if mode == "processes" and self.process_split in ("auto", "blocks"):
-            self._procs = _BlockProcesses(args, n_par - 1)
-        paths = {"batch": lambda X0, U: self._nl(X0, U, True)}
-        if self._executor is not None:
-            paths["threads"] = self._nonlinear_threads
-        if self._procs is not None:
-            paths["blocks"] = self._nonlinear_processes
-        if self._chunk_procs is not None:
-            paths["elements"] = self._nonlinear_chunks
-        self._paths = paths
-        self._t = dict.fromkeys(paths)  # recent wall time (s) of each path, None: untimed
-        self._samples = dict.fromkeys(paths, 0)
+        self._stage = (np.ascontiguousarray(g.ref_stage, dtype=float),
+                       np.ascontiguousarray(g.cm_stage, dtype=float),
+                       np.ascontiguousarray(g.hs, dtype=float),
+                       np.ascontiguousarray(g.L_stage, dtype=float), float(g.model.ref.mu))
+        self._chunks = [np.ascontiguousarray(c, dtype=np.int64) for c in self._chunks]
+        if mode == "processes" and len(self._chunks) > 1:
+            ref, cm, hs, L, mu = self._stage
+            self._procs = _ChunkProcesses(
+                [(np.ascontiguousarray(ref[c]), np.ascontiguousarray(cm[c]),
+                  np.ascontiguousarray(hs[c]), L, mu) for c in self._chunks[1:]],
+                len(self._chunks) - 1)
 
     def __call__(self, X0: np.ndarray, U: np.ndarray,
                  sens: bool) -> tuple[np.ndarray, np.ndarray | None]:
@@ -1108,143 +1039,49 @@ class ElementIntegrator:
 
     def _nonlinear(self, X0: np.ndarray, U: np.ndarray,
                    sens: bool) -> tuple[np.ndarray, np.ndarray | None]:
-        """Eq. 4 in the mode used; the same blocks, block maps and chaining in every mode
-        (bit-identical results)."""
-        nl = self._nl
-        if self._nl_each is not None:  # sequential: element after element
-            outs = [m(X0[i:i + 1], U[i:i + 1], sens) for i, m in enumerate(self._nl_each)]
-            return (np.concatenate([o[0] for o in outs]),
-                    np.concatenate([o[1] for o in outs]) if sens else None)
-        if not sens or self._paths is None:
-            return nl(X0, U, sens)
-        name = self._pick()
-        used = self._workers_sent()
-        t0 = time.perf_counter()
-        out = self._paths[name](X0, U)
-        dt = time.perf_counter() - t0
-        # time a path only when it ran as such (not while the workers were starting)
-        if name in ("batch", "threads") or self._workers_sent() > used:
-            self._samples[name] += 1
-            old = self._t[name]  # the first time of a path (grid sent) is replaced
-            self._t[name] = dt if old is None or self._samples[name] == 2 else (
-                0.7 * old + 0.3 * dt)
-        self.parallel_evaluations += int(name != "batch")
-        return out
+        """Eq. 4 by the compiled kernel in the mode used: vectorized one call over all
+        elements, sequential one call per element, threads the chunks on the thread pool
+        and this thread, processes the chunks in worker processes and the first here. An
+        element's bits do not depend on the elements beside it (tested)."""
+        K, p = self.grid.K, self.grid.p
+        X0 = np.ascontiguousarray(X0, dtype=float)
+        U = np.ascontiguousarray(U, dtype=float)
+        Xe = np.empty((K, 7))
+        Se = np.empty((K, 7, 7 + 3 * p)) if sens else None
+        chunks, stage = self._chunks, self._stage
 
-    def _workers_sent(self) -> int:
-        """Tasks handed to worker processes so far."""
-        return sum(pr.sent for pr in [self._procs, *(self._chunk_procs or [])]
-                   if pr is not None)
+        def local(c: np.ndarray) -> None:
+            rk4_nonlinear_elements(c, X0, U, *stage, sens, Xe, Se)
 
-    def _pick(self) -> str:
-        """The path of this evaluation: the parallel one (blocks under process_split
-        auto) unless ``adaptive``; else first each path once (the parallel ones once the
-        workers are up), then the fastest by recent wall time, and every PROBE_EVERY-th
-        evaluation the next other one in turn (a shared machine can make the hand-overs
-        cost more than they save; the bits are the same either way)."""
-        self._n_eval += 1
-        names = list(self._paths)
-        if not self.adaptive:
-            return names[-1] if names[-1] != "elements" or len(names) == 2 else "blocks"
-        ready = [n for n in names if n in ("batch", "threads") or all(
-            pr._started is None or pr._started.done()
-            for pr in ([self._procs] if n == "blocks" else self._chunk_procs or []))]
-        untimed = [n for n in ready if self._samples[n] < (1 if n == "batch" else 2)]
-        if untimed:
-            return untimed[-1]
-        best = min(ready, key=lambda n: self._t[n])
-        if self._n_eval % PROBE_EVERY == 0 and len(ready) > 1:
-            others = [n for n in ready if n != best]
-            return others[(self._n_eval // PROBE_EVERY) % len(others)]
-        return best
-
-    def _nonlinear_processes(self, X0: np.ndarray,
-                             U: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """State pass here; each finished block to a worker process while fewer than two
-        per worker are in flight (else kept here). After the pass the caller works
-        through the kept blocks from the last one back, handing the earliest to a worker
-        while the workers have fewer blocks left than the caller, then waits for the
-        workers' blocks."""
-        nl, procs = self._nl, self._procs
+        if len(chunks) == 1 or self.mode_used == "sequential":
+            for c in chunks:
+                local(c)
+            return Xe, Se
+        self.parallel_evaluations += 1
+        if self.mode_used == "threads":
+            ex = _thread_pool(len(chunks) - 1)
+            futs = [ex.submit(local, c) for c in chunks[1:]]
+            local(chunks[0])
+            for f in futs:
+                f.result()
+            return Xe, Se
+        procs = self._procs  # processes
         assert procs is not None
-        parts: list[tuple[Future | None, BlockData]] = []
-        cap = 2 * procs.n_workers
+        futs = [procs.submit(i, X0[c], U[c]) if sens else None
+                for i, c in enumerate(chunks[1:])]
+        local(chunks[0])
+        for i, (c, f) in enumerate(zip(chunks[1:], futs, strict=True)):
+            if f is None:
+                local(c)
+                continue
 
-        def in_flight() -> int:
-            return sum(1 for f, _ in parts if f is not None and not f.done())
+            def here(c: np.ndarray = c) -> tuple[np.ndarray, np.ndarray]:
+                local(c)
+                return Xe[c], Se[c]
 
-        def room() -> bool:
-            return in_flight() < cap
-
-        def on_block(sl: slice, *arrays: np.ndarray) -> None:
-            data = nl.block_data(sl, *arrays)
-            parts.append((procs.submit(data) if sl.stop < nl.S and room() else None, data))
-
-        with _gil_switch(GIL_SWITCH_S):
-            Xe, _, _ = nl.states(X0, U, on_block)
-        maps: list[np.ndarray | None] = [None] * len(parts)
-        kept = [i for i, (f, _) in enumerate(parts) if f is None]
-        while kept:  # hand the earliest while the workers have fewer left than here
-            if len(kept) > 1 and in_flight() + 1 < len(kept):
-                i = kept.pop(0)
-                fut = procs.submit(parts[i][1])
-                if fut is not None:
-                    parts[i] = (fut, parts[i][1])
-                    continue
-            else:
-                i = kept.pop()
-            maps[i] = nl.block_map(*parts[i][1])
-        Y = None
-        for (f, d), Mb in zip(parts, maps, strict=True):
-            Y = chain_block_map(Y, Mb if Mb is not None else procs.result(
-                f, lambda d=d: nl.block_map(*d)))
-        return Xe, Y
-
-    def _nonlinear_chunks(self, X0: np.ndarray,
-                          U: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Element split: each chunk's whole map in a worker process, the first chunk
-        here (an element's bits do not depend on the elements beside it, tested)."""
-        assert self._chunk_procs is not None
-        futs = [pr.submit(X0[c], U[c], fn=_chunk_task)
-                for pr, c in zip(self._chunk_procs, self._chunks[1:], strict=True)]
-        with _gil_switch(GIL_SWITCH_S):
-            c0 = self._chunks[0]
-            outs = [self._nl_chunks[0](X0[c0], U[c0], True)]
-        for i, (pr, f) in enumerate(zip(self._chunk_procs, futs, strict=True), start=1):
-            c, nm = self._chunks[i], self._nl_chunks[i]
-            outs.append(nm(X0[c], U[c], True) if f is None else pr.result(
-                f, lambda nm=nm, c=c: nm(X0[c], U[c], True)))
-        return (np.concatenate([o[0] for o in outs]), np.concatenate([o[1] for o in outs]))
-
-    def _nonlinear_threads(self, X0: np.ndarray,
-                           U: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """State pass here (it holds the GIL), then the blocks' step derivatives on this
-        thread and the pool's (numpy releases the GIL inside their large products),
-        each thread taking the next block until none is left."""
-        nl, ex = self._nl, self._executor
-        assert ex is not None
-        datas: list[BlockData] = []
-        Xe, _, _ = nl.states(X0, U, lambda *a: datas.append(nl.block_data(*a)))
-        maps: list[np.ndarray | None] = [None] * len(datas)
-        order = iter(range(len(datas)))
-        lock = threading.Lock()
-
-        def work() -> None:
-            while True:
-                with lock:
-                    i = next(order, None)
-                if i is None:
-                    return
-                maps[i] = nl.block_map(*datas[i])
-
-        futs = [ex.submit(work) for _ in range(ex._max_workers)]
-        work()
-        for f in futs:
-            f.result()
-        Y = None
-        for Mb in maps:
-            Y = chain_block_map(Y, Mb)
-        return Xe, Y
+            Xc, Sc = procs.result(i, f, here)
+            Xe[c], Se[c] = Xc, Sc
+        return Xe, Se
 
 
 # --------------------------------------------------------------------------------------

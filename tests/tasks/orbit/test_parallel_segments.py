@@ -1,5 +1,6 @@
 """Parallel shooting segments on the nonlinear model (issue 15 item 2): every segment mode
-computes the same blocks of RK4 step derivatives, so the results are bit-identical."""
+runs the compiled kernel on chunks of elements, and an element's bits do not depend on
+the chunk it is in, so the results are bit-identical."""
 
 from __future__ import annotations
 
@@ -11,13 +12,12 @@ from tasks.orbit.task import OrbitParams, run
 from tasks.orbit.transcription import (
     BATCH_STAGE_ELEMENTS,
     MIN_BLOCKS,
-    PROBE_EVERY,
     ElementIntegrator,
     Grid,
     LinearModel,
     NonlinearRK4,
     ShootingNLP,
-    _block_task,
+    _chunk_task,
     derivative_block,
     resolve_segment_mode,
     rk4_nonlinear,
@@ -25,8 +25,7 @@ from tasks.orbit.transcription import (
 from tasks.result import RunContext
 
 MODES = [("vectorized", 1), ("sequential", 1), ("threads", 2), ("threads", 3),
-         ("processes", 2), ("processes", 3), ("processes-elements", 2),
-         ("processes-elements", 3), ("auto", 2)]
+         ("processes", 2), ("processes", 3), ("auto", 2)]
 
 
 def _grid(e: float, n_phases: int = 3, n_elements: int = 2, steps: int = 10) -> Grid:
@@ -35,23 +34,15 @@ def _grid(e: float, n_phases: int = 3, n_elements: int = 2, steps: int = 10) -> 
                 2, steps, 4000 * G0, basis="piecewise_linear")
 
 
-def _nlp(g: Grid, mode: str, n_jobs: int, adaptive: bool = False) -> ShootingNLP:
-    """The NLP with ``mode`` (``processes-elements``: processes, element split); the
-    parallel path on every evaluation unless ``adaptive``."""
+def _nlp(g: Grid, mode: str, n_jobs: int) -> ShootingNLP:
+    """The NLP with ``mode`` (worker processes started before it returns)."""
     ref = g.model.ref
     xs = np.array([100, 100, 100, 100 * ref.n, 100 * ref.n, 100 * ref.n, 100.0])
-    split = "elements" if mode.endswith("-elements") else "blocks"
-    integ = ElementIntegrator(g, mode=mode.removesuffix("-elements"), n_jobs=n_jobs,
-                              prefer="processes", process_split=split, adaptive=adaptive)
-    for pr in _procs(integ):
-        pr.wait_started(60.0)  # else the blocks run here until the workers are up
+    integ = ElementIntegrator(g, mode=mode, n_jobs=n_jobs, prefer="processes")
+    if integ._procs is not None:
+        integ._procs.wait_started(60.0)  # else the chunks run here until the workers are up
     x0 = np.r_[cw_relative_orbit_state(ref.n, 100.0, 0.3), 100.0]
     return ShootingNLP(g, integ, x0, np.ones(6), 2e-3, xs, state_var_scale=10.0)
-
-
-def _procs(integ: ElementIntegrator) -> list:
-    """The worker-process handles of an integrator (none, one, or one per chunk)."""
-    return ([integ._procs] if integ._procs is not None else []) + (integ._chunk_procs or [])
 
 
 def _point(nlp: ShootingNLP, seed: int = 3) -> np.ndarray:
@@ -66,44 +57,22 @@ def _point(nlp: ShootingNLP, seed: int = 3) -> np.ndarray:
 @pytest.mark.parametrize("e", [0.0, 0.7])
 @pytest.mark.parametrize("mode,n_jobs", MODES)
 def test_segment_modes_are_bit_identical(mode: str, n_jobs: int, e: float) -> None:
-    """6 elements x 10 steps: blocks of 3, 3, 3 and 1 steps, so several go to the
-    workers; continuity residuals and Jacobian equal to the last bit."""
+    """6 elements x 10 steps split into 1, 2, 3 or 6 chunks: continuity residuals and
+    Jacobian equal to the last bit."""
     g = _grid(e)
     ref = _nlp(g, "vectorized", 1)
     other = _nlp(g, mode, n_jobs)
-    expect = {"auto": "vectorized"}.get(mode, mode.removesuffix("-elements"))
+    expect = {"auto": "vectorized"}.get(mode, mode)
     assert other.integrator.mode_used == expect  # auto: too few steps to split
     for seed in (3, 4):
         z = _point(ref, seed)
         assert np.array_equal(other.eq(z), ref.eq(z))
         assert np.array_equal(other.eq_jac_values(z), ref.eq_jac_values(z))
     if expect in ("threads", "processes"):
-        assert other.integrator.parallel_evaluations == 2  # the parallel path ran
-    if expect == "processes":  # and the workers computed part of it
-        assert sum(pr.sent for pr in _procs(other.integrator)) > 0
-
-
-def test_adaptive_process_mode_times_every_path() -> None:
-    """adaptive (the default), process_split auto: the first evaluations time the
-    one-thread batch, then (workers up) the element split and the block hand-over;
-    later ones take the fastest and every PROBE_EVERY-th another; the bits are the same
-    whichever runs."""
-    g = _grid(0.0)
-    ref = _nlp(g, "vectorized", 1)
-    nlp = _nlp(g, "vectorized", 1)
-    integ = ElementIntegrator(g, mode="processes", n_jobs=2, prefer="processes",
-                              process_split="auto")
-    for pr in _procs(integ):
-        pr.wait_started(60.0)
-    nlp.integrator = integ
-    assert set(integ._paths) == {"batch", "blocks", "elements"}
-    n = PROBE_EVERY + 8
-    for i in range(n):
-        z = _point(ref, 10 + i)
-        assert np.array_equal(nlp.eq_jac_values(z), ref.eq_jac_values(z))
-    assert all(t is not None for t in integ._t.values())
-    assert all(k >= 1 for k in integ._samples.values())
-    assert integ.parallel_evaluations >= 4
+        assert other.integrator.parallel_evaluations >= 2  # the chunks were split
+        assert len(other.integrator._chunks) == n_jobs
+    if expect == "processes":  # and the workers computed their chunks
+        assert other.integrator._procs.sent >= 2
 
 
 def test_blocked_map_equals_the_stepwise_variational_rk4() -> None:
@@ -135,19 +104,20 @@ def test_integration_leaves_its_inputs_alone() -> None:
 
 
 def test_worker_task_needs_the_grid_once() -> None:
-    """A worker without the grid answers None (the caller then differentiates the block
-    itself); with it, the worker's block map is the caller's, bit for bit."""
+    """A worker without the chunk's grid answers None (the caller then computes the chunk
+    itself); with it, the worker's chunk equals the caller's, bit for bit."""
     g = _grid(0.0)
     nlp = _nlp(g, "processes", 2)
-    procs = nlp.integrator._procs
+    integ = nlp.integrator
+    procs = integ._procs
     X, U = nlp.unpack(_point(nlp))
-    nm = nlp.integrator._nl
-    Xe, P, (u, un, m) = nm.states(X, U)
-    data = nm.block_data(nm.blocks()[1], P, u, un, m)
-    token = procs.token + "-fresh"
-    assert _block_task(token, None, data) is None
-    assert np.array_equal(_block_task(token, procs.grid, data), nm.block_map(*data))
-    assert np.array_equal(_block_task(token, None, data), nm.block_map(*data))
+    Xe, S = integ(X, U, True)
+    c = integ._chunks[1]
+    token = procs.tokens[0] + "-fresh"
+    assert _chunk_task(token, None, X[c], U[c]) is None
+    for grid in (procs.grids[0], None):  # sent once, then cached
+        Xc, Sc = _chunk_task(token, grid, X[c], U[c])
+        assert np.array_equal(Xc, Xe[c]) and np.array_equal(Sc, S[c])
 
 
 def test_derivative_blocks_follow_the_grid() -> None:
@@ -160,10 +130,11 @@ def test_derivative_blocks_follow_the_grid() -> None:
         assert -(-S // b) >= min(S, MIN_BLOCKS)
 
 
-def test_auto_picks_processes_where_allowed() -> None:
-    assert resolve_segment_mode("auto", True, 2, 64 * 40, "processes") == "processes"
+def test_auto_picks_threads_on_big_nonlinear_grids() -> None:
+    """The kernel releases the GIL and threads hand over no data: auto runs threads from
+    AUTO_THREADS_MIN_STEPS element steps with two workers, wherever processes are allowed."""
+    assert resolve_segment_mode("auto", True, 2, 64 * 40, "processes") == "threads"
     assert resolve_segment_mode("auto", True, 2, 64 * 40, "threads") == "threads"
-    assert resolve_segment_mode("auto", True, 2, 32 * 32, "processes") == "threads"
     assert resolve_segment_mode("auto", True, 1, 64 * 40, "processes") == "vectorized"
     assert resolve_segment_mode("auto", True, 2, 16, "processes") == "vectorized"
     assert resolve_segment_mode("auto", False, 2, 64 * 40, "processes") == "rk4_matrices"
@@ -172,10 +143,10 @@ def test_auto_picks_processes_where_allowed() -> None:
 
 def test_nonlinear_solve_is_bit_identical_across_segment_modes() -> None:
     """The whole task (linear warm start, barrier, replay) gives the same numbers to the
-    last bit with one worker, with threads and with worker processes."""
+    last bit with one call, element by element, with threads and with worker processes."""
     kw = dict(model="nonlinear", incl1_deg=35.0, n_phases=8, rk4_steps=16,
               nonlinear_check=False)
-    ctxs = {"vectorized": RunContext(),
+    ctxs = {"vectorized": RunContext(), "sequential": RunContext(),
             "threads": RunContext(inner_n_jobs=2),
             "processes": RunContext(inner_n_jobs=2, inner_prefer="processes")}
     out = {k: run(OrbitParams(**kw, segment_mode=k), c) for k, c in ctxs.items()}
