@@ -729,6 +729,6 @@ def _run(p: OrbitParams, ctx: RunContext) -> CaseResult:
     return res
 
 
-TASK = TaskSpec(name="orbit_transfer", version="5", params=OrbitParams, run=run,
+TASK = TaskSpec(name="orbit_transfer", version="6", params=OrbitParams, run=run,
                 doc="Low-thrust relative orbit transfer: multiple shooting + barrier method",
                 outputs=ORBIT_TRANSFER_OUTPUTS)

@@ -399,11 +399,9 @@ class NonlinearRK4:
       :func:`chain_block_map`. Only the gravity gradient depends on the state; the mass
       column and the thrust columns are state-free.
 
-    A block needs only its own stage positions, thrusts and masses (:meth:`block_data`),
-    so blocks can be differentiated anywhere (another thread or process) while the state
-    pass goes on; which process computes a block does not change its bits. Layouts: the
-    state pass keeps stage (st, q) as a contiguous (7, k) slab of P (S, 4, 7, k); the
-    derivatives work on (4, component, steps, k) arrays.
+    A block needs only its own stage positions, thrusts and masses (:meth:`block_data`).
+    Layouts: the state pass keeps stage (st, q) as a contiguous (7, k) slab of P (S, 4,
+    7, k); the derivatives work on (4, component, steps, k) arrays.
 
     ref (k, S, 4, 3) = (r0, theta_dot, theta_ddot) at the stages (m, rad/s, rad/s^2);
     cm (k, S, 4) mass-flow factor 1/(Isp g0) (kg/s per N); hs (k,) step (s); L (S, 4, p)
@@ -448,10 +446,6 @@ class NonlinearRK4:
         self._tthd = 2.0 * rq[:, 1]
         self._cm_d = np.ascontiguousarray(np.transpose(cm, (2, 1, 0)))
         self._Lt = np.ascontiguousarray(np.transpose(self.L, (2, 1, 0)))  # (p, 4, S)
-
-    def blocks(self) -> list[slice]:
-        """The blocks of steps, in order."""
-        return [slice(a, min(self.S, a + self.block)) for a in range(0, self.S, self.block)]
 
     def stage_inputs(self, X0: np.ndarray, U: np.ndarray) -> tuple[np.ndarray, ...]:
         """State-free stage data: thrust u (S,4,3,k) in N, |u| (S,4,k), mass (S,4,k) in kg,

@@ -19,9 +19,12 @@ Prints ``name: ratio`` lines, all relative to a baseline measured in the same pr
   sensitivities, sequential loop time over the mode's time (threads/processes: 2 workers;
   rk4_matrices: the RK4 map as precomputed matrices);
 * ``segments/nonlinear/N=32/steps=40/<mode>/workers=<w>_speedup``: the same on the nonlinear
-  model (eq. 4), 32 phases x 2 elements x 40 RK4 steps, over the vectorised batch with one
-  worker (``vectorized``, what auto runs with one worker); ``..._over_one_worker`` is the
-  mode with 2 workers over itself with 1 (the parallel pay-off, goal >= 1.5 on 2 cores).
+  model (eq. 4, the compiled kernel), 32 phases x 2 elements x 40 RK4 steps, over the
+  one-worker vectorised call (what auto runs with one worker); ``..._over_one_worker`` is
+  the mode with 2 workers over itself with 1 (the parallel pay-off, goal >= 1.5 on 2
+  cores); ``kernel_over_numpy_one_thread_speedup``: the numpy map (NonlinearRK4) over the
+  kernel, one thread; ``element_steps=<n>/threads_workers=2_over_vectorized``: the
+  threads' break-even on smaller grids;
 Cases include the nonlinear model (``nl_*``, started from the linear optimum as task.run
 does) and the active limit at 0 -> 38 deg.
 Needs casadi for the peer lines (pip install casadi); they are skipped without it.
@@ -128,85 +131,123 @@ def segments(K: int, reps: int) -> None:
         print(f"segments/K={K}/{mode}_speedup: {times['sequential'] / times[mode]:.3g}")
 
 
-def nonlinear_segments(reps: int) -> None:
-    """Nonlinear element maps (32 phases x 2 elements, 40 RK4 steps) in every mode at 1 and
-    2 workers, over the one-worker vectorised batch (processes: blocks of steps to the
-    worker during the state pass; processes_elements: half the elements each); then the
-    machine's own two-process ceiling and a CPU-bound estimate of the process mode."""
-    import os
-
-    p = OrbitParams(model="nonlinear", n_phases=32, n_elements=2, rk4_steps=40)
-    B = build_problem(p)
-    nlp = B.nlp
-    X, U = nlp.unpack(B.z_blend + 0.01)
-    runs = [("vectorized", 1), ("threads", 1), ("threads", 2), ("processes", 1),
-            ("processes", 2), ("processes_elements", 2), ("sequential", 1)]
-    integs = {r: ElementIntegrator(  # adaptive=False: always the mode's parallel path
-        nlp.grid, mode=r[0].split("_")[0], n_jobs=r[1], prefer="processes",
-        process_split="elements" if r[0].endswith("_elements") else "blocks",
-        adaptive=False) for r in runs}
-    times = dict.fromkeys(runs, math.inf)
-    for integ in integs.values():
-        for procs in [integ._procs, *(integ._chunk_procs or [])]:
-            if procs is not None:
-                procs.wait_started()  # workers up (until then blocks run in the caller)
-        integ(X, U, True)  # warm-up (grid sent)
-        integ(X, U, True)
-    load0 = os.getloadavg()[0]
-    for _ in range(reps):  # interleaved, best of reps: the machine may be shared
-        for r, integ in integs.items():
-            if r[0] == "sequential" and times[r] < math.inf:
-                continue
-            t0 = time.perf_counter()
-            integ(X, U, True)
-            times[r] = min(times[r], time.perf_counter() - t0)
-    base = times[("vectorized", 1)]
-    tag = "segments/nonlinear/N=32/steps=40"
-    print(f"# {tag}: vectorized, 1 worker {base * 1e3:.2f} ms per evaluation (best of "
-          f"{reps}; load {load0:.2f} -> {os.getloadavg()[0]:.2f} on {os.cpu_count()} CPUs: "
-          "above ~0.5 the 2-worker figures are low)")
-    for (mode, w), t in times.items():
-        print(f"{tag}/{mode}/workers={w}_speedup: {base / t:.3g}")
-    for mode in ("threads", "processes", "processes_elements"):
-        t1 = times[(mode.split("_")[0], 1)]  # one worker: the same batch either split
-        print(f"{tag}/{mode}/two_workers_over_one_worker: {t1 / times[(mode, 2)]:.3g}")
-    one = min((t, m) for (m, w), t in times.items() if w == 1 and m != "sequential")
-    two = min((t, m) for (m, w), t in times.items() if w == 2)
-    print(f"# {tag}: best with 1 worker {one[1]} {one[0] * 1e3:.2f} ms, with 2 workers "
-          f"{two[1]} {two[0] * 1e3:.2f} ms")
-    print(f"{tag}/best_two_workers_over_best_one_worker: {one[0] / two[0]:.3g}")
-    machine_ceiling(nlp.grid, X, U, reps, tag)
-    cpu_bound(integs[("vectorized", 1)], integs[("processes", 2)], X, U, reps, tag)
-
-
-def _evaluations(grid_args: tuple, X: object, U: object, n: int) -> float:
-    """Worker body of :func:`machine_ceiling`: best wall time (s) of n evaluations."""
-    from tasks.orbit.transcription import NonlinearRK4, _worker_setup
-
-    _worker_setup()
-    nm = NonlinearRK4(*grid_args)
-    nm(X, U, True)
+def _best(f: object, n: int) -> float:
+    """Best wall time (s) of n calls of f()."""
     best = math.inf
     for _ in range(n):
         t0 = time.perf_counter()
-        nm(X, U, True)
+        f()
         best = min(best, time.perf_counter() - t0)
     return best
 
 
+def nonlinear_segments(reps: int) -> None:
+    """Nonlinear element maps (32 phases x 2 elements, 40 RK4 steps, exact sensitivities)
+    by the compiled kernel in every mode at 1 and 2 workers, over the one-worker
+    vectorised call (what auto runs with one worker); the numpy map (NonlinearRK4, the
+    kernel's reference) as the one-thread baseline; the thread hand-over cost, the
+    threads' break-even grid size (AUTO_THREADS_MIN_STEPS) and the machine's own
+    two-process ceiling."""
+    import os
+
+    from tasks.orbit.transcription import NonlinearRK4, derivative_block
+
+    p = OrbitParams(model="nonlinear", n_phases=32, n_elements=2, rk4_steps=40)
+    B = build_problem(p)
+    nlp = B.nlp
+    g = nlp.grid
+    X, U = nlp.unpack(B.z_blend + 0.01)
+    runs = [("vectorized", 1), ("threads", 1), ("threads", 2), ("processes", 1),
+            ("processes", 2), ("sequential", 1)]
+    integs = {r: ElementIntegrator(g, mode=r[0], n_jobs=r[1], prefer="processes")
+              for r in runs}
+    numpy_map = NonlinearRK4(g.ref_stage, g.cm_stage, g.hs, g.L_stage, g.model.ref.mu,
+                             derivative_block(g.K, g.steps))
+    t0 = time.perf_counter()
+    integs[("vectorized", 1)](X, U, True)  # compiled, or loaded from numba's cache
+    first = time.perf_counter() - t0
+    for integ in integs.values():
+        if integ._procs is not None:
+            integ._procs.wait_started()  # workers up (until then chunks run in the caller)
+        integ(X, U, True)  # warm-up (grid sent)
+        integ(X, U, True)
+    times = dict.fromkeys([*runs, ("numpy", 1)], math.inf)
+    load0 = os.getloadavg()[0]
+    for _ in range(reps):  # interleaved, best of reps: the machine may be shared
+        for r, integ in integs.items():
+            times[r] = min(times[r], _best(lambda integ=integ: integ(X, U, True), 5))
+        times[("numpy", 1)] = min(times[("numpy", 1)],
+                                  _best(lambda: numpy_map(X, U, True), 1))
+    base = times[("vectorized", 1)]
+    tag = "segments/nonlinear/N=32/steps=40"
+    print(f"# {tag}: kernel, 1 worker {base * 1e3:.3f} ms per evaluation, numpy map "
+          f"{times[('numpy', 1)] * 1e3:.2f} ms (best of {reps}; first call in this process "
+          f"{first:.2f} s; load {load0:.2f} -> {os.getloadavg()[0]:.2f} on {os.cpu_count()} "
+          "CPUs: above ~0.5 the 2-worker figures are low)")
+    print(f"{tag}/kernel_over_numpy_one_thread_speedup: {times[('numpy', 1)] / base:.3g}")
+    for (mode, w), t in times.items():
+        if mode != "numpy":
+            print(f"{tag}/{mode}/workers={w}_speedup: {base / t:.3g}")
+    for mode in ("threads", "processes"):
+        print(f"{tag}/{mode}/two_workers_over_one_worker: "
+              f"{times[(mode, 1)] / times[(mode, 2)]:.3g}")
+    one = min((t, m) for (m, w), t in times.items() if w == 1 and m not in ("sequential",
+                                                                             "numpy"))
+    two = min((t, m) for (m, w), t in times.items() if w == 2)
+    print(f"# {tag}: best with 1 worker {one[1]} {one[0] * 1e3:.3f} ms, with 2 workers "
+          f"{two[1]} {two[0] * 1e3:.3f} ms")
+    print(f"{tag}/best_two_workers_over_best_one_worker: {one[0] / two[0]:.3g}")
+    thread_break_even(reps)
+    machine_ceiling(g, X, U, reps, tag)
+
+
+def thread_break_even(reps: int) -> None:
+    """Threads (2 workers) over one vectorised call on smaller nonlinear grids (K x steps
+    element RK4 steps), and one hand-over to the segment thread pool: where threads start
+    to pay (auto uses them from AUTO_THREADS_MIN_STEPS)."""
+    from tasks.orbit.transcription import AUTO_THREADS_MIN_STEPS, _thread_pool
+
+    ex = _thread_pool(1)
+    hand = min(_best(lambda: ex.submit(int).result(), 200) for _ in range(reps))
+    print(f"# segments/nonlinear: one hand-over to the segment thread pool {hand * 1e6:.1f} us;"
+          f" auto runs threads from {AUTO_THREADS_MIN_STEPS} element steps")
+    for N, steps in ((4, 8), (8, 8), (16, 8), (16, 16), (32, 16)):
+        B = build_problem(OrbitParams(model="nonlinear", n_phases=N, n_elements=2,
+                                      rk4_steps=steps))
+        X, U = B.nlp.unpack(B.z_blend + 0.01)
+        one = ElementIntegrator(B.nlp.grid, mode="vectorized")
+        two = ElementIntegrator(B.nlp.grid, mode="threads", n_jobs=2)
+        t1 = t2 = math.inf
+        for _ in range(reps):
+            t1 = min(t1, _best(lambda one=one, X=X, U=U: one(X, U, True), 20))
+            t2 = min(t2, _best(lambda two=two, X=X, U=U: two(X, U, True), 20))
+        print(f"segments/nonlinear/element_steps={2 * N * steps}/threads_workers=2_over_"
+              f"vectorized: {t1 / t2:.3g}")
+
+
+def _evaluations(grid_args: tuple, X: object, U: object, n: int) -> float:
+    """Worker body of :func:`machine_ceiling`: best wall time (s) of n kernel evaluations
+    of all elements."""
+    import numpy as np
+
+    from tasks.orbit.kernels import rk4_nonlinear_elements
+
+    K = X.shape[0]
+    Xe, Se = np.empty((K, 7)), np.empty((K, 7, 7 + 3 * U.shape[1]))
+    idx = np.arange(K)
+    return _best(lambda: rk4_nonlinear_elements(idx, X, U, *grid_args, True, Xe, Se), n + 1)
+
+
 def machine_ceiling(grid: object, X: object, U: object, reps: int, tag: str) -> None:
-    """The machine's own limit: the same numpy work (one whole vectorised evaluation) in
-    two worker processes at once against one alone. ``machine_two_process_efficiency``
-    = alone / at once (1 on two free cores; shared caches, memory bandwidth, frequency
-    and other jobs lower it); ``machine_two_process_ceiling`` = 2 x that, the most any
-    2-worker mode can gain over one worker here."""
+    """The machine's own limit: the same work (one whole kernel evaluation) in two worker
+    processes at once against one alone. ``machine_two_process_efficiency`` = alone / at
+    once (1 on two free cores; shared caches, frequency and other jobs lower it);
+    ``machine_two_process_ceiling`` = 2 x that, the most any 2-worker mode can gain over
+    one worker here."""
     from joblib.externals.loky.process_executor import ProcessPoolExecutor
 
-    from tasks.orbit.transcription import derivative_block
-
-    args = (grid.ref_stage, grid.cm_stage, grid.hs, grid.L_stage, grid.model.ref.mu,
-            derivative_block(grid.K, grid.steps))
-    n = 5 * reps
+    args = (grid.ref_stage, grid.cm_stage, grid.hs, grid.L_stage, grid.model.ref.mu)
+    n = 20 * reps
     ex = ProcessPoolExecutor(max_workers=2)
     try:
         [f.result() for f in [ex.submit(_evaluations, args, X, U, 2) for _ in range(2)]]
@@ -218,45 +259,10 @@ def machine_ceiling(grid: object, X: object, U: object, reps: int, tag: str) -> 
             both = min(both, max(pair))
     finally:
         ex.shutdown()
-    print(f"# {tag}: one evaluation in a worker process {alone * 1e3:.2f} ms alone, "
-          f"{both * 1e3:.2f} ms with a second process doing the same")
+    print(f"# {tag}: one kernel evaluation in a worker process {alone * 1e3:.3f} ms alone, "
+          f"{both * 1e3:.3f} ms with a second process doing the same")
     print(f"{tag}/machine_two_process_efficiency: {alone / both:.3g}")
     print(f"{tag}/machine_two_process_ceiling: {2 * alone / both:.3g}")
-
-
-def _cpu_s(pid: int) -> float:
-    """CPU time (s, user + system) of process ``pid`` from /proc (Linux, 10 ms ticks)."""
-    import os
-
-    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
-
-
-def cpu_bound(one: ElementIntegrator, two: ElementIntegrator, X: object, U: object,
-              reps: int, tag: str) -> None:
-    """CPU time per evaluation of the caller and of the worker (processes, 2 workers)
-    against the one-worker batch's: ``cpu_bound_estimate`` = one-worker CPU time over
-    the larger of the two, what two free cores would give (an ESTIMATE from CPU times,
-    not a wall-time measurement)."""
-    from tasks.orbit.transcription import _EXECUTORS
-
-    ex = _EXECUTORS.get(1)
-    if ex is None or not Path("/proc/self/stat").exists():
-        return
-    pids = list(ex._processes)
-    n = 20 * reps
-    c0 = time.process_time()
-    for _ in range(n):
-        one(X, U, True)
-    c_one = (time.process_time() - c0) / n
-    w0, c0 = sum(_cpu_s(q) for q in pids), time.process_time()
-    for _ in range(n):
-        two(X, U, True)
-    c_main = (time.process_time() - c0) / n
-    c_work = (sum(_cpu_s(q) for q in pids) - w0) / n
-    print(f"# {tag}: CPU per evaluation: one worker {c_one * 1e3:.2f} ms; processes with 2 "
-          f"workers: caller {c_main * 1e3:.2f} ms, worker {c_work * 1e3:.2f} ms")
-    print(f"{tag}/processes/workers=2_cpu_bound_estimate: {c_one / max(c_main, c_work):.3g}")
 
 
 def main() -> None:
