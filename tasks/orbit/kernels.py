@@ -31,6 +31,170 @@ _C1, _C2, _C3 = 0.5, 0.5, 1.0
 _W0, _W1, _W2, _W3 = 1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0
 
 
+_CQ = np.array([0.0, _C1, _C2, _C3])
+_WQ = np.array([_W0, _W1, _W2, _W3])
+
+
+@njit(nogil=True, cache=True)
+def _accel(px: float, py: float, pz: float, vx: float, vy: float, mi: float, u0: float,
+           u1: float, u2: float, r0: float, thd: float, thdd: float,
+           mu: float) -> tuple[float, float, float]:
+    """dv/dt of eq. 4 (m/s^2): rotating frame, differential gravity without the
+    cancellation of its two ~7 m/s^2 terms (as dynamics.differential_gravity), thrust u/m
+    (mi = 1/m)."""
+    wg = (2.0 * r0 * px + (px * px + py * py + pz * pz)) / (r0 * r0)
+    sg = math.expm1(-1.5 * math.log1p(wg))
+    kg = -mu / (r0 * r0 * r0)
+    thd2 = thd * thd
+    return (2.0 * thd * vy + thdd * py + thd2 * px + kg * (px + sg * (r0 + px)) + u0 * mi,
+            -2.0 * thd * vx - thdd * px + thd2 * py + kg * (1.0 + sg) * py + u1 * mi,
+            kg * (1.0 + sg) * pz + u2 * mi)
+
+
+@njit(nogil=True, cache=True)
+def _gradient(px: float, py: float, pz: float, r0: float, thd: float, thdd: float,
+              mu: float) -> tuple[float, float, float, float, float, float, float]:
+    """d(dv/dt)/dr of eq. 4 (1/s^2): the gravity gradient -mu/rho^3 I + 3 mu/rho^5 R R^T
+    (R = (r0 + x, y, z)) plus the frame terms; entries xx, xy, xz (= zx), yx, yy, yz
+    (= zy), zz."""
+    Rx = r0 + px
+    rho2 = Rx * Rx + py * py + pz * pz
+    i3 = mu / (rho2 * math.sqrt(rho2))
+    f5 = 3.0 * i3 / rho2
+    fx = f5 * Rx
+    gxy = fx * py
+    thd2 = thd * thd
+    return (fx * Rx - i3 + thd2, gxy + thdd, fx * pz, gxy - thdd, f5 * py * py - i3 + thd2,
+            f5 * py * pz, f5 * pz * pz - i3)
+
+
+@njit(nogil=True, cache=True)
+def _state_pass(k: int, X0: np.ndarray, U: np.ndarray, ref: np.ndarray, cm: np.ndarray,
+                h: float, L: np.ndarray, mu: float, sens: bool, x: np.ndarray,
+                u: np.ndarray, co: np.ndarray) -> float:
+    """RK4 of element k over its S steps: [r, v] into x (6,), the end mass returned (kg).
+    Kept for the derivatives: the stage thrusts and norms u (S, 4, 4) (N) and, with
+    ``sens``, per stage co (S, 4, 12): d(dv/dt)/dr (entries 0-6, see _gradient),
+    2 theta_dot (7), u/m^2 (8-10), 1/m (11). The mass flow -cm |u| involves neither r, v
+    nor m: the stage masses are its RK4 sums alone."""
+    for i in range(6):
+        x[i] = X0[k, i]
+    m = X0[k, 6]
+    p = L.shape[2]
+    for st in range(L.shape[0]):
+        x0, x1, x2, x3, x4, x5 = x[0], x[1], x[2], x[3], x[4], x[5]
+        b0 = b1 = b2 = b3 = b4 = b5 = bm = 0.0
+        k0 = k1 = k2 = k3 = k4 = k5 = km = 0.0
+        for q in range(4):
+            a = _CQ[q] * h
+            px, py, pz = x0 + a * k0, x1 + a * k1, x2 + a * k2
+            vx, vy, vz = x3 + a * k3, x4 + a * k4, x5 + a * k5
+            mi = 1.0 / (m + a * km)
+            u0 = u1 = u2 = 0.0
+            for j in range(p):
+                lj = L[st, q, j]
+                u0 += lj * U[k, j, 0]
+                u1 += lj * U[k, j, 1]
+                u2 += lj * U[k, j, 2]
+            un = math.sqrt(u0 * u0 + u1 * u1 + u2 * u2)
+            u[st, q, 0], u[st, q, 1], u[st, q, 2], u[st, q, 3] = u0, u1, u2, un
+            r0, thd, thdd = ref[k, st, q, 0], ref[k, st, q, 1], ref[k, st, q, 2]
+            k0, k1, k2 = vx, vy, vz
+            k3, k4, k5 = _accel(px, py, pz, vx, vy, mi, u0, u1, u2, r0, thd, thdd, mu)
+            km = -cm[k, st, q] * un
+            wh = _WQ[q] * h
+            b0 += wh * k0
+            b1 += wh * k1
+            b2 += wh * k2
+            b3 += wh * k3
+            b4 += wh * k4
+            b5 += wh * k5
+            bm += wh * km
+            if sens:
+                (co[st, q, 0], co[st, q, 1], co[st, q, 2], co[st, q, 3], co[st, q, 4],
+                 co[st, q, 5], co[st, q, 6]) = _gradient(px, py, pz, r0, thd, thdd, mu)
+                co[st, q, 7] = 2.0 * thd
+                co[st, q, 8], co[st, q, 9] = u0 * mi * mi, u1 * mi * mi
+                co[st, q, 10], co[st, q, 11] = u2 * mi * mi, mi
+        x[0], x[1], x[2], x[3], x[4], x[5] = x0 + b0, x1 + b1, x2 + b2, x3 + b3, x4 + b4, x5 + b5
+        m += bm
+    return m
+
+
+@njit(nogil=True, cache=True, inline="always")
+def _mass_terms(k: int, st: int, h: float, cm: np.ndarray, L: np.ndarray, u: np.ndarray,
+                co: np.ndarray, dm: np.ndarray, dkm: np.ndarray, bq: np.ndarray) -> None:
+    """The state-free part of step st's derivatives: per stage q, bq[q] (3, nc) = the
+    velocity rows' mass coupling -(u/m^2) d m_q / d[X0, U] plus the thrust columns' L_j / m,
+    and dkm[q] = d(dm/dt) / dU (-cm L_j u_c / |u|, 0 where |u| = 0 as in the numpy map);
+    then dm (nc,), d m / d[X0, U], advanced over the step."""
+    nc = dm.shape[0]
+    for q in range(4):
+        a = _CQ[q] * h
+        cmq = cm[k, st, q]
+        for c in range(nc):
+            dmq = dm[c] if q == 0 else dm[c] + a * dkm[q - 1, c]
+            for i in range(3):
+                bq[q, i, c] = -co[st, q, 8 + i] * dmq
+        unq = u[st, q, 3]
+        for j in range(L.shape[2]):
+            lj = L[st, q, j]
+            lm = lj * co[st, q, 11]
+            for i in range(3):
+                c = 7 + 3 * j + i
+                bq[q, i, c] += lm  # d a_i / d U_(j, i) = L_j / m
+                dkm[q, c] = -cmq * lj * (u[st, q, i] / unq) if unq > 0.0 else 0.0
+    for c in range(7, nc):
+        dacc = 0.0
+        for q in range(4):
+            dacc += _WQ[q] * h * dkm[q, c]
+        dm[c] += dacc
+
+
+@njit(nogil=True, cache=True)
+def _derivative_pass(k: int, cm: np.ndarray, h: float, L: np.ndarray, u: np.ndarray,
+                     co: np.ndarray, Y: np.ndarray, dm: np.ndarray, dkm: np.ndarray,
+                     bq: np.ndarray) -> None:
+    """d[r, v] / d[X0, U] (Y, 6 x nc) and d m / d[X0, U] (dm) of element k through its S
+    RK4 steps, from the stage data of :func:`_state_pass`; each column of Y through the
+    four stages of a step in registers. Position rows of a stage derivative are its
+    input's velocity rows ([0 I 0]); velocity rows: the 3x3 gradient on the positions,
+    2 theta_dot on the velocities, plus the state-free bq."""
+    nc = Y.shape[1]
+    Y[:] = 0.0
+    dm[:] = 0.0
+    dkm[:] = 0.0
+    for i in range(6):
+        Y[i, i] = 1.0
+    dm[6] = 1.0
+    for st in range(L.shape[0]):
+        _mass_terms(k, st, h, cm, L, u, co, dm, dkm, bq)  # dm: now at the step's end
+        for c in range(nc):
+            y0, y1, y2, y3, y4, y5 = Y[0, c], Y[1, c], Y[2, c], Y[3, c], Y[4, c], Y[5, c]
+            a0 = a1 = a2 = a3 = a4 = a5 = 0.0
+            q0, q1, q2, q3, q4, q5 = y0, y1, y2, y3, y4, y5
+            k3 = k4 = k5 = 0.0
+            for q in range(4):
+                if q > 0:
+                    a = _CQ[q] * h
+                    q0, q1, q2 = y0 + a * q3, y1 + a * q4, y2 + a * q5  # previous stage's
+                    q3, q4, q5 = y3 + a * k3, y4 + a * k4, y5 + a * k5
+                k3 = (co[st, q, 0] * q0 + co[st, q, 1] * q1 + co[st, q, 2] * q2
+                      + co[st, q, 7] * q4 + bq[q, 0, c])
+                k4 = (co[st, q, 3] * q0 + co[st, q, 4] * q1 + co[st, q, 5] * q2
+                      - co[st, q, 7] * q3 + bq[q, 1, c])
+                k5 = co[st, q, 2] * q0 + co[st, q, 5] * q1 + co[st, q, 6] * q2 + bq[q, 2, c]
+                wh = _WQ[q] * h
+                a0 += wh * q3
+                a1 += wh * q4
+                a2 += wh * q5
+                a3 += wh * k3
+                a4 += wh * k4
+                a5 += wh * k5
+            Y[0, c], Y[1, c], Y[2, c] = y0 + a0, y1 + a1, y2 + a2
+            Y[3, c], Y[4, c], Y[5, c] = y3 + a3, y4 + a4, y5 + a5
+
+
 @njit(nogil=True, cache=True)
 def _rk4_nonlinear_kernel(idx: np.ndarray, X0: np.ndarray, U: np.ndarray, ref: np.ndarray,
                           cm: np.ndarray, hs: np.ndarray, L: np.ndarray, mu: float,
@@ -44,207 +208,27 @@ def _rk4_nonlinear_kernel(idx: np.ndarray, X0: np.ndarray, U: np.ndarray, ref: n
     Se (K, 7, 7 + 3p) outputs (only the rows idx are written).
     """
     S = L.shape[0]
-    p = L.shape[2]
-    nc = 7 + 3 * p
-    cq = np.array([0.0, _C1, _C2, _C3])
-    wq = np.array([_W0, _W1, _W2, _W3])
+    nc = 7 + 3 * L.shape[2]
     # scratch, per call (not per element)
     x = np.empty(6)
-    xq = np.empty(6)
-    kx = np.empty(6)
-    ax = np.empty(6)
-    u = np.empty((4, 3))
-    un = np.empty(4)
-    mq = np.empty(4)
-    co = np.empty((4, 12))  # per stage: the velocity rows' coefficients (see below)
+    u = np.empty((S, 4, 4))  # stage thrusts (N) and their norms
+    co = np.zeros((S, 4, 12))  # stage coefficients of the velocity rows' derivative
     Y = np.empty((6, nc))  # d [r, v] / d[X0, U]
-    dm = np.empty(nc)  # d m / d[X0, U] at the step's start
-    dkm = np.empty((4, nc))  # d (dm/dt) / d[X0, U] at each stage
-    dmq = np.empty((4, nc))  # d m / d[X0, U] at each stage
+    dm = np.empty(nc)  # d m / d[X0, U]
+    dkm = np.empty((4, nc))  # d (dm/dt) / d[X0, U] at the stages of a step
     bq = np.empty((4, 3, nc))  # state-free terms of the velocity rows' derivative
     for ii in range(idx.shape[0]):
         k = idx[ii]
         h = hs[k]
-        for i in range(6):
-            x[i] = X0[k, i]
-        m = X0[k, 6]
-        if sens:
-            for i in range(6):
-                for c in range(nc):
-                    Y[i, c] = 0.0
-                Y[i, i] = 1.0
-            for c in range(nc):
-                dm[c] = 0.0
-                for q in range(4):
-                    dkm[q, c] = 0.0
-            dm[6] = 1.0
-        for st in range(S):
-            # ---- state pass of the step, storing what the derivatives need ----
-            km_prev = 0.0
-            macc = 0.0
-            for i in range(6):
-                ax[i] = 0.0
-            for q in range(4):
-                a = cq[q] * h
-                if q == 0:
-                    for i in range(6):
-                        xq[i] = x[i]
-                    mq[q] = m
-                else:
-                    for i in range(6):
-                        xq[i] = x[i] + a * kx[i]
-                    mq[q] = m + a * km_prev
-                u0 = 0.0
-                u1 = 0.0
-                u2 = 0.0
-                for j in range(p):
-                    lj = L[st, q, j]
-                    u0 += lj * U[k, j, 0]
-                    u1 += lj * U[k, j, 1]
-                    u2 += lj * U[k, j, 2]
-                u[q, 0] = u0
-                u[q, 1] = u1
-                u[q, 2] = u2
-                unq = math.sqrt(u0 * u0 + u1 * u1 + u2 * u2)
-                un[q] = unq
-                r0 = ref[k, st, q, 0]
-                thd = ref[k, st, q, 1]
-                thdd = ref[k, st, q, 2]
-                px = xq[0]
-                py = xq[1]
-                pz = xq[2]
-                # differential gravity without cancellation (dynamics.differential_gravity)
-                rel2 = px * px + py * py + pz * pz
-                wg = (2.0 * r0 * px + rel2) / (r0 * r0)
-                sg = math.expm1(-1.5 * math.log1p(wg))
-                kg = -mu / (r0 * r0 * r0)
-                thd2 = thd * thd
-                mi = 1.0 / mq[q]
-                kx[0] = xq[3]
-                kx[1] = xq[4]
-                kx[2] = xq[5]
-                kx[3] = (2.0 * thd * xq[4] + thdd * py + thd2 * px + kg * (px + sg * (r0 + px))
-                         + u0 * mi)
-                kx[4] = (-2.0 * thd * xq[3] - thdd * px + thd2 * py + kg * (1.0 + sg) * py
-                         + u1 * mi)
-                kx[5] = kg * (1.0 + sg) * pz + u2 * mi
-                km = -cm[k, st, q] * unq
-                wh = wq[q] * h
-                for i in range(6):
-                    ax[i] += wh * kx[i]
-                macc += wh * km
-                km_prev = km
-                if sens:
-                    # gravity gradient -mu/rho^3 I + 3 mu/rho^5 R R^T plus the frame terms
-                    Rx = r0 + px
-                    rho2 = Rx * Rx + py * py + pz * pz
-                    i3 = mu / (rho2 * math.sqrt(rho2))
-                    f5 = 3.0 * i3 / rho2
-                    fx = f5 * Rx
-                    gxy = fx * py
-                    co[q, 0] = fx * Rx - i3 + thd2  # d ax / dx
-                    co[q, 1] = gxy + thdd  # d ax / dy
-                    co[q, 2] = fx * pz  # d ax / dz = d az / dx
-                    co[q, 3] = gxy - thdd  # d ay / dx
-                    co[q, 4] = f5 * py * py - i3 + thd2  # d ay / dy
-                    co[q, 5] = f5 * py * pz  # d ay / dz = d az / dy
-                    co[q, 6] = f5 * pz * pz - i3  # d az / dz
-                    co[q, 7] = 2.0 * thd  # d ax / dvy = -d ay / dvx
-                    mi2 = mi * mi
-                    co[q, 8] = u0 * mi2  # -d a / dm
-                    co[q, 9] = u1 * mi2
-                    co[q, 10] = u2 * mi2
-                    co[q, 11] = mi  # d a_c / d u_c
-            # ---- sensitivities of the step: per stage the state-free part of the velocity
-            # rows' derivative (mass column coupling and thrust columns), then the columns
-            if sens:
-                for q in range(4):
-                    a = cq[q] * h
-                    cmq = cm[k, st, q]
-                    for c in range(nc):
-                        dmq[q, c] = dm[c] if q == 0 else dm[c] + a * dkm[q - 1, c]
-                        for i in range(3):
-                            bq[q, i, c] = -co[q, 8 + i] * dmq[q, c]
-                    unq = un[q]
-                    for j in range(p):
-                        lj = L[st, q, j]
-                        lm = lj * co[q, 11]
-                        for i in range(3):
-                            c = 7 + 3 * j + i
-                            bq[q, i, c] += lm  # d a_i / d U_(j, i) = L_j / m
-                            dkm[q, c] = -cmq * lj * (u[q, i] / unq) if unq > 0.0 else 0.0
-                for c in range(nc):  # each column through the four stages in registers
-                    y0 = Y[0, c]
-                    y1 = Y[1, c]
-                    y2 = Y[2, c]
-                    y3 = Y[3, c]
-                    y4 = Y[4, c]
-                    y5 = Y[5, c]
-                    a0 = 0.0
-                    a1 = 0.0
-                    a2 = 0.0
-                    a3 = 0.0
-                    a4 = 0.0
-                    a5 = 0.0
-                    k0 = 0.0
-                    k1 = 0.0
-                    k2 = 0.0
-                    k3 = 0.0
-                    k4 = 0.0
-                    k5 = 0.0
-                    for q in range(4):
-                        if q == 0:
-                            q0 = y0
-                            q1 = y1
-                            q2 = y2
-                            q3 = y3
-                            q4 = y4
-                            q5 = y5
-                        else:
-                            a = cq[q] * h
-                            q0 = y0 + a * k0
-                            q1 = y1 + a * k1
-                            q2 = y2 + a * k2
-                            q3 = y3 + a * k3
-                            q4 = y4 + a * k4
-                            q5 = y5 + a * k5
-                        k0 = q3
-                        k1 = q4
-                        k2 = q5
-                        k3 = (co[q, 0] * q0 + co[q, 1] * q1 + co[q, 2] * q2 + co[q, 7] * q4
-                              + bq[q, 0, c])
-                        k4 = (co[q, 3] * q0 + co[q, 4] * q1 + co[q, 5] * q2 - co[q, 7] * q3
-                              + bq[q, 1, c])
-                        k5 = co[q, 2] * q0 + co[q, 5] * q1 + co[q, 6] * q2 + bq[q, 2, c]
-                        wh = wq[q] * h
-                        a0 += wh * k0
-                        a1 += wh * k1
-                        a2 += wh * k2
-                        a3 += wh * k3
-                        a4 += wh * k4
-                        a5 += wh * k5
-                    Y[0, c] = y0 + a0
-                    Y[1, c] = y1 + a1
-                    Y[2, c] = y2 + a2
-                    Y[3, c] = y3 + a3
-                    Y[4, c] = y4 + a4
-                    Y[5, c] = y5 + a5
-                for c in range(7, nc):
-                    dacc = 0.0
-                    for q in range(4):
-                        dacc += wq[q] * h * dkm[q, c]
-                    dm[c] += dacc
-            for i in range(6):
-                x[i] += ax[i]
-            m += macc
+        m = _state_pass(k, X0, U, ref, cm, h, L, mu, sens, x, u, co)
         for i in range(6):
             Xe[k, i] = x[i]
         Xe[k, 6] = m
         if sens:
-            for i in range(6):
-                for c in range(nc):
-                    Se[k, i, c] = Y[i, c]
+            _derivative_pass(k, cm, h, L, u, co, Y, dm, dkm, bq)
             for c in range(nc):
+                for i in range(6):
+                    Se[k, i, c] = Y[i, c]
                 Se[k, 6, c] = dm[c]
 
 
