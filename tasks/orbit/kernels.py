@@ -235,13 +235,16 @@ def _rk4_nonlinear_kernel(idx: np.ndarray, X0: np.ndarray, U: np.ndarray, ref: n
 def rk4_nonlinear_elements(idx: np.ndarray, X0: np.ndarray, U: np.ndarray, ref: np.ndarray,
                            cm: np.ndarray, hs: np.ndarray, L: np.ndarray, mu: float,
                            sens: bool, Xe: np.ndarray, Se: np.ndarray | None) -> None:
-    """RK4 of eq. 4 with exact sensitivities for the elements ``idx`` (int64 indices), into
-    the preallocated Xe (K, 7) and Se (K, 7, 7 + 3p) (Se unused unless ``sens``).
-
-    Arrays as in :func:`_rk4_nonlinear_kernel`; all float64 and C-contiguous (one compiled
-    specialisation). Releases the GIL while it runs.
+    """RK4 of eq. 4 with exact sensitivities for the elements ``idx`` (indices into the
+    K elements), into the preallocated Xe (K, 7) and Se (K, 7, 7 + 3p) (float64,
+    C-contiguous; Se unused unless ``sens``). Inputs as in :func:`_rk4_nonlinear_kernel`
+    (made float64 / int64 C-contiguous: one compiled specialisation, no copy when they
+    are already). Releases the GIL while it runs.
     """
-    _rk4_nonlinear_kernel(idx, X0, U, ref, cm, hs, L, float(mu), bool(sens), Xe,
+    c = np.ascontiguousarray
+    _rk4_nonlinear_kernel(c(idx, dtype=np.int64), c(X0, dtype=float), c(U, dtype=float),
+                          c(ref, dtype=float), c(cm, dtype=float), c(hs, dtype=float),
+                          c(L, dtype=float), float(mu), bool(sens), Xe,
                           Se if Se is not None else _NO_SENS)
 
 

@@ -56,7 +56,6 @@ from tasks.orbit.dynamics import (
     nonlinear_rhs_batch,
     reference_at,
 )
-from tasks.orbit.kernels import rk4_nonlinear_elements
 
 SegmentMode = Literal["auto", "rk4_matrices", "vectorized", "threads", "processes",
                       "sequential"]
@@ -674,6 +673,8 @@ def _chunk_task(token: str, grid: tuple | None, X0: np.ndarray,
         while len(_WORKER_GRIDS) >= 8:
             _WORKER_GRIDS.pop(next(iter(_WORKER_GRIDS)))
         data = _WORKER_GRIDS[token] = grid
+    from tasks.orbit.kernels import rk4_nonlinear_elements
+
     k = X0.shape[0]
     Xe = np.empty((k, 7))
     Se = np.empty((k, 7, 7 + 3 * U.shape[1]))
@@ -683,6 +684,8 @@ def _chunk_task(token: str, grid: tuple | None, X0: np.ndarray,
 
 def _worker_ready() -> bool:
     """First task of a worker process: import and load the compiled kernel (numba's cache)."""
+    from tasks.orbit.kernels import rk4_nonlinear_elements
+
     rk4_nonlinear_elements(np.zeros(0, dtype=np.int64), np.zeros((0, 7)), np.zeros((0, 2, 3)),
                            np.zeros((0, 1, 4, 3)), np.zeros((0, 1, 4)), np.zeros(0),
                            np.zeros((1, 4, 2)), 1.0, True, np.zeros((0, 7)),
@@ -999,7 +1002,10 @@ class ElementIntegrator:
     def _nonlinear_setup(self, mode: SegmentMode) -> None:
         """The compiled kernel's stage data (C-contiguous float64), and the worker
         processes of mode processes (one chunk per worker, the first chunk here)."""
+        from tasks.orbit.kernels import rk4_nonlinear_elements  # numba: only when needed
+
         g = self.grid
+        self._kernel = rk4_nonlinear_elements
         self._stage = (np.ascontiguousarray(g.ref_stage, dtype=float),
                        np.ascontiguousarray(g.cm_stage, dtype=float),
                        np.ascontiguousarray(g.hs, dtype=float),
@@ -1042,10 +1048,10 @@ class ElementIntegrator:
         U = np.ascontiguousarray(U, dtype=float)
         Xe = np.empty((K, 7))
         Se = np.empty((K, 7, 7 + 3 * p)) if sens else None
-        chunks, stage = self._chunks, self._stage
+        chunks, stage, kernel = self._chunks, self._stage, self._kernel
 
         def local(c: np.ndarray) -> None:
-            rk4_nonlinear_elements(c, X0, U, *stage, sens, Xe, Se)
+            kernel(c, X0, U, *stage, sens, Xe, Se)
 
         if len(chunks) == 1 or self.mode_used == "sequential":
             for c in chunks:
