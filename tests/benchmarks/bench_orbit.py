@@ -226,8 +226,8 @@ def thread_break_even(reps: int) -> None:
 
 
 def _evaluations(grid_args: tuple, X: object, U: object, n: int) -> float:
-    """Worker body of :func:`machine_ceiling`: best wall time (s) of n kernel evaluations
-    of all elements."""
+    """Worker body of :func:`machine_ceiling`: wall time (s) per kernel evaluation of all
+    elements, over n evaluations in a row (after one warm-up)."""
     import numpy as np
 
     from tasks.orbit.kernels import rk4_nonlinear_elements
@@ -235,19 +235,23 @@ def _evaluations(grid_args: tuple, X: object, U: object, n: int) -> float:
     K = X.shape[0]
     Xe, Se = np.empty((K, 7)), np.empty((K, 7, 7 + 3 * U.shape[1]))
     idx = np.arange(K)
-    return _best(lambda: rk4_nonlinear_elements(idx, X, U, *grid_args, True, Xe, Se), n + 1)
+    rk4_nonlinear_elements(idx, X, U, *grid_args, True, Xe, Se)
+    t0 = time.perf_counter()
+    for _ in range(n):
+        rk4_nonlinear_elements(idx, X, U, *grid_args, True, Xe, Se)
+    return (time.perf_counter() - t0) / n
 
 
 def machine_ceiling(grid: object, X: object, U: object, reps: int, tag: str) -> None:
-    """The machine's own limit: the same work (one whole kernel evaluation) in two worker
-    processes at once against one alone. ``machine_two_process_efficiency`` = alone / at
-    once (1 on two free cores; shared caches, frequency and other jobs lower it);
-    ``machine_two_process_ceiling`` = 2 x that, the most any 2-worker mode can gain over
-    one worker here."""
+    """The machine's own limit: the same work (n kernel evaluations in a row, ~0.1 s) in
+    two worker processes at once against one alone, best of 3.
+    ``machine_two_process_efficiency`` = alone / at once (1 on two free cores; shared
+    caches, frequency and other jobs lower it); ``machine_two_process_ceiling`` = 2 x that,
+    the most any 2-worker mode can gain over one worker here."""
     from joblib.externals.loky.process_executor import ProcessPoolExecutor
 
     args = (grid.ref_stage, grid.cm_stage, grid.hs, grid.L_stage, grid.model.ref.mu)
-    n = 20 * reps
+    n = 6 * reps
     ex = ProcessPoolExecutor(max_workers=2)
     try:
         [f.result() for f in [ex.submit(_evaluations, args, X, U, 2) for _ in range(2)]]
@@ -260,7 +264,7 @@ def machine_ceiling(grid: object, X: object, U: object, reps: int, tag: str) -> 
     finally:
         ex.shutdown()
     print(f"# {tag}: one kernel evaluation in a worker process {alone * 1e3:.3f} ms alone, "
-          f"{both * 1e3:.3f} ms with a second process doing the same")
+          f"{both * 1e3:.3f} ms with a second process doing the same ({n} in a row)")
     print(f"{tag}/machine_two_process_efficiency: {alone / both:.3g}")
     print(f"{tag}/machine_two_process_ceiling: {2 * alone / both:.3g}")
 
