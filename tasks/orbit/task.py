@@ -134,13 +134,12 @@ class OrbitParams(Params):
     segment_mode: Literal["auto", "rk4_matrices", "vectorized", "threads", "processes",
                           "sequential"] = P(
         "auto", "", "how element integrations run: auto (rk4_matrices on the linear models; "
-        "on the nonlinear model with ctx.inner_n_jobs >= 2: processes where processes are "
-        "allowed and >= 2048 element RK4 steps, threads from 512, else vectorized; the "
-        "parallel modes run the one-thread batch while it measures faster), the RK4 map "
-        "as precomputed matrices (linear models), one vectorised numpy batch of all "
-        "elements, joblib threads/processes "
-        "(ctx.inner_n_jobs workers), or a sequential loop; the same results in every mode "
-        "(to round-off)")
+        "on the nonlinear model threads with ctx.inner_n_jobs >= 2 from 512 element RK4 "
+        "steps, else vectorized), the RK4 map as precomputed matrices (linear models), one "
+        "vectorised batch of all elements (nonlinear: one call of the compiled kernel), "
+        "threads/processes (ctx.inner_n_jobs workers; nonlinear: element chunks to the "
+        "compiled GIL-free kernel, a thread pool or loky workers), or a sequential loop; "
+        "the same results in every mode (linear: to round-off; nonlinear: bit for bit)")
     gradient: Literal["exact", "fd"] = P("exact", "", "sensitivities: exact derivative of the "
                                          "RK4 map, or central finite differences")
     fd_step: float = P(1.0e-6, "1", "relative finite-difference step (gradient = fd)", gt=0.0,
