@@ -20,9 +20,9 @@ Element integrations are independent. ``segment_mode``:
 * ``vectorized``: linear: one numpy RK4 stepping all elements at once (state and
   variational equations together); nonlinear: one call of the compiled kernel
   (:mod:`tasks.orbit.kernels`) over all elements;
-* ``threads``: linear: chunks of elements to joblib threads; nonlinear: one chunk of
-  elements per thread of a pool kept for the process, the first chunk on the caller's
-  thread (the kernel releases the GIL);
+* ``threads``: linear: chunks of elements to joblib threads; nonlinear: THREAD_TASKS
+  chunks of elements per thread, each taken by the next free thread among the caller's
+  and a pool's kept for the process (the kernel releases the GIL);
 * ``processes``: linear: chunks of elements to joblib processes (each runs the vectorised
   path); nonlinear: one chunk per loky worker process, the first here
   (:class:`_ChunkProcesses`);
@@ -851,6 +851,9 @@ def resolve_segment_mode(mode: SegmentMode, nonlinear: bool, n_jobs: int, n_step
     return mode
 
 
+THREAD_TASKS = 4  # nonlinear threads: chunks per thread, taken as the threads come free
+# (a thread that starts late or shares its core with another job takes fewer; a chunk
+# costs ~3 us of dispatch)
 _THREADS: dict[int, ThreadPoolExecutor] = {}  # thread count -> pool (this process)
 _EXECUTORS: dict[int, object] = {}  # worker count -> loky executor (this process)
 _EXECUTORS_LOCK = threading.Lock()
@@ -991,7 +994,7 @@ class ElementIntegrator:
         else:
             self._chunks = [np.arange(K)]
         if nonlin:
-            self._nonlinear_setup(mode)
+            self._nonlinear_setup(mode, n_par)
             return
         self._data = [self.grid.chunk(c) for c in self._chunks]
         for d in self._data:
@@ -999,9 +1002,10 @@ class ElementIntegrator:
         if n_par > 1 and K > 1:
             self._pool = Parallel(n_jobs=n_par, prefer=self.backend)
 
-    def _nonlinear_setup(self, mode: SegmentMode) -> None:
-        """The compiled kernel's stage data (C-contiguous float64), and the worker
-        processes of mode processes (one chunk per worker, the first chunk here)."""
+    def _nonlinear_setup(self, mode: SegmentMode, n_par: int) -> None:
+        """The compiled kernel's stage data (C-contiguous float64); threads: THREAD_TASKS
+        chunks per thread, shared out as the threads come free; processes: the worker
+        processes (one chunk per worker, the first chunk here)."""
         from tasks.orbit.kernels import rk4_nonlinear_elements  # numba: only when needed
 
         g = self.grid
@@ -1010,7 +1014,11 @@ class ElementIntegrator:
                        np.ascontiguousarray(g.cm_stage, dtype=float),
                        np.ascontiguousarray(g.hs, dtype=float),
                        np.ascontiguousarray(g.L_stage, dtype=float), float(g.model.ref.mu))
+        if mode == "threads" and n_par > 1:
+            self._chunks = [c for c in np.array_split(np.arange(g.K), THREAD_TASKS * n_par)
+                            if len(c)]
         self._chunks = [np.ascontiguousarray(c, dtype=np.int64) for c in self._chunks]
+        self._n_threads = n_par
         if mode == "processes" and len(self._chunks) > 1:
             ref, cm, hs, L, mu = self._stage
             self._procs = _ChunkProcesses(
@@ -1040,9 +1048,9 @@ class ElementIntegrator:
     def _nonlinear(self, X0: np.ndarray, U: np.ndarray,
                    sens: bool) -> tuple[np.ndarray, np.ndarray | None]:
         """Eq. 4 by the compiled kernel in the mode used: vectorized one call over all
-        elements, sequential one call per element, threads the chunks on the thread pool
-        and this thread, processes the chunks in worker processes and the first here. An
-        element's bits do not depend on the elements beside it (tested)."""
+        elements, sequential one call per element, threads each chunk by the next free
+        thread (this one or the pool's), processes the chunks in worker processes and the
+        first here. An element's bits do not depend on the elements beside it (tested)."""
         K, p = self.grid.K, self.grid.p
         X0 = np.ascontiguousarray(X0, dtype=float)
         U = np.ascontiguousarray(U, dtype=float)
@@ -1058,10 +1066,21 @@ class ElementIntegrator:
                 local(c)
             return Xe, Se
         self.parallel_evaluations += 1
-        if self.mode_used == "threads":
-            ex = _thread_pool(len(chunks) - 1)
-            futs = [ex.submit(local, c) for c in chunks[1:]]
-            local(chunks[0])
+        if self.mode_used == "threads":  # this thread and the pool's take the next chunk
+            order = iter(chunks)
+            lock = threading.Lock()
+
+            def work() -> None:
+                while True:
+                    with lock:
+                        c = next(order, None)
+                    if c is None:
+                        return
+                    local(c)
+
+            futs = [_thread_pool(self._n_threads - 1).submit(work)
+                    for _ in range(self._n_threads - 1)]
+            work()
             for f in futs:
                 f.result()
             return Xe, Se

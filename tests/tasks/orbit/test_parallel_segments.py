@@ -12,6 +12,7 @@ from tasks.orbit.task import OrbitParams, run
 from tasks.orbit.transcription import (
     BATCH_STAGE_ELEMENTS,
     MIN_BLOCKS,
+    THREAD_TASKS,
     ElementIntegrator,
     Grid,
     LinearModel,
@@ -57,8 +58,9 @@ def _point(nlp: ShootingNLP, seed: int = 3) -> np.ndarray:
 @pytest.mark.parametrize("e", [0.0, 0.7])
 @pytest.mark.parametrize("mode,n_jobs", MODES)
 def test_segment_modes_are_bit_identical(mode: str, n_jobs: int, e: float) -> None:
-    """6 elements x 10 steps split into 1, 2, 3 or 6 chunks: continuity residuals and
-    Jacobian equal to the last bit."""
+    """6 elements x 10 steps in one call, element by element, in chunks shared out to 2 or
+    3 threads, or one chunk per worker process: continuity residuals and Jacobian equal to
+    the last bit."""
     g = _grid(e)
     ref = _nlp(g, "vectorized", 1)
     other = _nlp(g, mode, n_jobs)
@@ -70,7 +72,8 @@ def test_segment_modes_are_bit_identical(mode: str, n_jobs: int, e: float) -> No
         assert np.array_equal(other.eq_jac_values(z), ref.eq_jac_values(z))
     if expect in ("threads", "processes"):
         assert other.integrator.parallel_evaluations >= 2  # the chunks were split
-        assert len(other.integrator._chunks) == n_jobs
+        per = THREAD_TASKS if expect == "threads" else 1  # threads: shared out as free
+        assert len(other.integrator._chunks) == min(g.K, per * n_jobs)
     if expect == "processes":  # and the workers computed their chunks
         assert other.integrator._procs.sent >= 2
 
