@@ -121,8 +121,6 @@ def test_nonlinear_optimum_is_the_same_in_every_segment_mode() -> None:
         assert out[mode].status == "ok", out[mode].message
     assert out["auto"].scalars["segment_mode_used"] == "threads"
     ref = out["vectorized"].scalars
-    for mode, r in out.items():
-        for col in ("J_N2s", "thrust_peak_N", "J_linearisation_rel"):
-            assert r.scalars[col] == pytest.approx(ref[col], rel=1e-9, abs=1e-12), (mode, col)
-        assert r.scalars["nonlinear_miss_m"] == pytest.approx(ref["nonlinear_miss_m"],
-                                                              rel=1e-6), mode
+    for mode, r in out.items():  # the compiled kernel: the same bits in every mode
+        for col in ("J_N2s", "thrust_peak_N", "J_linearisation_rel", "nonlinear_miss_m"):
+            assert r.scalars[col] == ref[col], (mode, col)
