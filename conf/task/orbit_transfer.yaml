@@ -45,13 +45,12 @@
 #    tests/benchmarks/bench_orbit.py against them and against CasADi + IPOPT.
 #    Element maps: segment_mode rk4_matrices writes the RK4 map as matrices precomputed per grid
 #    (exact: the mass equation does not involve r, v, m), ~150x the sequential loop; auto (the
-#    default) uses it on the linear models. On the nonlinear model one state pass with every
-#    state-free factor (thrust, closed-form stage masses, frame terms) formed once, then the
-#    derivatives of the RK4 steps by blocks (vectorized); threads share the blocks, processes
-#    hand finished blocks to a loky worker while the pass goes on. auto, with >= 2 inner
-#    workers: processes where allowed from 2048 element RK4 steps, threads from 512, else
-#    vectorized; a parallel mode times itself against the one-thread batch and runs the faster
-#    (every mode gives the same bits, tested).
+#    default) uses it on the linear models. On the nonlinear model a compiled, GIL-free RK4
+#    kernel with exact sensitivities (numba, tasks/orbit/kernels.py) integrates each element
+#    on its own: vectorized one call over all elements, threads chunks shared out to the
+#    caller and a thread pool, processes one chunk per loky worker. auto, with >= 2 inner
+#    workers and >= 512 element RK4 steps: threads, else vectorized (every mode gives the
+#    same bits, tested).
 #    Before declaring a request infeasible (modified barrier still violating at mu_max), an
 #    exterior-penalty restoration phase (our addition) looks for a feasible point: eq. 32's tanh
 #    branch rewards margin at satisfied nodes and can trade it for violation elsewhere. Checked
