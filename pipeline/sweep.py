@@ -286,21 +286,14 @@ def _frag(name: str, value: Any) -> str:
     return f"{json.dumps(name)}:{_json(value)}"
 
 
-BIG_AXIS = 10_000  # longer range axes: fragments and labels made as cases are made
+BIG_AXIS = 10_000  # longer range axes: JSON values and labels made a chunk at a time
 CHUNK = 100_000  # axis values validated this many at a time
+CASE_CHUNK = 4096  # cases of the fastest axis hashed and made a chunk at a time
 
 
-class _Lazy(Sequence[str]):
-    """A sequence whose items are made when asked for (no list of them is kept)."""
-
-    def __init__(self, n: int, make: Any):
-        self.n, self.make = n, make
-
-    def __len__(self) -> int:
-        return self.n
-
-    def __getitem__(self, i: Any) -> Any:
-        return self.make(i)
+def _escaped(text: str) -> str:
+    """``text`` as literal text of a ``str.format`` pattern."""
+    return text.replace("{", "{{").replace("}", "}}")
 
 
 _SCALARS = (float, int, bool, str)  # a value of these, validated unchanged, is itself
@@ -353,25 +346,27 @@ class _Block:
             self.base_ok, self.base, dumped = False, {}, {}
         self.fields_set = frozenset(fixed) | frozenset(self.names)
         self.values: list[Sequence[Any]] = []
-        self.frags: list[Sequence[str]] = []
-        self.labels: list[Sequence[str]] = []
+        # per axis: its values' canonical JSON texts and label parts ("name=value"), or
+        # None for a long range kept as an array (made a chunk at a time, see _chunk)
+        self.jsons: list[list[str] | None] = []
+        self.labels: list[list[str] | None] = []
+        self.keys = [json.dumps(n) for n in self.names]
         self.unique = True
         for i, (n, raw) in enumerate(zip(self.names, self.raw, strict=True)):
             vals, self.bad[i] = _validated(_axis_model(cls, n), raw)
             self.values.append(vals)
-            key = json.dumps(n)
             if isinstance(vals, _NumAxis) and len(vals) > BIG_AXIS:
-                # float/int values as they are: fragments and labels made when used
-                self.frags.append(_Lazy(len(vals), lambda j, k=key, v=vals: f"{k}:{_json(v[j])}"))
-                self.labels.append(_Lazy(len(vals), lambda j, k=n, r=raw: _label_part(k, r[j])))
+                # float/int values as they are (vals is raw): texts made when used
+                self.jsons.append(None)
+                self.labels.append(None)
                 self.unique = self.unique and len(np.unique(vals.arr)) == len(vals)
                 continue
             js = _axis_model(cls, n).model_construct(v=list(vals)).model_dump(mode="json")["v"] \
                 if not self.bad[i] else [None] * len(raw)
-            frags = [f"{key}:{_json(v)}" for v in js]
-            self.frags.append(frags)
+            texts = [_json(v) for v in js]
+            self.jsons.append(texts)
             self.labels.append([_label_part(n, v) for v in raw])
-            self.unique = self.unique and len(set(frags)) == len(frags)
+            self.unique = self.unique and len(set(texts)) == len(texts)
         # canonical JSON of a point: constant fragments and one slot per axis, key order
         keys = sorted(cls.model_fields)
         self.slot = {n: keys.index(n) for n in self.names}
@@ -407,23 +402,31 @@ class _Block:
         if not checks and not any(self.bad):
             return
         probe = self._make(tuple(0 for _ in self.names))  # its __dict__ is swapped per point
-        slots = list(zip(self.names, self.values, self.bad, strict=True))
-        for combo in combos:
-            d = self.base.copy()
+        last = len(self.names) - 1
+        name, bad_last, size = self.names[last], self.bad[last], len(self.raw[last])
+        for outer in itertools.product(*(range(len(r)) for r in self.raw[:last])):
+            base = self.base.copy()
             flagged = False
-            for (n, vals, bad), i in zip(slots, combo, strict=True):
-                d[n] = vals[i]
-                flagged = flagged or i in bad
-            if flagged:
-                yield combo
-                continue
-            _setattr(probe, "__dict__", d)
-            try:
-                if any(check(probe) is not probe for check in checks):
-                    self.fast = False  # a validator that replaces the object: slow path
-                    return
-            except Exception:  # the whole-case validation gives its message
-                yield combo
+            for k, i in enumerate(outer):
+                base[self.names[k]] = self.values[k][i]
+                flagged = flagged or i in self.bad[k]
+            for lo in range(0, size, CASE_CHUNK):
+                for j, v in enumerate(self._values(last, lo, min(size, lo + CASE_CHUNK)), lo):
+                    if flagged or j in bad_last:
+                        yield (*outer, j)
+                        continue
+                    if not checks:
+                        continue
+                    d = base.copy()
+                    d[name] = v
+                    _setattr(probe, "__dict__", d)
+                    try:
+                        for check in checks:
+                            if check(probe) is not probe:
+                                self.fast = False  # a validator that replaces the object
+                                return
+                    except Exception:  # the whole-case validation gives its message
+                        yield (*outer, j)
 
     def point(self, combo: tuple[int, ...]) -> tuple[str, dict[str, Any]]:
         """(label, overrides) of one point, as the slow path builds them."""
@@ -432,29 +435,91 @@ class _Block:
         return (f"{self.prefix}[{lab}]" if self.prefix is not None else lab), {**self.fixed,
                                                                                **pt}
 
+    def _values(self, k: int, lo: int, hi: int) -> list[Any]:
+        """Values [lo, hi) of axis ``k`` (validated ones, unless some were refused)."""
+        vals = self.values[k]
+        return vals.arr[lo:hi].tolist() if isinstance(vals, _NumAxis) else list(vals[lo:hi])
+
+    def _chunk(self, k: int, lo: int, hi: int) -> tuple[list[Any], list[str], list[str]]:
+        """Values [lo, hi) of axis ``k``: (validated values, their canonical JSON texts,
+        label parts "name=value"), as Python lists."""
+        vals, texts, labels = self.values[k], self.jsons[k], self.labels[k]
+        if texts is not None and labels is not None:
+            return list(vals[lo:hi]), texts[lo:hi], labels[lo:hi]
+        assert isinstance(vals, _NumAxis)  # a long range: values as they are (raw too)
+        arr = vals.arr[lo:hi]
+        got = arr.tolist()  # Python floats (or ints): what vals[i] gives
+        name = _escaped(self.names[k])
+        if vals.kind is float:
+            texts = list(map(float.__repr__, got)) if np.isfinite(arr).all() else \
+                list(map(_json, got))
+            labels = list(map((name + "={:.6g}").format, got))
+        else:
+            texts = list(map(int.__repr__, got))
+            labels = list(map((name + "={}").format, got))
+        return got, texts, labels
+
     def cases(self, study: str, task: str, version: str,
               drop: Drop | None = None) -> Iterator[Case]:
         """Every point as a Case, in order (last axis fastest), built without validation;
-        a point whose case_id ``drop`` refuses is not made further (no label, no params)."""
+        a point whose case_id ``drop`` refuses is not made further (no label, no params).
+
+        For each point of the other axes, the canonical JSON before and after the last
+        axis's fragment is made once, then the last axis's cases a chunk at a time: their
+        ids hashed from the hash state of the constant head, their labels and params from
+        lists of its values.
+        """
+        names, slot, keys = self.names, self.slot, self.keys
+        last = len(names) - 1
+        name = names[last]
+        s = slot[name]
+        size = len(self.raw[last])
         parts = self.template.copy()
-        slots = [self.slot[n] for n in self.names]
-        sha = hashlib.sha256
-        for combo in itertools.product(*(range(len(r)) for r in self.raw)):
-            labs = []
-            for k, (s, i) in enumerate(zip(slots, combo, strict=True)):
-                parts[s] = self.frags[k][i]
-                labs.append(self.labels[k][i])
-            canon = self.head + ",".join(parts) + self.tail
-            cid = sha(canon.encode()).hexdigest()[:16]
-            if drop is not None and drop(cid, task, version):
-                continue
-            lab = ",".join(labs)
-            yield Case(cid, task, version, study,
-                       f"{self.prefix}[{lab}]" if self.prefix is not None else lab,
-                       self._make(combo))
+        cls, fields_set = self.cls, self.fields_set
+        new, sha = object.__new__, hashlib.sha256
+        left = "" if self.prefix is None else f"{self.prefix}["
+        right = "" if self.prefix is None else "]"
+        for combo in itertools.product(*(range(len(r)) for r in self.raw[:last])):
+            base = self.base.copy()
+            lead = left
+            for k, i in enumerate(combo):
+                val, text, lab = (x[0] for x in self._chunk(k, i, i + 1))
+                parts[slot[names[k]]] = f"{keys[k]}:{text}"
+                base[names[k]] = val
+                lead += lab + ","
+            head = sha((self.head + "".join(p + "," for p in parts[:s])
+                        + f"{keys[last]}:").encode())
+            tail = ("".join("," + p for p in parts[s + 1:]) + self.tail).encode()
+            for lo in range(0, size, CASE_CHUNK):
+                vals, texts, labels = self._chunk(last, lo, min(size, lo + CASE_CHUNK))
+                if lead or right:
+                    labels = [lead + lab + right for lab in labels]
+                encoded = "\n".join(texts).encode().split(b"\n")  # (no JSON has a newline)
+                for v, t, lab in zip(vals, encoded, labels, strict=True):
+                    h = head.copy()
+                    h.update(t + tail)
+                    cid = h.hexdigest()[:16]
+                    if drop is not None and drop(cid, task, version):
+                        continue
+                    d = base.copy()
+                    d[name] = v
+                    p = new(cls)  # what _make gives
+                    _setattr(p, "__dict__", d)
+                    _set_fields(p, set(fields_set))
+                    _set_extra(p, None)
+                    _set_private(p, None)
+                    c = new(Case)  # what Case(...) gives: its fields in its __dict__
+                    _setattr(c, "__dict__", {"case_id": cid, "task": task,
+                                             "task_version": version, "study": study,
+                                             "label": lab, "params": p})
+                    yield c
 
 
 _setattr = object.__setattr__
+# the slots of a pydantic model besides __dict__ (their descriptors: quicker than _setattr)
+_set_fields = BaseModel.__pydantic_fields_set__.__set__  # type: ignore[attr-defined]
+_set_extra = BaseModel.__pydantic_extra__.__set__  # type: ignore[attr-defined]
+_set_private = BaseModel.__pydantic_private__.__set__  # type: ignore[attr-defined]
 
 
 # drop(case_id, task, version) -> True: leave the case out (a duplicate, or stored)

@@ -11,12 +11,14 @@ with the expansion code before the case-creation rewrite of 2026-12-15.
 from __future__ import annotations
 
 import hashlib
+import pickle
+from dataclasses import FrozenInstanceError
 from typing import Literal
 
 import pytest
 from pydantic import field_validator, model_validator
 
-from pipeline.sweep import Study, _label, case_id, expand, expand_all, grid_points
+from pipeline.sweep import Case, Study, _label, case_id, expand, expand_all, grid_points
 from tasks import registry
 from tasks.params import P, Params
 from tasks.registry import TaskSpec
@@ -156,6 +158,11 @@ def test_case_ids_labels_and_params_equal_the_reference_and_the_pinned_ids(task,
         assert c.params.__dict__ == params.__dict__
         assert c.params.model_fields_set == params.model_fields_set
         assert (c.task, c.task_version, c.study) == (task, "7", study.name)
+        made = Case(c.case_id, task, "7", study.name, c.label, params)
+        assert c == made and hash(c) == hash(made) and vars(c) == vars(made)
+        assert pickle.loads(pickle.dumps(c)) == made  # (as a process pool sends it)
+        with pytest.raises(FrozenInstanceError):
+            c.label = "x"  # type: ignore[misc]
     assert _digest(got) == PINNED[(task, which)]
     # the lazy sweep gives the same cases; iterate(drop) every case (duplicates included)
     # except those drop refuses, which it sees in order
