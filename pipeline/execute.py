@@ -24,10 +24,12 @@ run starts.
 from __future__ import annotations
 
 import contextlib
+import gc
 import itertools
 import operator
 import os
 import sys
+import threading
 import time
 import traceback
 from collections import Counter
@@ -286,26 +288,57 @@ def run_case(case: Case, opts: ExecOptions, ctx: RunContext) -> Finished:
     return _finish(case, res, started, time.perf_counter() - t0, opts)
 
 
+_gc_lock = threading.Lock()
+_gc_pauses = [0, False]  # pauses in progress (any thread), whether the collector was on
+
+
+@contextlib.contextmanager
+def paused_gc() -> Iterator[None]:
+    """Pause Python's cyclic garbage collector (if it is on) for the block: a vectorised
+    batch allocates its results (a few objects per case, all alive until its rows are
+    built), and each full collection it would trigger walks every live object of the
+    process again (measured: 1/4 of a 100,000-case ``hydraulic_relief`` sweep). Reference
+    counting still frees everything at once; cyclic garbage made meanwhile is collected
+    after. Nested or concurrent pauses (threads) restore the collector once the last one
+    ends, and only if it was on before the first."""
+    with _gc_lock:
+        if _gc_pauses[0] == 0:
+            _gc_pauses[1] = gc.isenabled()
+            gc.disable()
+        _gc_pauses[0] += 1
+    try:
+        yield
+    finally:
+        with _gc_lock:
+            _gc_pauses[0] -= 1
+            if _gc_pauses[0] == 0 and _gc_pauses[1]:
+                gc.enable()
+
+
 def run_batch(cases: Sequence[Case], opts: ExecOptions,
               ctx: RunContext) -> list[Finished] | BatchFinished:
     """Run cases of one task through its vectorised ``run_batch``; per-case on error.
 
     A task with declared outputs gets its rows back as one columnar :class:`BatchFinished`
-    (the same rows, built column by column); otherwise one Finished per case.
+    (the same rows, built column by column); otherwise one Finished per case. The batch
+    computes and its rows are built with the garbage collector paused (:func:`paused_gc`).
     """
     spec = registry.get(cases[0].task)
     started, t0 = time.time(), time.perf_counter()
     try:
-        results = spec.run_batch([c.params for c in cases], ctx)  # type: ignore[misc]
+        with paused_gc():
+            results = spec.run_batch([c.params for c in cases], ctx)  # type: ignore[misc]
         if len(results) != len(cases):
             raise RuntimeError(f"run_batch returned {len(results)} results "
                                f"for {len(cases)} cases")
     except Exception:
         return [run_case(c, opts, ctx) for c in cases]
     wall = (time.perf_counter() - t0) / len(cases)
-    if spec.outputs is not None:
-        return BatchFinished.build(cases, results, started, wall, opts)
-    return [_finish(c, r, started, wall, opts) for c, r in zip(cases, results, strict=True)]
+    with paused_gc():
+        if spec.outputs is not None:
+            return BatchFinished.build(cases, results, started, wall, opts)
+        return [_finish(c, r, started, wall, opts)
+                for c, r in zip(cases, results, strict=True)]
 
 
 class BatchFinished:

@@ -23,6 +23,7 @@ import base64
 import contextlib
 import functools
 import json
+import operator
 import os
 import re
 import secrets
@@ -315,10 +316,51 @@ def _comp_names(labels: Sequence[str], kind: str, tail: tuple[int, ...]) -> Sequ
                       tuple(str(i) for i in range(tail[0])))
 
 
+_SERIES_SIG = operator.attrgetter("axis", "unit", "labels", "kind")
+
+
 def _group_series(items: Sequence[tuple[str, Any, Mapping[str, Series]]]
-                  ) -> dict[tuple[Any, ...], tuple[list[int], list[int], list[Any], list[Any]]]:
+                  ) -> dict[tuple[Any, ...], tuple[Any, Any, list[Any], list[Any]]]:
     """The series of many cases grouped by layout (name, timeline, unit, components): per
     group the series' positions (in case-major, dict order), cases, x and value arrays."""
+    return _group_alike(items) or _group_each(items)
+
+
+def _group_alike(items: Sequence[tuple[str, Any, Mapping[str, Series]]]
+                 ) -> dict[tuple[Any, ...], tuple[Any, Any, list[Any], list[Any]]] | None:
+    """:func:`_group_series` when every case has series of the same names in the same order,
+    each name of one layout (the usual batch), looked at a name at a time; None otherwise."""
+    dicts = [i[2] for i in items]
+    if not dicts:
+        return None
+    names = tuple(dicts[0])
+    m, n = len(names), len(dicts)
+    if not m or set(map(tuple, dicts)) != {names}:
+        return None
+    groups = {}
+    cases = np.arange(n, dtype=np.int64)
+    for j, name in enumerate(names):
+        ss = list(map(operator.itemgetter(name), dicts))
+        sigs = set(map(_SERIES_SIG, ss))
+        vs = list(map(_VALUES, ss))
+        ndims = set(map(_NDIM, vs))
+        if len(sigs) != 1 or len(ndims) != 1:
+            return None
+        tails = {v.shape[1:] for v in vs} if ndims != {1} else {()}
+        if len(tails) != 1:
+            return None
+        (axis, unit, labels, kind), (tail,) = sigs.pop(), tails
+        groups[(name, axis, unit, labels, kind, tail)] = (
+            cases * m + j, cases, list(map(_X, ss)), vs)
+    return groups
+
+
+_VALUES, _X, _NDIM = (operator.attrgetter(a) for a in ("values", "x", "ndim"))
+
+
+def _group_each(items: Sequence[tuple[str, Any, Mapping[str, Series]]]
+                ) -> dict[tuple[Any, ...], tuple[Any, Any, list[Any], list[Any]]]:
+    """:func:`_group_series` series by series (any mix of names and layouts)."""
     groups: dict[tuple[Any, ...], tuple[list[int], list[int], list[Any], list[Any]]] = {}
     i = 0
     for k, (_, _, series) in enumerate(items):
@@ -339,14 +381,14 @@ def _group_series(items: Sequence[tuple[str, Any, Mapping[str, Series]]]
 class _Layout:
     """The series of one layout (name, timeline, unit, components) over a block's cases."""
 
-    def __init__(self, key: tuple[Any, ...], members: tuple[list[int], list[int], list[Any],
-                                                            list[Any]]):
+    def __init__(self, key: tuple[Any, ...], members: tuple[Any, Any, list[Any], list[Any]]):
         name, axis, unit, labels, kind, tail = key
         pos, case, self.xs, self.vs = members
         self.pos, self.case = np.asarray(pos, np.int64), np.asarray(case, np.int64)
         self.lens = np.fromiter(map(len, self.xs), np.int64, len(self.xs))
         self.comps = _comp_names(labels, kind, tail)
         self.width = tail[0] if tail else 1
+        self.tail = tail
         self.keys = [(name, c, axis, unit) for c in self.comps]
         self.x0 = self.v0 = np.zeros(0, np.int64)  # first sample in the block's sources
 
@@ -358,8 +400,13 @@ class _Layout:
         n = int(self.lens.sum())
         if n:
             np.concatenate(self.xs, out=src_x[bx:bx + n])
-            np.concatenate([v.reshape(-1) for v in self.vs],
-                           out=src_v[bv:bv + n * self.width])
+            w, out = self.width, src_v[bv:bv + n * self.width]
+            if not self.tail:  # 1-D values
+                np.concatenate(self.vs, out=out)
+            elif len(self.tail) == 1 and w:  # (n_i, w) values: their rows end to end
+                np.concatenate(self.vs, out=out.reshape(n, w))
+            else:
+                np.concatenate([v.reshape(-1) for v in self.vs], out=out)
         self.xs = self.vs = []
 
 

@@ -2,20 +2,21 @@
 
 Prints `name: value` lines. Each sweep size runs in a fresh child process (the pipeline as a
 user runs it: expand the grid, skip stored cases, run, store; ``parallel=vectorized``
-settings: sequential, batches of 20,000, ``record=false``); ratios compare figures measured
+settings: sequential, batches of 10,000, ``record=false``); ratios compare figures measured
 by this one script:
 
 (a) peak RSS (VmHWM) of the sweep process, vectorised ``hydraulic_relief`` over a Q_u grid,
     200,000 cases vs 20,000 (target ratio <= 1.5); with ``--million`` also 1,000,000. Two
-    grids: ``alike`` (Q_u 0.5-1.5 l/s, every case about the same work, so every 20,000-case
+    grids: ``alike`` (Q_u 0.5-1.5 l/s, every case about the same work, so every 10,000-case
     batch is alike and the ratio shows what grows with the number of cases) and ``wide``
-    (-3 to 7 l/s: 20,000 cases are one batch of average cases, 200,000 are ten batches of
-    which the heaviest sets the peak);
+    (-3 to 7 l/s: 20,000 cases are two batches of average cases, 200,000 are twenty batches
+    of which the heaviest sets the peak);
 (b) end-to-end throughput of the 200,000-case wide sweep (child process start to last row
     stored), time series stored or not, as a fraction of the bare ``run_batch`` throughput on
-    the same cases in the same batches, timed here (target >= 0.5); also with
-    ``write_overlap=false`` (a batch computes only once the one before is written: less
-    memory), and its peak RSS against the 20,000-case wide sweep's;
+    the same cases in the same batches, timed here as the pipeline runs a batch (garbage
+    collector paused; ``bare_..._gc_on_s``: with it on, for comparison) (target >= 0.5);
+    also with ``write_overlap=false`` (a batch computes only once the one before is
+    written: less memory), and its peak RSS against the 20,000-case wide sweep's;
 (c) a no-op resume of 100,000 stored cases in 500 parts (the whole ``execute`` call, and the
     stored-status read alone; target < 2 s);
 (d) ``load_results`` of 3 columns on those 100,000 rows in 500 parts, before and after
@@ -27,6 +28,7 @@ by this one script:
 from __future__ import annotations
 
 import argparse
+import contextlib
 import subprocess
 import sys
 import tempfile
@@ -97,8 +99,11 @@ def run_child(n: int, out: Path, store_series: bool = True,
     return float(vals["peak_rss_mb"]), wall
 
 
-def bare_batches(n: int, q: tuple[float, float] = WIDE) -> float:
-    """Seconds of the task's run_batch alone on the sweep's cases, in the sweep's batches."""
+def bare_batches(n: int, q: tuple[float, float] = WIDE, pause_gc: bool = True) -> float:
+    """Seconds of the task's run_batch alone on the sweep's cases, in the sweep's batches;
+    with ``pause_gc`` as the pipeline runs a batch (garbage collector paused, see
+    ``pipeline.execute.paused_gc``), else with the collector as it is."""
+    from pipeline.execute import paused_gc
     from pipeline.sweep import expand_all
     from tasks import registry
     from tasks.result import RunContext
@@ -107,9 +112,10 @@ def bare_batches(n: int, q: tuple[float, float] = WIDE) -> float:
     params = [c.params for c in expand_all([_study(n, q)], max_cases=max(n, 1))]
     t = 0.0
     for i in range(0, n, BATCH):
-        t0 = time.perf_counter()
-        spec.run_batch(params[i:i + BATCH], RunContext())  # type: ignore[misc]
-        t += time.perf_counter() - t0
+        with paused_gc() if pause_gc else contextlib.nullcontext():
+            t0 = time.perf_counter()
+            spec.run_batch(params[i:i + BATCH], RunContext())  # type: ignore[misc]
+            t += time.perf_counter() - t0
     return t
 
 
@@ -190,8 +196,9 @@ def main() -> None:
             if name == "alike":
                 rss_alike = rss_small
         # throughput: the wide grid, with and without the time series stored
-        t_bare = bare_batches(big)
+        t_bare = bare_batches(big)  # as the pipeline runs a batch: the fair reference
         print(f"bare_run_batch_{_k(big)}_s: {t_bare:.2f}")
+        print(f"bare_run_batch_{_k(big)}_gc_on_s: {bare_batches(big, pause_gc=False):.2f}")
         print(f"e2e_{_k(big)}_series_on_s: {wall_big:.2f}")
         print(f"e2e_vs_bare_throughput_ratio_series_on: {t_bare / wall_big:.3f}")
         _, wall_off = run_child(big, tmp / "big", store_series=False)
