@@ -24,12 +24,10 @@ run starts.
 from __future__ import annotations
 
 import contextlib
-import gc
 import itertools
 import operator
 import os
 import sys
-import threading
 import time
 import traceback
 from collections import Counter
@@ -49,7 +47,7 @@ from pipeline import backends, pool, store
 from pipeline import record as recorder
 from pipeline.provenance import provenance
 from pipeline.store import StoreError
-from pipeline.sweep import Case
+from pipeline.sweep import Case, paused_gc
 from tasks import registry
 from tasks.result import STATUSES, CaseResult, RunContext, check_outputs
 
@@ -288,40 +286,14 @@ def run_case(case: Case, opts: ExecOptions, ctx: RunContext) -> Finished:
     return _finish(case, res, started, time.perf_counter() - t0, opts)
 
 
-_gc_lock = threading.Lock()
-_gc_pauses = [0, False]  # pauses in progress (any thread), whether the collector was on
-
-
-@contextlib.contextmanager
-def paused_gc() -> Iterator[None]:
-    """Pause Python's cyclic garbage collector (if it is on) for the block: a vectorised
-    batch allocates its results (a few objects per case, all alive until its rows are
-    built), and each full collection it would trigger walks every live object of the
-    process again (measured: 1/4 of a 100,000-case ``hydraulic_relief`` sweep). Reference
-    counting still frees everything at once; cyclic garbage made meanwhile is collected
-    after. Nested or concurrent pauses (threads) restore the collector once the last one
-    ends, and only if it was on before the first."""
-    with _gc_lock:
-        if _gc_pauses[0] == 0:
-            _gc_pauses[1] = gc.isenabled()
-            gc.disable()
-        _gc_pauses[0] += 1
-    try:
-        yield
-    finally:
-        with _gc_lock:
-            _gc_pauses[0] -= 1
-            if _gc_pauses[0] == 0 and _gc_pauses[1]:
-                gc.enable()
-
-
 def run_batch(cases: Sequence[Case], opts: ExecOptions,
               ctx: RunContext) -> list[Finished] | BatchFinished:
     """Run cases of one task through its vectorised ``run_batch``; per-case on error.
 
     A task with declared outputs gets its rows back as one columnar :class:`BatchFinished`
     (the same rows, built column by column); otherwise one Finished per case. The batch
-    computes and its rows are built with the garbage collector paused (:func:`paused_gc`).
+    computes and its rows are built with the garbage collector paused
+    (:func:`~pipeline.sweep.paused_gc`).
     """
     spec = registry.get(cases[0].task)
     started, t0 = time.time(), time.perf_counter()

@@ -6,11 +6,14 @@ naming the study, the field, the value and the allowed range.
 
 from __future__ import annotations
 
+import contextlib
+import gc
 import hashlib
 import inspect
 import itertools
 import json
 import math
+import threading
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, fields
 from functools import cache
@@ -21,6 +24,33 @@ from pydantic import BaseModel, ValidationError, create_model
 
 from tasks import registry
 from tasks.params import ParamError, Params
+
+_gc_lock = threading.Lock()
+_gc_pauses = [0, False]  # pauses in progress (any thread), whether the collector was on
+
+
+@contextlib.contextmanager
+def paused_gc() -> Iterator[None]:
+    """Pause Python's cyclic garbage collector (if it is on) for the block. Cases made a
+    chunk at a time and a vectorised batch's results (a few objects per case, all alive
+    until its rows are built) would otherwise trigger full collections that walk every
+    live object of the process again and again (measured: 1/4 of a 100,000-case
+    ``hydraulic_relief`` sweep). Reference counting still frees everything at once;
+    cyclic garbage made meanwhile is collected after. Nested or concurrent pauses
+    (threads) restore the collector once the last one ends, and only if it was on
+    before the first."""
+    with _gc_lock:
+        if _gc_pauses[0] == 0:
+            _gc_pauses[1] = gc.isenabled()
+            gc.disable()
+        _gc_pauses[0] += 1
+    try:
+        yield
+    finally:
+        with _gc_lock:
+            _gc_pauses[0] -= 1
+            if _gc_pauses[0] == 0 and _gc_pauses[1]:
+                gc.enable()
 
 
 class SweepError(ValueError):
@@ -491,28 +521,32 @@ class _Block:
                         + f"{keys[last]}:").encode())
             tail = ("".join("," + p for p in parts[s + 1:]) + self.tail).encode()
             for lo in range(0, size, CASE_CHUNK):
-                vals, texts, labels = self._chunk(last, lo, min(size, lo + CASE_CHUNK))
-                if lead or right:
-                    labels = [lead + lab + right for lab in labels]
-                encoded = "\n".join(texts).encode().split(b"\n")  # (no JSON has a newline)
-                for v, t, lab in zip(vals, encoded, labels, strict=True):
-                    h = head.copy()
-                    h.update(t + tail)
-                    cid = h.hexdigest()[:16]
-                    if drop is not None and drop(cid, task, version):
-                        continue
-                    d = base.copy()
-                    d[name] = v
-                    p = new(cls)  # what _make gives
-                    _setattr(p, "__dict__", d)
-                    _set_fields(p, set(fields_set))
-                    _set_extra(p, None)
-                    _set_private(p, None)
-                    c = new(Case)  # what Case(...) gives: its fields in its __dict__
-                    _setattr(c, "__dict__", {"case_id": cid, "task": task,
-                                             "task_version": version, "study": study,
-                                             "label": lab, "params": p})
-                    yield c
+                made: list[Case] = []  # (made with the collector paused, then given out)
+                with paused_gc():
+                    vals, texts, labels = self._chunk(last, lo, min(size, lo + CASE_CHUNK))
+                    if lead or right:
+                        labels = [lead + lab + right for lab in labels]
+                    encoded = "\n".join(texts).encode().split(b"\n")  # (JSON: no newline)
+                    for v, t, lab in zip(vals, encoded, labels, strict=True):
+                        h = head.copy()
+                        h.update(t + tail)
+                        cid = h.hexdigest()[:16]
+                        if drop is not None and drop(cid, task, version):
+                            continue
+                        d = base.copy()
+                        d[name] = v
+                        p = new(cls)  # what _make gives
+                        _setattr(p, "__dict__", d)
+                        _set_fields(p, set(fields_set))
+                        _set_extra(p, None)
+                        _set_private(p, None)
+                        c = new(Case)  # what Case(...) gives: its fields in its __dict__
+                        _setattr(c, "__dict__", {"case_id": cid, "task": task,
+                                                 "task_version": version, "study": study,
+                                                 "label": lab, "params": p})
+                        made.append(c)
+                yield from made
+                del made
 
 
 _setattr = object.__setattr__
