@@ -317,6 +317,7 @@ def _comp_names(labels: Sequence[str], kind: str, tail: tuple[int, ...]) -> Sequ
 
 
 _SERIES_SIG = operator.attrgetter("axis", "unit", "labels", "kind")
+_VALUES, _X, _NDIM = (operator.attrgetter(a) for a in ("values", "x", "ndim"))
 
 
 def _group_series(items: Sequence[tuple[str, Any, Mapping[str, Series]]]
@@ -353,9 +354,6 @@ def _group_alike(items: Sequence[tuple[str, Any, Mapping[str, Series]]]
         groups[(name, axis, unit, labels, kind, tail)] = (
             cases * m + j, cases, list(map(_X, ss)), vs)
     return groups
-
-
-_VALUES, _X, _NDIM = (operator.attrgetter(a) for a in ("values", "x", "ndim"))
 
 
 def _group_each(items: Sequence[tuple[str, Any, Mapping[str, Series]]]
