@@ -8,22 +8,23 @@ execute.py read with ``git show`` and loaded beside the current modules), ``now`
 working tree; ratios are before / now (> 1: now is quicker):
 
 (a) making the cases of the benchmark's 200,000-case ``hydraulic_relief`` Q_u grid the way
-    ``execute`` does (``Sweep.iterate`` with a drop callback that keeps every case; each
-    case let go of once made): us per case; the case ids and labels of both are asserted
-    equal;
+    ``execute`` does (``Sweep.iterate`` with a drop callback that keeps every case, the
+    cases gathered in batches of 10,000, each let go of whole): us per case; the case ids
+    and labels of both are asserted equal;
 (b) preparing the sweep (``expand_all``: axis validation, cross-field checks of every
     point): us per case;
 (c) ``BatchFinished.build`` of one 10,000-case batch of it (rows table, tidy series block),
     with the series stored and not, both with the garbage collector paused as
-    ``execute.run_batch`` now builds a batch: us per case; rows and series tables asserted
-    equal;
+    ``execute.run_batch`` now builds a batch (``before_gc_on``: the code before as it ran,
+    collector on; a batch's results are alive then, so collections walk them): us per
+    case; rows and series tables asserted equal;
 (d) the series block alone (``SeriesBlock``, collector paused): us per case.
 """
 
 from __future__ import annotations
 
 import argparse
-import collections
+import contextlib
 import subprocess
 import sys
 import time
@@ -89,8 +90,12 @@ def main() -> None:
         return go
 
     def make(mod):
-        def go():
-            collections.deque(sweeps[mod].iterate(lambda cid, task, ver: False), maxlen=0)
+        def go():  # as execute gathers them: batches of BATCH cases, each let go of whole
+            batch: list = []
+            for c in sweeps[mod].iterate(lambda cid, task, ver: False):
+                batch.append(c)
+                if len(batch) == BATCH:
+                    batch = []
         return go
 
     t = {}
@@ -114,11 +119,14 @@ def main() -> None:
         tag = "series_on" if series else "series_off"
         built = {}
         for _ in range(reps):
-            for key, mod in (("before", old_ex), ("now", now_ex)):
+            for key, mod, pause in (("before", old_ex, True), ("now", now_ex, True),
+                                    ("before_gc_on", old_ex, False)):
                 opts = mod.ExecOptions(record=False, store_series=series, progress=False)
 
-                def build(mod=mod, opts=opts, key=key, built=built):
-                    with now_ex.paused_gc():  # (as execute.run_batch builds a batch now)
+                def build(mod=mod, opts=opts, key=key, built=built, pause=pause):
+                    # (paused as execute.run_batch builds a batch now; before_gc_on: as the
+                    # code before did, the collector on)
+                    with now_ex.paused_gc() if pause else contextlib.nullcontext():
                         built[key] = mod.BatchFinished.build(cases, results, started, 1e-4,
                                                              opts)
                 t[(tag, key)] = min(t.get((tag, key), 1e9), _best(build, 1))
@@ -127,6 +135,10 @@ def main() -> None:
         if series:
             assert new.series.table().equals(old.series.table()), "series differ"
         _report(f"batch_build_{tag}", t[(tag, "before")], t[(tag, "now")], BATCH)
+        b = t[(tag, "before_gc_on")] * 1e6 / BATCH
+        print(f"batch_build_{tag}_us_per_case_before_gc_on: {b:.2f}")
+        print(f"batch_build_{tag}_before_gc_on_vs_now_ratio: "
+              f"{t[(tag, 'before_gc_on')] / t[(tag, 'now')]:.3f}")
     items = [(c.case_id, started, r.series) for c, r in zip(cases, results, strict=True)]
     for _ in range(reps):
         for key, mod in (("before", old_store), ("now", now_store)):

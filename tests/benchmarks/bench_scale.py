@@ -16,7 +16,9 @@ by this one script:
     the same cases in the same batches, timed here as the pipeline runs a batch (garbage
     collector paused; ``bare_..._gc_on_s``: with it on, for comparison) (target >= 0.5);
     also with ``write_overlap=false`` (a batch computes only once the one before is
-    written: less memory), and its peak RSS against the 20,000-case wide sweep's;
+    written: less memory), and its peak RSS against the 20,000-case wide sweep's; the same
+    in CPU time (the sweep's main thread, its critical path, and the whole process: less
+    sensitive to a loaded machine than wall time);
 (c) a no-op resume of 100,000 stored cases in 500 parts (the whole ``execute`` call, and the
     stored-status read alone; target < 2 s);
 (d) ``load_results`` of 3 columns on those 100,000 rows in 500 parts, before and after
@@ -29,6 +31,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import os
 import subprocess
 import sys
 import tempfile
@@ -80,11 +83,17 @@ def child(n: int, out: Path, store_series: bool, q: tuple[float, float],
                 _opts(out, store_series=store_series, write_overlap=overlap))
     print(f"peak_rss_mb: {_vm_hwm_mb():.1f}")
     print(f"n_run: {s.n_run}")
+    print(f"main_thread_cpu_s: {time.thread_time():.3f}")  # (since the process started)
+    print(f"process_cpu_s: {sum(os.times()[:2]):.3f}")  # every thread, user + system
+
+
+CPU: dict[str, tuple[float, float]] = {}  # (main thread, process) CPU s of the last child
 
 
 def run_child(n: int, out: Path, store_series: bool = True,
               q: tuple[float, float] = WIDE, overlap: bool = True) -> tuple[float, float]:
-    """(peak RSS MB, wall s from process start to exit) of a fresh sweep process."""
+    """(peak RSS MB, wall s from process start to exit) of a fresh sweep process; its CPU
+    times go to ``CPU["last"]``."""
     t0 = time.perf_counter()
     r = subprocess.run([sys.executable, __file__, "--child", str(n), "--out", str(out),
                         "--series", str(int(store_series)), "--q", str(q[0]), str(q[1]),
@@ -96,6 +105,7 @@ def run_child(n: int, out: Path, store_series: bool = True,
         raise SystemExit(f"child sweep of {n} cases failed:\n{r.stderr}")
     vals = dict(line.split(": ") for line in r.stdout.splitlines() if ": " in line)
     assert int(vals["n_run"]) == n, vals
+    CPU["last"] = (float(vals["main_thread_cpu_s"]), float(vals["process_cpu_s"]))
     return float(vals["peak_rss_mb"]), wall
 
 
@@ -110,12 +120,14 @@ def bare_batches(n: int, q: tuple[float, float] = WIDE, pause_gc: bool = True) -
 
     spec = registry.get("hydraulic_relief")
     params = [c.params for c in expand_all([_study(n, q)], max_cases=max(n, 1))]
-    t = 0.0
+    t = cpu = 0.0
     for i in range(0, n, BATCH):
         with paused_gc() if pause_gc else contextlib.nullcontext():
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.thread_time()
             spec.run_batch(params[i:i + BATCH], RunContext())  # type: ignore[misc]
             t += time.perf_counter() - t0
+            cpu += time.thread_time() - c0
+    CPU["bare"] = (cpu, cpu)
     return t
 
 
@@ -188,6 +200,7 @@ def main() -> None:
         for name, q in (("alike", NARROW), ("wide", WIDE)):
             rss_small, _ = run_child(small, tmp / "small", q=q)
             rss_big, wall_big = run_child(big, tmp / "big", q=q)
+            cpu_big = CPU["last"]
             shutil_rm(tmp / "small")
             shutil_rm(tmp / "big")
             print(f"peak_rss_mb_{_k(small)}_{name}: {rss_small:.1f}")
@@ -197,14 +210,24 @@ def main() -> None:
                 rss_alike = rss_small
         # throughput: the wide grid, with and without the time series stored
         t_bare = bare_batches(big)  # as the pipeline runs a batch: the fair reference
+        cpu_bare = CPU["bare"][0]
         print(f"bare_run_batch_{_k(big)}_s: {t_bare:.2f}")
+        print(f"bare_run_batch_{_k(big)}_cpu_s: {cpu_bare:.2f}")
         print(f"bare_run_batch_{_k(big)}_gc_on_s: {bare_batches(big, pause_gc=False):.2f}")
         print(f"e2e_{_k(big)}_series_on_s: {wall_big:.2f}")
         print(f"e2e_vs_bare_throughput_ratio_series_on: {t_bare / wall_big:.3f}")
         _, wall_off = run_child(big, tmp / "big", store_series=False)
+        cpu_off = CPU["last"]
         shutil_rm(tmp / "big")
         print(f"e2e_{_k(big)}_series_off_s: {wall_off:.2f}")
         print(f"e2e_vs_bare_throughput_ratio_series_off: {t_bare / wall_off:.3f}")
+        # CPU time (less sensitive to a loaded machine): the sweep's main thread (the
+        # critical path: process start, expansion, batches, rows; the writer thread has
+        # the other core) and the whole process, against the bare batches' CPU time
+        for tag, (main_cpu, proc_cpu) in (("series_on", cpu_big), ("series_off", cpu_off)):
+            print(f"e2e_{_k(big)}_{tag}_main_thread_cpu_s: {main_cpu:.2f}")
+            print(f"e2e_{_k(big)}_{tag}_process_cpu_s: {proc_cpu:.2f}")
+            print(f"e2e_vs_bare_main_thread_cpu_ratio_{tag}: {cpu_bare / main_cpu:.3f}")
         rss_ov, wall_ov = run_child(big, tmp / "big", overlap=False)  # write_overlap=false
         shutil_rm(tmp / "big")
         print(f"e2e_{_k(big)}_series_on_no_overlap_s: {wall_ov:.2f}")
