@@ -1043,6 +1043,10 @@ def _temp_roots(opts: ExecOptions) -> list[Path]:
 
 def _drain(results: Any, writer: _Writer, bar: tqdm) -> None:
     for batch in results:
+        if isinstance(batch, BatchFinished):  # a columnar batch: added and counted at once
+            writer.add(batch)
+            bar.update(len(batch))
+            continue
         for finished in batch:
             writer.add(finished)
             bar.update(1)
