@@ -47,7 +47,7 @@ from pipeline import backends, pool, store
 from pipeline import record as recorder
 from pipeline.provenance import provenance
 from pipeline.store import StoreError
-from pipeline.sweep import Case
+from pipeline.sweep import Case, paused_gc
 from tasks import registry
 from tasks.result import STATUSES, CaseResult, RunContext, check_outputs
 
@@ -291,21 +291,26 @@ def run_batch(cases: Sequence[Case], opts: ExecOptions,
     """Run cases of one task through its vectorised ``run_batch``; per-case on error.
 
     A task with declared outputs gets its rows back as one columnar :class:`BatchFinished`
-    (the same rows, built column by column); otherwise one Finished per case.
+    (the same rows, built column by column); otherwise one Finished per case. The batch
+    computes and its rows are built with the garbage collector paused
+    (:func:`~pipeline.sweep.paused_gc`).
     """
     spec = registry.get(cases[0].task)
     started, t0 = time.time(), time.perf_counter()
     try:
-        results = spec.run_batch([c.params for c in cases], ctx)  # type: ignore[misc]
+        with paused_gc():
+            results = spec.run_batch([c.params for c in cases], ctx)  # type: ignore[misc]
         if len(results) != len(cases):
             raise RuntimeError(f"run_batch returned {len(results)} results "
                                f"for {len(cases)} cases")
     except Exception:
         return [run_case(c, opts, ctx) for c in cases]
     wall = (time.perf_counter() - t0) / len(cases)
-    if spec.outputs is not None:
-        return BatchFinished.build(cases, results, started, wall, opts)
-    return [_finish(c, r, started, wall, opts) for c, r in zip(cases, results, strict=True)]
+    with paused_gc():
+        if spec.outputs is not None:
+            return BatchFinished.build(cases, results, started, wall, opts)
+        return [_finish(c, r, started, wall, opts)
+                for c, r in zip(cases, results, strict=True)]
 
 
 class BatchFinished:
@@ -1042,6 +1047,10 @@ def _temp_roots(opts: ExecOptions) -> list[Path]:
 
 def _drain(results: Any, writer: _Writer, bar: tqdm) -> None:
     for batch in results:
+        if isinstance(batch, BatchFinished):  # a columnar batch: added and counted at once
+            writer.add(batch)
+            bar.update(len(batch))
+            continue
         for finished in batch:
             writer.add(finished)
             bar.update(1)

@@ -2,20 +2,23 @@
 
 Prints `name: value` lines. Each sweep size runs in a fresh child process (the pipeline as a
 user runs it: expand the grid, skip stored cases, run, store; ``parallel=vectorized``
-settings: sequential, batches of 20,000, ``record=false``); ratios compare figures measured
+settings: sequential, batches of 10,000, ``record=false``); ratios compare figures measured
 by this one script:
 
 (a) peak RSS (VmHWM) of the sweep process, vectorised ``hydraulic_relief`` over a Q_u grid,
     200,000 cases vs 20,000 (target ratio <= 1.5); with ``--million`` also 1,000,000. Two
-    grids: ``alike`` (Q_u 0.5-1.5 l/s, every case about the same work, so every 20,000-case
+    grids: ``alike`` (Q_u 0.5-1.5 l/s, every case about the same work, so every 10,000-case
     batch is alike and the ratio shows what grows with the number of cases) and ``wide``
-    (-3 to 7 l/s: 20,000 cases are one batch of average cases, 200,000 are ten batches of
-    which the heaviest sets the peak);
+    (-3 to 7 l/s: 20,000 cases are two batches of average cases, 200,000 are twenty batches
+    of which the heaviest sets the peak);
 (b) end-to-end throughput of the 200,000-case wide sweep (child process start to last row
     stored), time series stored or not, as a fraction of the bare ``run_batch`` throughput on
-    the same cases in the same batches, timed here (target >= 0.5); also with
-    ``write_overlap=false`` (a batch computes only once the one before is written: less
-    memory), and its peak RSS against the 20,000-case wide sweep's;
+    the same cases in the same batches, timed here as the pipeline runs a batch (garbage
+    collector paused; ``bare_..._gc_on_s``: with it on, for comparison) (target >= 0.5);
+    also with ``write_overlap=false`` (a batch computes only once the one before is
+    written: less memory), and its peak RSS against the 20,000-case wide sweep's; the same
+    in CPU time (the sweep's main thread, its critical path, and the whole process: less
+    sensitive to a loaded machine than wall time);
 (c) a no-op resume of 100,000 stored cases in 500 parts (the whole ``execute`` call, and the
     stored-status read alone; target < 2 s);
 (d) ``load_results`` of 3 columns on those 100,000 rows in 500 parts, before and after
@@ -27,6 +30,8 @@ by this one script:
 from __future__ import annotations
 
 import argparse
+import contextlib
+import os
 import subprocess
 import sys
 import tempfile
@@ -78,11 +83,17 @@ def child(n: int, out: Path, store_series: bool, q: tuple[float, float],
                 _opts(out, store_series=store_series, write_overlap=overlap))
     print(f"peak_rss_mb: {_vm_hwm_mb():.1f}")
     print(f"n_run: {s.n_run}")
+    print(f"main_thread_cpu_s: {time.thread_time():.3f}")  # (since the process started)
+    print(f"process_cpu_s: {sum(os.times()[:2]):.3f}")  # every thread, user + system
+
+
+CPU: dict[str, tuple[float, float]] = {}  # (main thread, process) CPU s of the last child
 
 
 def run_child(n: int, out: Path, store_series: bool = True,
               q: tuple[float, float] = WIDE, overlap: bool = True) -> tuple[float, float]:
-    """(peak RSS MB, wall s from process start to exit) of a fresh sweep process."""
+    """(peak RSS MB, wall s from process start to exit) of a fresh sweep process; its CPU
+    times go to ``CPU["last"]``."""
     t0 = time.perf_counter()
     r = subprocess.run([sys.executable, __file__, "--child", str(n), "--out", str(out),
                         "--series", str(int(store_series)), "--q", str(q[0]), str(q[1]),
@@ -94,22 +105,29 @@ def run_child(n: int, out: Path, store_series: bool = True,
         raise SystemExit(f"child sweep of {n} cases failed:\n{r.stderr}")
     vals = dict(line.split(": ") for line in r.stdout.splitlines() if ": " in line)
     assert int(vals["n_run"]) == n, vals
+    CPU["last"] = (float(vals["main_thread_cpu_s"]), float(vals["process_cpu_s"]))
     return float(vals["peak_rss_mb"]), wall
 
 
-def bare_batches(n: int, q: tuple[float, float] = WIDE) -> float:
-    """Seconds of the task's run_batch alone on the sweep's cases, in the sweep's batches."""
+def bare_batches(n: int, q: tuple[float, float] = WIDE, pause_gc: bool = True) -> float:
+    """Seconds of the task's run_batch alone on the sweep's cases, in the sweep's batches;
+    with ``pause_gc`` as the pipeline runs a batch (garbage collector paused, see
+    ``pipeline.execute.paused_gc``), else with the collector as it is."""
+    from pipeline.execute import paused_gc
     from pipeline.sweep import expand_all
     from tasks import registry
     from tasks.result import RunContext
 
     spec = registry.get("hydraulic_relief")
     params = [c.params for c in expand_all([_study(n, q)], max_cases=max(n, 1))]
-    t = 0.0
+    t = cpu = 0.0
     for i in range(0, n, BATCH):
-        t0 = time.perf_counter()
-        spec.run_batch(params[i:i + BATCH], RunContext())  # type: ignore[misc]
-        t += time.perf_counter() - t0
+        with paused_gc() if pause_gc else contextlib.nullcontext():
+            t0, c0 = time.perf_counter(), time.thread_time()
+            spec.run_batch(params[i:i + BATCH], RunContext())  # type: ignore[misc]
+            t += time.perf_counter() - t0
+            cpu += time.thread_time() - c0
+    CPU["bare"] = (cpu, cpu)
     return t
 
 
@@ -182,6 +200,7 @@ def main() -> None:
         for name, q in (("alike", NARROW), ("wide", WIDE)):
             rss_small, _ = run_child(small, tmp / "small", q=q)
             rss_big, wall_big = run_child(big, tmp / "big", q=q)
+            cpu_big = CPU["last"]
             shutil_rm(tmp / "small")
             shutil_rm(tmp / "big")
             print(f"peak_rss_mb_{_k(small)}_{name}: {rss_small:.1f}")
@@ -190,14 +209,25 @@ def main() -> None:
             if name == "alike":
                 rss_alike = rss_small
         # throughput: the wide grid, with and without the time series stored
-        t_bare = bare_batches(big)
+        t_bare = bare_batches(big)  # as the pipeline runs a batch: the fair reference
+        cpu_bare = CPU["bare"][0]
         print(f"bare_run_batch_{_k(big)}_s: {t_bare:.2f}")
+        print(f"bare_run_batch_{_k(big)}_cpu_s: {cpu_bare:.2f}")
+        print(f"bare_run_batch_{_k(big)}_gc_on_s: {bare_batches(big, pause_gc=False):.2f}")
         print(f"e2e_{_k(big)}_series_on_s: {wall_big:.2f}")
         print(f"e2e_vs_bare_throughput_ratio_series_on: {t_bare / wall_big:.3f}")
         _, wall_off = run_child(big, tmp / "big", store_series=False)
+        cpu_off = CPU["last"]
         shutil_rm(tmp / "big")
         print(f"e2e_{_k(big)}_series_off_s: {wall_off:.2f}")
         print(f"e2e_vs_bare_throughput_ratio_series_off: {t_bare / wall_off:.3f}")
+        # CPU time (less sensitive to a loaded machine): the sweep's main thread (the
+        # critical path: process start, expansion, batches, rows; the writer thread has
+        # the other core) and the whole process, against the bare batches' CPU time
+        for tag, (main_cpu, proc_cpu) in (("series_on", cpu_big), ("series_off", cpu_off)):
+            print(f"e2e_{_k(big)}_{tag}_main_thread_cpu_s: {main_cpu:.2f}")
+            print(f"e2e_{_k(big)}_{tag}_process_cpu_s: {proc_cpu:.2f}")
+            print(f"e2e_vs_bare_main_thread_cpu_ratio_{tag}: {cpu_bare / main_cpu:.3f}")
         rss_ov, wall_ov = run_child(big, tmp / "big", overlap=False)  # write_overlap=false
         shutil_rm(tmp / "big")
         print(f"e2e_{_k(big)}_series_on_no_overlap_s: {wall_ov:.2f}")
