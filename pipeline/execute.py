@@ -607,6 +607,9 @@ class _Written(NamedTuple):
     errors: list[str]
 
 
+WRITER_SWITCH_S = 0.0005  # s: the GIL switch interval while a writer thread runs
+
+
 class _Writer:
     """Buffers rows, tables and series per dataset; flushes them as part files.
 
@@ -636,6 +639,11 @@ class _Writer:
         self._pool = ThreadPoolExecutor(1, thread_name_prefix="mechsweep-writer") \
             if background else None
         self._job: tuple[Future[_Written], _Buffers] | None = None
+        # the writer thread takes the GIL back sooner between its encoding calls (the
+        # default 5 ms left the main thread waiting ~3 s for it in a 200k-case sweep)
+        self._switch = sys.getswitchinterval()
+        if background:
+            sys.setswitchinterval(min(self._switch, WRITER_SWITCH_S))
 
     def add(self, finished: Finished | BatchFinished | object) -> None:
         """Buffer one finished case (or a whole columnar batch; a batch's placeholders are
@@ -729,6 +737,7 @@ class _Writer:
         """Stop the writer thread (after the flush in flight)."""
         if self._pool is not None:
             self._pool.shutdown(wait=True)
+            sys.setswitchinterval(self._switch)
 
     def _account(self, done: _Written) -> None:
         self.stored += done.rows

@@ -214,3 +214,24 @@ def test_writer_thread_stores_what_the_synchronous_writer_stores(tmp_path, monke
         columns=["started_at", "wall_time_s"]).sort_values("case_id").reset_index(drop=True)
         for d in "ab")
     pd.testing.assert_frame_equal(ra, rb)
+
+
+def test_the_writer_threads_gil_switch_interval_is_restored(out, monkeypatch):
+    """A sequential run lowers the GIL switch interval while its writer thread lives (so
+    the writer gets the GIL back sooner), and restores the caller's after."""
+    import sys
+
+    from pipeline import execute as ex
+
+    seen = []
+    real = ex._Writer.add
+
+    def add(self, finished):  # noqa: ANN001
+        seen.append(sys.getswitchinterval())
+        return real(self, finished)
+
+    monkeypatch.setattr(ex._Writer, "add", add)
+    old = sys.getswitchinterval()
+    execute(_cases(), _opts(out, backend="sequential"))
+    assert seen and max(seen) == ex.WRITER_SWITCH_S < old
+    assert sys.getswitchinterval() == old
