@@ -199,18 +199,26 @@ def main() -> None:
     print(f"parallel_efficiency_2_workers_vs_machine_ceiling: {eff / ceiling:.2f}")
     with tempfile.TemporaryDirectory() as d:
         cli = {w: cli_run_s(Path(d) / f"cli{w}", w, len(heavy)) for w in (1, 2)}
-    print(f"cli_run_1_worker_s: {cli[1]:.1f}")
-    print(f"cli_run_2_workers_s: {cli[2]:.1f}")
-    print(f"parallel_efficiency_2_workers_cli: {cli[1] / cli[2] / 2:.2f}")
+    (t1, busy1), (t2, busy2) = cli[1], cli[2]
+    print(f"cli_run_1_worker_s: {t1:.1f}")
+    print(f"cli_run_2_workers_s: {t2:.1f}")
+    print(f"parallel_efficiency_2_workers_cli: {t1 / t2 / 2:.2f}")
+    # where the rest goes: the workers' time in cases over 2 x the run (1.0: never idle,
+    # i.e. no start-up or hand-over cost), and how much slower a case is with both busy
+    print(f"worker_busy_fraction_cli_2_workers: {busy2 / (2 * t2):.3f}")
+    print(f"case_time_2_workers_vs_1_cli: {busy2 / busy1:.3f}")
 
 
-def cli_run_s(out: Path, workers: int, n: int) -> float:
+def cli_run_s(out: Path, workers: int, n: int) -> tuple[float, float]:
     """The run time (s) that ``python -m pipeline`` reports ("ran N case(s) in X s": its
     execute call, from the stored-status read to the last row stored) for the heavy cases
     with ``parallel=sequential`` (1 worker) or ``parallel=loky`` (2 workers): as a user
-    runs it, the fork server started at entry, while Hydra composes the config."""
+    runs it, the fork server started at entry, while Hydra composes the config; and the
+    sum of the stored cases' wall times (s)."""
     import re
     import subprocess
+
+    from pipeline.store import load_results
 
     par = ["parallel=sequential"] if workers == 1 else ["parallel=loky",
                                                        f"parallel.n_jobs={workers}"]
@@ -222,7 +230,8 @@ def cli_run_s(out: Path, workers: int, n: int) -> float:
                          cwd=Path(__file__).resolve().parents[2])
     m = re.search(r"ran (\d+) case\(s\) in ([0-9.]+) s", res.stdout)
     assert m is not None and int(m.group(1)) == n, res.stdout + res.stderr
-    return float(m.group(2))
+    walls = load_results("hydraulic_relief", out / "results", columns=["wall_time_s"])
+    return float(m.group(2)), float(walls["wall_time_s"].sum())
 
 
 if __name__ == "__main__":
