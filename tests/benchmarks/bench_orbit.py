@@ -149,6 +149,7 @@ def nonlinear_segments(reps: int) -> None:
     threads' break-even grid size (AUTO_THREADS_MIN_STEPS) and the machine's own
     two-process ceiling."""
     import os
+    import statistics
 
     from tasks.orbit.transcription import NonlinearRK4, derivative_block
 
@@ -197,6 +198,20 @@ def nonlinear_segments(reps: int) -> None:
     print(f"# {tag}: best with 1 worker {one[1]} {one[0] * 1e3:.3f} ms, with 2 workers "
           f"{two[1]} {two[0] * 1e3:.3f} ms")
     print(f"{tag}/best_two_workers_over_best_one_worker: {one[0] / two[0]:.3g}")
+    # the same pair over many single evaluations, interleaved: the median as well as the
+    # best (a best-of favours whichever mode had the luckier scheduling)
+    pair = {r: integs[r] for r in (("vectorized", 1), ("threads", 2))}
+    samples: dict[tuple[str, int], list[float]] = {r: [] for r in pair}
+    for _ in range(20 * reps):
+        for r, integ in pair.items():
+            t0 = time.perf_counter()
+            integ(X, U, True)
+            samples[r].append(time.perf_counter() - t0)
+    med = {r: statistics.median(v) for r, v in samples.items()}
+    print(f"# {tag}: {20 * reps} interleaved single evaluations each, median vectorized "
+          f"{med[('vectorized', 1)] * 1e3:.3f} ms, threads x2 {med[('threads', 2)] * 1e3:.3f} ms")
+    print(f"{tag}/threads/two_workers_over_vectorized_median: "
+          f"{med[('vectorized', 1)] / med[('threads', 2)]:.3g}")
     thread_break_even(reps)
     machine_ceiling(g, X, U, reps, tag)
 
