@@ -36,6 +36,7 @@ import math
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
@@ -212,8 +213,50 @@ def nonlinear_segments(reps: int) -> None:
           f"{med[('vectorized', 1)] * 1e3:.3f} ms, threads x2 {med[('threads', 2)] * 1e3:.3f} ms")
     print(f"{tag}/threads/two_workers_over_vectorized_median: "
           f"{med[('vectorized', 1)] / med[('threads', 2)]:.3g}")
+    thread_pair(integs[("vectorized", 1)], X, U, 20 * reps, tag)
     thread_break_even(reps)
     machine_ceiling(g, X, U, reps, tag)
+
+
+def thread_pair(integ: ElementIntegrator, X: Any, U: Any, n: int, tag: str) -> None:
+    """Where two threads lose: each half of the elements by the kernel alone, the same
+    halves in two threads at once (each timing its own call), and the pair's wall time,
+    medians of n. Equal halves alone and together mean no contention between the threads;
+    the pair's wall over its slower half is the second thread's start."""
+    import statistics
+    from concurrent.futures import ThreadPoolExecutor
+
+    import numpy as np
+
+    from tasks.orbit.kernels import rk4_nonlinear_elements
+
+    K = integ.grid.K
+    Xe, Se = np.empty((K, 7)), np.empty((K, 7, 7 + 3 * integ.grid.p))
+    halves = np.array_split(np.arange(K, dtype=np.int64), 2)
+
+    def timed(idx: Any) -> float:
+        t0 = time.perf_counter()
+        rk4_nonlinear_elements(idx, X, U, *integ._stage, True, Xe, Se)
+        return time.perf_counter() - t0
+
+    alone = [statistics.median(timed(h) for _ in range(n)) for h in halves]
+    ex = ThreadPoolExecutor(1)
+    ex.submit(int).result()
+    inside, walls = [], []
+    for _ in range(n):
+        t0 = time.perf_counter()
+        f = ex.submit(timed, halves[1])
+        a = timed(halves[0])
+        b = f.result()
+        walls.append(time.perf_counter() - t0)
+        inside.append(max(a, b))
+    ex.shutdown()
+    slower = statistics.median(inside)
+    wall = statistics.median(walls)
+    print(f"# {tag}: halves alone {alone[0] * 1e3:.3f} / {alone[1] * 1e3:.3f} ms, the slower "
+          f"in two threads {slower * 1e3:.3f} ms, the pair's wall {wall * 1e3:.3f} ms")
+    print(f"{tag}/threads/half_in_two_threads_over_alone: {slower / max(alone):.3g}")
+    print(f"{tag}/threads/pair_wall_over_slower_half: {wall / slower:.3g}")
 
 
 def thread_break_even(reps: int) -> None:
