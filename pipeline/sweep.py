@@ -413,12 +413,7 @@ class _Block:
         d = self.base.copy()
         for n, vals, i in zip(self.names, self.values, combo, strict=True):
             d[n] = vals[i]
-        p = object.__new__(self.cls)
-        _setattr(p, "__dict__", d)
-        _setattr(p, "__pydantic_fields_set__", set(self.fields_set))
-        _setattr(p, "__pydantic_extra__", None)
-        _setattr(p, "__pydantic_private__", None)
-        return p
+        return _unvalidated(self.cls, d, self.fields_set)
 
     def suspects(self) -> Iterator[tuple[int, ...]]:
         """Points (index tuples, in order) that fail a field or cross-field check."""
@@ -535,11 +530,7 @@ class _Block:
                             continue
                         d = base.copy()
                         d[name] = v
-                        p = new(cls)  # what _make gives
-                        _setattr(p, "__dict__", d)
-                        _set_fields(p, set(fields_set))
-                        _set_extra(p, None)
-                        _set_private(p, None)
+                        p = _unvalidated(cls, d, fields_set)
                         c = new(Case)  # what Case(...) gives: its fields in its __dict__
                         _setattr(c, "__dict__", {"case_id": cid, "task": task,
                                                  "task_version": version, "study": study,
@@ -554,6 +545,18 @@ _setattr = object.__setattr__
 _set_fields = BaseModel.__pydantic_fields_set__.__set__  # type: ignore[attr-defined]
 _set_extra = BaseModel.__pydantic_extra__.__set__  # type: ignore[attr-defined]
 _set_private = BaseModel.__pydantic_private__.__set__  # type: ignore[attr-defined]
+
+
+def _unvalidated(cls: type[Params], values: dict[str, Any],
+                 fields_set: frozenset[str]) -> Params:
+    """A ``cls`` object holding ``values`` (already validated) as its fields, built without
+    validation: what ``cls(**values)`` gives for them."""
+    p = object.__new__(cls)
+    _setattr(p, "__dict__", values)
+    _set_fields(p, set(fields_set))
+    _set_extra(p, None)
+    _set_private(p, None)
+    return p
 
 
 # drop(case_id, task, version) -> True: leave the case out (a duplicate, or stored)
