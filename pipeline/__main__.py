@@ -66,7 +66,8 @@ def main() -> None:
 
         # the fork server imports the tasks while Hydra composes the config (~1 s): the
         # chosen task's module, or for an experiment every registered one
-        chosen_task = [v for k, _, v in (a.partition("=") for a in args) if k == "task"]
+        chosen_task = [v for k, _, v in (a.lstrip("+~").partition("=") for a in args)
+                       if k == "task"]
         names = [t for t in chosen_task if t in registry.names()] or registry.names()
         pool.prestart([registry.module_of(n) for n in names])
     from pipeline.app import EXIT_FILE_ENV, app
