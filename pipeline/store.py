@@ -195,10 +195,19 @@ def _pandas_metadata(schema: pa.Schema) -> bytes:
 
 @functools.lru_cache(maxsize=64)
 def _pandas_metadata_of(serialized: bytes) -> bytes:
+    """Only the columns pandas would not restore from their Arrow type alone (nullable
+    ints and bools) are listed: every reader of a part parses this JSON twice (in the
+    footer and inside the stored Arrow schema), and on a 52-column part the full list is
+    6 KB of a 35 KB footer."""
     schema = pa.ipc.read_schema(pa.py_buffer(serialized))
     df = pa.Table.from_pylist([], schema=schema).to_pandas(types_mapper=_nullable)
-    return pa.Table.from_pandas(df, schema=schema, preserve_index=False).schema.metadata[
-        b"pandas"]
+    md = json.loads(pa.Table.from_pandas(df, schema=schema, preserve_index=False)
+                    .schema.metadata[b"pandas"])
+    md["columns"] = [c for c in md["columns"] if c["numpy_type"] in _NULLABLE_NAMES]
+    return json.dumps(md).encode()
+
+
+_NULLABLE_NAMES = ("Int64", "boolean")  # pandas' names of the dtypes _nullable maps to
 
 
 def _nullable(t: pa.DataType) -> Any:
@@ -724,15 +733,31 @@ def _read_all(parts: Sequence[Path] | Callable[[], Sequence[Path]],
             if isinstance(t, str):
                 quarantine(p, t)
             elif t is not None:
-                merged.update(_meta(t).get("compacted_from", ()))
+                merged.update(_shared_meta(t).get("compacted_from", ()))
                 out.append((p, t))
         return [t for p, t in out if p.name not in merged]
     return []  # not reached
 
 
 def _meta(t: pa.Table | pa.Schema) -> dict[str, Any]:
+    """A part's mechsweep metadata (a fresh dict: callers may change it)."""
     schema = t if isinstance(t, pa.Schema) else t.schema
     return json.loads((schema.metadata or {}).get(META_KEY, b"{}"))
+
+
+def _shared_meta(t: pa.Table) -> dict[str, Any]:
+    """:func:`_meta` without the part's ``written_at`` (null in it), parsed once for all
+    parts that differ only there (the parts of one run); read only: the dict is shared."""
+    raw = (t.schema.metadata or {}).get(META_KEY, b"{}")
+    return _meta_of(_WRITTEN_AT.sub(b'"written_at": null', raw))
+
+
+_WRITTEN_AT = re.compile(rb'"written_at": "[^"]*"')
+
+
+@functools.lru_cache(maxsize=256)
+def _meta_of(raw: bytes) -> dict[str, Any]:
+    return json.loads(raw)
 
 
 def _frame(parts: Sequence[Path] | Callable[[], Sequence[Path]],
@@ -743,7 +768,7 @@ def _frame(parts: Sequence[Path] | Callable[[], Sequence[Path]],
     ``columns``: read only these; ``where``: keep only the rows it selects."""
     tables, units, roles = [], {}, {}
     for t in _read_all(parts, columns):
-        meta = _meta(t)
+        meta = _shared_meta(t)
         units.update(meta.get("units", {}))
         roles.update(meta.get("roles", {}))
         if where is not None and t.num_rows:

@@ -84,6 +84,23 @@ def test_every_reader_returns_what_load_results_returns(two_versions, version, m
     assert pd.read_parquet(d).dtypes.to_dict() == want.dtypes.to_dict()
 
 
+def test_pandas_metadata_lists_only_the_columns_it_restores(two_versions):
+    """Each part's pandas metadata names just the nullable int/bool columns (the others come
+    back from their Arrow types alone), and plain pandas still restores every dtype."""
+    import json
+
+    part = next(dataset_dir("demo", "2", two_versions).glob("part-*.parquet"))
+    schema = pq.read_schema(part)
+    listed = {c["name"]: c["numpy_type"] for c in json.loads(schema.metadata[b"pandas"])[
+        "columns"]}
+    want = {f.name: {pa.int64(): "Int64", pa.bool_(): "boolean"}[f.type] for f in schema
+            if f.type in (pa.int64(), pa.bool_())}
+    assert listed == want and "iterations" in listed and "x" not in listed
+    plain = pd.read_parquet(part)
+    assert str(plain["iterations"].dtype) == "Int64" and plain["x"].dtype == np.float64
+    assert list(plain.columns) == schema.names
+
+
 def test_old_version_rows_stay_readable(two_versions):
     root = two_versions
     both = load_results("demo", root)
