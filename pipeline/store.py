@@ -689,7 +689,10 @@ def _open(path: Path, columns: Sequence[str] | None = None,
     """A part's table (or some columns), the reason it is unreadable, or None if it is gone
     (moved away by another reader meanwhile). One open: footer and data."""
     try:
-        f = pq.ParquetFile(path)
+        with open(path, "rb") as fh:  # a small part in one read: fewer, larger reads
+            small = os.fstat(fh.fileno()).st_size <= SMALL_PART_BYTES
+            data = fh.read() if small else None
+        f = pq.ParquetFile(pa.BufferReader(data) if data is not None else path)
         schema = f.schema_arrow
         if META_KEY not in (schema.metadata or {}) or "case_id" not in schema.names:
             return "not a mechsweep part: no case_id column or metadata"
@@ -703,7 +706,8 @@ def _open(path: Path, columns: Sequence[str] | None = None,
         return f"{type(exc).__name__}: {exc}"
 
 
-READ_THREADS = 4  # parts read at once (I/O and decoding release the GIL)
+SMALL_PART_BYTES = 1 << 22  # parts up to 4 MiB are read whole, then parsed in memory
+READ_THREADS = 3  # threads reading parts at once (I/O and decoding release the GIL)
 
 
 def _read_all(parts: Sequence[Path] | Callable[[], Sequence[Path]],
@@ -721,9 +725,13 @@ def _read_all(parts: Sequence[Path] | Callable[[], Sequence[Path]],
         listed = list(relist() if relist else parts)  # type: ignore[operator]
         if len(listed) < 2:
             got = [_open(p, columns, filters) for p in listed]
-        else:
-            with ThreadPoolExecutor(min(READ_THREADS, len(listed))) as pool:
-                got = list(pool.map(lambda p: _open(p, columns, filters), listed))
+        else:  # contiguous runs of parts per task: a hand-over per part cost more than it
+            n = min(READ_THREADS, len(listed))
+            size = -(-len(listed) // (4 * n))
+            runs = [listed[i:i + size] for i in range(0, len(listed), size)]
+            with ThreadPoolExecutor(n) as pool:
+                done = pool.map(lambda run: [_open(p, columns, filters) for p in run], runs)
+                got = [t for tables in done for t in tables]
         gone = any(t is None for t in got)
         if gone and relist is not None and attempt < 4:
             continue

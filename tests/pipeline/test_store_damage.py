@@ -44,7 +44,11 @@ def _v1(out):
     return dataset_dir("demo", "1", out / "results")
 
 
-def test_truncated_part_is_quarantined_and_its_cases_recomputed(out, tmp_path):
+@pytest.mark.parametrize("whole_below", [store.SMALL_PART_BYTES, 0])
+def test_truncated_part_is_quarantined_and_its_cases_recomputed(out, tmp_path, whole_below,
+                                                                monkeypatch):
+    """Both ways a part is opened (read whole into memory when small, else from the path)."""
+    monkeypatch.setattr(store, "SMALL_PART_BYTES", whole_below)
     cases = _cases()
     execute(cases[:3], _opts(out, flush_every=1))
     execute(cases[3:], _opts(out))
