@@ -22,7 +22,7 @@ by this one script:
 (c) a no-op resume of 100,000 stored cases in 500 parts (the whole ``execute`` call, and the
     stored-status read alone; target < 2 s);
 (d) ``load_results`` of 3 columns on those 100,000 rows in 500 parts, before and after
-    ``compact`` (target < 0.5 s).
+    ``compact`` (target < 0.5 s): the median of 5 reads in a row (``_first_``: the first).
 
 ``--quick`` runs every step at 1/100 of the size (a smoke run: the figures mean nothing).
 """
@@ -32,11 +32,14 @@ from __future__ import annotations
 import argparse
 import contextlib
 import os
+import statistics
 import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
@@ -131,6 +134,19 @@ def bare_batches(n: int, q: tuple[float, float] = WIDE, pause_gc: bool = True) -
     return t
 
 
+READS = 5  # load_results is timed this many times in a row; the median is reported
+
+
+def _timed_reads(read: Callable[[], Any]) -> tuple[tuple[float, float], Any]:
+    """(first, median of READS) seconds of ``read()``, and its last result."""
+    times, got = [], None
+    for _ in range(READS):
+        t0 = time.perf_counter()
+        got = read()
+        times.append(time.perf_counter() - t0)
+    return (times[0], statistics.median(times)), got
+
+
 def resume_and_reads(n: int, parts: int, tmp: Path) -> None:
     """(c) and (d) on n stored cases in ``parts`` part files."""
     from pipeline import compact, store
@@ -155,16 +171,14 @@ def resume_and_reads(n: int, parts: int, tmp: Path) -> None:
     t_status = time.perf_counter() - t0
     assert len(st) == n
     cols = ["Q_u", "p_C1", "status"]
-    t0 = time.perf_counter()
-    df = store.load_results("hydraulic_relief", root, columns=cols)
-    t_before = time.perf_counter() - t0
+    t_before, df = _timed_reads(lambda: store.load_results("hydraulic_relief", root,
+                                                           columns=cols))
     assert len(df) == n
     t0 = time.perf_counter()
     compact.compact(root, "hydraulic_relief")
     t_compact = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    df2 = store.load_results("hydraulic_relief", root, columns=cols)
-    t_after = time.perf_counter() - t0
+    t_after, df2 = _timed_reads(lambda: store.load_results("hydraulic_relief", root,
+                                                          columns=cols))
     assert df2.equals(df)
     t0 = time.perf_counter()
     s = execute(expand_all([_study(n)], max_cases=n), _opts(out, store_series=False))
@@ -173,10 +187,11 @@ def resume_and_reads(n: int, parts: int, tmp: Path) -> None:
     k = _k(n)
     print(f"noop_resume_{k}_s: {t_resume:.3f}")
     print(f"resume_stored_status_{k}_{got}parts_s: {t_status:.3f}")
-    print(f"load_results_3cols_{k}_{got}parts_s: {t_before:.3f}")
+    print(f"load_results_3cols_{k}_{got}parts_first_s: {t_before[0]:.3f}")
+    print(f"load_results_3cols_{k}_{got}parts_s: {t_before[1]:.3f}")  # median of READS
     print(f"compact_{k}_{got}parts_s: {t_compact:.3f}")
     print(f"parts_after_compact: {len(list(root.rglob('part-*.parquet')))}")
-    print(f"load_results_3cols_{k}_after_compact_s: {t_after:.3f}")
+    print(f"load_results_3cols_{k}_after_compact_s: {t_after[1]:.3f}")
     print(f"noop_resume_{k}_after_compact_s: {t_resume_after:.3f}")
 
 
