@@ -11,6 +11,7 @@ All functions take and return SI units (m, s, rad, kg, N).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -470,3 +471,170 @@ def min_peak_thrust(lam_map: np.ndarray, weights: np.ndarray, d: np.ndarray,
     res = minimize(obj, np.zeros(5), jac=True, method="BFGS",
                    options={"gtol": 1e-12, "maxiter": 2000})  # convex: one start suffices
     return mass / float(res.fun), l0 + Nsp @ res.x
+
+
+# --------------------------------------------------------------------------------------
+# J2 zonal perturbation (model: nonlinear with j2): Earth-centred inertial frame (ECI,
+# z along the Earth's rotation axis), the reference integrated with point-mass + J2 gravity
+# --------------------------------------------------------------------------------------
+# J2 = 1.08262668e-3 (EGM96, the un-normalised C20 of the WGS84/EGM96 model:
+# J2 = -sqrt(5) C20_bar, C20_bar = -4.84165371736e-4) and R_E = 6378137 m (WGS84
+# semi-major axis, the EGM96 reference radius); mu: MU_EARTH above (EGM96/WGS84).
+J2_EARTH = 1.08262668e-3  # 1
+R_EARTH = 6378137.0  # m
+N_FRAME = 22  # per-stage frame data of the J2 kernel (see J2Reference.frame_data)
+
+
+def j2_factor(mu: float = MU_EARTH, j2: float = J2_EARTH, re: float = R_EARTH) -> float:
+    """k = 3/2 mu J2 R_E^2 (m^5/s^2) of :func:`j2_accel`."""
+    return 1.5 * mu * j2 * re * re
+
+
+def j2_accel(k: float, r: np.ndarray) -> np.ndarray:
+    """J2 part of the gravity (m/s^2) at ECI positions r (..., 3) in m, k = j2_factor():
+    -k / |r|^5 [x (1 - 5 z^2/r^2), y (1 - 5 z^2/r^2), z (3 - 5 z^2/r^2)] (minus the gradient
+    of the J2 potential mu J2 R_E^2 (3 z^2/r^2 - 1) / (2 r^3))."""
+    r = np.asarray(r, dtype=float)
+    r2 = np.einsum("...i,...i->...", r, r)
+    z2 = r[..., 2] ** 2 / r2
+    f = -k / (r2 * r2 * np.sqrt(r2))
+    out = (f * (1.0 - 5.0 * z2))[..., None] * r
+    out[..., 2] = f * (3.0 - 5.0 * z2) * r[..., 2]
+    return out
+
+
+def j2_gradient(k: float, r: np.ndarray) -> np.ndarray:
+    """d j2_accel / d r (..., 3, 3) in 1/s^2 (symmetric). With a_i = -k (x_i F + 2 d_iz z
+    r^-5), F = r^-5 - 5 z^2 r^-7: G_ij = -k (d_ij F + x_i dF/dx_j + 2 d_iz (d_jz r^-5 -
+    5 z x_j r^-7)), dF/dx_j = (35 z^2 r^-9 - 5 r^-7) x_j - 10 z r^-7 d_jz."""
+    r = np.asarray(r, dtype=float)
+    r2 = np.einsum("...i,...i->...", r, r)
+    i5 = 1.0 / (r2 * r2 * np.sqrt(r2))
+    i7 = i5 / r2
+    z = r[..., 2]
+    F = i5 - 5.0 * z * z * i7
+    dF = (35.0 * z * z * i7 / r2 - 5.0 * i7)[..., None] * r
+    dF[..., 2] -= 10.0 * z * i7
+    G = F[..., None, None] * np.eye(3) + r[..., :, None] * dF[..., None, :]
+    G[..., 2, :] += 2.0 * (np.eye(3)[2] * i5[..., None] - 5.0 * (z * i7)[..., None] * r)
+    return -k * G
+
+
+def gravity_j2(mu: float, k: float, r: np.ndarray) -> np.ndarray:
+    """Point-mass + J2 gravity (m/s^2) at ECI positions r (..., 3) (m)."""
+    r = np.asarray(r, dtype=float)
+    r2 = np.einsum("...i,...i->...", r, r)
+    return (-mu / (r2 * np.sqrt(r2)))[..., None] * r + j2_accel(k, r)
+
+
+def gravity_j2_gradient(mu: float, k: float, r: np.ndarray) -> np.ndarray:
+    """d gravity_j2 / d r (..., 3, 3) in 1/s^2."""
+    r = np.asarray(r, dtype=float)
+    r2 = np.einsum("...i,...i->...", r, r)
+    i3 = mu / (r2 * np.sqrt(r2))
+    G = (-i3)[..., None, None] * np.eye(3) + (3.0 * i3 / r2)[..., None, None] * (
+        r[..., :, None] * r[..., None, :])
+    return G + j2_gradient(k, r)
+
+
+@dataclass(frozen=True)
+class J2Reference:
+    """The reference orbit flown with point-mass + J2 gravity in the ECI frame (m, m/s).
+
+    At t = 0 its osculating elements are the Keplerian reference's a, e (``kepler``) at
+    pericentre, inclination ``incl`` (rad) to the equator, argument of pericentre ``argp``
+    (rad), right ascension of the ascending node 0 (J2 alone is axisymmetric: the node only
+    rotates the whole problem about the Earth's axis). ``j2`` 0 flies it Keplerian (tests).
+
+    Its local frame (LVLH, the paper's fig. 1 frame): x radial r/|r|, z along the angular
+    momentum h = r x v, y = z x x (along-track on a circular orbit); R = [x y z] (ECI
+    components of the axes, columns). Its angular velocity in LVLH components is
+    w = (|r| a_h / |h|, 0, |h| / |r|^2), a_h = a . z the normal acceleration (zero without
+    J2: then w = theta_dot e_z), and w_dot (the same in both frames, w x w = 0) =
+    (d/dt w_x, 0, d/dt w_z): with r_dot = r.v/|r|, h_dot = z . (r x a_J2),
+    a_dot = G(r) v (G the gravity gradient) and d a_h/dt = a_dot . z - w_x a . y,
+    d w_x/dt = (r_dot a_h + |r| d a_h/dt) / |h| - |r| a_h h_dot / |h|^2 and
+    d w_z/dt = h_dot / |r|^2 - 2 |h| r_dot / |r|^3 (= theta_ddot without J2).
+    """
+
+    kepler: ReferenceOrbit
+    incl: float
+    argp: float = 0.0
+    j2: float = J2_EARTH
+    re: float = R_EARTH
+
+    @property
+    def k(self) -> float:
+        """3/2 mu J2 R_E^2 (m^5/s^2)."""
+        return j2_factor(self.kepler.mu, self.j2, self.re)
+
+    def initial_state(self) -> np.ndarray:
+        """ECI [r, v] (m, m/s) at t = 0 (pericentre of the osculating Kepler orbit)."""
+        ref = self.kepler
+        rp = ref.p / (1.0 + ref.e)
+        vp = ref.h / rp
+        ci, si = math.cos(self.incl), math.sin(self.incl)
+        cw, sw = math.cos(self.argp), math.sin(self.argp)
+        P = np.array([cw, sw * ci, sw * si])  # pericentre direction (node on the x axis)
+        Q = np.array([-sw, cw * ci, cw * si])
+        return np.r_[rp * P, vp * Q]
+
+    def states(self, t: np.ndarray, rtol: float = 1e-13) -> np.ndarray:
+        """ECI [r, v] (..., 6) at times t (s, >= 0) by DOP853 (rtol) from t = 0."""
+        t = np.asarray(t, dtype=float)
+        tu, inv = np.unique(t.ravel(), return_inverse=True)
+        mu, k = self.kepler.mu, self.k
+
+        def rhs(_: float, y: np.ndarray) -> np.ndarray:
+            return np.r_[y[3:], gravity_j2(mu, k, y[:3])]
+
+        y0 = self.initial_state()
+        if tu[-1] <= 0.0:
+            Y = np.tile(y0, (len(tu), 1))
+        else:
+            vs = math.sqrt(mu / self.kepler.a)  # velocity scale (m/s)
+            atol = 1e-3 * rtol * np.r_[np.full(3, self.kepler.a), np.full(3, vs)]
+            sol = solve_ivp(rhs, (0.0, float(tu[-1])), y0, method="DOP853", t_eval=tu,
+                            rtol=rtol, atol=atol)
+            Y = sol.y.T
+            Y[tu == 0.0] = y0
+        return Y[inv].reshape(t.shape + (6,))
+
+    def frame_data(self, t: np.ndarray) -> np.ndarray:
+        """What the J2 kernel needs at times t (s): (..., N_FRAME) = [|r| (m), R row-major
+        (9; R[i, j]: ECI component i of LVLH axis j), r (3, ECI, m), a_J2(r) (3, ECI,
+        m/s^2), w (3, LVLH, rad/s), w_dot (3, LVLH, rad/s^2)] (formulas: class doc)."""
+        Y = self.states(t)
+        return frame_from_states(self.kepler.mu, self.k, Y)
+
+
+def frame_from_states(mu: float, k: float, Y: np.ndarray) -> np.ndarray:
+    """Frame data of :meth:`J2Reference.frame_data` from ECI states Y (..., 6)."""
+    r, v = Y[..., :3], Y[..., 3:]
+    rn = np.sqrt(np.einsum("...i,...i->...", r, r))
+    hv = np.cross(r, v)
+    hn = np.sqrt(np.einsum("...i,...i->...", hv, hv))
+    ex = r / rn[..., None]
+    ez = hv / hn[..., None]
+    ey = np.cross(ez, ex)
+    aj = j2_accel(k, r)
+    a = gravity_j2(mu, k, r)
+    ah = np.einsum("...i,...i->...", a, ez)
+    wx = rn * ah / hn
+    wz = hn / rn**2
+    rdot = np.einsum("...i,...i->...", r, v) / rn
+    hdot = np.einsum("...i,...i->...", ez, np.cross(r, aj))
+    adot = np.einsum("...ij,...j->...i", gravity_j2_gradient(mu, k, r), v)
+    ahdot = np.einsum("...i,...i->...", adot, ez) - wx * np.einsum("...i,...i->...", a, ey)
+    dwx = (rdot * ah + rn * ahdot) / hn - rn * ah * hdot / hn**2
+    dwz = hdot / rn**2 - 2.0 * hn * rdot / rn**3
+    R = np.stack([ex, ey, ez], axis=-1)  # (..., 3, 3), columns the axes
+    out = np.empty(Y.shape[:-1] + (N_FRAME,))
+    out[..., 0] = rn
+    out[..., 1:10] = R.reshape(Y.shape[:-1] + (9,))
+    out[..., 10:13] = r
+    out[..., 13:16] = aj
+    zero = np.zeros_like(rn)
+    out[..., 16:19] = np.stack([wx, zero, wz], axis=-1)
+    out[..., 19:22] = np.stack([dwx, zero, dwz], axis=-1)
+    return out

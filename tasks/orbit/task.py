@@ -36,11 +36,14 @@ from scipy.integrate import solve_ivp
 from tasks.orbit.barrier import BarrierOptions, BarrierResult, barrier_solve, solve_subproblem
 from tasks.orbit.dynamics import (
     G0,
+    J2Reference,
     ReferenceOrbit,
     cw_closed_form,
     cw_min_energy,
     cw_min_energy_thrust,
     cw_relative_orbit_state,
+    frame_from_states,
+    gravity_j2,
     linearised_rhs,
     ltv_relative_orbit_state,
     ltv_stm_at,
@@ -81,6 +84,26 @@ class OrbitParams(Params):
                        "26570 km eccentric)", ge=6.5e6, le=1.0e8)
     ref_e: float = P(0.0, "1", "reference eccentricity (Table I: 0 circular, 0.7 eccentric)",
                      ge=0.0, le=0.9)
+    j2: bool = P(False, "", "model='nonlinear' only: add the Earth's J2 zonal perturbation "
+                 "(J2 = 1.08262668e-3, R_E = 6378137 m) to the reference and the chaser. The "
+                 "reference is flown with point-mass + J2 gravity in the Earth-centred inertial "
+                 "frame (z: the Earth's axis) from the Keplerian reference's state at "
+                 "pericentre (osculating a, e, ref_incl_deg, ref_argp_deg, node 0); the "
+                 "relative state is in that perturbed reference's LVLH frame (x radial, z "
+                 "along its angular momentum, y = z x x), the chaser's dynamics the exact "
+                 "differential point-mass + J2 gravity plus the frame's rotation terms; "
+                 "boundary states as without J2; the replay flies both spacecraft in the "
+                 "inertial frame")
+    ref_incl_deg: float = P(63.4, "deg", "inclination of the reference orbit to the Earth's "
+                            "equator; matters only with j2 (eq. 4 has none). Chosen: 63.4 "
+                            "deg, the critical inclination at which J2 leaves the perigee "
+                            "fixed: the paper's eccentric reference (26570 km, e = 0.7) is "
+                            "the Molniya orbit, flown there; on the circular reference it is "
+                            "a mid inclination where J2's out-of-plane frame rotation "
+                            "(~ sin 2i) is 80 % of its largest", ge=0.0, le=180.0)
+    ref_argp_deg: float = P(0.0, "deg", "argument of pericentre of the reference (circular: "
+                            "argument of latitude where the transfer starts) from the "
+                            "ascending node; matters only with j2", ge=-360.0, le=360.0)
     start_kind: Literal["orbit", "point"] = P("orbit", "", "start on a relative orbit "
                                               "(rho0, incl0) or at rest at start_point_m "
                                               "(orbit initialisation, fig. 8)")
@@ -216,6 +239,15 @@ class OrbitParams(Params):
             raise ValueError(f"control_nodes={self.control_nodes}: control_basis="
                              "'piecewise_linear' has exactly 2 nodes per element (its ends); "
                              "use control_basis='lagrange_gauss' for other counts")
+        if self.j2 and self.model != "nonlinear":
+            raise ValueError(f"j2=true needs model='nonlinear' (J2 perturbs the full relative "
+                             f"dynamics of eq. 4), got model={self.model!r}")
+        if not self.j2:
+            for name, default in (("ref_incl_deg", 63.4), ("ref_argp_deg", 0.0)):
+                if getattr(self, name) != default:
+                    raise ValueError(f"{name}={getattr(self, name)} applies only with j2=true "
+                                     f"(the Keplerian reference needs no orientation); leave "
+                                     f"it at its default {default}")
         if self.model == "nonlinear" and self.gradient != "exact":
             raise ValueError("gradient='fd' is not available with model='nonlinear' (exact "
                              "variational sensitivities only)")
@@ -279,7 +311,9 @@ class TransferProblem:
 def _setup(p: OrbitParams) -> TransferSetup:
     """Reference orbit, model, boundary states (model variables) and state scales."""
     ref = ReferenceOrbit(p.ref_a_m, p.ref_e)
-    model = LinearModel(p.model, ref)
+    j2ref = (J2Reference(ref, math.radians(p.ref_incl_deg), math.radians(p.ref_argp_deg))
+             if p.j2 else None)
+    model = LinearModel(p.model, ref, j2ref)
     i0, i1 = math.radians(p.incl0_deg), math.radians(p.incl1_deg)
     ph0, ph1, sm = math.radians(p.phase0_deg), math.radians(p.phase1_deg), p.size_measure
     point = np.r_[np.array(p.start_point_m), 0.0, 0.0, 0.0]
@@ -430,7 +464,15 @@ def _dense(grid: Grid, X: np.ndarray, U: np.ndarray) -> tuple[np.ndarray, np.nda
     Xc = X.copy()
     out = [X[:, None, :]]
     for st in range(grid.steps):
-        if grid.ref_stage is not None:  # nonlinear dynamics
+        if grid.frame_stage is not None:  # nonlinear with J2: the compiled kernel
+            from tasks.orbit.kernels import rk4_j2_elements
+
+            Xn = np.empty_like(Xc)
+            rk4_j2_elements(np.arange(grid.K), Xc, U, grid.frame_stage[:, st:st + 1],
+                            grid.cm_stage[:, st:st + 1], grid.hs, grid.L_stage[st:st + 1],
+                            grid.model.ref.mu, grid.model.j2ref.k, False, Xn, None)
+            Xc = Xn
+        elif grid.ref_stage is not None:  # nonlinear dynamics
             Xc, _ = rk4_nonlinear(Xc, U, grid.ref_stage[:, st:st + 1],
                                   grid.cm_stage[:, st:st + 1], grid.hs,
                                   grid.L_stage[st:st + 1], grid.model.ref.mu, False)
@@ -479,6 +521,50 @@ def _replay(p: OrbitParams, S: TransferSetup, grid: Grid,
                         atol=1e-10 * float(np.max(S.xs[:3])))
         y = sol.y[:, -1]
     return np.r_[y[:6], y[7]], np.r_[y[8:14], y[15]]
+
+
+def _replay_j2(p: OrbitParams, S: TransferSetup, grid: Grid, U: np.ndarray) -> np.ndarray:
+    """j2: both spacecraft flown in the Earth-centred inertial frame with point-mass + J2
+    gravity (scipy DOP853, rtol 1e-12), the thrust rotated from the reference's LVLH frame
+    (R from the reference's r, v at every instant); returns the chaser's [r (m), v (m/s)] in
+    the reference's LVLH frame at the end (rho = R^T dr, rho' = R^T dv - w x rho) and its
+    mass (kg). A formulation independent of the kernel's (no rotating-frame terms)."""
+    jr = S.model.j2ref
+    mu, k = S.ref.mu, jr.k
+    yr = jr.initial_state()
+    f0 = frame_from_states(mu, k, yr)
+    R0, w0 = f0[1:10].reshape(3, 3), f0[16:19]
+    x0 = S.x0
+    yc = np.r_[yr[:3] + R0 @ x0[:3], yr[3:] + R0 @ (x0[3:6] + np.cross(w0, x0[:3]))]
+    y = np.r_[yr, yc, p.mass0_kg]
+    isp_g0 = p.isp_s * G0
+    vs = math.sqrt(mu / S.ref.a)
+    atol = 1e-12 * np.r_[np.full(3, S.ref.a), np.full(3, vs), np.full(3, S.ref.a),
+                         np.full(3, vs), p.mass0_kg]
+    for kk in range(grid.K):
+        Uk, b0, hk = U[kk], grid.bounds[kk], grid.h_el[kk]
+
+        def f(t: float, yy: np.ndarray, Uk=Uk, b0=b0, hk=hk) -> np.ndarray:
+            r, v = yy[:3], yy[3:6]
+            ex = r / math.sqrt(r @ r)
+            h = np.cross(r, v)
+            ez = h / math.sqrt(h @ h)
+            u = lagrange_basis(grid.sig, 2.0 * (t - b0) / hk - 1.0) @ Uk
+            uI = u[0] * ex + u[1] * np.cross(ez, ex) + u[2] * ez
+            out = np.empty(13)
+            out[:3], out[6:9] = v, yy[9:12]
+            out[3:6] = gravity_j2(mu, k, r)
+            out[9:12] = gravity_j2(mu, k, yy[6:9]) + uI / yy[12]
+            out[12] = -math.sqrt(u @ u) / isp_g0
+            return out
+
+        sol = solve_ivp(f, (grid.bounds[kk], grid.bounds[kk + 1]), y, method="DOP853",
+                        rtol=1e-12, atol=atol)
+        y = sol.y[:, -1]
+    fT = frame_from_states(mu, k, y[:6])
+    RT, wT = fT[1:10].reshape(3, 3), fT[16:19]
+    rho = RT.T @ (y[6:9] - y[:3])
+    return np.r_[rho, RT.T @ (y[9:12] - y[3:6]) - np.cross(wT, rho), y[12]]
 
 
 def _series(res: CaseResult, p: OrbitParams, S: TransferSetup, grid: Grid, X: np.ndarray,
@@ -667,9 +753,12 @@ def _add_references(res: CaseResult, p: OrbitParams, S: TransferSetup,
 
 def _add_replay(res: CaseResult, p: OrbitParams, S: TransferSetup, grid: Grid,
                 x_final: np.ndarray, U: np.ndarray) -> None:
-    """Miss of the control flown on eq. 4 and on its linearisation (DOP853)."""
+    """Miss of the control flown on eq. 4 (j2: on the J2 dynamics, :func:`_replay_j2`) and
+    on eq. 4's linearisation (Keplerian, without J2) (DOP853)."""
     xf_si = ltv_to_time_velocity(S.ref, S.sf, x_final) if p.model == "ltv" else x_final
     nl, lin = _replay(p, S, grid, U)
+    if p.j2:  # the flown control on the J2 dynamics, in the inertial frame
+        nl = _replay_j2(p, S, grid, U)
     res.add("linear_miss_m", float(np.linalg.norm(lin[:3] - xf_si[:3])), "m")
     res.add("nonlinear_miss_m", float(np.linalg.norm(nl[:3] - xf_si[:3])), "m")
     res.add("nonlinear_miss_mps", float(np.linalg.norm(nl[3:6] - xf_si[3:6])), "m/s")
@@ -728,6 +817,6 @@ def _run(p: OrbitParams, ctx: RunContext) -> CaseResult:
     return res
 
 
-TASK = TaskSpec(name="orbit_transfer", version="6", params=OrbitParams, run=run,
+TASK = TaskSpec(name="orbit_transfer", version="7", params=OrbitParams, run=run,
                 doc="Low-thrust relative orbit transfer: multiple shooting + barrier method",
                 outputs=ORBIT_TRANSFER_OUTPUTS)

@@ -50,6 +50,7 @@ import numpy as np
 from joblib import Parallel, delayed
 
 from tasks.orbit.dynamics import (
+    J2Reference,
     ReferenceOrbit,
     cw_matrix,
     ltv_matrix,
@@ -73,10 +74,13 @@ _RK4_W = (1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0)
 class LinearModel:
     """CW (s = t, s), eccentric LTV (s = theta, rad) or nonlinear (eq. 4, s = t since
     pericentre) relative dynamics with thrust. For ``nonlinear``, :meth:`A` is the
-    linearisation at the reference (in time), used for guesses and bounds only."""
+    linearisation at the reference (in time), used for guesses and bounds only.
+    ``j2ref`` (nonlinear only): the reference flown with J2 (its LVLH frame is the frame of
+    the relative state; :meth:`A` stays the Keplerian linearisation: the warm start)."""
 
     kind: Literal["cw", "ltv", "nonlinear"]
     ref: ReferenceOrbit
+    j2ref: J2Reference | None = None
 
     @property
     def in_time(self) -> bool:
@@ -186,8 +190,11 @@ class Grid:
         self.g_stage = self.model.gain(self.s_stage)
         self.cm_stage = self.model.dtds(self.s_stage) / self.isp_g0
         self.ref_stage = None  # nonlinear: (r0, theta_dot, theta_ddot) at the stages
+        self.frame_stage = None  # nonlinear with J2: J2Reference.frame_data at the stages
         if self.model.kind == "nonlinear":
             self.ref_stage = np.stack(reference_at(self.model.ref, self.s_stage), axis=-1)
+            if self.model.j2ref is not None:
+                self.frame_stage = self.model.j2ref.frame_data(self.s_stage)
         # control nodes (K, p) in s
         self.s_ctrl = (self.bounds[:-1, None]
                        + 0.5 * (self.sig[None, :] + 1.0) * self.h_el[:, None])
@@ -662,8 +669,9 @@ _WORKER_GRIDS: dict[str, tuple] = {}  # grid token -> a chunk's stage data, in a
 def _chunk_task(token: str, grid: tuple | None, X0: np.ndarray,
                 U: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
     """Worker body: X_end and d X_end / d[X0, U] of a chunk of elements (the compiled
-    kernel, :func:`~tasks.orbit.kernels.rk4_nonlinear_elements`). ``grid`` (the chunk's
-    stage data: ref, cm, hs, L, mu) comes with the first task of a grid only and is cached
+    kernel named first in ``grid``, :func:`_kernel`). ``grid`` (the kernel's name and the
+    chunk's stage data: ref or frame, cm, hs, L, mu[, kj]) comes with the first task of a
+    grid only and is cached
     here by ``token`` (the 8 newest kept); a worker that has not seen it returns None (the
     caller then computes the chunk itself and sends the grid again)."""
     data = _WORKER_GRIDS.get(token)
@@ -673,13 +681,20 @@ def _chunk_task(token: str, grid: tuple | None, X0: np.ndarray,
         while len(_WORKER_GRIDS) >= 8:
             _WORKER_GRIDS.pop(next(iter(_WORKER_GRIDS)))
         data = _WORKER_GRIDS[token] = grid
-    from tasks.orbit.kernels import rk4_nonlinear_elements
-
+    name, *args = data
     k = X0.shape[0]
     Xe = np.empty((k, 7))
     Se = np.empty((k, 7, 7 + 3 * U.shape[1]))
-    rk4_nonlinear_elements(np.arange(k), X0, U, *data, True, Xe, Se)
+    _kernel(name)(np.arange(k), X0, U, *args, True, Xe, Se)
     return Xe, Se
+
+
+def _kernel(name: str) -> Callable[..., None]:
+    """The compiled element kernel: ``eq4`` (eq. 4, kernels.rk4_nonlinear_elements) or
+    ``j2`` (with J2, kernels.rk4_j2_elements); numba is imported only when needed."""
+    from tasks.orbit import kernels
+
+    return kernels.rk4_j2_elements if name == "j2" else kernels.rk4_nonlinear_elements
 
 
 def _worker_ready() -> bool:
@@ -1006,24 +1021,26 @@ class ElementIntegrator:
         """The compiled kernel's stage data (C-contiguous float64); threads: THREAD_TASKS
         chunks per thread, shared out as the threads come free; processes: the worker
         processes (one chunk per worker, the first chunk here)."""
-        from tasks.orbit.kernels import rk4_nonlinear_elements  # numba: only when needed
-
         g = self.grid
-        self._kernel = rk4_nonlinear_elements
-        self._stage = (np.ascontiguousarray(g.ref_stage, dtype=float),
-                       np.ascontiguousarray(g.cm_stage, dtype=float),
-                       np.ascontiguousarray(g.hs, dtype=float),
-                       np.ascontiguousarray(g.L_stage, dtype=float), float(g.model.ref.mu))
+        c = np.ascontiguousarray
+        j2 = g.frame_stage is not None
+        self._kernel_name = "j2" if j2 else "eq4"
+        self._kernel = _kernel(self._kernel_name)
+        self._stage = (c(g.frame_stage if j2 else g.ref_stage, dtype=float),
+                       c(g.cm_stage, dtype=float), c(g.hs, dtype=float),
+                       c(g.L_stage, dtype=float), float(g.model.ref.mu))
+        if j2:  # the J2 kernel's extra argument: 3/2 mu J2 R_E^2 (m^5/s^2)
+            self._stage += (float(g.model.j2ref.k),)
         if mode == "threads" and n_par > 1:
             self._chunks = [c for c in np.array_split(np.arange(g.K), THREAD_TASKS * n_par)
                             if len(c)]
         self._chunks = [np.ascontiguousarray(c, dtype=np.int64) for c in self._chunks]
         self._n_threads = n_par
         if mode == "processes" and len(self._chunks) > 1:
-            ref, cm, hs, L, mu = self._stage
+            ref, cm, hs, L, *consts = self._stage
             self._procs = _ChunkProcesses(
-                [(np.ascontiguousarray(ref[c]), np.ascontiguousarray(cm[c]),
-                  np.ascontiguousarray(hs[c]), L, mu) for c in self._chunks[1:]],
+                [(self._kernel_name, np.ascontiguousarray(ref[c]), np.ascontiguousarray(cm[c]),
+                  np.ascontiguousarray(hs[c]), L, *consts) for c in self._chunks[1:]],
                 len(self._chunks) - 1)
 
     def __call__(self, X0: np.ndarray, U: np.ndarray,
