@@ -549,10 +549,11 @@ class J2Reference:
     Its local frame (LVLH, the paper's fig. 1 frame): x radial r/|r|, z along the angular
     momentum h = r x v, y = z x x (along-track on a circular orbit); R = [x y z] (ECI
     components of the axes, columns). Its angular velocity in LVLH components is
-    w = (|r| a_h / |h|, 0, |h| / |r|^2), a_h = a . z the normal acceleration (zero without
-    J2: then w = theta_dot e_z), and w_dot (the same in both frames, w x w = 0) =
-    (d/dt w_x, 0, d/dt w_z): with r_dot = r.v/|r|, h_dot = z . (r x a_J2),
-    a_dot = G(r) v (G the gravity gradient) and d a_h/dt = a_dot . z - w_x a . y,
+    w = (|r| a_h / |h|, 0, |h| / |r|^2), a_h = a_J2 . z the normal acceleration (only J2
+    has one: without J2 w = theta_dot e_z), and w_dot (the same in both frames, w x w = 0)
+    = (d/dt w_x, 0, d/dt w_z): with r_dot = r.v/|r|, h_dot = z . (r x a_J2),
+    a_J2_dot = G_J2(r) v and d a_h/dt = a_J2_dot . z - w_x a_J2 . y (the point-mass
+    gravity and its rate have no normal component),
     d w_x/dt = (r_dot a_h + |r| d a_h/dt) / |h| - |r| a_h h_dot / |h|^2 and
     d w_z/dt = h_dot / |r|^2 - 2 |h| r_dot / |r|^3 (= theta_ddot without J2).
     """
@@ -617,15 +618,16 @@ def frame_from_states(mu: float, k: float, Y: np.ndarray) -> np.ndarray:
     ex = r / rn[..., None]
     ez = hv / hn[..., None]
     ey = np.cross(ez, ex)
+    # the point-mass gravity and its rate lie in the orbit plane (along r, in the plane of
+    # r and v): only J2 has normal and torque components (exact zeros without J2)
     aj = j2_accel(k, r)
-    a = gravity_j2(mu, k, r)
-    ah = np.einsum("...i,...i->...", a, ez)
+    ah = np.einsum("...i,...i->...", aj, ez)
     wx = rn * ah / hn
     wz = hn / rn**2
     rdot = np.einsum("...i,...i->...", r, v) / rn
     hdot = np.einsum("...i,...i->...", ez, np.cross(r, aj))
-    adot = np.einsum("...ij,...j->...i", gravity_j2_gradient(mu, k, r), v)
-    ahdot = np.einsum("...i,...i->...", adot, ez) - wx * np.einsum("...i,...i->...", a, ey)
+    adot = np.einsum("...ij,...j->...i", j2_gradient(k, r), v)
+    ahdot = np.einsum("...i,...i->...", adot, ez) - wx * np.einsum("...i,...i->...", aj, ey)
     dwx = (rdot * ah + rn * ahdot) / hn - rn * ah * hdot / hn**2
     dwz = hdot / rn**2 - 2.0 * hn * rdot / rn**3
     R = np.stack([ex, ey, ez], axis=-1)  # (..., 3, 3), columns the axes
