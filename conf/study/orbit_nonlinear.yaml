@@ -12,7 +12,12 @@
 # rho: the larger orbit size). Eccentric cases use 64 RK4 steps per element (RK4 in time
 # near pericentre needs them for a 1 cm replay). Larger formations (1 km, 10 km, with the
 # thrust limit scaled like the size so that the same transfer is feasible) show the cost
-# growing with rho / r: sizes and limits are ours.
+# growing with rho / r: sizes and limits are ours. The "J2" cases repeat two headline
+# transfers with j2: true (Earth's J2 on the reference and the chaser, reference inclined
+# 63.4 deg: ref_incl_deg's default); beside the same case without J2 they show what J2 costs
+# (J_N2s of the pair; J_linearisation_rel of a J2 case is against the Keplerian linear
+# optimum, so it includes J2's share). Their replay flies both spacecraft in the inertial
+# frame with J2.
 defaults:
   - /task@params: orbit_transfer
   - _self_
@@ -35,6 +40,9 @@ cases:
      thrust_max_N: 0.02}
   - {label: "nonlinear tilt 0-30 deg, 10 km orbit, 200 mN", rho0_m: 1.0e+4, rho1_m: 1.0e+4,
      thrust_max_N: 0.2}
+  - {label: "nonlinear J2 fig6 circular tilt 0-30 deg", j2: true}
+  - {label: "nonlinear J2 fig7 eccentric tilt 0-30 deg", j2: true, ref_a_m: 26570.0e+3,
+     ref_e: 0.7, rk4_steps: 64}
 paper:
   # ---- how much linearisation costs (prediction: the linear model's claim of validity) ----
   - {case: "nonlinear fig6 circular tilt 0-30 deg", column: J_linearisation_rel, paper: 0.0,
@@ -101,3 +109,13 @@ paper:
      unit: m, atol: 0.01, kind: by_construction,
      source: "not in the paper: issue 15 goal (replay misses by <= 1 cm)",
      note: "64 RK4 steps per element"}
+  - {case: "nonlinear J2 fig6 circular tilt 0-30 deg", column: nonlinear_miss_m, paper: 0.0,
+     unit: m, atol: 0.01, kind: by_construction,
+     source: "not in the paper: issue 15 goal (1 cm), with J2 (replay of both spacecraft in
+       the inertial frame with point-mass + J2 gravity)",
+     note: "an independent check of the LVLH frame algebra; the j2 = false optimum flown
+       there misses by 3.7 m"}
+  - {case: "nonlinear J2 fig7 eccentric tilt 0-30 deg", column: nonlinear_miss_m, paper: 0.0,
+     unit: m, atol: 0.01, kind: by_construction,
+     source: "not in the paper: issue 15 goal (1 cm), with J2 (inertial replay)",
+     note: "Molniya reference (26570 km, e = 0.7) at 63.4 deg, 64 RK4 steps per element"}
