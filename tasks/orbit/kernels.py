@@ -1,4 +1,6 @@
-"""Compiled RK4 of the nonlinear relative dynamics (eq. 4) with exact sensitivities (numba).
+"""Compiled RK4 of the nonlinear relative dynamics (eq. 4) with exact sensitivities (numba);
+and, as separate functions (``*_j2``, :func:`rk4_j2_elements`), of the relative dynamics
+with J2 in the LVLH frame of the J2-perturbed reference (option ``j2``).
 
 One element at a time, GIL-free (``nogil``), so a thread pool can share the elements of a
 grid. Every element is computed by the same arithmetic whatever other elements are in the

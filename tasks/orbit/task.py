@@ -8,6 +8,10 @@ number of reference periods, minimising J = int |u|^2 dt (eq. 34). The dynamics 
 transcription is parallel multiple shooting (tasks/orbit/transcription.py) and the NLP is
 solved by the paper's barrier method (tasks/orbit/barrier.py). Afterwards the control is
 replayed through the full nonlinear model (eq. 4) to measure the linearisation error.
+``model: nonlinear`` optimises on eq. 4 itself (warm-started from its linearisation);
+with ``j2: true`` the reference and the chaser also feel the Earth's J2 (relative state in
+the LVLH frame of the J2-perturbed reference, dynamics.J2Reference; replay of both
+spacecraft in the inertial frame).
 
 Every case also reports U* (``thrust_peak_min_N``), the smallest peak thrust any control
 needs for the transfer on the linear model (minimum-norm duality,
@@ -463,10 +467,10 @@ def _dense(grid: Grid, X: np.ndarray, U: np.ndarray) -> tuple[np.ndarray, np.nda
     """States at every RK4 step (s grid (K*S+1,), states (K*S+1, 7))."""
     Xc = X.copy()
     out = [X[:, None, :]]
+    if grid.frame_stage is not None:
+        from tasks.orbit.kernels import rk4_j2_elements
     for st in range(grid.steps):
         if grid.frame_stage is not None:  # nonlinear with J2: the compiled kernel
-            from tasks.orbit.kernels import rk4_j2_elements
-
             Xn = np.empty_like(Xc)
             rk4_j2_elements(np.arange(grid.K), Xc, U, grid.frame_stage[:, st:st + 1],
                             grid.cm_stage[:, st:st + 1], grid.hs, grid.L_stage[st:st + 1],
@@ -717,7 +721,8 @@ def _status(p: OrbitParams, br: BarrierResult, peak: float, U_min: float,
 def _add_linearisation(res: CaseResult, grid: Grid, sol: TransferSolution, J: float,
                        peak: float) -> None:
     """Nonlinear model: J and peak of the linear optimum, and the relative cost of
-    linearising (issue 15)."""
+    linearising (issue 15). With j2 the linear optimum is still eq. 4's Keplerian
+    linearisation (the warm start), so these include J2's share."""
     if sol.lin is None or sol.lnlp is None:
         return
     J_lin = sol.lnlp.J_of(sol.lin.z)

@@ -28,6 +28,10 @@ Element integrations are independent. ``segment_mode``:
   (:class:`_ChunkProcesses`);
 * ``sequential``: a loop over elements one by one (the baseline of the benchmark).
 
+With J2 (``LinearModel.j2ref``) the grid also holds the J2 reference's frame data at the
+stages (``frame_stage``) and every mode runs the J2 kernel
+(:func:`~tasks.orbit.kernels.rk4_j2_elements`) instead.
+
 On the nonlinear model the kernel computes every element by the same arithmetic whatever
 elements share its call, so the results are bit-identical across modes (tested).
 :class:`NonlinearRK4` and :func:`rk4_nonlinear` are the numpy forms of the same map: the

@@ -91,6 +91,30 @@ def test_reference_nodes_regress_at_the_j2_rate(a: float, e: float, incl: float)
     np.testing.assert_allclose(r, ref.radius(ref.theta_of(t)), rtol=1e-11)
 
 
+@pytest.mark.parametrize("e", [0.0, 0.7])
+def test_frame_rates_are_the_derivatives_of_the_frame(e: float) -> None:
+    """The LVLH frame's w and w_dot (closed forms from r, v, a_J2 and its rate) against
+    central differences in time of the integrated frame: dR/dt = R [w]x (LVLH components)
+    and dw/dt = w_dot; w_x (J2's normal acceleration) is resolved, not only w_z."""
+    ref = ReferenceOrbit(7378e3 if e == 0.0 else 26570e3, e)
+    jr = J2Reference(ref, math.radians(63.4), math.radians(20.0))
+    t = np.linspace(0.05, 0.95, 7) * ref.period
+    dt = 1e-3 * ref.period / (2 * np.pi)  # 1e-3 rad of mean anomaly
+    fm, f0, fp = (jr.frame_data(t + s * dt) for s in (-1.0, 0.0, 1.0))
+    R = f0[:, 1:10].reshape(-1, 3, 3)
+    dR = (fp[:, 1:10] - fm[:, 1:10]).reshape(-1, 3, 3) / (2 * dt)
+    wx, wy, wz = f0[:, 16], f0[:, 17], f0[:, 18]
+    Om = np.zeros((len(t), 3, 3))
+    Om[:, 0, 1], Om[:, 0, 2], Om[:, 1, 2] = -wz, wy, -wx
+    Om[:, 1, 0], Om[:, 2, 0], Om[:, 2, 1] = wz, -wy, wx
+    Om_fd = np.einsum("kji,kjl->kil", R, dR)  # R^T dR/dt
+    assert np.max(np.abs(Om_fd - Om)) < 1e-5 * np.max(np.abs(wz))
+    assert np.max(np.abs(Om_fd[:, 2, 1] - wx)) < 1e-3 * np.max(np.abs(wx))
+    dw = (fp[:, 16:19] - fm[:, 16:19]) / (2 * dt)
+    assert np.max(np.abs(dw[:, 0] - f0[:, 19])) < 1e-4 * np.max(np.abs(f0[:, 19]))
+    assert np.max(np.abs(dw[:, 2] - f0[:, 21])) < 1e-5 * np.max(np.abs(f0[:, 21]))
+
+
 def _grid(e: float, j2: float = J2_EARTH, steps: int = 7, n_phases: int = 3) -> Grid:
     ref = ReferenceOrbit(7378e3 if e == 0.0 else 26570e3, e)
     jr = J2Reference(ref, math.radians(63.4), math.radians(20.0), j2=j2)
