@@ -1,6 +1,6 @@
 """Benchmark of the orbit-transfer solver (issue 4). Run as a script:
 
-    python tests/benchmarks/bench_orbit.py [--quick]
+    python tests/benchmarks/bench_orbit.py [--quick] [--j2]
 
 Prints ``name: ratio`` lines, all relative to a baseline measured in the same process
 (default control_basis piecewise_linear; n_var = N * 2 * (7 + 3 * 2) NLP variables):
@@ -25,6 +25,8 @@ Prints ``name: ratio`` lines, all relative to a baseline measured in the same pr
   cores); ``kernel_over_numpy_one_thread_speedup``: the numpy map (NonlinearRK4) over the
   kernel, one thread; ``element_steps=<n>/threads_workers=2_over_vectorized``: the
   threads' break-even on smaller grids;
+* ``orbit/j2/<case>/...``: J2 (``j2: true``) against the same case without it: J, task.run's
+  time without and with the replay (also alone with ``--j2``);
 Cases include the nonlinear model (``nl_*``, started from the linear optimum as task.run
 does) and the active limit at 0 -> 38 deg.
 Needs casadi for the peer lines (pip install casadi); they are skipped without it.
@@ -327,8 +329,48 @@ def machine_ceiling(grid: object, X: object, U: object, reps: int, tag: str) -> 
     print(f"{tag}/machine_two_process_ceiling: {2 * alone / both:.3g}")
 
 
+J2_CASES = {"nl_circ_tilt30": NL,
+            "nl_ecc_tilt30_molniya": {**NL, "ref_a_m": 26570e3, "ref_e": 0.7, "rk4_steps": 64}}
+
+
+def j2_cost(reps: int) -> None:
+    """What J2 costs: each case of J2_CASES solved by task.run with and without ``j2``
+    (medians of ``reps`` runs after a warm-up that compiles the kernels), with and without
+    the replay (with J2 it flies both spacecraft in the inertial frame)."""
+    from statistics import median
+
+    from tasks.orbit.task import run
+
+    for name, kw in J2_CASES.items():
+        t: dict[tuple[bool, bool], float] = {}
+        got = {}
+        for j2 in (False, True):
+            for check in (False, True):
+                p = OrbitParams(**kw, j2=j2, nonlinear_check=check)
+                r = run(p)
+                times = []
+                for _ in range(reps):
+                    t0 = time.perf_counter()
+                    r = run(p)
+                    times.append(time.perf_counter() - t0)
+                t[j2, check] = median(times)
+                if check:
+                    got[j2] = r.scalars
+        tag = f"orbit/j2/{name}"
+        print(f"# {tag}: J {got[False]['J_N2s']:.7g} -> {got[True]['J_N2s']:.7g} N^2 s with "
+              f"J2, replay miss {got[True]['nonlinear_miss_m']:.3g} m; solve "
+              f"{t[False, False]:.3f} -> {t[True, False]:.3f} s, with the replay "
+              f"{t[False, True]:.3f} -> {t[True, True]:.3f} s (medians of {reps})")
+        print(f"{tag}/J_j2_over_keplerian: {got[True]['J_N2s'] / got[False]['J_N2s']:.6f}")
+        print(f"{tag}/solve_j2_over_keplerian: {t[True, False] / t[False, False]:.3g}")
+        print(f"{tag}/run_with_replay_j2_over_keplerian: {t[True, True] / t[False, True]:.3g}")
+
+
 def main() -> None:
     quick = "--quick" in sys.argv
+    if "--j2" in sys.argv:  # only what J2 costs
+        j2_cost(3 if quick else 5)
+        return
     try:
         import casadi  # noqa: F401
         have_peer = True
@@ -336,6 +378,7 @@ def main() -> None:
         have_peer = False
         print("# casadi not installed: peer lines skipped")
     nonlinear_segments(3 if quick else 10)
+    j2_cost(3 if quick else 5)
     for K, reps in ((64, 5), (256, 2)):
         segments(K, reps)
     for name, kw in CASES.items():
