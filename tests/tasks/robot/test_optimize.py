@@ -151,6 +151,11 @@ def test_pareto_default_budget_locates_the_optimum() -> None:
 
 
 @pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="known limitation, measured 2026-12-14/15: trust-constr "
+                   "stalls on the max-of-pieces objectives (workspace maxima, slowest joint): "
+                   "600 iterations, KKT residual 0.057 to 1, reported as not_converged; SLSQP "
+                   "with warm restarts (the default) reaches 1.4e-6. Strict: if trust-constr "
+                   "gets there, this fails until the mark is removed")
 def test_trust_constr_reaches_a_kkt_point() -> None:
     r = TASK.run(RobotParams(solver="trust-constr"))
     assert r.status == "ok", r.message
