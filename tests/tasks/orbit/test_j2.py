@@ -27,6 +27,7 @@ from tasks.orbit.kernels import rk4_j2_elements, rk4_nonlinear_elements
 from tasks.orbit.task import OrbitParams, _replay_j2, _solve, build_problem, run
 from tasks.orbit.transcription import ElementIntegrator, Grid, LinearModel, ShootingNLP
 from tasks.params import ParamError
+from tests.tasks.orbit.kernel_fd import assert_sensitivities_match_central_differences
 
 K_J2 = j2_factor()
 
@@ -154,26 +155,8 @@ def test_j2_kernel_jacobian_matches_central_differences(e: float) -> None:
     g = _grid(e)
     assert np.max(np.abs(g.frame_stage[..., 16])) > 1e-8  # w_x != 0: J2 tilts the frame
     X, U = _states(g, 7)
-    Xe, Se = _j2(g, X, U)
-    n = g.model.ref.n
-    dX = 1e-6 * np.r_[100.0, 100.0, 100.0, 100 * n, 100 * n, 100 * n, 100.0]
-    dU = 1e-6 * 2e-3
-    rows = [0, 2, 4]
-    for col in range(7 + 3 * g.p):
-        Xp, Xm, Up, Um = X.copy(), X.copy(), U.copy(), U.copy()
-        if col < 7:
-            Xp[:, col] += dX[col]
-            Xm[:, col] -= dX[col]
-            step = dX[col]
-        else:
-            j, c = divmod(col - 7, 3)
-            Up[:, j, c] += dU
-            Um[:, j, c] -= dU
-            step = dU
-        fd = (_j2(g, Xp, Up, False)[0] - _j2(g, Xm, Um, False)[0]) / (2 * step)
-        tol = 1e-5 * np.max(np.abs(Se[rows, :, col]), axis=0) + 1e-8 * np.max(
-            np.abs(Xe[rows]), axis=0) / step
-        assert np.all(np.abs(fd[rows] - Se[rows, :, col]) <= tol), col
+    assert_sensitivities_match_central_differences(
+        lambda X, U, sens: _j2(g, X, U, sens), X, U, g.model.ref.n, [0, 2, 4])
 
 
 @pytest.mark.parametrize("e", [0.0, 0.7])

@@ -16,6 +16,7 @@ from tasks.orbit.transcription import (
     derivative_block,
     rk4_nonlinear,
 )
+from tests.tasks.orbit.kernel_fd import assert_sensitivities_match_central_differences
 
 
 def _grid(e: float, basis: str = "piecewise_linear", p: int = 2, steps: int = 7) -> Grid:
@@ -78,27 +79,9 @@ def test_kernel_jacobian_matches_central_differences(e: float) -> None:
     differences, relative steps 1e-6 of the state scales and the thrust)."""
     g = _grid(e)
     X, U = _states(g, 7)
-    Xe, Se = _kernel(g, X, U)
-    n = g.model.ref.n
-    dX = 1e-6 * np.r_[100.0, 100.0, 100.0, 100 * n, 100 * n, 100 * n, 100.0]
-    dU = 1e-6 * 2e-3
-    rows = [0, 2, 4]  # thrusting elements (element 1 coasts: |u| = 0 has no derivative)
-    for col in range(7 + 3 * g.p):
-        Xp, Xm, Up, Um = X.copy(), X.copy(), U.copy(), U.copy()
-        if col < 7:
-            Xp[:, col] += dX[col]
-            Xm[:, col] -= dX[col]
-            step = dX[col]
-        else:
-            j, c = divmod(col - 7, 3)
-            Up[:, j, c] += dU
-            Um[:, j, c] -= dU
-            step = dU
-        fd = (_kernel(g, Xp, Up, False)[0] - _kernel(g, Xm, Um, False)[0]) / (2 * step)
-        # truncation ~1e-5 of the entry; round-off of the differences ~1e-8 |X| / step
-        tol = 1e-5 * np.max(np.abs(Se[rows, :, col]), axis=0) + 1e-8 * np.max(
-            np.abs(Xe[rows]), axis=0) / step
-        assert np.all(np.abs(fd[rows] - Se[rows, :, col]) <= tol), f"column {col}"
+    # rows: thrusting elements (element 1 coasts: |u| = 0 has no derivative)
+    assert_sensitivities_match_central_differences(
+        lambda X, U, sens: _kernel(g, X, U, sens), X, U, g.model.ref.n, [0, 2, 4])
 
 
 def test_element_bits_do_not_depend_on_the_call() -> None:
