@@ -748,17 +748,21 @@ class RK4Matrices:
         W = np.zeros((K, 6, nc))
         W[:, :, :6] = np.eye(6)
         for st in range(S):
-            acc = np.zeros_like(W)
+            # the impulse columns of later steps' stages are still zero: step st works on
+            # the first n columns only (half the work of the whole width over the steps)
+            n = 6 + 12 * (st + 1)
+            Wa = np.ascontiguousarray(W[:, :, :n])
+            acc = np.zeros_like(Wa)
             kq = None
             for q in range(4):
-                Wq = W if q == 0 else W + (_RK4_C[q] * hs)[:, None, None] * kq
-                kq = np.empty_like(W)
+                Wq = Wa if q == 0 else Wa + (_RK4_C[q] * hs)[:, None, None] * kq
+                kq = np.empty_like(Wa)
                 kq[:, :3] = Wq[:, 3:6]
                 kq[:, 3:6] = A[:, st, q] @ Wq
                 col = 6 + 3 * (4 * st + q)
                 kq[:, 3:6, col:col + 3] += np.eye(3)
                 acc += (_RK4_W[q] * hs)[:, None, None] * kq
-            W = W + acc
+            W[:, :, :n] = Wa + acc
         C = np.zeros((ns, ns))
         w = np.tile(np.array(_RK4_W), S)
         for st in range(S):
