@@ -247,7 +247,8 @@ class OrbitParams(Params):
             raise ValueError(f"j2=true needs model='nonlinear' (J2 perturbs the full relative "
                              f"dynamics of eq. 4), got model={self.model!r}")
         if not self.j2:
-            for name, default in (("ref_incl_deg", 63.4), ("ref_argp_deg", 0.0)):
+            for name in ("ref_incl_deg", "ref_argp_deg"):  # defaults: their fields'
+                default = type(self).model_fields[name].default
                 if getattr(self, name) != default:
                     raise ValueError(f"{name}={getattr(self, name)} applies only with j2=true "
                                      f"(the Keplerian reference needs no orientation); leave "
