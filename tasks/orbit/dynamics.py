@@ -461,11 +461,13 @@ def min_peak_thrust(lam_map: np.ndarray, weights: np.ndarray, d: np.ndarray,
     _, _, Vt = np.linalg.svd(d[None, :])
     Nsp = Vt[1:].T  # (6, 5)
 
+    M = np.ascontiguousarray(lam_map, dtype=float).reshape(-1, 6)  # (3 n_s, 6): BLAS gemv
+
     def obj(w: np.ndarray) -> tuple[float, np.ndarray]:
-        lv = np.einsum("sij,j->si", lam_map, l0 + Nsp @ w)  # (n_s, 3)
+        lv = (M @ (l0 + Nsp @ w)).reshape(-1, 3)  # (n_s, 3)
         nrm = np.sqrt(np.einsum("si,si->s", lv, lv))
         safe = np.where(nrm > 0.0, nrm, 1.0)
-        gl = np.einsum("s,si,sij->j", weights / safe, lv, lam_map)
+        gl = ((weights / safe)[:, None] * lv).reshape(-1) @ M
         return float(weights @ nrm), Nsp.T @ gl
 
     res = minimize(obj, np.zeros(5), jac=True, method="BFGS",
