@@ -35,7 +35,6 @@ from typing import Literal
 
 import numpy as np
 from pydantic import model_validator
-from scipy.integrate import solve_ivp
 
 from tasks.orbit.barrier import BarrierOptions, BarrierResult, barrier_solve, solve_subproblem
 from tasks.orbit.dynamics import (
@@ -47,15 +46,13 @@ from tasks.orbit.dynamics import (
     cw_min_energy_thrust,
     cw_relative_orbit_state,
     frame_from_states,
-    gravity_j2,
-    linearised_rhs,
     ltv_relative_orbit_state,
     ltv_stm_at,
     ltv_to_time_velocity,
     min_peak_thrust,
-    nonlinear_rhs,
 )
 from tasks.orbit.outputs import ORBIT_TRANSFER_OUTPUTS
+from tasks.orbit.replay import LINEARISED, NONLINEAR, replay_eq4, replay_j2
 from tasks.orbit.transcription import (
     ElementIntegrator,
     Grid,
@@ -63,7 +60,6 @@ from tasks.orbit.transcription import (
     ShootingNLP,
     lagrange_basis,
     rk4_elements,
-    rk4_nonlinear,
 )
 from tasks.params import P, Params
 from tasks.registry import TaskSpec
@@ -371,10 +367,10 @@ def _setup(p: OrbitParams) -> TransferSetup:
 
 def _coast(ref: ReferenceOrbit, x: np.ndarray, T: float) -> np.ndarray:
     """State (m, m/s) after coasting T (s) from x under eq. 4 from pericentre (DOP853)."""
-    sol = solve_ivp(lambda t, y: nonlinear_rhs(ref, y, np.zeros(3)), (0.0, T), np.r_[x, 0.0],
-                    method="DOP853", rtol=1e-12, atol=1e-12 * max(1.0, float(np.max(np.abs(
-                        x[:3])))))
-    return sol.y[:6, -1]
+    y = replay_eq4(np.r_[x, 0.0, 1.0], (NONLINEAR,), np.array([0.0, T]), np.array([T]),
+                   np.array([0.0, T]), np.zeros(1), np.zeros((1, 1, 3)), False, ref, 1.0,
+                   rtol=1e-12, atol=1e-12 * max(1.0, float(np.max(np.abs(x[:3])))))
+    return y[:6]
 
 
 def _guess(kind: str, nlp: ShootingNLP, grid: Grid, S: TransferSetup, Phi: np.ndarray,
@@ -466,21 +462,29 @@ def _control_at(grid: Grid, U: np.ndarray, s: np.ndarray) -> np.ndarray:
 
 def _dense(grid: Grid, X: np.ndarray, U: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """States at every RK4 step (s grid (K*S+1,), states (K*S+1, 7))."""
-    Xc = X.copy()
+    Xc = np.ascontiguousarray(X, dtype=float)
     out = [X[:, None, :]]
-    if grid.frame_stage is not None:
-        from tasks.orbit.kernels import rk4_j2_elements
+    if grid.ref_stage is not None or grid.frame_stage is not None:
+        from tasks.orbit.kernels import rk4_j2_elements, rk4_nonlinear_elements
+    idx = np.arange(grid.K)
+    Uc = np.ascontiguousarray(U, dtype=float)
+    c = np.ascontiguousarray
     for st in range(grid.steps):
-        if grid.frame_stage is not None:  # nonlinear with J2: the compiled kernel
+        # nonlinear: the compiled kernel one step at a time (the same arithmetic as the
+        # NLP's element maps)
+        if grid.frame_stage is not None:  # with J2
             Xn = np.empty_like(Xc)
-            rk4_j2_elements(np.arange(grid.K), Xc, U, grid.frame_stage[:, st:st + 1],
-                            grid.cm_stage[:, st:st + 1], grid.hs, grid.L_stage[st:st + 1],
+            rk4_j2_elements(idx, Xc, Uc, c(grid.frame_stage[:, st:st + 1]),
+                            c(grid.cm_stage[:, st:st + 1]), grid.hs, c(grid.L_stage[st:st + 1]),
                             grid.model.ref.mu, grid.model.j2ref.k, False, Xn, None)
             Xc = Xn
-        elif grid.ref_stage is not None:  # nonlinear dynamics
-            Xc, _ = rk4_nonlinear(Xc, U, grid.ref_stage[:, st:st + 1],
-                                  grid.cm_stage[:, st:st + 1], grid.hs,
-                                  grid.L_stage[st:st + 1], grid.model.ref.mu, False)
+        elif grid.ref_stage is not None:  # eq. 4
+            Xn = np.empty_like(Xc)
+            rk4_nonlinear_elements(idx, Xc, Uc, c(grid.ref_stage[:, st:st + 1]),
+                                   c(grid.cm_stage[:, st:st + 1]), grid.hs,
+                                   c(grid.L_stage[st:st + 1]), grid.model.ref.mu, False, Xn,
+                                   None)
+            Xc = Xn
         else:
             Xc, _ = rk4_elements(Xc, U, grid.A_stage[:, st:st + 1], grid.g_stage[:, st:st + 1],
                                  grid.cm_stage[:, st:st + 1], grid.hs, grid.L_stage[st:st + 1],
@@ -493,47 +497,33 @@ def _dense(grid: Grid, X: np.ndarray, U: np.ndarray) -> tuple[np.ndarray, np.nda
     return s_all, x_all
 
 
-def _replay(p: OrbitParams, S: TransferSetup, grid: Grid,
-            U: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Integrate eq. 4 and its linearisation in time with the optimal control (scipy DOP853).
+def _replay(p: OrbitParams, S: TransferSetup, grid: Grid, U: np.ndarray,
+            kinds: tuple[int, ...] = (NONLINEAR, LINEARISED)) -> list[np.ndarray]:
+    """Integrate eq. 4 and/or its linearisation (``kinds``) in time with the optimal control
+    (scipy DOP853, compiled right-hand side: tasks/orbit/replay.py).
 
-    Returns the final [r (m), v (m/s), m (kg)] of the nonlinear and of the linearised model.
-    Elements are integrated one by one (the control is only piecewise smooth); the
-    reference true anomaly is carried as a state.
+    Returns the final [r (m), v (m/s), m (kg)] of each model of ``kinds``. Elements are
+    integrated one by one (the control is only piecewise smooth); the reference true
+    anomaly is carried as a state.
     """
     ref, model = S.ref, S.model
     x0 = S.x0
     if p.model == "ltv":
         x0 = ltv_to_time_velocity(ref, 0.0, x0)
     y0 = np.r_[x0, 0.0, p.mass0_kg]  # theta(0) = 0: phase 0 / pericentre
-    y = np.r_[y0, y0]
-    tb = model.time(grid.bounds)
-    isp_g0 = p.isp_s * G0
-    for k in range(grid.K):
-        Uk, b0, hk = U[k], grid.bounds[k], grid.h_el[k]
-
-        def f(t: float, yy: np.ndarray, Uk=Uk, b0=b0, hk=hk) -> np.ndarray:
-            out = np.empty(16)
-            for j, rhs in ((0, nonlinear_rhs), (8, linearised_rhs)):
-                st = yy[j:j + 8]
-                s = st[6] if p.model == "ltv" else t
-                u = lagrange_basis(grid.sig, 2.0 * (s - b0) / hk - 1.0) @ Uk
-                out[j:j + 7] = rhs(ref, st[:7], u / st[7])
-                out[j + 7] = -math.sqrt(u @ u) / isp_g0
-            return out
-
-        sol = solve_ivp(f, (tb[k], tb[k + 1]), y, method="DOP853", rtol=1e-10,
-                        atol=1e-10 * float(np.max(S.xs[:3])))
-        y = sol.y[:, -1]
-    return np.r_[y[:6], y[7]], np.r_[y[8:14], y[15]]
+    y = replay_eq4(np.tile(y0, len(kinds)), kinds, grid.bounds, grid.h_el,
+                   model.time(grid.bounds), grid.sig, U, p.model == "ltv", ref,
+                   p.isp_s * G0, rtol=1e-10, atol=1e-10 * float(np.max(S.xs[:3])))
+    return [np.r_[y[8 * b:8 * b + 6], y[8 * b + 7]] for b in range(len(kinds))]
 
 
 def _replay_j2(p: OrbitParams, S: TransferSetup, grid: Grid, U: np.ndarray) -> np.ndarray:
     """j2: both spacecraft flown in the Earth-centred inertial frame with point-mass + J2
-    gravity (scipy DOP853, rtol 1e-12), the thrust rotated from the reference's LVLH frame
-    (R from the reference's r, v at every instant); returns the chaser's [r (m), v (m/s)] in
-    the reference's LVLH frame at the end (rho = R^T dr, rho' = R^T dv - w x rho) and its
-    mass (kg). A formulation independent of the kernel's (no rotating-frame terms)."""
+    gravity (scipy DOP853, rtol 1e-12; compiled right-hand side replay.j2_rhs), the thrust
+    rotated from the reference's LVLH frame (R from the reference's r, v at every instant);
+    returns the chaser's [r (m), v (m/s)] in the reference's LVLH frame at the end
+    (rho = R^T dr, rho' = R^T dv - w x rho) and its mass (kg). A formulation independent of
+    the kernel's (no rotating-frame terms)."""
     jr = S.model.j2ref
     mu, k = S.ref.mu, jr.k
     yr = jr.initial_state()
@@ -541,31 +531,11 @@ def _replay_j2(p: OrbitParams, S: TransferSetup, grid: Grid, U: np.ndarray) -> n
     R0, w0 = f0[1:10].reshape(3, 3), f0[16:19]
     x0 = S.x0
     yc = np.r_[yr[:3] + R0 @ x0[:3], yr[3:] + R0 @ (x0[3:6] + np.cross(w0, x0[:3]))]
-    y = np.r_[yr, yc, p.mass0_kg]
-    isp_g0 = p.isp_s * G0
     vs = math.sqrt(mu / S.ref.a)
     atol = 1e-12 * np.r_[np.full(3, S.ref.a), np.full(3, vs), np.full(3, S.ref.a),
                          np.full(3, vs), p.mass0_kg]
-    for kk in range(grid.K):
-        Uk, b0, hk = U[kk], grid.bounds[kk], grid.h_el[kk]
-
-        def f(t: float, yy: np.ndarray, Uk=Uk, b0=b0, hk=hk) -> np.ndarray:
-            r, v = yy[:3], yy[3:6]
-            ex = r / math.sqrt(r @ r)
-            h = np.cross(r, v)
-            ez = h / math.sqrt(h @ h)
-            u = lagrange_basis(grid.sig, 2.0 * (t - b0) / hk - 1.0) @ Uk
-            uI = u[0] * ex + u[1] * np.cross(ez, ex) + u[2] * ez
-            out = np.empty(13)
-            out[:3], out[6:9] = v, yy[9:12]
-            out[3:6] = gravity_j2(mu, k, r)
-            out[9:12] = gravity_j2(mu, k, yy[6:9]) + uI / yy[12]
-            out[12] = -math.sqrt(u @ u) / isp_g0
-            return out
-
-        sol = solve_ivp(f, (grid.bounds[kk], grid.bounds[kk + 1]), y, method="DOP853",
-                        rtol=1e-12, atol=atol)
-        y = sol.y[:, -1]
+    y = replay_j2(np.r_[yr, yc, p.mass0_kg], grid.bounds, grid.h_el, grid.sig, U, mu, k,
+                  p.isp_s * G0, rtol=1e-12, atol=atol)
     fT = frame_from_states(mu, k, y[:6])
     RT, wT = fT[1:10].reshape(3, 3), fT[16:19]
     rho = RT.T @ (y[6:9] - y[:3])
@@ -679,7 +649,8 @@ def _solve(p: OrbitParams, B: TransferProblem) -> TransferSolution | None:
         p.initial_guess, _guess("drift", nlp, grid, S, B.Phi, p))
     lnlp = lin = None
     if p.model == "nonlinear":
-        lnlp = ShootingNLP(grid, ElementIntegrator(grid, linearised=True), nlp.x_init,
+        lin_integ = ElementIntegrator(grid, linearised=True, n_jobs=nlp.integrator.n_jobs)
+        lnlp = ShootingNLP(grid, lin_integ, nlp.x_init,
                            nlp.x_final, p.thrust_max_N, S.xs, ineq_scale=p.ineq_scale,
                            state_var_scale=p.state_var_scale)
         lin = barrier_solve(lnlp, z0, opt, cost_scale=cost_scale)
@@ -762,9 +733,11 @@ def _add_replay(res: CaseResult, p: OrbitParams, S: TransferSetup, grid: Grid,
     """Miss of the control flown on eq. 4 (j2: on the J2 dynamics, :func:`_replay_j2`) and
     on eq. 4's linearisation (Keplerian, without J2) (DOP853)."""
     xf_si = ltv_to_time_velocity(S.ref, S.sf, x_final) if p.model == "ltv" else x_final
-    nl, lin = _replay(p, S, grid, U)
     if p.j2:  # the flown control on the J2 dynamics, in the inertial frame
+        lin, = _replay(p, S, grid, U, (LINEARISED,))
         nl = _replay_j2(p, S, grid, U)
+    else:
+        nl, lin = _replay(p, S, grid, U)
     res.add("linear_miss_m", float(np.linalg.norm(lin[:3] - xf_si[:3])), "m")
     res.add("nonlinear_miss_m", float(np.linalg.norm(nl[:3] - xf_si[:3])), "m")
     res.add("nonlinear_miss_mps", float(np.linalg.norm(nl[3:6] - xf_si[3:6])), "m/s")

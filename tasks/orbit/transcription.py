@@ -47,7 +47,7 @@ import hashlib
 import threading
 from collections.abc import Callable
 from concurrent.futures import Future, ThreadPoolExecutor
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Literal
 
 import numpy as np
@@ -740,8 +740,30 @@ class RK4Matrices:
 
     @classmethod
     def build(cls, A: np.ndarray, g: np.ndarray, cm: np.ndarray, hs: np.ndarray,
-              L: np.ndarray) -> RK4Matrices:
-        """From the stage data of :class:`Grid` (A (K,S,4,3,6), g, cm (K,S,4), L (S,4,p))."""
+              L: np.ndarray, n_threads: int = 1) -> RK4Matrices:
+        """From the stage data of :class:`Grid` (A (K,S,4,3,6), g, cm (K,S,4), L (S,4,p)).
+
+        With ``n_threads`` > 1 and at least AUTO_THREADS_MIN_STEPS element RK4 steps, the
+        elements are split into that many chunks, built by this thread and the pool's
+        (numpy's loops release the GIL); every element's arithmetic is the same whatever
+        the split, so the matrices have the same bits (tested)."""
+        K, S = A.shape[0], A.shape[1]
+        if n_threads > 1 and K > 1 and K * S >= AUTO_THREADS_MIN_STEPS:
+            parts = [c for c in np.array_split(np.arange(K), n_threads) if len(c)]
+
+            def one(c: np.ndarray) -> RK4Matrices:
+                return cls._build(A[c], g[c], cm[c], hs[c], L)
+
+            futs = [_thread_pool(len(parts) - 1).submit(one, c) for c in parts[1:]]
+            outs = [one(parts[0])] + [f.result() for f in futs]
+            return replace(outs[0], **{k: np.concatenate([getattr(o, k) for o in outs])
+                                       for k in ("Phi", "Gamma", "g", "cm", "h")})
+        return cls._build(A, g, cm, hs, L)
+
+    @classmethod
+    def _build(cls, A: np.ndarray, g: np.ndarray, cm: np.ndarray, hs: np.ndarray,
+               L: np.ndarray) -> RK4Matrices:
+        """:meth:`build` on one thread."""
         K, S = A.shape[0], A.shape[1]
         ns = 4 * S
         nc = 6 + 3 * ns
@@ -855,7 +877,8 @@ def resolve_segment_mode(mode: SegmentMode, nonlinear: bool, n_jobs: int, n_step
     """The mode ``auto`` stands for, and the mode a given one runs as.
 
     auto: rk4_matrices on the linear models (an element is a matrix product there:
-    nothing to split). On the nonlinear model: threads with n_jobs >= 2 and at least
+    nothing to split per evaluation; building the matrices, once per grid, is split over
+    n_jobs threads, RK4Matrices.build). On the nonlinear model: threads with n_jobs >= 2 and at least
     AUTO_THREADS_MIN_STEPS element RK4 steps (the compiled kernel releases the GIL, and
     threads hand over no data, so they beat processes), otherwise vectorized. Given modes:
     rk4_matrices on the nonlinear model runs vectorized, processes with
@@ -1001,7 +1024,8 @@ class ElementIntegrator:
             mode = "rk4_matrices"
         self.mode_used: SegmentMode = mode
         self._nonlin = nonlin
-        self._maps = (RK4Matrices.build(g.A_stage, g.g_stage, g.cm_stage, g.hs, g.L_stage)
+        self._maps = (RK4Matrices.build(g.A_stage, g.g_stage, g.cm_stage, g.hs, g.L_stage,
+                                        n_threads=max(1, self.n_jobs))
                       if mode == "rk4_matrices" else None)
         n_par = max(1, self.n_jobs) if mode in ("threads", "processes") else 1
         if self.fd_dX is None:

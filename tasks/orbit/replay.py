@@ -1,0 +1,156 @@
+"""The high-accuracy replays of a transfer's control (scipy DOP853), with compiled
+right-hand sides (numba).
+
+The replays check the transcription independently of it: a different integrator (adaptive
+DOP853 instead of fixed RK4), in time, with the reference true anomaly carried as a state
+(eq. 4 and its linearisation, :func:`replay_eq4`) or with both spacecraft in the inertial
+frame (J2, :func:`replay_j2`). Their right-hand sides are the formulas of
+``dynamics.nonlinear_rhs``, ``dynamics.linearised_rhs`` and ``dynamics.gravity_j2``,
+written out once more as scalar code so that one call costs about a microsecond instead of
+about a hundred (tests/tasks/orbit/test_replay.py compares them to those functions).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+from scipy.integrate import solve_ivp
+
+# block kinds of the eq. 4 replay state (8 states each: r, v, theta, m)
+NONLINEAR, LINEARISED = 0, 1
+
+
+@njit(cache=True)
+def _thrust(nodes: np.ndarray, Uk: np.ndarray, sg: float, u: np.ndarray) -> None:
+    """u (3,) = the element's Lagrange polynomial through ``nodes`` (values Uk (p, 3), N)
+    at the element coordinate sg in [-1, 1] (eq. 27)."""
+    u[0] = u[1] = u[2] = 0.0
+    p = nodes.shape[0]
+    for j in range(p):
+        L = 1.0
+        for k in range(p):
+            if k != j:
+                L *= (sg - nodes[k]) / (nodes[j] - nodes[k])
+        for c in range(3):
+            u[c] += L * Uk[j, c]
+
+
+@njit(cache=True)
+def eq4_rhs(t: float, y: np.ndarray, kinds: np.ndarray, nodes: np.ndarray, Uk: np.ndarray,
+            b0: float, hk: float, in_anomaly: bool, p: float, e: float, h: float, mu: float,
+            isp_g0: float) -> np.ndarray:
+    """d/dt of the eq. 4 replay state: one block of 8 ([r (m), v (m/s), theta (rad), m (kg)])
+    per entry of ``kinds`` (NONLINEAR: eq. 4; LINEARISED: eq. 4 linearised at the
+    reference), each flown with the element's thrust. The element spans [b0, b0 + hk] in the
+    control's variable: time (s), or the block's own true anomaly with ``in_anomaly`` (LTV).
+    Reference orbit: semi-latus rectum p (m), eccentricity e, angular momentum h (m^2/s)."""
+    out = np.empty(y.shape[0])
+    u = np.empty(3)
+    for b in range(kinds.shape[0]):
+        o = 8 * b
+        x, yy, z = y[o], y[o + 1], y[o + 2]
+        vx, vy, vz = y[o + 3], y[o + 4], y[o + 5]
+        th, m = y[o + 6], y[o + 7]
+        s = th if in_anomaly else t
+        _thrust(nodes, Uk, 2.0 * (s - b0) / hk - 1.0, u)
+        r0 = p / (1.0 + e * math.cos(th))
+        thd = h / (r0 * r0)
+        thdd = -2.0 * (mu / h * e * math.sin(th)) * thd / r0
+        thd2 = thd * thd
+        kg = -mu / (r0 * r0 * r0)
+        if kinds[b] == NONLINEAR:  # differential gravity without the cancellation
+            q = (2.0 * r0 * x + (x * x + yy * yy + z * z)) / (r0 * r0)
+            sq = math.expm1(-1.5 * math.log1p(q))
+            gx = kg * (x + sq * (r0 + x))
+            gy = kg * (1.0 + sq) * yy
+            gz = kg * (1.0 + sq) * z
+        else:
+            gx, gy, gz = -2.0 * kg * x, kg * yy, kg * z
+        out[o], out[o + 1], out[o + 2] = vx, vy, vz
+        out[o + 3] = 2.0 * thd * vy + thdd * yy + thd2 * x + gx + u[0] / m
+        out[o + 4] = -2.0 * thd * vx - thdd * x + thd2 * yy + gy + u[1] / m
+        out[o + 5] = gz + u[2] / m
+        out[o + 6] = thd
+        out[o + 7] = -math.sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]) / isp_g0
+    return out
+
+
+@njit(cache=True)
+def _gravity_j2(mu: float, k: float, rx: float, ry: float, rz: float,
+                g: np.ndarray) -> None:
+    """g (3,) = point-mass + J2 gravity (m/s^2) at the ECI position r (m); k = mu J2 R_E^2
+    (3/2), as dynamics.gravity_j2."""
+    r2 = rx * rx + ry * ry + rz * rz
+    rn = math.sqrt(r2)
+    pm = -mu / (r2 * rn)
+    z2 = rz * rz / r2
+    f = -k / (r2 * r2 * rn)
+    g[0] = pm * rx + f * (1.0 - 5.0 * z2) * rx
+    g[1] = pm * ry + f * (1.0 - 5.0 * z2) * ry
+    g[2] = pm * rz + f * (3.0 - 5.0 * z2) * rz
+
+
+@njit(cache=True)
+def j2_rhs(t: float, y: np.ndarray, nodes: np.ndarray, Uk: np.ndarray, b0: float,
+           hk: float, mu: float, k: float, isp_g0: float) -> np.ndarray:
+    """d/dt of [reference r, v; chaser r, v; chaser m] (ECI, m, m/s, kg) under point-mass +
+    J2 gravity, the chaser thrust given in the reference's LVLH frame (x along r, z along
+    r x v) and rotated to ECI; the element spans [b0, b0 + hk] s."""
+    out = np.empty(13)
+    u = np.empty(3)
+    g = np.empty(3)
+    _thrust(nodes, Uk, 2.0 * (t - b0) / hk - 1.0, u)
+    rx, ry, rz, vx, vy, vz = y[0], y[1], y[2], y[3], y[4], y[5]
+    rn = math.sqrt(rx * rx + ry * ry + rz * rz)
+    ex0, ex1, ex2 = rx / rn, ry / rn, rz / rn
+    h0, h1, h2 = ry * vz - rz * vy, rz * vx - rx * vz, rx * vy - ry * vx
+    hn = math.sqrt(h0 * h0 + h1 * h1 + h2 * h2)
+    ez0, ez1, ez2 = h0 / hn, h1 / hn, h2 / hn
+    ey0, ey1, ey2 = ez1 * ex2 - ez2 * ex1, ez2 * ex0 - ez0 * ex2, ez0 * ex1 - ez1 * ex0
+    mi = 1.0 / y[12]
+    out[0], out[1], out[2] = vx, vy, vz
+    _gravity_j2(mu, k, rx, ry, rz, g)
+    out[3], out[4], out[5] = g[0], g[1], g[2]
+    out[6], out[7], out[8] = y[9], y[10], y[11]
+    _gravity_j2(mu, k, y[6], y[7], y[8], g)
+    out[9] = g[0] + (u[0] * ex0 + u[1] * ey0 + u[2] * ez0) * mi
+    out[10] = g[1] + (u[0] * ex1 + u[1] * ey1 + u[2] * ez1) * mi
+    out[11] = g[2] + (u[0] * ex2 + u[1] * ey2 + u[2] * ez2) * mi
+    out[12] = -math.sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]) / isp_g0
+    return out
+
+
+def replay_eq4(y0: np.ndarray, kinds: tuple[int, ...], bounds: np.ndarray, widths: np.ndarray,
+               t_bounds: np.ndarray, nodes: np.ndarray, U: np.ndarray, in_anomaly: bool,
+               ref: object, isp_g0: float, rtol: float, atol: float) -> np.ndarray:
+    """Fly the blocks of ``kinds`` (initial state y0, 8 per block) through the elements in
+    turn (the control is only piecewise smooth): element k starts at bounds[k] and is
+    widths[k] long in the control's variable, and spans [t_bounds[k], t_bounds[k+1]] in
+    time (s). ``ref`` is a dynamics.ReferenceOrbit. Returns the final state."""
+    kk = np.asarray(kinds, dtype=np.int64)
+    y = np.asarray(y0, dtype=float)
+    nodes = np.ascontiguousarray(nodes, dtype=float)
+    args = (ref.p, ref.e, ref.h, ref.mu, isp_g0)  # type: ignore[attr-defined]
+    for k in range(len(bounds) - 1):
+        Uk, b0, hk = np.ascontiguousarray(U[k]), float(bounds[k]), float(widths[k])
+        sol = solve_ivp(eq4_rhs, (t_bounds[k], t_bounds[k + 1]), y, method="DOP853",
+                        rtol=rtol, atol=atol, args=(kk, nodes, Uk, b0, hk, in_anomaly, *args))
+        y = sol.y[:, -1]
+    return y
+
+
+def replay_j2(y0: np.ndarray, bounds: np.ndarray, widths: np.ndarray, nodes: np.ndarray,
+              U: np.ndarray, mu: float, k: float, isp_g0: float, rtol: float,
+              atol: np.ndarray) -> np.ndarray:
+    """Fly the inertial J2 state (:func:`j2_rhs`) through the elements in turn (element k
+    spans [bounds[kk], bounds[kk+1]] s, widths[kk] long); returns the final state."""
+    y = np.asarray(y0, dtype=float)
+    nodes = np.ascontiguousarray(nodes, dtype=float)
+    for kk in range(len(bounds) - 1):
+        Uk, b0, hk = np.ascontiguousarray(U[kk]), float(bounds[kk]), float(widths[kk])
+        sol = solve_ivp(j2_rhs, (bounds[kk], bounds[kk + 1]), y, method="DOP853", rtol=rtol,
+                        atol=atol, args=(nodes, Uk, b0, hk, mu, k, isp_g0))
+        y = sol.y[:, -1]
+    return y

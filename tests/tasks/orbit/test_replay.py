@@ -1,0 +1,132 @@
+"""The compiled replay right-hand sides (tasks/orbit/replay.py) against the numpy formulas
+of tasks/orbit/dynamics.py; the threaded RK4 matrix build; the dense trajectory's kernel."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from tasks.orbit.dynamics import (
+    MU_EARTH,
+    ReferenceOrbit,
+    frame_from_states,
+    gravity_j2,
+    j2_factor,
+    linearised_rhs,
+    nonlinear_rhs,
+)
+from tasks.orbit.replay import LINEARISED, NONLINEAR, eq4_rhs, j2_rhs, replay_eq4
+from tasks.orbit.task import OrbitParams, _coast, _dense, build_problem
+from tasks.orbit.transcription import RK4Matrices, lagrange_basis
+
+CIRC = ReferenceOrbit(7378.0e3, 0.0)
+ECC = ReferenceOrbit(26570.0e3, 0.7)
+NODES = np.array([-0.7745966692414834, 0.0, 0.7745966692414834])  # 3 Gauss points
+
+
+def _states(rng: np.random.Generator, n: int) -> np.ndarray:
+    """n replay blocks [r (m), v (m/s), theta (rad), m (kg)] of a 100-m formation."""
+    return np.c_[rng.uniform(-150, 150, (n, 3)), rng.uniform(-0.2, 0.2, (n, 3)),
+                 rng.uniform(-4, 4, n), rng.uniform(90, 100, n)]
+
+
+@pytest.mark.parametrize("ref", [CIRC, ECC], ids=["circular", "eccentric"])
+@pytest.mark.parametrize("in_anomaly", [False, True], ids=["time", "anomaly"])
+def test_eq4_rhs_is_the_numpy_eq4_and_its_linearisation(ref: ReferenceOrbit,
+                                                        in_anomaly: bool) -> None:
+    """Both block kinds, with the element's Lagrange thrust, equal dynamics.nonlinear_rhs /
+    linearised_rhs (thrust u/m) and dm/dt = -|u| / (Isp g0) to round-off."""
+    rng = np.random.default_rng(5)
+    Uk = rng.uniform(-2e-3, 2e-3, (3, 3))
+    b0, hk, isp_g0 = 0.3, 0.8, 4000 * 9.80665
+    for y8 in _states(rng, 20):
+        t = float(rng.uniform(b0, b0 + hk))
+        s = y8[6] if in_anomaly else t
+        u = lagrange_basis(NODES, 2.0 * (s - b0) / hk - 1.0) @ Uk
+        y = np.r_[y8, y8]
+        got = eq4_rhs(t, y, np.array([NONLINEAR, LINEARISED]), NODES, Uk, b0, hk, in_anomaly,
+                      ref.p, ref.e, ref.h, ref.mu, isp_g0)
+        for b, rhs in ((0, nonlinear_rhs), (1, linearised_rhs)):
+            want = rhs(ref, y8[:7], u / y8[7])
+            blk = got[8 * b:8 * b + 8]
+            scale = np.r_[np.full(3, 0.2), np.full(3, 1e-3), 1e-3]
+            assert np.all(np.abs(blk[:7] - want) <= 1e-13 * scale), (b, blk[:7] - want)
+            assert blk[7] == pytest.approx(-math.sqrt(u @ u) / isp_g0, rel=1e-14)
+
+
+def test_j2_rhs_is_point_mass_plus_j2_with_the_lvlh_thrust() -> None:
+    """Inertial replay: both spacecraft under dynamics.gravity_j2, the chaser's thrust
+    rotated from the reference's LVLH axes of frame_from_states (x radial, z normal)."""
+    rng = np.random.default_rng(7)
+    mu, k = MU_EARTH, j2_factor()
+    Uk = rng.uniform(-2e-3, 2e-3, (2, 3))
+    nodes = np.array([-1.0, 1.0])
+    for _ in range(20):
+        rr = rng.normal(size=3)
+        rr *= rng.uniform(7.0e6, 4.0e7) / np.linalg.norm(rr)
+        vr = np.cross([0.1, 0.2, 1.0], rr)
+        vr *= math.sqrt(mu / np.linalg.norm(rr)) / np.linalg.norm(vr)
+        y = np.r_[rr, vr, rr + rng.uniform(-100, 100, 3), vr + rng.uniform(-0.1, 0.1, 3), 97.0]
+        t = float(rng.uniform(10.0, 70.0))
+        got = j2_rhs(t, y, nodes, Uk, 10.0, 60.0, mu, k, 4000 * 9.80665)
+        u = lagrange_basis(nodes, 2.0 * (t - 10.0) / 60.0 - 1.0) @ Uk
+        R = frame_from_states(mu, k, y[:6])[1:10].reshape(3, 3)
+        assert np.allclose(R.T @ R, np.eye(3), atol=1e-14)
+        np.testing.assert_array_equal(got[:3], vr)
+        np.testing.assert_array_equal(got[6:9], y[9:12])
+        g_ref, g_ch = gravity_j2(mu, k, y[:3]), gravity_j2(mu, k, y[6:9])
+        assert np.all(np.abs(got[3:6] - g_ref) <= 1e-15 * np.linalg.norm(g_ref))
+        want = g_ch + R @ u / y[12]
+        assert np.all(np.abs(got[9:12] - want) <= 1e-15 * np.linalg.norm(g_ch))
+        assert got[12] == pytest.approx(-np.linalg.norm(u) / (4000 * 9.80665), rel=1e-14)
+
+
+def test_coast_matches_a_numpy_eq4_integration() -> None:
+    """Zero thrust through replay_eq4 == solve_ivp of dynamics.nonlinear_rhs (one DOP853
+    integration of 1.5 eccentric periods, both at rtol 1e-12): within 1e-7 m."""
+    x = np.array([80.0, -30.0, 40.0, 0.01, -0.02, 0.005])
+    T = 1.5 * ECC.period
+    ours = _coast(ECC, x, T)
+    sol = solve_ivp(lambda t, y: nonlinear_rhs(ECC, y, np.zeros(3)), (0.0, T), np.r_[x, 0.0],
+                    method="DOP853", rtol=1e-12, atol=1e-12 * 80.0)
+    assert np.max(np.abs(ours[:3] - sol.y[:3, -1])) < 1e-7
+    assert np.max(np.abs(ours[3:] - sol.y[3:6, -1])) < 1e-10
+    # and a block's mass is constant without thrust
+    y = replay_eq4(np.r_[x, 0.0, 50.0], (NONLINEAR,), np.array([0.0, T]), np.array([T]),
+                   np.array([0.0, T]), np.zeros(1), np.zeros((1, 1, 3)), False, ECC, 1.0,
+                   rtol=1e-12, atol=1e-9)
+    assert y[7] == 50.0
+
+
+GRIDS = {"nonlinear": dict(model="nonlinear", n_phases=32, n_elements=2, rk4_steps=16),
+         "cw": dict(model="cw", n_phases=32, rk4_steps=20),
+         "ltv": dict(model="ltv", ref_e=0.7, ref_a_m=26570e3, n_phases=32, rk4_steps=20)}
+
+
+@pytest.mark.parametrize("name", list(GRIDS))
+def test_threaded_rk4_matrix_build_has_the_same_bits(name: str) -> None:
+    """RK4Matrices.build split over 2 and 3 threads: every array bit for bit the one-thread
+    build's (the grids have >= 512 element steps, so the split does happen)."""
+    g = build_problem(OrbitParams(**GRIDS[name])).grid
+    assert g.K * g.steps >= 512
+    args = (g.A_stage, g.g_stage, g.cm_stage, g.hs, g.L_stage)
+    one = RK4Matrices.build(*args)
+    for n in (2, 3):
+        many = RK4Matrices.build(*args, n_threads=n)
+        for f in ("Phi", "Gamma", "C", "wsum", "L", "g", "cm", "h"):
+            np.testing.assert_array_equal(getattr(many, f), getattr(one, f), err_msg=f)
+
+
+@pytest.mark.parametrize("j2", [False, True], ids=["eq4", "j2"])
+def test_dense_trajectory_is_the_kernels_element_map(j2: bool) -> None:
+    """The dense RK4 trajectory of the nonlinear model, stepped one RK4 step at a time,
+    ends the last element on the bits of the NLP's element map from its node (the
+    propellant and the recorded series are the NLP's own trajectory)."""
+    B = build_problem(OrbitParams(model="nonlinear", j2=j2, n_phases=4, rk4_steps=8))
+    X, U = B.nlp.unpack(B.z_blend)
+    _, x = _dense(B.grid, X, U)
+    Xe, _ = B.nlp.integrator(np.ascontiguousarray(X), np.ascontiguousarray(U), False)
+    np.testing.assert_array_equal(x[-1], Xe[-1])
