@@ -1,6 +1,6 @@
 """Benchmark of the orbit-transfer solver (issue 4). Run as a script:
 
-    python tests/benchmarks/bench_orbit.py [--quick] [--j2]
+    python tests/benchmarks/bench_orbit.py [--quick] [--j2] [--case]
 
 Prints ``name: ratio`` lines, all relative to a baseline measured in the same process
 (default control_basis piecewise_linear; n_var = N * 2 * (7 + 3 * 2) NLP variables):
@@ -27,6 +27,11 @@ Prints ``name: ratio`` lines, all relative to a baseline measured in the same pr
   threads' break-even on smaller grids;
 * ``orbit/j2/<case>/...``: J2 (``j2: true``) against the same case without it: J, task.run's
   time without and with the replay (also alone with ``--j2``);
+* ``orbit/replay/<case>/compiled_over_numpy_speedup``: the replay check (scipy DOP853) with
+  the compiled right-hand sides (tasks/orbit/replay.py) over the same with the numpy ones;
+  ``orbit/case/nonlinear/N=32/steps=40/run_two_workers_over_one_worker``: a whole task.run
+  of that case with 2 inner workers over 1, and its RK4 matrix build on 2 threads over 1
+  (both also alone with ``--case``);
 Cases include the nonlinear model (``nl_*``, started from the linear optimum as task.run
 does) and the active limit at 0 -> 38 deg.
 Needs casadi for the peer lines (pip install casadi); they are skipped without it.
@@ -366,10 +371,122 @@ def j2_cost(reps: int) -> None:
         print(f"{tag}/run_with_replay_j2_over_keplerian: {t[True, True] / t[False, True]:.3g}")
 
 
+REPLAY_CASES = {"circ_tilt30": {}, "ecc_tilt30": ECC,
+                "nl_circ_N=32_steps=40": {**NL, "n_phases": 32, "n_elements": 2,
+                                          "rk4_steps": 40},
+                "nl_ecc_tilt30": {**NL, "ref_a_m": 26570e3, "ref_e": 0.7, "rk4_steps": 32}}
+
+
+def _replay_numpy(p: OrbitParams, S: Any, grid: Any, U: Any) -> Any:
+    """The replay of eq. 4 and its linearisation with the numpy right-hand sides
+    (dynamics.nonlinear_rhs / linearised_rhs, thrust from transcription.lagrange_basis):
+    the baseline of the compiled right-hand sides (task._replay, tasks/orbit/replay.py)."""
+    import numpy as np
+    from scipy.integrate import solve_ivp
+
+    from tasks.orbit.dynamics import G0, linearised_rhs, ltv_to_time_velocity, nonlinear_rhs
+    from tasks.orbit.transcription import lagrange_basis
+
+    ref, model = S.ref, S.model
+    x0 = ltv_to_time_velocity(ref, 0.0, S.x0) if p.model == "ltv" else S.x0
+    y0 = np.r_[x0, 0.0, p.mass0_kg]
+    y = np.r_[y0, y0]
+    tb = model.time(grid.bounds)
+    isp_g0 = p.isp_s * G0
+    for k in range(grid.K):
+        Uk, b0, hk = U[k], grid.bounds[k], grid.h_el[k]
+
+        def f(t: float, yy: Any, Uk: Any = Uk, b0: float = b0, hk: float = hk) -> Any:
+            out = np.empty(16)
+            for j, rhs in ((0, nonlinear_rhs), (8, linearised_rhs)):
+                st = yy[j:j + 8]
+                s = st[6] if p.model == "ltv" else t
+                u = lagrange_basis(grid.sig, 2.0 * (s - b0) / hk - 1.0) @ Uk
+                out[j:j + 7] = rhs(ref, st[:7], u / st[7])
+                out[j + 7] = -math.sqrt(u @ u) / isp_g0
+            return out
+
+        sol = solve_ivp(f, (tb[k], tb[k + 1]), y, method="DOP853", rtol=1e-10,
+                        atol=1e-10 * float(np.max(S.xs[:3])))
+        y = sol.y[:, -1]
+    return [np.r_[y[:6], y[7]], np.r_[y[8:14], y[15]]]
+
+
+def replay_cost(reps: int) -> None:
+    """The replay check (DOP853 on eq. 4 and its linearisation) with the compiled
+    right-hand sides over the same replay with the numpy ones, medians of ``reps``
+    interleaved runs on each case's optimal control; and how far apart the two land."""
+    from statistics import median
+
+    import numpy as np
+
+    from tasks.orbit.task import _replay, _solve
+
+    for name, kw in REPLAY_CASES.items():
+        p = OrbitParams(**kw)
+        B = build_problem(p)
+        sol = _solve(p, B)
+        assert sol is not None
+        U = B.nlp.unpack(sol.br.z)[1]
+        args = (p, B.setup, B.grid, U)
+        ours, base = _replay(*args), _replay_numpy(*args)  # (compiles on the first case)
+        t: dict[str, list[float]] = {"compiled": [], "numpy": []}
+        for _ in range(reps):
+            for key, fn in (("compiled", _replay), ("numpy", _replay_numpy)):
+                t0 = time.perf_counter()
+                fn(*args)
+                t[key].append(time.perf_counter() - t0)
+        m = {k: median(v) for k, v in t.items()}
+        d = max(float(np.max(np.abs(a[:3] - b[:3]))) for a, b in zip(ours, base, strict=True))
+        tag = f"orbit/replay/{name}"
+        print(f"# {tag}: compiled {m['compiled'] * 1e3:.1f} ms, numpy {m['numpy'] * 1e3:.1f} ms "
+              f"(medians of {reps}); final positions {d:.2g} m apart")
+        print(f"{tag}/compiled_over_numpy_speedup: {m['numpy'] / m['compiled']:.3g}")
+
+
+def whole_case(reps: int) -> None:
+    """task.run of the nonlinear 32 x 2 x 40 case with 1 and 2 inner workers (medians of
+    ``reps`` interleaved runs), and its linear warm start's RK4 matrix build on 1 and 2
+    threads (RK4Matrices.build, the same bits)."""
+    from statistics import median
+
+    from tasks.orbit.task import run
+    from tasks.orbit.transcription import RK4Matrices
+
+    p = OrbitParams(model="nonlinear", n_phases=32, n_elements=2, rk4_steps=40)
+    g = build_problem(p).grid
+    stage = (g.A_stage, g.g_stage, g.cm_stage, g.hs, g.L_stage)
+    t: dict[str, list[float]] = {k: [] for k in ("run1", "run2", "build1", "build2")}
+    for w in (1, 2):
+        run(p, RunContext(inner_n_jobs=w))  # warm-up (kernels compiled or loaded)
+    from contextlib import nullcontext
+
+    with threadpool_limits(1) if threadpool_limits is not None else nullcontext():
+        for _ in range(reps):  # (task.run limits BLAS to one thread itself; so does this)
+            for w in (1, 2):
+                t0 = time.perf_counter()
+                run(p, RunContext(inner_n_jobs=w))
+                t[f"run{w}"].append(time.perf_counter() - t0)
+                t0 = time.perf_counter()
+                RK4Matrices.build(*stage, n_threads=w)
+                t[f"build{w}"].append(time.perf_counter() - t0)
+    m = {k: median(v) for k, v in t.items()}
+    tag = "orbit/case/nonlinear/N=32/steps=40"
+    print(f"# {tag}: task.run {m['run1']:.3f} s with 1 inner worker, {m['run2']:.3f} s with 2; "
+          f"RK4 matrix build {m['build1'] * 1e3:.1f} / {m['build2'] * 1e3:.1f} ms "
+          f"(medians of {reps})")
+    print(f"{tag}/run_two_workers_over_one_worker: {m['run1'] / m['run2']:.3g}")
+    print(f"{tag}/rk4_matrices_build_two_threads_over_one: {m['build1'] / m['build2']:.3g}")
+
+
 def main() -> None:
     quick = "--quick" in sys.argv
     if "--j2" in sys.argv:  # only what J2 costs
         j2_cost(3 if quick else 5)
+        return
+    if "--case" in sys.argv:  # only the replay and the whole-case figures
+        replay_cost(5 if quick else 11)
+        whole_case(5 if quick else 21)
         return
     try:
         import casadi  # noqa: F401
@@ -379,6 +496,8 @@ def main() -> None:
         print("# casadi not installed: peer lines skipped")
     nonlinear_segments(3 if quick else 10)
     j2_cost(3 if quick else 5)
+    replay_cost(5 if quick else 11)
+    whole_case(5 if quick else 21)
     for K, reps in ((64, 5), (256, 2)):
         segments(K, reps)
     for name, kw in CASES.items():
