@@ -26,7 +26,7 @@ from hydra.experimental.callback import Callback
 from omegaconf import DictConfig, OmegaConf
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from pipeline import paths, report
+from pipeline import compact, paths, report
 from pipeline.backends import BackendError
 from pipeline.execute import BACKENDS, MODES, ExecOptions, RunSummary, execute
 from pipeline.store import StoreError
@@ -83,6 +83,8 @@ class RunConfig(BaseModel):
     retry: list[StatusName]  # type: ignore[valid-type]
     flush_every: int = Field(ge=1)
     flush_seconds: float = Field(gt=0)
+    compact_min_parts: int | None = Field(64, ge=2, description="compact a dataset the run "
+                                          "wrote to with this many small parts; null: never")
     max_cases: int = Field(ge=1)
     case_timeout_s: float | None = Field(None, gt=0, allow_inf_nan=False,
                                          description="s per case; null: no limit")
@@ -134,6 +136,7 @@ def options_from_config(cfg: Mapping[str, Any]) -> ExecOptions:
         record=rc.record, store_series=rc.store_series, resume=rc.resume, force=rc.force,
         progress=rc.progress, case_timeout_s=rc.case_timeout_s,
         flush_every=rc.flush_every, flush_seconds=rc.flush_seconds,
+        compact_min_parts=rc.compact_min_parts,
         results_root=out / "results", recordings_root=out / "recordings",
     ).checked()
 
@@ -157,6 +160,13 @@ def print_summary(summary: RunSummary, table_text: str | None) -> None:
           + (f" ({_counts_text(stored)})" if stored else "")
           + (f"; INTERRUPTED{_unreached_text(summary.not_reached)}"
              if summary.interrupted else ""))
+    if summary.compacted:
+        merged = ", ".join(f"{compact.label(c.dataset)} {c.parts_before} -> {c.parts_after}"
+                           for c in summary.compacted)
+        print(f"mechsweep: compacted {len(summary.compacted)} dataset(s) in "
+              f"{summary.compact_s:.1f} s (parts: {merged})")
+    for note in summary.compact_notes:
+        print(f"mechsweep: {note}", file=sys.stderr)
     if table_text:
         print("\nPaper vs ours\n" + table_text)
 

@@ -9,6 +9,10 @@ metadata lists its sources (``compacted_from``).
 
 How it is made safe (the guarantee, exactly):
 
+0. One compaction of a dataset runs at a time: each holds the dataset's compaction lock
+   (``.v<version>.compaction.lock``, released when its process dies) from its first step
+   to its last; ``compact`` waits for it, the end of a run (``compact_min_parts``) skips
+   the dataset. So the recovery below only ever sees compactions that died.
 1. The merged parts are written in a hidden folder beside the dataset, ``.v<version>.compact-
    <token>/`` (fsynced), with hard links to every part that is not merged, and a journal
    beside it (``.v<version>.compact-<token>.json``) names the merged parts and their
@@ -39,6 +43,7 @@ How it is made safe (the guarantee, exactly):
 from __future__ import annotations
 
 import argparse
+import contextlib
 import ctypes
 import errno
 import json
@@ -46,7 +51,7 @@ import os
 import secrets
 import shutil
 import sys
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -113,31 +118,63 @@ def _merged_name(first: Path) -> str:
     return f"{first.name.removesuffix('.parquet')}-m{secrets.token_hex(4)}.parquet"
 
 
+MERGE_ROWS = 131072  # rows a merge holds in memory at most (plus one source part)
+
+
 def _merge(group: Sequence[Path], dest: Path) -> int:
-    """Write the rows of ``group`` (in order) as one part ``dest`` (fsynced); its rows."""
-    tables = [pq.read_table(p) for p in group]
-    meta = store._meta(tables[-1])
-    for t in tables[:-1]:
-        m = store._meta(t)
+    """Write the rows of ``group`` (in order) as one part ``dest`` (fsynced); its rows.
+
+    Streams: the sources are read one at a time and written in row groups of about
+    MERGE_ROWS rows, so memory stays at one row group whatever the group's size. The
+    schema is the sources' unified one (a column missing from a source is null there) with
+    the last source's metadata; units and roles are merged over all of them."""
+    schemas = [pq.read_schema(p) for p in group]
+    meta = store._meta(schemas[-1])
+    for sc in schemas[:-1]:
+        m = store._meta(sc)
         meta.setdefault("units", {}).update({**m.get("units", {}), **meta.get("units", {})})
         meta.setdefault("roles", {}).update({**m.get("roles", {}), **meta.get("roles", {})})
     prov = []
-    for t in tables:
-        p = {k: v for k, v in store._meta(t).get("provenance", {}).items()
+    for sc in schemas:
+        p = {k: v for k, v in store._meta(sc).get("provenance", {}).items()
              if k != "written_at"}
         if p not in prov:
             prov.append(p)
-    whole = pa.concat_tables(tables, promote_options="default")
-    md = dict(tables[-1].schema.metadata or {})
+    unified = pa.unify_schemas(schemas, promote_options="default")
+    md = dict(schemas[-1].metadata or {})
     md[store.META_KEY] = json.dumps({**meta, "compacted_from": [p.name for p in group],
                                      "compacted_provenance": prov}).encode()
-    whole = whole.replace_schema_metadata(md)
-    series = whole.schema.names == [f[0] for f in store.SERIES_FIELDS]
+    unified = unified.with_metadata(md)
+    series = unified.names == [f[0] for f in store.SERIES_FIELDS]
+    rows = 0
     with open(dest, "wb") as f:
-        pq.write_table(whole, f, **(store.SERIES_WRITE if series else {}))
+        with pq.ParquetWriter(f, unified, **(store.SERIES_WRITE if series else {})) as w:
+            buf: list[pa.Table] = []
+            held = 0
+            for p in group:
+                t = _conform(pq.read_table(p), unified)
+                buf.append(t)
+                held += t.num_rows
+                if held >= MERGE_ROWS:
+                    w.write_table(pa.concat_tables(buf))
+                    rows += held
+                    buf, held = [], 0
+            if buf or rows == 0:
+                w.write_table(pa.concat_tables(buf) if buf else unified.empty_table())
+                rows += held
         f.flush()
         os.fsync(f.fileno())
-    return whole.num_rows
+    return rows
+
+
+def _conform(t: pa.Table, schema: pa.Schema) -> pa.Table:
+    """``t`` with the columns of ``schema`` in its order and types (null where missing)."""
+    if t.schema.equals(schema, check_metadata=False):
+        return t.replace_schema_metadata(schema.metadata)
+    have = dict(zip(t.column_names, t.columns, strict=True))
+    cols = [have[f.name].cast(f.type) if f.name in have else pa.nulls(t.num_rows, f.type)
+            for f in schema]
+    return pa.Table.from_arrays(cols, schema=schema)
 
 
 # ---------------------------------------------------------------- recovery
@@ -176,8 +213,61 @@ def recover(d: Path) -> None:
 
 # ---------------------------------------------------------------- one dataset
 
-def compact_dataset(d: Path, target_bytes: int = TARGET_BYTES) -> Compacted:
-    """Merge the small parts of dataset folder ``d`` (see the module doc for the guarantee)."""
+class BusyError(Exception):
+    """Another process is compacting the dataset (with ``wait=False``)."""
+
+
+def compaction_lock_path(d: Path) -> Path:
+    """The lock a compaction of dataset ``d`` holds from its first step to its last."""
+    return d.parent / f".{d.name}.compaction.lock"
+
+
+@contextlib.contextmanager
+def _compacting(d: Path, wait: bool) -> Iterator[None]:
+    """Hold ``d``'s compaction lock (exclusive), so that one compaction at a time works on
+    ``d`` and :func:`recover` never takes a running compaction for an interrupted one (the
+    lock dies with its process). ``wait=False``: BusyError if it is held."""
+    if store.fcntl is None:
+        yield
+        return
+    fd = os.open(compaction_lock_path(d), os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        try:
+            store.fcntl.flock(fd, store.fcntl.LOCK_EX | (0 if wait else store.fcntl.LOCK_NB))
+        except BlockingIOError as exc:
+            raise BusyError(f"{d}: another process is compacting it") from exc
+        yield
+    finally:
+        os.close(fd)  # releases the lock
+
+
+def label(d: Path) -> str:
+    """Dataset folder ``d`` named from its kind's folder on: results/<task>/v<version>,
+    tables/<task>/<table>/v<version> or series/<task>/v<version>."""
+    for i, parent in enumerate(d.parents):
+        if parent.name in ("results", "tables", "series"):
+            return "/".join(d.parts[-(i + 2):])
+    return str(d)
+
+
+def small_parts(d: Path, target_bytes: int = TARGET_BYTES) -> int:
+    """How many parts of dataset ``d`` are below ``target_bytes`` (what compacting merges)."""
+    n = 0
+    for p in store._parts_in(d):
+        with contextlib.suppress(FileNotFoundError):  # merged away meanwhile
+            n += p.stat().st_size < target_bytes
+    return n
+
+
+def compact_dataset(d: Path, target_bytes: int = TARGET_BYTES, wait: bool = True) -> Compacted:
+    """Merge the small parts of dataset folder ``d`` (see the module doc for the guarantee).
+    One compaction of ``d`` runs at a time: with ``wait`` (the command) this one waits for
+    the other, without it (the end of a run) BusyError is raised."""
+    with _compacting(d, wait):
+        return _compact_dataset(d, target_bytes)
+
+
+def _compact_dataset(d: Path, target_bytes: int) -> Compacted:
     recover(d)
     parts = store._parts_in(d)
     groups = _groups(parts, target_bytes)

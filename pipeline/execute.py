@@ -43,7 +43,7 @@ import pyarrow as pa
 from joblib import Parallel, delayed
 from tqdm.auto import tqdm
 
-from pipeline import backends, pool, store
+from pipeline import backends, compact, pool, store
 from pipeline import record as recorder
 from pipeline.provenance import provenance
 from pipeline.store import StoreError
@@ -78,6 +78,9 @@ class ExecOptions:
     progress: bool = True
     flush_every: int = 200
     flush_seconds: float = 10.0
+    # at the end of a run, a dataset it wrote to with at least this many small parts is
+    # compacted (pipeline/compact.py); None: never
+    compact_min_parts: int | None = 64
     results_root: Path = store.DEFAULT_ROOT
     recordings_root: Path = recorder.DEFAULT_ROOT
     dask_address: str | None = None
@@ -113,6 +116,10 @@ class ExecOptions:
                 raise ValueError(f"parallel.{name} = {v!r}: must be an integer >= {lo}"
                                  + (" (or a negative joblib count)" if lo < 0 else "")
                                  + ", not 0")
+        cm = self.compact_min_parts
+        if cm is not None and (not isinstance(cm, int) or isinstance(cm, bool) or cm < 2):
+            raise ValueError(f"compact_min_parts = {cm!r}: must be an integer >= 2, or null "
+                             "(never compact at the end of a run)")
         for name in ("flush_seconds", "dask_timeout_s", "dask_workers_timeout_s"):
             if not getattr(self, name) > 0:
                 where = name if name == "flush_seconds" else f"parallel.{name}"
@@ -160,6 +167,9 @@ class RunSummary:
     skipped: int = 0
     stored_counts: dict[str, int] = field(default_factory=dict)
     parts: list[Path] = field(default_factory=list)
+    compacted: list[compact.Compacted] = field(default_factory=list)
+    compact_notes: list[str] = field(default_factory=list)  # compactions left out, and why
+    compact_s: float = 0.0  # s spent compacting at the end of the run
     wall_time_s: float = 0.0
     interrupted: bool = False
     total: int | None = None
@@ -1003,7 +1013,31 @@ def execute(cases: Iterable[Case], opts: ExecOptions) -> RunSummary:
         raise StoreError(f"{stopped} [the run stopped at this error; the buffered rows were "
                          f"then stored on retry ({writer.stored} row(s) in all); run again "
                          "to compute the remaining cases]")
+    if opts.compact_min_parts is not None and not summary.interrupted:
+        _compact_written(summary, opts.compact_min_parts)
     return summary
+
+
+def _compact_written(summary: RunSummary, min_parts: int) -> None:
+    """Compact each dataset the run wrote a part to that now holds at least ``min_parts``
+    small parts (so later reads open a few files, not hundreds). Never fails the run: its
+    rows are stored already, and a compaction that cannot finish leaves the dataset as it
+    was (pipeline/compact.py); one that another process is running is left to it."""
+    t0 = time.perf_counter()
+    for d in sorted({p.parent for p in summary.parts}):
+        try:
+            if compact.small_parts(d) < min_parts:
+                continue
+            done = compact.compact_dataset(d, wait=False)
+        except compact.BusyError:
+            summary.compact_notes.append(f"{d}: another process is compacting it")
+            continue
+        except Exception as exc:  # noqa: BLE001 - the rows are stored; say why, go on
+            summary.compact_notes.append(f"{d}: not compacted ({type(exc).__name__}: {exc})")
+            continue
+        if done.parts_after < done.parts_before:
+            summary.compacted.append(done)
+    summary.compact_s = time.perf_counter() - t0
 
 
 def _run_units(units: Iterable[list[Case]], opts: ExecOptions, ctx: RunContext,

@@ -23,6 +23,9 @@ by this one script:
     stored-status read alone; target < 2 s);
 (d) ``load_results`` of 3 columns on those 100,000 rows in 500 parts, before and after
     ``compact`` (target < 0.5 s): the median of 5 reads in a row (``_first_``: the first).
+    That store is made with ``compact_min_parts=null``: by default a run merges the parts
+    of a dataset it leaves with 64 small parts or more at its end (with ``--million``:
+    ``end_of_run_compact_1M_s``).
 
 ``--quick`` runs every step at 1/100 of the size (a smoke run: the figures mean nothing).
 """
@@ -88,9 +91,13 @@ def child(n: int, out: Path, store_series: bool, q: tuple[float, float],
     print(f"n_run: {s.n_run}")
     print(f"main_thread_cpu_s: {time.thread_time():.3f}")  # (since the process started)
     print(f"process_cpu_s: {sum(os.times()[:2]):.3f}")  # every thread, user + system
+    print(f"compact_s: {s.compact_s:.3f}")  # the end-of-run compaction (compact_min_parts)
+    print(f"compacted: {sum(c.parts_before for c in s.compacted)} -> "
+          f"{sum(c.parts_after for c in s.compacted)}")
 
 
 CPU: dict[str, tuple[float, float]] = {}  # (main thread, process) CPU s of the last child
+LAST: dict[str, str] = {}  # every figure the last child printed
 
 
 def run_child(n: int, out: Path, store_series: bool = True,
@@ -109,6 +116,8 @@ def run_child(n: int, out: Path, store_series: bool = True,
     vals = dict(line.split(": ") for line in r.stdout.splitlines() if ": " in line)
     assert int(vals["n_run"]) == n, vals
     CPU["last"] = (float(vals["main_thread_cpu_s"]), float(vals["process_cpu_s"]))
+    LAST.clear()
+    LAST.update(vals)
     return float(vals["peak_rss_mb"]), wall
 
 
@@ -155,8 +164,9 @@ def resume_and_reads(n: int, parts: int, tmp: Path) -> None:
 
     out = tmp / "stored"
     per = max(1, n // parts)  # one part per batch
-    s = execute(expand_all([_study(n)], max_cases=n),
-                _opts(out, batch_cases=per, flush_every=per, store_series=False))
+    s = execute(expand_all([_study(n)], max_cases=n),  # (left in 500 parts: measured so)
+                _opts(out, batch_cases=per, flush_every=per, store_series=False,
+                      compact_min_parts=None))
     assert s.n_run == n
     root = out / "results"
     got = len(list(root.rglob("part-*.parquet")))
@@ -255,6 +265,8 @@ def main() -> None:
             print(f"peak_rss_mb_{_k(n)}_alike: {rss_m:.1f}")
             print(f"peak_rss_{_k(n)}_vs_{_k(small)}_alike_ratio: {rss_m / rss_alike:.3f}")
             print(f"e2e_{_k(n)}_s: {wall_m:.2f}")
+            print(f"# {_k(n)}: parts {LAST['compacted']} merged at the end of the run")
+            print(f"end_of_run_compact_{_k(n)}_s: {float(LAST['compact_s']):.2f}")
             shutil_rm(tmp / "million")
         resume_and_reads(stored, 500 // (5 if a.quick else 1), tmp)
 

@@ -86,3 +86,23 @@ def test_kill_minus_9_loses_nothing_stored(out):
     assert f"ran {16 - len(stored)} case(s)" in r.stdout
     assert f"skipped {len(stored)} already stored" in r.stdout
     assert len(load_results("demo", out / "results")) == 16
+
+
+def test_a_run_says_which_datasets_it_compacted(out):
+    """compact_min_parts: a run that leaves a dataset with that many small parts merges
+    them and says so; null leaves them."""
+    args = ["task=demo", "+grid.x={start:0,stop:1,num:6}", "parallel=sequential",
+            "record=false", "flush_every=1"]
+    r = cli(out / "a", *args, "compact_min_parts=5")
+    assert r.returncode == 0, r.stderr
+    assert "mechsweep: compacted 3 dataset(s) in " in r.stdout
+    for d in ("results/demo/v1", "series/demo/v1", "tables/demo/front/v1"):
+        assert f"{d} 6 -> 1" in r.stdout
+    assert len(list((out / "a" / "results").glob("**/part-*.parquet"))) == 1
+    r = cli(out / "b", *args, "compact_min_parts=null")
+    assert r.returncode == 0, r.stderr
+    assert "compacted" not in r.stdout
+    assert len(list((out / "b" / "results").glob("**/part-*.parquet"))) == 6
+    pd.testing.assert_frame_equal(
+        load_results("demo", out / "a" / "results")[["case_id", "x", "y", "status"]],
+        load_results("demo", out / "b" / "results")[["case_id", "x", "y", "status"]])

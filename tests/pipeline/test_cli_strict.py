@@ -57,6 +57,8 @@ def test_hydra_booleans_accepted(override):
     ("retry=[failed,bogus]", "retry[1] = 'bogus': unknown status"),
     ("flush_every=2.5", "flush_every = 2.5"),
     ("flush_every=0", "flush_every = 0"),
+    ("compact_min_parts=1", "compact_min_parts = 1"),
+    ("compact_min_parts=many", "compact_min_parts = 'many'"),
     ("max_cases=true", "max_cases = True"),
     ("flush_seconds=fast", "flush_seconds = 'fast'"),
     ("parallel.n_jobs=true", "parallel.n_jobs = True"),

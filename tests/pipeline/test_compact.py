@@ -217,3 +217,120 @@ def test_reader_that_listed_before_a_compaction_reads_again(out, monkeypatch):
         ["case_id", "started_at"]).drop(columns=["worker_pid"]).reset_index(drop=True)
     assert state["done"]
     pd.testing.assert_frame_equal(got, before["all"])
+
+
+# ---------------------------------------------------------------- at the end of a run
+
+def test_a_run_compacts_the_datasets_it_filled_with_small_parts(out, monkeypatch):
+    cases = _sweep(out, compact_min_parts=None)
+    assert _n_parts(out)["results/demo/v1"] == 13  # never: nothing merged
+    seen = {}
+    real = cp.compact_dataset
+
+    def spy(d, *a, **kw):  # what every reader saw just before the first compaction
+        seen.setdefault("before", _snapshot(out))
+        seen.setdefault("parts", _n_parts(out))
+        return real(d, *a, **kw)
+
+    monkeypatch.setattr(cp, "compact_dataset", spy)
+    s = execute(cases, replace(_opts(out), force=True, compact_min_parts=20))
+    parts = seen["parts"]
+    due = {k for k, n in parts.items() if n >= 20}
+    assert "results/demo/v1" in due
+    assert {str(c.dataset.relative_to(out)) for c in s.compacted} == due
+    assert all(c.parts_before == parts[str(c.dataset.relative_to(out))] and c.parts_after == 1
+               for c in s.compacted)
+    assert _n_parts(out) == {k: 1 if k in due else n for k, n in parts.items()}
+    _same(seen["before"], _snapshot(out))  # every reader sees the same rows, once each
+    assert not list(out.rglob(".v1.compact-*")) and not s.compact_notes
+    assert s.compact_s > 0
+
+
+def test_run_end_compaction_leaves_a_dataset_another_process_is_compacting(out):
+    import fcntl
+    import os
+
+    cases = _sweep(out, compact_min_parts=None)
+    d = out / "results" / "demo" / "v1"
+    fd = os.open(cp.compaction_lock_path(d), os.O_RDWR | os.O_CREAT)
+    fcntl.flock(fd, fcntl.LOCK_EX)  # as another compaction holds it
+    try:
+        s = execute(cases, replace(_opts(out), force=True, compact_min_parts=20))
+    finally:
+        os.close(fd)
+    assert len(store._parts_in(d)) == 26
+    assert d not in {c.dataset for c in s.compacted}
+    assert s.compact_notes == [f"{d}: another process is compacting it"]
+    assert len(store._parts_in(out / "series" / "demo" / "v1")) == 1  # the others were
+    assert len(store.load_results("demo", out / "results", latest=False)) == 26
+
+
+def test_a_running_compaction_is_never_recovered_as_an_interrupted_one(out, monkeypatch):
+    """While one compaction merges, another (say, at the end of a run) neither removes its
+    working folder nor merges the same parts; one that waits finds nothing left to do."""
+    import threading
+
+    _sweep(out)
+    d = out / "results" / "demo" / "v1"
+    before = _snapshot(out)
+    inside, go = threading.Event(), threading.Event()
+    real = cp._merge
+
+    def slow(group, dest):
+        inside.set()
+        assert go.wait(30)
+        return real(group, dest)
+
+    monkeypatch.setattr(cp, "_merge", slow)
+    first = threading.Thread(target=cp.compact_dataset, args=(d,))
+    first.start()
+    assert inside.wait(30)
+    with pytest.raises(cp.BusyError, match="another process is compacting it"):
+        cp.compact_dataset(d, wait=False)
+    assert list(d.parent.glob(".v1.compact-*"))  # its working folder is still there
+    waited: list = []
+    second = threading.Thread(target=lambda: waited.append(cp.compact_dataset(d)))
+    second.start()
+    go.set()
+    first.join(30)
+    second.join(30)
+    assert waited[0].parts_before == 1 == waited[0].parts_after
+    assert len(store._parts_in(d)) == 1
+    _same(before, _snapshot(out))
+
+
+def test_a_merge_streams_its_sources_in_row_groups(out, monkeypatch):
+    """With MERGE_ROWS = 4 the 13 one-row parts become one part of row groups of 4, 4, 4
+    and 1 rows (memory: one row group), and every reader sees what it saw before."""
+    import pyarrow.parquet as pq
+
+    monkeypatch.setattr(cp, "MERGE_ROWS", 4)
+    _sweep(out)
+    before = _snapshot(out)
+    cp.compact(out / "results", "demo")
+    (merged,) = store._parts_in(out / "results" / "demo" / "v1")
+    md = pq.read_metadata(merged)
+    assert [md.row_group(i).num_rows for i in range(md.num_row_groups)] == [4, 4, 4, 1]
+    _same(before, _snapshot(out))
+
+
+def test_a_merge_unifies_the_sources_schemas(tmp_path, monkeypatch):
+    """Sources with different columns: the merged part has all of them, in order, null
+    where a source had none (the old parts' rows unchanged), in one or several row groups."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    a = pa.table({"case_id": ["a1", "a2"], "x": [1.0, 2.0], "note": ["p", "q"]})
+    b = pa.table({"case_id": ["b1"], "x": [3.0], "y": pa.array([7], pa.int64())})
+    pq.write_table(a, tmp_path / "part-1.parquet")
+    pq.write_table(b, tmp_path / "part-2.parquet")
+    for rows in (131072, 1):
+        monkeypatch.setattr(cp, "MERGE_ROWS", rows)
+        dest = tmp_path / f"merged-{rows}.parquet"
+        assert cp._merge([tmp_path / "part-1.parquet", tmp_path / "part-2.parquet"], dest) == 3
+        got = pq.read_table(dest)
+        assert got.column_names == ["case_id", "x", "note", "y"]
+        assert got.to_pydict() == {"case_id": ["a1", "a2", "b1"], "x": [1.0, 2.0, 3.0],
+                                   "note": ["p", "q", None], "y": [None, None, 7]}
+        assert pq.read_metadata(dest).num_row_groups == (1 if rows > 3 else 2)
+        assert store._meta(got.schema)["compacted_from"] == ["part-1.parquet", "part-2.parquet"]
