@@ -21,7 +21,7 @@ case_timeout_s: null    # s per case (null: no limit); past it a case is stored 
 flush_every: 200        # store a Parquet part after this many finished cases ...
 flush_seconds: 10.0     # ... or after this many seconds (s), whichever comes first
 compact_min_parts: 64   # at the end of a run, merge a dataset it wrote to once it has this
-                        # many small parts (python -m pipeline compact; null: never)
+                        # many parts under 1 MiB (python -m pipeline compact; null: never)
 
 # Single-task mode (task=...): explicit cases and a crossed grid over the task's fields.
 cases: []               # e.g. [{label: a, Q_u: 0.0}]

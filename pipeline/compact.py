@@ -61,6 +61,9 @@ import pyarrow.parquet as pq
 from pipeline import store
 
 TARGET_BYTES = 128 * 2**20  # a merged part grows to about this size (bytes on disk)
+# a part below this size costs more to open (file open, footer of every column) than to read
+# its data: what the end of a run counts (compact_min_parts) before it compacts a dataset
+AUTO_SMALL_BYTES = 2**20
 
 
 @dataclass
@@ -250,12 +253,14 @@ def label(d: Path) -> str:
     return str(d)
 
 
-def small_parts(d: Path, target_bytes: int = TARGET_BYTES) -> int:
-    """How many parts of dataset ``d`` are below ``target_bytes`` (what compacting merges)."""
+def small_parts(d: Path, below: int | None = None) -> int:
+    """How many parts of dataset ``d`` are smaller than ``below`` bytes (default
+    AUTO_SMALL_BYTES)."""
+    below = AUTO_SMALL_BYTES if below is None else below
     n = 0
     for p in store._parts_in(d):
         with contextlib.suppress(FileNotFoundError):  # merged away meanwhile
-            n += p.stat().st_size < target_bytes
+            n += p.stat().st_size < below
     return n
 
 

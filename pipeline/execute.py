@@ -78,8 +78,8 @@ class ExecOptions:
     progress: bool = True
     flush_every: int = 200
     flush_seconds: float = 10.0
-    # at the end of a run, a dataset it wrote to with at least this many small parts is
-    # compacted (pipeline/compact.py); None: never
+    # at the end of a run, a dataset it wrote to with at least this many parts under 1 MiB
+    # (compact.AUTO_SMALL_BYTES) is compacted (pipeline/compact.py); None: never
     compact_min_parts: int | None = 64
     results_root: Path = store.DEFAULT_ROOT
     recordings_root: Path = recorder.DEFAULT_ROOT
@@ -1020,7 +1020,8 @@ def execute(cases: Iterable[Case], opts: ExecOptions) -> RunSummary:
 
 def _compact_written(summary: RunSummary, min_parts: int) -> None:
     """Compact each dataset the run wrote a part to that now holds at least ``min_parts``
-    small parts (so later reads open a few files, not hundreds). Never fails the run: its
+    parts under compact.AUTO_SMALL_BYTES (so later reads open a few files, not hundreds;
+    parts above that size cost more to read than to open, and are left). Never fails the run: its
     rows are stored already, and a compaction that cannot finish leaves the dataset as it
     was (pipeline/compact.py); one that another process is running is left to it."""
     t0 = time.perf_counter()

@@ -334,3 +334,18 @@ def test_a_merge_unifies_the_sources_schemas(tmp_path, monkeypatch):
                                    "note": ["p", "q", None], "y": [None, None, 7]}
         assert pq.read_metadata(dest).num_row_groups == (1 if rows > 3 else 2)
         assert store._meta(got.schema)["compacted_from"] == ["part-1.parquet", "part-2.parquet"]
+
+
+def test_a_run_leaves_parts_that_cost_more_to_read_than_to_open(out, monkeypatch):
+    """Only parts under AUTO_SMALL_BYTES count towards compact_min_parts: with the limit
+    below every part's size, 13 parts stay 13 however low compact_min_parts is."""
+    cases = _sweep(out, compact_min_parts=None)
+    first = _n_parts(out)
+    sizes = [p.stat().st_size for d in _dirs(out) for p in store._parts_in(d)]
+    monkeypatch.setattr(cp, "AUTO_SMALL_BYTES", min(sizes))
+    s = execute(cases, replace(_opts(out), force=True, compact_min_parts=2))
+    assert not s.compacted and not s.compact_notes
+    assert _n_parts(out) == {k: 2 * n for k, n in first.items()}
+    monkeypatch.setattr(cp, "AUTO_SMALL_BYTES", max(sizes) + 1)
+    s = execute(cases, replace(_opts(out), force=True, compact_min_parts=2))
+    assert _n_parts(out)["results/demo/v1"] == 1
