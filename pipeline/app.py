@@ -84,7 +84,8 @@ class RunConfig(BaseModel):
     flush_every: int = Field(ge=1)
     flush_seconds: float = Field(gt=0)
     compact_min_parts: int | None = Field(64, ge=2, description="compact a dataset the run "
-                                          "wrote to with this many small parts; null: never")
+                                          "wrote to with this many parts under 1 MiB; null: "
+                                          "never")
     max_cases: int = Field(ge=1)
     case_timeout_s: float | None = Field(None, gt=0, allow_inf_nan=False,
                                          description="s per case; null: no limit")

@@ -1021,9 +1021,10 @@ def execute(cases: Iterable[Case], opts: ExecOptions) -> RunSummary:
 def _compact_written(summary: RunSummary, min_parts: int) -> None:
     """Compact each dataset the run wrote a part to that now holds at least ``min_parts``
     parts under compact.AUTO_SMALL_BYTES (so later reads open a few files, not hundreds;
-    parts above that size cost more to read than to open, and are left). Never fails the run: its
-    rows are stored already, and a compaction that cannot finish leaves the dataset as it
-    was (pipeline/compact.py); one that another process is running is left to it."""
+    larger parts cost more to read than to open). Never fails the run: its rows are stored
+    already, and a compaction that cannot finish leaves the dataset as it was (or finished:
+    pipeline/compact.py); one that another process is running is left to it; Ctrl-C stops
+    compacting (the next compaction completes or undoes the one it stopped)."""
     t0 = time.perf_counter()
     for d in sorted({p.parent for p in summary.parts}):
         try:
@@ -1033,6 +1034,11 @@ def _compact_written(summary: RunSummary, min_parts: int) -> None:
         except compact.BusyError:
             summary.compact_notes.append(f"{d}: another process is compacting it")
             continue
+        except KeyboardInterrupt:
+            summary.compact_notes.append(
+                f"{d}: compaction interrupted (no row lost; `python -m pipeline compact` "
+                "finishes it)")
+            break
         except Exception as exc:  # noqa: BLE001 - the rows are stored; say why, go on
             summary.compact_notes.append(f"{d}: not compacted ({type(exc).__name__}: {exc})")
             continue

@@ -349,3 +349,24 @@ def test_a_run_leaves_parts_that_cost_more_to_read_than_to_open(out, monkeypatch
     monkeypatch.setattr(cp, "AUTO_SMALL_BYTES", max(sizes) + 1)
     s = execute(cases, replace(_opts(out), force=True, compact_min_parts=2))
     assert _n_parts(out)["results/demo/v1"] == 1
+
+
+def test_ctrl_c_during_the_end_of_run_compaction_stops_it_and_loses_nothing(out, monkeypatch):
+    cases = _sweep(out, compact_min_parts=None)
+    real = cp._merge
+    calls = []
+
+    def interrupted(group, dest):  # Ctrl-C in the middle of the first merge
+        calls.append(dest)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(cp, "_merge", interrupted)
+    s = execute(cases, replace(_opts(out), force=True, compact_min_parts=20))
+    assert len(calls) == 1 and not s.compacted and not s.interrupted
+    assert len(s.compact_notes) == 1 and "compaction interrupted (no row lost" in s.compact_notes[0]
+    assert len(store.load_results("demo", out / "results", latest=False)) == 26
+    monkeypatch.setattr(cp, "_merge", real)
+    before = _snapshot(out)
+    assert all(c.parts_after == 1 for c in cp.compact(out / "results", "demo"))
+    assert not list(out.rglob(".v1.compact-*"))  # the stopped one's folder recovered
+    _same(before, _snapshot(out))
