@@ -878,9 +878,10 @@ def resolve_segment_mode(mode: SegmentMode, nonlinear: bool, n_jobs: int, n_step
 
     auto: rk4_matrices on the linear models (an element is a matrix product there:
     nothing to split per evaluation; building the matrices, once per grid, is split over
-    n_jobs threads, RK4Matrices.build). On the nonlinear model: threads with n_jobs >= 2 and at least
-    AUTO_THREADS_MIN_STEPS element RK4 steps (the compiled kernel releases the GIL, and
-    threads hand over no data, so they beat processes), otherwise vectorized. Given modes:
+    n_jobs threads, RK4Matrices.build). On the nonlinear model: threads with n_jobs >= 2
+    and at least AUTO_THREADS_MIN_STEPS element RK4 steps (the compiled kernel releases
+    the GIL, and threads hand over no data, so they beat processes), otherwise vectorized.
+    Given modes:
     rk4_matrices on the nonlinear model runs vectorized, processes with
     ``prefer='threads'`` (inside a worker process) runs threads.
     """
