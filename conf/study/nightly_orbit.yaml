@@ -4,7 +4,9 @@
 # (45 deg tilt with 1 % more thrust than the smallest feasible peak U* = 2.481 mN; the
 # superlinear weight rule needs restoration there, the default adaptive rule does not), the
 # paper's barrier alone at 0 -> 38 deg, the paper's Lagrange p=3 controls (overshoot between
-# nodes: not_converged), and the ground-projection size reading over four periods.
+# nodes: not_converged), and the ground-projection size reading over four periods; on the
+# nonlinear model (eq. 4, replay on): the circular and the eccentric headline transfers,
+# the active limit, the segment modes (the same bits in each), and J2 on both references.
 defaults:
   - /task@params: orbit_transfer
   - _self_
@@ -24,3 +26,13 @@ cases:
      control_basis: lagrange_gauss, control_nodes: 3}
   - {label: "ground projection 10-100 m four periods", size_measure: ground_projection_radius,
      rho0_m: 10.0, rho1_m: 100.0, revolutions: 4.0, n_phases: 16}
+  - {label: "nonlinear tilt 0-30", model: nonlinear, n_elements: 2, nonlinear_check: true,
+     grid: {segment_mode: [auto, vectorized, sequential, threads]}}
+  - {label: "nonlinear tilt 0-35 active", model: nonlinear, n_elements: 2, incl1_deg: 35.0,
+     nonlinear_check: true}
+  - {label: "nonlinear eccentric tilt 0-30", model: nonlinear, n_elements: 2,
+     ref_a_m: 26570.0e+3, ref_e: 0.7, rk4_steps: 64, nonlinear_check: true}
+  - {label: "nonlinear J2 tilt 0-30", model: nonlinear, n_elements: 2, j2: true,
+     nonlinear_check: true}
+  - {label: "nonlinear J2 eccentric tilt 0-30", model: nonlinear, n_elements: 2, j2: true,
+     ref_a_m: 26570.0e+3, ref_e: 0.7, rk4_steps: 32, nonlinear_check: true}
