@@ -230,18 +230,13 @@ def _compacting(d: Path, wait: bool) -> Iterator[None]:
     """Hold ``d``'s compaction lock (exclusive), so that one compaction at a time works on
     ``d`` and :func:`recover` never takes a running compaction for an interrupted one (the
     lock dies with its process). ``wait=False``: BusyError if it is held."""
-    if store.fcntl is None:
-        yield
-        return
-    fd = os.open(compaction_lock_path(d), os.O_RDWR | os.O_CREAT, 0o644)
-    try:
+    with contextlib.ExitStack() as stack:
         try:
-            store.fcntl.flock(fd, store.fcntl.LOCK_EX | (0 if wait else store.fcntl.LOCK_NB))
+            stack.enter_context(store.locked(d, exclusive=True, path=compaction_lock_path(d),
+                                             wait=wait))
         except BlockingIOError as exc:
             raise BusyError(f"{d}: another process is compacting it") from exc
         yield
-    finally:
-        os.close(fd)  # releases the lock
 
 
 def label(d: Path) -> str:

@@ -555,15 +555,19 @@ def lock_path(d: Path) -> Path:
 
 
 @contextlib.contextmanager
-def locked(d: Path, exclusive: bool) -> Iterator[None]:
+def locked(d: Path, exclusive: bool, path: Path | None = None,
+           wait: bool = True) -> Iterator[None]:
     """Hold dataset ``d``'s lock: shared while a writer renames a part in, exclusive while
-    ``compact`` swaps the folder (so no part lands in the folder being swapped out)."""
+    ``compact`` swaps the folder (so no part lands in the folder being swapped out).
+    ``path``: another lock file (compact's own); ``wait=False``: BlockingIOError if held.
+    A lock is released when its process dies."""
     if fcntl is None:
         yield
         return
-    fd = os.open(lock_path(d), os.O_RDWR | os.O_CREAT, 0o644)
+    fd = os.open(path or lock_path(d), os.O_RDWR | os.O_CREAT, 0o644)
     try:
-        fcntl.flock(fd, fcntl.LOCK_EX if exclusive else fcntl.LOCK_SH)
+        fcntl.flock(fd, (fcntl.LOCK_EX if exclusive else fcntl.LOCK_SH)
+                    | (0 if wait else fcntl.LOCK_NB))
         yield
     finally:
         os.close(fd)  # releases the lock
