@@ -122,35 +122,37 @@ def j2_rhs(t: float, y: np.ndarray, nodes: np.ndarray, Uk: np.ndarray, b0: float
     return out
 
 
+def _fly(rhs: object, y0: np.ndarray, t_bounds: np.ndarray, bounds: np.ndarray,
+         widths: np.ndarray, U: np.ndarray, head: tuple, tail: tuple, rtol: float,
+         atol: float | np.ndarray) -> np.ndarray:
+    """DOP853 through the elements in turn (the control is only piecewise smooth): element k
+    spans [t_bounds[k], t_bounds[k+1]] in time (s), starts at bounds[k] and is widths[k]
+    long in the control's variable; ``rhs(t, y, *head, U[k], bounds[k], widths[k], *tail)``.
+    Returns the final state."""
+    y = np.asarray(y0, dtype=float)
+    for k in range(len(bounds) - 1):
+        args = (*head, np.ascontiguousarray(U[k]), float(bounds[k]), float(widths[k]), *tail)
+        sol = solve_ivp(rhs, (t_bounds[k], t_bounds[k + 1]), y, method="DOP853", rtol=rtol,
+                        atol=atol, args=args)
+        y = sol.y[:, -1]
+    return y
+
+
 def replay_eq4(y0: np.ndarray, kinds: tuple[int, ...], bounds: np.ndarray, widths: np.ndarray,
                t_bounds: np.ndarray, nodes: np.ndarray, U: np.ndarray, in_anomaly: bool,
                ref: object, isp_g0: float, rtol: float, atol: float) -> np.ndarray:
-    """Fly the blocks of ``kinds`` (initial state y0, 8 per block) through the elements in
-    turn (the control is only piecewise smooth): element k starts at bounds[k] and is
-    widths[k] long in the control's variable, and spans [t_bounds[k], t_bounds[k+1]] in
-    time (s). ``ref`` is a dynamics.ReferenceOrbit. Returns the final state."""
-    kk = np.asarray(kinds, dtype=np.int64)
-    y = np.asarray(y0, dtype=float)
-    nodes = np.ascontiguousarray(nodes, dtype=float)
-    args = (ref.p, ref.e, ref.h, ref.mu, isp_g0)  # type: ignore[attr-defined]
-    for k in range(len(bounds) - 1):
-        Uk, b0, hk = np.ascontiguousarray(U[k]), float(bounds[k]), float(widths[k])
-        sol = solve_ivp(eq4_rhs, (t_bounds[k], t_bounds[k + 1]), y, method="DOP853",
-                        rtol=rtol, atol=atol, args=(kk, nodes, Uk, b0, hk, in_anomaly, *args))
-        y = sol.y[:, -1]
-    return y
+    """Fly the blocks of ``kinds`` (initial state y0, 8 per block, :func:`eq4_rhs`) through
+    the elements (:func:`_fly`; ``bounds``, ``widths`` in the control's variable, time or
+    true anomaly). ``ref`` is a dynamics.ReferenceOrbit. Returns the final state."""
+    head = (np.asarray(kinds, dtype=np.int64), np.ascontiguousarray(nodes, dtype=float))
+    tail = (in_anomaly, ref.p, ref.e, ref.h, ref.mu, isp_g0)  # type: ignore[attr-defined]
+    return _fly(eq4_rhs, y0, t_bounds, bounds, widths, U, head, tail, rtol, atol)
 
 
 def replay_j2(y0: np.ndarray, bounds: np.ndarray, widths: np.ndarray, nodes: np.ndarray,
               U: np.ndarray, mu: float, k: float, isp_g0: float, rtol: float,
               atol: np.ndarray) -> np.ndarray:
-    """Fly the inertial J2 state (:func:`j2_rhs`) through the elements in turn (element k
-    spans [bounds[kk], bounds[kk+1]] s, widths[kk] long); returns the final state."""
-    y = np.asarray(y0, dtype=float)
-    nodes = np.ascontiguousarray(nodes, dtype=float)
-    for kk in range(len(bounds) - 1):
-        Uk, b0, hk = np.ascontiguousarray(U[kk]), float(bounds[kk]), float(widths[kk])
-        sol = solve_ivp(j2_rhs, (bounds[kk], bounds[kk + 1]), y, method="DOP853", rtol=rtol,
-                        atol=atol, args=(nodes, Uk, b0, hk, mu, k, isp_g0))
-        y = sol.y[:, -1]
-    return y
+    """Fly the inertial J2 state (:func:`j2_rhs`) through the elements (:func:`_fly`; the
+    element bounds are times, s); returns the final state."""
+    return _fly(j2_rhs, y0, bounds, bounds, widths, U,
+                (np.ascontiguousarray(nodes, dtype=float),), (mu, k, isp_g0), rtol, atol)
