@@ -712,6 +712,16 @@ def _worker_ready() -> bool:
     return True
 
 
+def _distinct_elements(A: np.ndarray, hs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Indices of the first of each group of elements with bit-identical stage matrices A
+    (K, ...) and RK4 step hs (K,), and each element's group: (first (n,), inverse (K,))."""
+    K = A.shape[0]
+    rows = np.ascontiguousarray(np.c_[A.reshape(K, -1), hs.reshape(K, 1)], dtype=float)
+    keys = rows.view(np.dtype((np.void, rows.shape[1] * rows.itemsize))).ravel()
+    _, first, inv = np.unique(keys, return_index=True, return_inverse=True)
+    return first, inv.reshape(K)
+
+
 @dataclass
 class RK4Matrices:
     """The RK4 map of every element written as precomputed matrices (exact, not an approximation).
@@ -746,7 +756,23 @@ class RK4Matrices:
         With ``n_threads`` > 1 and at least AUTO_THREADS_MIN_STEPS element RK4 steps, the
         elements are split into that many chunks, built by this thread and the pool's
         (numpy's loops release the GIL); every element's arithmetic is the same whatever
-        the split, so the matrices have the same bits (tested)."""
+        the split, so the matrices have the same bits (tested). Phi and Gamma depend only on
+        an element's A and RK4 step: elements whose stage data are bit for bit alike (a
+        time-invariant model on equal elements: CW, eq. 4 linearised on a circular orbit)
+        are built once and shared (the same bits again, tested)."""
+        K = A.shape[0]
+        first, inv = _distinct_elements(A, hs)
+        if len(first) < K:  # e.g. a circular reference: every element alike
+            u = cls._build_split(A[first], g[first], cm[first], hs[first], L, n_threads)
+            ns = u.C.shape[0]
+            return replace(u, Phi=u.Phi[inv], Gamma=u.Gamma[inv], g=g.reshape(K, ns).copy(),
+                           cm=cm.reshape(K, ns).copy(), h=hs.copy())
+        return cls._build_split(A, g, cm, hs, L, n_threads)
+
+    @classmethod
+    def _build_split(cls, A: np.ndarray, g: np.ndarray, cm: np.ndarray, hs: np.ndarray,
+                     L: np.ndarray, n_threads: int) -> RK4Matrices:
+        """:meth:`build` of distinct elements, split over threads when worth it."""
         K, S = A.shape[0], A.shape[1]
         if n_threads > 1 and K > 1 and K * S >= AUTO_THREADS_MIN_STEPS:
             parts = [c for c in np.array_split(np.arange(K), n_threads) if len(c)]
@@ -930,8 +956,8 @@ def _process_executor(n_workers: int) -> object:
     with _EXECUTORS_LOCK:
         ex = _EXECUTORS.get(n_workers)
         if ex is None or ex._flags.broken or ex._flags.shutdown:
-            ex = _EXECUTORS[n_workers] = ProcessPoolExecutor(max_workers=n_workers,
-                                                             timeout=WORKER_IDLE_S)
+            ex = _EXECUTORS[n_workers] = ProcessPoolExecutor(
+                max_workers=n_workers, timeout=WORKER_IDLE_S)
         return ex
 
 

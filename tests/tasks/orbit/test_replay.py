@@ -20,7 +20,7 @@ from tasks.orbit.dynamics import (
 )
 from tasks.orbit.replay import LINEARISED, NONLINEAR, eq4_rhs, j2_rhs, replay_eq4
 from tasks.orbit.task import OrbitParams, _coast, _dense, build_problem
-from tasks.orbit.transcription import RK4Matrices, lagrange_basis
+from tasks.orbit.transcription import RK4Matrices, _distinct_elements, lagrange_basis
 
 CIRC = ReferenceOrbit(7378.0e3, 0.0)
 ECC = ReferenceOrbit(26570.0e3, 0.7)
@@ -101,23 +101,47 @@ def test_coast_matches_a_numpy_eq4_integration() -> None:
     assert y[7] == 50.0
 
 
-GRIDS = {"nonlinear": dict(model="nonlinear", n_phases=32, n_elements=2, rk4_steps=16),
-         "cw": dict(model="cw", n_phases=32, rk4_steps=20),
+FIELDS = ("Phi", "Gamma", "C", "wsum", "L", "g", "cm", "h")
+GRIDS = {"nonlinear": dict(model="nonlinear", ref_e=0.1, n_phases=32, n_elements=2,
+                           rk4_steps=16),
          "ltv": dict(model="ltv", ref_e=0.7, ref_a_m=26570e3, n_phases=32, rk4_steps=20)}
+ALIKE = {"cw": dict(model="cw", n_phases=32, rk4_steps=20),
+         "nonlinear_circular": dict(model="nonlinear", n_phases=32, n_elements=2,
+                                    rk4_steps=16)}
 
 
 @pytest.mark.parametrize("name", list(GRIDS))
 def test_threaded_rk4_matrix_build_has_the_same_bits(name: str) -> None:
     """RK4Matrices.build split over 2 and 3 threads: every array bit for bit the one-thread
-    build's (the grids have >= 512 element steps, so the split does happen)."""
+    build's (eccentric grids: every element distinct, >= 512 element steps, so the split
+    does happen)."""
     g = build_problem(OrbitParams(**GRIDS[name])).grid
     assert g.K * g.steps >= 512
+    assert len(_distinct_elements(g.A_stage, g.hs)[0]) == g.K
     args = (g.A_stage, g.g_stage, g.cm_stage, g.hs, g.L_stage)
     one = RK4Matrices.build(*args)
     for n in (2, 3):
         many = RK4Matrices.build(*args, n_threads=n)
-        for f in ("Phi", "Gamma", "C", "wsum", "L", "g", "cm", "h"):
+        for f in FIELDS:
             np.testing.assert_array_equal(getattr(many, f), getattr(one, f), err_msg=f)
+
+
+@pytest.mark.parametrize("name", list(ALIKE))
+def test_alike_elements_are_built_once_with_the_same_bits(name: str) -> None:
+    """On a circular reference most elements have bit-identical stage data (the rest differ
+    by round-off of the element bounds): each group is built once and shared, and every
+    array has the bits of building all elements one by one."""
+    g = build_problem(OrbitParams(**ALIKE[name])).grid
+    first, inv = _distinct_elements(g.A_stage, g.hs)
+    assert len(first) < g.K // 4
+    for k in range(g.K):  # each element's group holds its exact stage data
+        j = first[inv[k]]
+        assert np.array_equal(g.A_stage[k], g.A_stage[j]) and g.hs[k] == g.hs[j]
+    args = (g.A_stage, g.g_stage, g.cm_stage, g.hs, g.L_stage)
+    shared = RK4Matrices.build(*args, n_threads=2)
+    every = RK4Matrices._build_split(*args, 1)
+    for f in FIELDS:
+        np.testing.assert_array_equal(getattr(shared, f), getattr(every, f), err_msg=f)
 
 
 @pytest.mark.parametrize("j2", [False, True], ids=["eq4", "j2"])
