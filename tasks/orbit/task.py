@@ -36,6 +36,7 @@ from typing import Literal
 import numpy as np
 from pydantic import model_validator
 
+from tasks.orbit.aside import Aside
 from tasks.orbit.barrier import BarrierOptions, BarrierResult, barrier_solve, solve_subproblem
 from tasks.orbit.dynamics import (
     G0,
@@ -633,18 +634,55 @@ class TransferSolution:
     barrier (or IPOPT) result br on the case's model, and on the nonlinear model the
     linearised NLP lnlp with its optimum lin (the warm start)."""
 
-    z_unc: np.ndarray
+    z_unc: np.ndarray | None
     br: BarrierResult
     lnlp: ShootingNLP | None = None
     lin: BarrierResult | None = None
 
 
-def _solve(p: OrbitParams, B: TransferProblem) -> TransferSolution | None:
-    """Unconstrained reference, initial guess, warm start (nonlinear: the same NLP on eq. 4
-    linearised, issue 15) and the constrained solve; None if the IPOPT peer is missing."""
+@dataclass
+class References:
+    """What a case compares its optimum with, none of which feeds its solve (unless
+    ``initial_guess: unconstrained``): the transcription's unconstrained optimum z_unc
+    (found in ``n_unc`` integrations), U* (N) of the transfer, of the transcription and of
+    the same orbits in one period."""
+
+    z_unc: np.ndarray
+    n_unc: int
+    U_min: float
+    U_min_h: float
+    U_min_1: float
+
+
+def _references(p: OrbitParams, B: TransferProblem) -> References:
+    """:class:`References` of the case ``B`` (also computed beside the solve: aside.py)."""
+    nlp = B.nlp
+    n0 = nlp.n_integrations
+    z_unc = solve_subproblem(nlp, B.z_blend, 0.0, "none", B.opt)[0]
+    n_unc = nlp.n_integrations - n0
+    U_min = _min_peak(p, B.setup, B.Phi[-1], B.x_final)
+    U_min_h = _min_peak_transcription(nlp, p.mass0_kg)
+    U_min_1 = U_min if p.revolutions == 1.0 else _min_peak_one_period(p, B.setup)
+    return References(z_unc, n_unc, U_min, U_min_h, U_min_1)
+
+
+def _references_of(p: OrbitParams) -> References:
+    """:func:`_references` from the parameters alone (a side worker rebuilds the problem;
+    BLAS on one thread, as in :func:`run`)."""
+    limiter = threadpool_limits(1) if threadpool_limits is not None else nullcontext()
+    with limiter:
+        return _references(p, build_problem(p))
+
+
+def _solve(p: OrbitParams, B: TransferProblem, z_unc: np.ndarray | None = None,
+           unconstrained: bool = True) -> TransferSolution | None:
+    """Unconstrained reference (unless given, or not asked for and not the initial guess),
+    initial guess, warm start (nonlinear: the same NLP on eq. 4 linearised, issue 15) and
+    the constrained solve; None if the IPOPT peer is missing."""
     S, grid, nlp, opt = B.setup, B.grid, B.nlp, B.opt
     cost_scale = p.thrust_max_N**2 * nlp.t_total
-    z_unc = solve_subproblem(nlp, B.z_blend, 0.0, "none", opt)[0]
+    if z_unc is None and (unconstrained or p.initial_guess == "unconstrained"):
+        z_unc = solve_subproblem(nlp, B.z_blend, 0.0, "none", opt)[0]
     z0 = {"unconstrained": z_unc, "blend": B.z_blend}.get(
         p.initial_guess, _guess("drift", nlp, grid, S, B.Phi, p))
     lnlp = lin = None
@@ -707,11 +745,10 @@ def _add_linearisation(res: CaseResult, grid: Grid, sol: TransferSolution, J: fl
 
 
 def _add_references(res: CaseResult, p: OrbitParams, S: TransferSetup,
-                    x_final: np.ndarray, U_min: float) -> None:
+                    x_final: np.ndarray, U_min: float, U_min_1: float) -> None:
     """The same orbits in one reference period (the paper's multi-revolution remark, sec.
     4: "the fuel consumption will remain almost the same", "the required level of thrust
     could be considerably lower") and, on CW, the Gramian optimum."""
-    U_min_1 = U_min if p.revolutions == 1.0 else _min_peak_one_period(p, S)
     res.add("thrust_peak_min_one_period_N", U_min_1, "N")
     res.add("thrust_lower_than_one_period", bool(U_min < 0.5 * U_min_1), "")
     if p.model != "cw":
@@ -728,16 +765,22 @@ def _add_references(res: CaseResult, p: OrbitParams, S: TransferSetup,
             bool(abs(prop_g / prop_1 - 1.0) <= 0.25) if prop_1 > 0 else True, "")
 
 
-def _add_replay(res: CaseResult, p: OrbitParams, S: TransferSetup, grid: Grid,
-                x_final: np.ndarray, U: np.ndarray) -> None:
-    """Miss of the control flown on eq. 4 (j2: on the J2 dynamics, :func:`_replay_j2`) and
-    on eq. 4's linearisation (Keplerian, without J2) (DOP853)."""
-    xf_si = ltv_to_time_velocity(S.ref, S.sf, x_final) if p.model == "ltv" else x_final
+def _flown(p: OrbitParams, S: TransferSetup, grid: Grid,
+           U: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Final states of the control flown on eq. 4 (j2: on the J2 dynamics,
+    :func:`_replay_j2`) and on eq. 4's linearisation (Keplerian, without J2) (DOP853)."""
     if p.j2:  # the flown control on the J2 dynamics, in the inertial frame
         lin, = _replay(p, S, grid, U, (LINEARISED,))
-        nl = _replay_j2(p, S, grid, U)
-    else:
-        nl, lin = _replay(p, S, grid, U)
+        return _replay_j2(p, S, grid, U), lin
+    nl, lin = _replay(p, S, grid, U)
+    return nl, lin
+
+
+def _add_replay(res: CaseResult, p: OrbitParams, S: TransferSetup, x_final: np.ndarray,
+                flown: tuple[np.ndarray, np.ndarray]) -> None:
+    """Misses of the flown control (:func:`_flown`)."""
+    xf_si = ltv_to_time_velocity(S.ref, S.sf, x_final) if p.model == "ltv" else x_final
+    nl, lin = flown
     res.add("linear_miss_m", float(np.linalg.norm(lin[:3] - xf_si[:3])), "m")
     res.add("nonlinear_miss_m", float(np.linalg.norm(nl[:3] - xf_si[:3])), "m")
     res.add("nonlinear_miss_mps", float(np.linalg.norm(nl[3:6] - xf_si[3:6])), "m/s")
@@ -746,7 +789,12 @@ def _add_replay(res: CaseResult, p: OrbitParams, S: TransferSetup, grid: Grid,
 def _run(p: OrbitParams, ctx: RunContext) -> CaseResult:
     B = build_problem(p, ctx)
     S, grid, nlp, opt = B.setup, B.grid, B.nlp, B.opt
-    sol = _solve(p, B)
+    # the references beside the solve when a second worker may take them (aside.py);
+    # else here, first, as always
+    aside = Aside(ctx if p.initial_guess != "unconstrained" else RunContext())
+    piece = aside.submit(lambda: _references(p, B), _references_of, p)
+    refs = None if piece.pending else piece.result()
+    sol = _solve(p, B, None if refs is None else refs.z_unc, unconstrained=False)
     if sol is None:
         return CaseResult.failure("nlp_solver='ipopt_peer' needs the casadi package "
                                   "(pip install casadi)")
@@ -754,18 +802,24 @@ def _run(p: OrbitParams, ctx: RunContext) -> CaseResult:
     X, U = nlp.unpack(br.z)
     J = nlp.J_of(br.z)
     peak = _peak_dense(grid, U)
-    U_min = _min_peak(p, S, B.Phi[-1], B.x_final)
-    U_min_h = _min_peak_transcription(nlp, p.mass0_kg)
+    # the replay cannot be skipped unless the barrier found the request infeasible: fly it
+    # here while the references may still be computed beside (flown beside, it waited for
+    # them: 1.39x against 1.45-1.52x for the whole case, bench_orbit.py case, 12:38 UTC)
+    flown = (_flown(p, S, grid, U) if p.nonlinear_check and br.status != "infeasible"
+             else None)
+    refs = piece.result()
+    n_unc = refs.n_unc if piece.remote else 0  # (counted on this nlp when computed here)
+    U_min, U_min_h = refs.U_min, refs.U_min_h
     status, message = _status(p, br, peak, U_min, U_min_h)
     res = CaseResult(status=status, message=message + B.note, iterations=br.n_inner,
-                     nfev=nlp.n_integrations, residual=nlp.max_defect(br.z))
-    J_unc = nlp.J_of(sol.z_unc)
+                     nfev=nlp.n_integrations + n_unc, residual=nlp.max_defect(br.z))
+    J_unc = nlp.J_of(refs.z_unc)
     res.add("J_N2s", J, "N^2 s")
     res.add("J_unconstrained_N2s", J_unc, "N^2 s")
     res.add("J_excess_rel", J / J_unc - 1.0 if J_unc > 0 else 0.0, "1")
     res.add("thrust_peak_N", peak, "N")
     res.add("thrust_peak_nodes_N", float(np.max(np.linalg.norm(U, axis=2))), "N")
-    res.add("thrust_peak_unconstrained_N", _peak_dense(grid, nlp.unpack(sol.z_unc)[1]), "N")
+    res.add("thrust_peak_unconstrained_N", _peak_dense(grid, nlp.unpack(refs.z_unc)[1]), "N")
     res.add("thrust_limit_active", bool(peak >= (1.0 - 1e-3) * p.thrust_max_N), "")
     res.add("max_violation_rel", max(0.0, peak / p.thrust_max_N - 1.0), "1")
     res.add("max_defect", nlp.max_defect(br.z), "1")
@@ -775,7 +829,7 @@ def _run(p: OrbitParams, ctx: RunContext) -> CaseResult:
     res.add("thrust_margin_rel", p.thrust_max_N / U_min - 1.0 if U_min > 0 else math.inf, "1")
     res.add("restoration_used", bool(br.restoration_used), "")
     _add_linearisation(res, grid, sol, J, peak)
-    _add_references(res, p, S, B.x_final, U_min)
+    _add_references(res, p, S, B.x_final, U_min, refs.U_min_1)
     m_f = float(_dense(grid, X, U)[1][-1, 6])  # RK4 mass state at the end
     res.add("propellant_kg", p.mass0_kg - m_f, "kg")
     res.add("delta_v_mps", p.isp_s * G0 * math.log(p.mass0_kg / m_f), "m/s")
@@ -791,7 +845,8 @@ def _run(p: OrbitParams, ctx: RunContext) -> CaseResult:
     res.add("best_violation_rel", br.best_violation / p.ineq_scale
             if math.isfinite(br.best_violation) else -1.0, "1")
     if p.nonlinear_check and status != "infeasible":
-        _add_replay(res, p, S, grid, B.x_final, U)
+        _add_replay(res, p, S, B.x_final,
+                    flown if flown is not None else _flown(p, S, grid, U))
     _series(res, p, S, grid, X, U, br.history)
     return res
 

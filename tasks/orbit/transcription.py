@@ -44,7 +44,9 @@ equations), ``fd`` uses central finite differences of the same map.
 from __future__ import annotations
 
 import hashlib
+import os
 import threading
+import time
 from collections.abc import Callable
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
@@ -944,6 +946,20 @@ def _thread_pool(n_threads: int) -> ThreadPoolExecutor:
         return ex
 
 
+def _exit_with_parent(interval_s: float = 0.5) -> None:
+    """Initializer of this module's worker processes: a daemon thread ends the worker
+    within ``interval_s`` seconds of its parent's death (a killed caller would otherwise
+    leave it running until its idle timeout, WORKER_IDLE_S)."""
+    parent = os.getppid()
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(interval_s)
+        os._exit(0)
+
+    threading.Thread(target=watch, daemon=True, name="orbit-parent-watch").start()
+
+
 def _process_executor(n_workers: int) -> object:
     """A loky process executor with ``n_workers`` workers, kept for the whole process.
 
@@ -957,7 +973,7 @@ def _process_executor(n_workers: int) -> object:
         ex = _EXECUTORS.get(n_workers)
         if ex is None or ex._flags.broken or ex._flags.shutdown:
             ex = _EXECUTORS[n_workers] = ProcessPoolExecutor(
-                max_workers=n_workers, timeout=WORKER_IDLE_S)
+                max_workers=n_workers, timeout=WORKER_IDLE_S, initializer=_exit_with_parent)
         return ex
 
 

@@ -1,0 +1,111 @@
+"""Independent pieces of one orbit case computed beside its solve, in a worker process.
+
+A nonlinear case spends most of its time outside the shooting segments: the unconstrained
+reference optimum, the smallest feasible peak thrust U* (two BFGS solves) and the replays.
+None of the first three feeds the constrained solve (unless ``initial_guess:
+unconstrained``), and all are Python-bound (scipy's BFGS and SQP loops hold the GIL), so
+threads cannot overlap them with it. With ``inner_n_jobs`` >= 2 where processes are
+allowed (``RunContext.inner_prefer == "processes"``: the case runs in the main process),
+:class:`Aside` hands such a piece to a warm worker process of :func:`_process_executor`
+and the case collects it when it needs it.
+
+The worker computes the same functions on the same inputs (the case's parameters; it
+rebuilds the problem from them), with BLAS on one thread as in ``task.run``, so the
+result has the same bits wherever the piece ran (tested). While the worker starts (~1 s:
+it imports numpy, scipy, numba and this package), and whenever it cannot answer, the
+piece is computed in the case's own process instead: the first case of a run, a worker
+that died, a pickling error. Elsewhere (one inner worker, or a case inside a pool worker)
+every piece is computed in place, at the point where it is submitted.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections.abc import Callable
+from concurrent.futures import Future
+from typing import Any
+
+from tasks.result import RunContext
+
+_WARM: dict[int, tuple[Any, Future]] = {}  # executor size -> (executor, its warm-up task)
+_WARM_LOCK = threading.Lock()
+remote_pieces = 0  # pieces a side worker computed (this process; tests, benchmark)
+
+
+def _side_ready() -> bool:
+    """First task of a side worker: import the task and load the compiled kernels."""
+    from tasks.orbit import kernels, task  # noqa: F401
+
+    return True
+
+
+def _executor(n_workers: int) -> Any | None:
+    """The side workers' executor if they are ready, else None (their start is begun; a
+    new executor, after a worker died, warms up again)."""
+    from tasks.orbit.transcription import _process_executor
+
+    try:
+        ex = _process_executor(n_workers)
+        with _WARM_LOCK:
+            had, warm = _WARM.get(n_workers, (None, None))
+            if had is not ex or (warm.done() and warm.exception() is not None):
+                _WARM[n_workers] = (ex, ex.submit(_side_ready))
+                return None
+        return ex if warm.done() else None
+    except Exception:  # noqa: BLE001 - no worker process here: compute in place
+        return None
+
+
+def warm(n_workers: int = 1, timeout_s: float = 60.0) -> bool:
+    """Start ``n_workers`` side workers and wait until they are ready (benchmarks, tests);
+    False if they are not within ``timeout_s`` seconds."""
+    end = time.monotonic() + timeout_s
+    while _executor(n_workers) is None:
+        if time.monotonic() > end:
+            return False
+        time.sleep(0.05)
+    return True
+
+
+class Piece:
+    """One piece: :meth:`result` returns its value, from the worker or, if it could not
+    compute it, from ``local()`` here; ``remote`` says whether the worker did."""
+
+    def __init__(self, local: Callable[[], Any], future: Future | None) -> None:
+        self._local, self._future = local, future
+        self._value = local() if future is None else None
+        self.pending = future is not None
+        self.remote = False
+
+    def result(self) -> Any:
+        if self.pending:
+            try:
+                self._value = self._future.result()
+                self.remote = True
+                global remote_pieces
+                remote_pieces += 1
+            except Exception:  # noqa: BLE001 - worker lost or pickling failed: here
+                self._value = self._local()
+            self.pending = False
+        return self._value
+
+
+class Aside:
+    """Where a case's independent pieces run (see the module docstring)."""
+
+    def __init__(self, ctx: RunContext) -> None:
+        self.n_workers = ctx.inner_n_jobs - 1 if ctx.inner_prefer == "processes" else 0
+
+    def submit(self, local: Callable[[], Any], remote: Callable[..., Any],
+               *args: Any) -> Piece:
+        """Start ``remote(*args)`` (a module-level function of picklable arguments that
+        returns what ``local()`` does) in a side worker, or compute ``local()`` now if no
+        worker is ready."""
+        ex = _executor(self.n_workers) if self.n_workers >= 1 else None
+        if ex is not None:
+            try:
+                return Piece(local, ex.submit(remote, *args))
+            except Exception:  # noqa: BLE001 - a broken pool: compute here
+                pass
+        return Piece(local, None)
