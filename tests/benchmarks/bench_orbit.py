@@ -30,8 +30,9 @@ Prints ``name: ratio`` lines, all relative to a baseline measured in the same pr
 * ``orbit/replay/<case>/compiled_over_numpy_speedup``: the replay check (scipy DOP853) with
   the compiled right-hand sides (tasks/orbit/replay.py) over the same with the numpy ones;
   ``orbit/case/nonlinear/N=32/steps=40/run_two_workers_over_one_worker``: a whole task.run
-  of that case with 2 inner workers over 1, and its RK4 matrix build on 2 threads over 1
-  (both also alone with ``--case``);
+  of that case with 2 inner workers over 1 where processes may run (its references beside
+  the solve in a side worker), ``run_two_threads_over_one_worker`` the same with threads
+  only, and its RK4 matrix build on 2 threads over 1 (all also alone with ``--case``);
 Cases include the nonlinear model (``nl_*``, started from the linear optimum as task.run
 does) and the active limit at 0 -> 38 deg.
 Needs casadi for the peer lines (pip install casadi); they are skipped without it.
@@ -445,38 +446,77 @@ def replay_cost(reps: int) -> None:
 
 
 def whole_case(reps: int) -> None:
-    """task.run of the nonlinear 32 x 2 x 40 case with 1 and 2 inner workers (medians of
-    ``reps`` interleaved runs), and its linear warm start's RK4 matrix build on 1 and 2
-    threads (RK4Matrices.build, the same bits)."""
+    """task.run of the nonlinear 32 x 2 x 40 case with 1 inner worker, with 2 as threads
+    (how a case inside a pool worker may use them: the element maps) and with 2 where
+    processes are allowed (a case run in the main process: the element maps on threads and
+    the references beside the solve in a warm side worker, tasks/orbit/aside.py); medians
+    of ``reps`` interleaved runs. Also its RK4 matrix build for the linear warm start on 1
+    and 2 threads (RK4Matrices.build: on this circular orbit alike elements are built once)
+    and the same case's time in its parts (one worker)."""
     from statistics import median
 
-    from tasks.orbit.task import run
+    from tasks.orbit import aside
+    from tasks.orbit import task as orbit_task
     from tasks.orbit.transcription import RK4Matrices
 
     p = OrbitParams(model="nonlinear", n_phases=32, n_elements=2, rk4_steps=40)
     g = build_problem(p).grid
     stage = (g.A_stage, g.g_stage, g.cm_stage, g.hs, g.L_stage)
-    t: dict[str, list[float]] = {k: [] for k in ("run1", "run2", "build1", "build2")}
-    for w in (1, 2):
-        run(p, RunContext(inner_n_jobs=w))  # warm-up (kernels compiled or loaded)
+    ctxs = {"one": RunContext(inner_n_jobs=1), "threads": RunContext(inner_n_jobs=2),
+            "beside": RunContext(inner_n_jobs=2, inner_prefer="processes")}
+    if not aside.warm(1, timeout_s=120.0):
+        print("# the side worker did not start: 'beside' runs in place")
+    for c in ctxs.values():
+        orbit_task.run(p, c)  # warm-up (kernels compiled or loaded)
     from contextlib import nullcontext
 
+    t: dict[str, list[float]] = {k: [] for k in (*ctxs, "build1", "build2")}
+    n0 = aside.remote_pieces
     with threadpool_limits(1) if threadpool_limits is not None else nullcontext():
         for _ in range(reps):  # (task.run limits BLAS to one thread itself; so does this)
-            for w in (1, 2):
+            for k, c in ctxs.items():
                 t0 = time.perf_counter()
-                run(p, RunContext(inner_n_jobs=w))
-                t[f"run{w}"].append(time.perf_counter() - t0)
+                orbit_task.run(p, c)
+                t[k].append(time.perf_counter() - t0)
+            for w in (1, 2):
                 t0 = time.perf_counter()
                 RK4Matrices.build(*stage, n_threads=w)
                 t[f"build{w}"].append(time.perf_counter() - t0)
+        parts = _case_parts(p, reps)
     m = {k: median(v) for k, v in t.items()}
     tag = "orbit/case/nonlinear/N=32/steps=40"
-    print(f"# {tag}: task.run {m['run1']:.3f} s with 1 inner worker, {m['run2']:.3f} s with 2; "
-          f"RK4 matrix build {m['build1'] * 1e3:.1f} / {m['build2'] * 1e3:.1f} ms "
-          f"(medians of {reps})")
-    print(f"{tag}/run_two_workers_over_one_worker: {m['run1'] / m['run2']:.3g}")
+    print(f"# {tag}: task.run {m['one']:.3f} s with 1 inner worker, {m['threads']:.3f} s with "
+          f"2 threads, {m['beside']:.3f} s with 2 where processes may run (references "
+          f"computed beside in {aside.remote_pieces - n0} of {reps} runs); RK4 matrix build "
+          f"{m['build1'] * 1e3:.1f} / {m['build2'] * 1e3:.1f} ms (medians of {reps})")
+    print(f"# {tag} parts (ms, one worker): " + ", ".join(f"{k} {v * 1e3:.1f}"
+                                                          for k, v in parts.items()))
+    print(f"{tag}/run_two_workers_over_one_worker: {m['one'] / m['beside']:.3g}")
+    print(f"{tag}/run_two_threads_over_one_worker: {m['one'] / m['threads']:.3g}")
     print(f"{tag}/rk4_matrices_build_two_threads_over_one: {m['build1'] / m['build2']:.3g}")
+
+
+def _case_parts(p: OrbitParams, reps: int) -> dict[str, float]:
+    """Medians (s) of the parts of task.run on one worker, each timed alone in sequence."""
+    from statistics import median
+
+    from tasks.orbit import task as orbit_task
+
+    t: dict[str, list[float]] = {}
+
+    def timed(key: str, f: Any, *a: Any) -> Any:
+        t0 = time.perf_counter()
+        out = f(*a)
+        t.setdefault(key, []).append(time.perf_counter() - t0)
+        return out
+
+    for _ in range(reps):
+        B = timed("problem", orbit_task.build_problem, p)
+        refs = timed("references (z_unc, U*)", orbit_task._references, p, B)
+        sol = timed("solves (linear warm start, nonlinear)", orbit_task._solve, p, B, refs.z_unc)
+        U = B.nlp.unpack(sol.br.z)[1]
+        timed("replays", orbit_task._flown, p, B.setup, B.grid, U)
+    return {k: median(v) for k, v in t.items()}
 
 
 def main() -> None:
