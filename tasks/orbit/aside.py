@@ -7,7 +7,9 @@ unconstrained``), and all are Python-bound (scipy's BFGS and SQP loops hold the 
 threads cannot overlap them with it. With ``inner_n_jobs`` >= 2 where processes are
 allowed (``RunContext.inner_prefer == "processes"``: the case runs in the main process),
 :class:`Aside` hands such a piece to a warm worker process of :func:`_process_executor`
-and the case collects it when it needs it.
+and the case collects it when it needs it. task.py does so on eq. 4 only: the worker
+rebuilds the problem from the case's parameters, which on the linear models costs about
+what the pieces do.
 
 The worker computes the same functions on the same inputs (the case's parameters; it
 rebuilds the problem from them), with BLAS on one thread as in ``task.run``, so the

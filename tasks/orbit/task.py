@@ -789,9 +789,11 @@ def _add_replay(res: CaseResult, p: OrbitParams, S: TransferSetup, x_final: np.n
 def _run(p: OrbitParams, ctx: RunContext) -> CaseResult:
     B = build_problem(p, ctx)
     S, grid, nlp, opt = B.setup, B.grid, B.nlp, B.opt
-    # the references beside the solve when a second worker may take them (aside.py);
-    # else here, first, as always
-    aside = Aside(ctx if p.initial_guess != "unconstrained" else RunContext())
+    # on eq. 4 the references beside the solve when a second worker may take them
+    # (aside.py); else here, first, as always. (On the linear models the worker's rebuild
+    # of the problem costs more than it saves: eccentric LTV 32 phases 0.23 -> 0.27 s.)
+    beside = p.model == "nonlinear" and p.initial_guess != "unconstrained"
+    aside = Aside(ctx if beside else RunContext())
     piece = aside.submit(lambda: _references(p, B), _references_of, p)
     refs = None if piece.pending else piece.result()
     sol = _solve(p, B, None if refs is None else refs.z_unc, unconstrained=False)

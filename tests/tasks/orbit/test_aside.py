@@ -31,8 +31,9 @@ CASES = {"nonlinear": dict(model="nonlinear", n_phases=8, n_elements=2, rk4_step
          "nonlinear_active": dict(model="nonlinear", n_phases=8, n_elements=2, rk4_steps=8,
                                   incl1_deg=35.0),
          "j2": dict(model="nonlinear", j2=True, n_phases=4, rk4_steps=8),
-         "cw_two_periods": dict(n_phases=8, revolutions=2.0),
-         "ltv": dict(model="ltv", ref_e=0.7, ref_a_m=26570e3, n_phases=8)}
+         "two_periods": dict(model="nonlinear", n_phases=8, revolutions=2.0),
+         "eccentric": dict(model="nonlinear", ref_e=0.7, ref_a_m=26570e3, n_phases=8,
+                           rk4_steps=32)}
 
 
 @pytest.mark.parametrize("name", list(CASES))
@@ -46,6 +47,7 @@ def test_references_beside_the_solve_have_the_bits_of_references_here(
     before = aside.remote_pieces
     there = run(p, BESIDE)
     assert aside.remote_pieces == before + 1  # the side worker did compute them
+    assert there.status in ("ok", "infeasible", "not_converged")
     assert (there.status, there.message, there.iterations, there.nfev, there.residual) == \
         (here.status, here.message, here.iterations, here.nfev, here.residual)
     assert set(there.scalars) == set(here.scalars)
@@ -116,3 +118,11 @@ def test_a_side_worker_ends_within_seconds_of_its_callers_kill(tmp_path) -> None
         time.sleep(0.1)
     os.kill(worker, signal.SIGKILL)
     pytest.fail(f"side worker {worker} still running 5 s after its caller's kill -9")
+
+
+def test_linear_models_compute_their_references_in_place(side_worker: None) -> None:
+    """On CW and LTV a side worker would rebuild the whole problem for little: not used."""
+    before = aside.remote_pieces
+    for kw in (dict(n_phases=4), dict(model="ltv", ref_e=0.7, ref_a_m=26570e3, n_phases=4)):
+        run(OrbitParams(**kw), BESIDE)
+    assert aside.remote_pieces == before
