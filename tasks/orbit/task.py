@@ -60,6 +60,7 @@ from tasks.orbit.transcription import (
     LinearModel,
     ShootingNLP,
     lagrange_basis,
+    lagrange_values,
     rk4_elements,
 )
 from tasks.params import P, Params
@@ -430,7 +431,7 @@ def _peak_dense(grid: Grid, U: np.ndarray) -> float:
     its ends (piecewise-linear controls peak at the ends, so this is exact for them)."""
     m = int(min(257, max(33, 2**16 // grid.K)))
     Lb = lagrange_basis(grid.sig, np.linspace(-1.0, 1.0, m))  # (m, p)
-    u = np.einsum("mj,kjc->kmc", Lb, U)
+    u = lagrange_values(Lb, U)  # (K, m, 3)
     return float(np.sqrt(np.max(np.einsum("kmc,kmc->km", u, u))))
 
 

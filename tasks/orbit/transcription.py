@@ -714,6 +714,17 @@ def _worker_ready() -> bool:
     return True
 
 
+def lagrange_values(Lb: np.ndarray, U: np.ndarray) -> np.ndarray:
+    """sum_j Lb[s, j] U[k, j, c] (k, n, 3): the element polynomials (nodal values U (k, p,
+    3)) at n points (basis values Lb (n, p)). The same bits as np.einsum("sj,kjc->ksc")
+    (products added in j order; tested), in a third of its time on the RK4 stage grids;
+    a matmul would be faster still but rounds differently (fused multiply-adds)."""
+    u = Lb[None, :, 0, None] * U[:, None, 0, :]
+    for j in range(1, Lb.shape[1]):
+        u += Lb[None, :, j, None] * U[:, None, j, :]
+    return u
+
+
 def _distinct_elements(A: np.ndarray, hs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Indices of the first of each group of elements with bit-identical stage matrices A
     (K, ...) and RK4 step hs (K,), and each element's group: (first (n,), inverse (K,))."""
@@ -830,7 +841,7 @@ class RK4Matrices:
         """X_end (K,7) and, if ``sens``, d X_end / d[X0, U] (K, 7, 7 + 3p), all elements."""
         Phi, Gam, g, cm, h = self.Phi, self.Gamma, self.g, self.cm, self.h
         k, p = U.shape[0], U.shape[1]
-        u = np.einsum("sj,kjc->ksc", self.L, U)  # (k, 4S, 3) N
+        u = lagrange_values(self.L, U)  # (k, 4S, 3) N
         un = np.sqrt(np.einsum("ksc,ksc->ks", u, u))
         km = -cm * un
         m = X0[:, 6:7] + h[:, None] * (km @ self.C.T)  # stage masses (k, 4S)

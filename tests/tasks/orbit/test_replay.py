@@ -20,7 +20,12 @@ from tasks.orbit.dynamics import (
 )
 from tasks.orbit.replay import LINEARISED, NONLINEAR, eq4_rhs, j2_rhs, replay_eq4
 from tasks.orbit.task import OrbitParams, _coast, _dense, build_problem
-from tasks.orbit.transcription import RK4Matrices, _distinct_elements, lagrange_basis
+from tasks.orbit.transcription import (
+    RK4Matrices,
+    _distinct_elements,
+    lagrange_basis,
+    lagrange_values,
+)
 
 CIRC = ReferenceOrbit(7378.0e3, 0.0)
 ECC = ReferenceOrbit(26570.0e3, 0.7)
@@ -154,3 +159,13 @@ def test_dense_trajectory_is_the_kernels_element_map(j2: bool) -> None:
     _, x = _dense(B.grid, X, U)
     Xe, _ = B.nlp.integrator(np.ascontiguousarray(X), np.ascontiguousarray(U), False)
     np.testing.assert_array_equal(x[-1], Xe[-1])
+
+
+@pytest.mark.parametrize("p", [1, 2, 3, 4])
+def test_lagrange_values_have_the_bits_of_the_einsum_they_replace(p: int) -> None:
+    """transcription.lagrange_values: the element polynomials at the RK4 stages, bit for bit
+    np.einsum("sj,kjc->ksc") (the RK4 matrices' and the dense peak's former formula)."""
+    rng = np.random.default_rng(p)
+    Lb = rng.standard_normal((160, p))
+    U = rng.standard_normal((64, p, 3)) * 1e-3
+    np.testing.assert_array_equal(lagrange_values(Lb, U), np.einsum("sj,kjc->ksc", Lb, U))
