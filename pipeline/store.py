@@ -865,6 +865,14 @@ def _filter_columns(filters: Any) -> list[str] | None:
     return [str(t[0]) for g in groups for t in g]
 
 
+def _results_root(root: str | Path, fn: str, task: str) -> None:
+    """A results folder that does not exist is a wrong path, not an empty dataset."""
+    if not Path(root).is_dir():
+        raise FileNotFoundError(
+            f"{fn}({task!r}, root={str(root)!r}): no such results folder (a run writes "
+            f"<output_dir>/results; the task's name comes first, then the folder)")
+
+
 def load_results(task: str, root: str | Path = DEFAULT_ROOT, latest: bool = True,
                  version: str | None = None, columns: Sequence[str] | None = None,
                  filters: Any = None) -> pd.DataFrame:
@@ -874,7 +882,11 @@ def load_results(task: str, root: str | Path = DEFAULT_ROOT, latest: bool = True
     ``columns``: read only these columns (the others are never read). ``filters``: a pyarrow
     expression or pandas-style tuples; with ``latest`` they select among each case's latest
     rows (an older row that matches is not returned in place of a newer one that does not).
+    A ``root`` that does not exist raises FileNotFoundError; a task with nothing stored
+    there gives an empty frame.
     """
+    _results_root(root, "load_results", task)
+
     def parts() -> list[Path]:
         return _parts(task, root, version)
 
@@ -911,7 +923,10 @@ def _latest_run(df: pd.DataFrame, keys: Sequence[str]) -> pd.DataFrame:
 def load_table(task: str, table: str, root: str | Path = DEFAULT_ROOT,
                version: str | None = None) -> pd.DataFrame:
     """A task's per-case table (e.g. a Pareto front): one row per entry, with ``case_id`` and
-    ``row``; for each case only the rows of its latest run. ``root``: the results folder."""
+    ``row``; for each case only the rows of its latest run. ``root``: the results folder
+    (FileNotFoundError if it does not exist)."""
+    _results_root(root, "load_table", task)
+
     def parts() -> list[Path]:
         found = _dataset_parts(_kind_root(root, "tables") / task / table, version)
         if version is None:
@@ -943,7 +958,9 @@ def load_series(task: str, case_id: str | None = None, root: str | Path = DEFAUL
                 version: str | None = None) -> pd.DataFrame:
     """A task's time series as tidy rows: case_id, series, component, timeline,
     timeline_value (s, or iteration number), value, unit, started_at; for each case only its
-    latest run. ``root`` is the results folder (series live in ``<root>/../series``)."""
+    latest run. ``root`` is the results folder (series live in ``<root>/../series``;
+    FileNotFoundError if it does not exist)."""
+    _results_root(root, "load_series", task)
     filters = [("case_id", "==", case_id)] if case_id is not None else None
     frames = [t.to_pandas() for t in _read_all(
         lambda: _dataset_parts(_kind_root(root, "series") / task, version), filters=filters)

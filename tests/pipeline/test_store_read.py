@@ -60,3 +60,19 @@ def test_a_case_whose_latest_row_fails_the_filter_is_not_returned(tmp_path):
     ok = load_results("demo", res, filters=[("status", "==", "ok")])
     assert rows.case_id.iloc[0] not in set(ok.case_id) and len(ok) == 2
     assert len(load_results("demo", res)) == 3  # the case is still there, as failed
+
+
+def test_a_results_folder_that_does_not_exist_is_an_error_not_an_empty_frame(tmp_path):
+    """A mistyped root (or the task and the folder swapped) must not read as "no rows"; a
+    task with nothing stored in a real results folder does give an empty frame."""
+    from pipeline.store import load_series, load_table
+
+    res = _run(tmp_path, ["ok"])
+    assert len(load_results("demo", res)) == 3
+    assert len(load_results("other_task", res)) == 0  # real folder, nothing stored
+    wrong = tmp_path / "reslts"
+    for call in (lambda: load_results("demo", wrong), lambda: load_series("demo", root=wrong),
+                 lambda: load_table("demo", "front", wrong),
+                 lambda: load_results(str(res), "demo")):  # swapped
+        with pytest.raises(FileNotFoundError, match="no such results folder"):
+            call()
