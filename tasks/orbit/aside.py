@@ -22,52 +22,21 @@ every piece is computed in place, at the point where it is submitted.
 
 from __future__ import annotations
 
-import threading
-import time
 from collections.abc import Callable
 from concurrent.futures import Future
 from typing import Any
 
 from tasks.result import RunContext
 
-_WARM: dict[int, tuple[Any, Future]] = {}  # executor size -> (executor, its warm-up task)
-_WARM_LOCK = threading.Lock()
 remote_pieces = 0  # pieces a side worker computed (this process; tests, benchmark)
-
-
-def _side_ready() -> bool:
-    """First task of a side worker: import the task and load the compiled kernels."""
-    from tasks.orbit import kernels, task  # noqa: F401
-
-    return True
-
-
-def _executor(n_workers: int) -> Any | None:
-    """The side workers' executor if they are ready, else None (their start is begun; a
-    new executor, after a worker died, warms up again)."""
-    from tasks.orbit.transcription import _process_executor
-
-    try:
-        ex = _process_executor(n_workers)
-        with _WARM_LOCK:
-            had, warm = _WARM.get(n_workers, (None, None))
-            if had is not ex or (warm.done() and warm.exception() is not None):
-                _WARM[n_workers] = (ex, ex.submit(_side_ready))
-                return None
-        return ex if warm.done() else None
-    except Exception:  # noqa: BLE001 - no worker process here: compute in place
-        return None
 
 
 def warm(n_workers: int = 1, timeout_s: float = 60.0) -> bool:
     """Start ``n_workers`` side workers and wait until they are ready (benchmarks, tests);
     False if they are not within ``timeout_s`` seconds."""
-    end = time.monotonic() + timeout_s
-    while _executor(n_workers) is None:
-        if time.monotonic() > end:
-            return False
-        time.sleep(0.05)
-    return True
+    from tasks.orbit.transcription import warm_executor
+
+    return warm_executor(n_workers, timeout_s)
 
 
 class Piece:
@@ -104,7 +73,9 @@ class Aside:
         """Start ``remote(*args)`` (a module-level function of picklable arguments that
         returns what ``local()`` does) in a side worker, or compute ``local()`` now if no
         worker is ready."""
-        ex = _executor(self.n_workers) if self.n_workers >= 1 else None
+        from tasks.orbit.transcription import ready_executor
+
+        ex = ready_executor(self.n_workers) if self.n_workers >= 1 else None
         if ex is not None:
             try:
                 return Piece(local, ex.submit(remote, *args))

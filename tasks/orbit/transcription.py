@@ -704,7 +704,9 @@ def _kernel(name: str) -> Callable[..., None]:
 
 
 def _worker_ready() -> bool:
-    """First task of a worker process: import and load the compiled kernel (numba's cache)."""
+    """First task of a worker process: import the task and load the compiled kernel
+    (numba's cache), so that neither delays the worker's first real task."""
+    from tasks.orbit import task  # noqa: F401 - what a side piece (aside.py) runs
     from tasks.orbit.kernels import rk4_nonlinear_elements
 
     rk4_nonlinear_elements(np.zeros(0, dtype=np.int64), np.zeros((0, 7)), np.zeros((0, 2, 3)),
@@ -988,6 +990,36 @@ def _process_executor(n_workers: int) -> object:
         return ex
 
 
+_WARM: dict[int, tuple[object, list[Future]]] = {}  # size -> (executor, its warm-up tasks)
+
+
+def ready_executor(n_workers: int) -> object | None:
+    """The process executor of ``n_workers`` (:func:`_process_executor`) once its workers
+    have started (:func:`_worker_ready`), else None: their start is begun, and meanwhile the
+    caller computes its piece itself. A new executor (after a worker died) warms up anew."""
+    try:
+        ex = _process_executor(n_workers)
+        with _EXECUTORS_LOCK:
+            had, warm = _WARM.get(n_workers, (None, []))
+            if had is not ex or any(f.done() and f.exception() is not None for f in warm):
+                _WARM[n_workers] = (ex, [ex.submit(_worker_ready) for _ in range(n_workers)])
+                return None
+        return ex if all(f.done() for f in warm) else None
+    except Exception:  # noqa: BLE001 - no worker process here: compute in place
+        return None
+
+
+def warm_executor(n_workers: int, timeout_s: float = 60.0) -> bool:
+    """Start :func:`ready_executor`'s workers and wait until they are ready (tests,
+    benchmarks); False if they are not within ``timeout_s`` seconds."""
+    end = time.monotonic() + timeout_s
+    while ready_executor(n_workers) is None:
+        if time.monotonic() > end:
+            return False
+        time.sleep(0.05)
+    return True
+
+
 class _ChunkProcesses:
     """Worker processes (a loky executor, :func:`_process_executor`) that integrate one
     chunk of elements each (:func:`_chunk_task`).
@@ -1012,21 +1044,17 @@ class _ChunkProcesses:
         self._send = [True] * len(grids)
         self.broken = False
         self.sent = 0  # tasks handed to a worker
-        self._started: list[Future] = []
-        try:  # start the workers now, beside the caller's set-up
-            ex = _process_executor(n_workers)
-            self._started = [ex.submit(_worker_ready) for _ in range(n_workers)]
-        except Exception:  # noqa: BLE001 - cannot start: every chunk here
-            self.broken = True
+        ready_executor(n_workers)  # start the workers now, beside the caller's set-up
 
     def submit(self, i: int, X0: np.ndarray, U: np.ndarray) -> Future | None:
         """Hand chunk i to a worker; None if the pool cannot, or while its workers are
         still starting (meanwhile everything runs here)."""
-        if self.broken or not all(f.done() for f in self._started):
+        ex = None if self.broken else ready_executor(self.n_workers)
+        if ex is None:
             return None
         try:
-            fut = _process_executor(self.n_workers).submit(
-                _chunk_task, self.tokens[i], self.grids[i] if self._send[i] else None, X0, U)
+            fut = ex.submit(_chunk_task, self.tokens[i],
+                            self.grids[i] if self._send[i] else None, X0, U)
         except Exception:  # noqa: BLE001 - a pool that cannot start: compute locally
             self.broken = True
             return None
@@ -1034,10 +1062,11 @@ class _ChunkProcesses:
         self.sent += 1
         return fut
 
-    def wait_started(self, timeout: float | None = None) -> None:
+    def wait_started(self, timeout: float = 60.0) -> None:
         """Block until the workers have started (tests, benchmarks)."""
-        for f in self._started:
-            f.result(timeout)
+        if not warm_executor(self.n_workers, timeout):
+            raise TimeoutError(f"the {self.n_workers} segment worker(s) did not start "
+                               f"within {timeout} s")
 
     def result(self, i: int, fut: Future, local: Callable[[], object]) -> object:
         """The worker's answer for chunk i, or ``local()`` if the worker could not give it."""
