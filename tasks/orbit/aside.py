@@ -1,15 +1,15 @@
 """Independent pieces of one orbit case computed beside its solve, in a worker process.
 
-A nonlinear case spends most of its time outside the shooting segments: the unconstrained
-reference optimum, the smallest feasible peak thrust U* (two BFGS solves) and the replays.
-None of the first three feeds the constrained solve (unless ``initial_guess:
-unconstrained``), and all are Python-bound (scipy's BFGS and SQP loops hold the GIL), so
+A nonlinear case spends most of its time outside the shooting segments, part of it on its
+references: the unconstrained optimum and the smallest feasible peak thrust U* (two BFGS
+solves). None of them feeds the constrained solve (unless ``initial_guess:
+unconstrained``), and they are Python-bound (scipy's BFGS and SQP loops hold the GIL), so
 threads cannot overlap them with it. With ``inner_n_jobs`` >= 2 where processes are
 allowed (``RunContext.inner_prefer == "processes"``: the case runs in the main process),
-:class:`Aside` hands such a piece to a warm worker process of :func:`_process_executor`
-and the case collects it when it needs it. task.py does so on eq. 4 only: the worker
-rebuilds the problem from the case's parameters, which on the linear models costs about
-what the pieces do.
+:class:`Aside` hands such a piece to a warm worker process
+(``transcription.ready_executor``) and the case collects it when it needs it. task.py
+does so on eq. 4 only: the worker rebuilds the problem from the case's parameters, which
+on the linear models costs about what the pieces do.
 
 The worker computes the same functions on the same inputs (the case's parameters; it
 rebuilds the problem from them), with BLAS on one thread as in ``task.run``, so the
@@ -50,6 +50,7 @@ class Piece:
         self.remote = False
 
     def result(self) -> Any:
+        """The piece's value (waits for the worker if it is still computing it)."""
         if self.pending:
             try:
                 self._value = self._future.result()
