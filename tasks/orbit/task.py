@@ -631,11 +631,10 @@ def _solve_peer(nlp: ShootingNLP, z0: np.ndarray, opt: BarrierOptions) -> Barrie
 
 @dataclass
 class TransferSolution:
-    """The solves of one case: the unconstrained optimum z_unc of the transcription, the
-    barrier (or IPOPT) result br on the case's model, and on the nonlinear model the
-    linearised NLP lnlp with its optimum lin (the warm start)."""
+    """The solves of one case: the barrier (or IPOPT) result br on the case's model, and on
+    the nonlinear model the linearised NLP lnlp with its optimum lin (the warm start); the
+    unconstrained optimum is in :class:`References`."""
 
-    z_unc: np.ndarray | None
     br: BarrierResult
     lnlp: ShootingNLP | None = None
     lin: BarrierResult | None = None
@@ -675,14 +674,14 @@ def _references_of(p: OrbitParams) -> References:
         return _references(p, build_problem(p))
 
 
-def _solve(p: OrbitParams, B: TransferProblem, z_unc: np.ndarray | None = None,
-           unconstrained: bool = True) -> TransferSolution | None:
-    """Unconstrained reference (unless given, or not asked for and not the initial guess),
-    initial guess, warm start (nonlinear: the same NLP on eq. 4 linearised, issue 15) and
-    the constrained solve; None if the IPOPT peer is missing."""
+def _solve(p: OrbitParams, B: TransferProblem,
+           z_unc: np.ndarray | None = None) -> TransferSolution | None:
+    """Initial guess (``unconstrained``: ``z_unc``, solved here if not given), warm start
+    (nonlinear: the same NLP on eq. 4 linearised, issue 15) and the constrained solve; None
+    if the IPOPT peer is missing."""
     S, grid, nlp, opt = B.setup, B.grid, B.nlp, B.opt
     cost_scale = p.thrust_max_N**2 * nlp.t_total
-    if z_unc is None and (unconstrained or p.initial_guess == "unconstrained"):
+    if z_unc is None and p.initial_guess == "unconstrained":
         z_unc = solve_subproblem(nlp, B.z_blend, 0.0, "none", opt)[0]
     z0 = {"unconstrained": z_unc, "blend": B.z_blend}.get(
         p.initial_guess, _guess("drift", nlp, grid, S, B.Phi, p))
@@ -696,7 +695,7 @@ def _solve(p: OrbitParams, B: TransferProblem, z_unc: np.ndarray | None = None,
         z0 = lin.z
     br = (_solve_peer(nlp, z0, opt) if p.nlp_solver == "ipopt_peer"
           else barrier_solve(nlp, z0, opt, cost_scale=cost_scale))
-    return None if br is None else TransferSolution(z_unc, br, lnlp, lin)
+    return None if br is None else TransferSolution(br, lnlp, lin)
 
 
 def _status(p: OrbitParams, br: BarrierResult, peak: float, U_min: float,
@@ -797,7 +796,7 @@ def _run(p: OrbitParams, ctx: RunContext) -> CaseResult:
     aside = Aside(ctx if beside else RunContext())
     piece = aside.submit(lambda: _references(p, B), _references_of, p)
     refs = None if piece.pending else piece.result()
-    sol = _solve(p, B, None if refs is None else refs.z_unc, unconstrained=False)
+    sol = _solve(p, B, None if refs is None else refs.z_unc)
     if sol is None:
         return CaseResult.failure("nlp_solver='ipopt_peer' needs the casadi package "
                                   "(pip install casadi)")
