@@ -71,14 +71,38 @@ def _gradient(px: float, py: float, pz: float, r0: float, thd: float, thdd: floa
 
 
 @njit(nogil=True, cache=True)
+def _accel_lin(px: float, py: float, pz: float, vx: float, vy: float, mi: float, u0: float,
+               u1: float, u2: float, r0: float, thd: float, thdd: float,
+               mu: float) -> tuple[float, float, float]:
+    """dv/dt of eq. 4 linearised at the reference (m/s^2): the gravity gradient at r0,
+    kg (-2 x, y, z) with kg = -mu/r0^3, as the replay's LINEARISED block."""
+    kg = -mu / (r0 * r0 * r0)
+    thd2 = thd * thd
+    return (2.0 * thd * vy + thdd * py + thd2 * px - 2.0 * kg * px + u0 * mi,
+            -2.0 * thd * vx - thdd * px + thd2 * py + kg * py + u1 * mi,
+            kg * pz + u2 * mi)
+
+
+@njit(nogil=True, cache=True)
+def _gradient_lin(r0: float, thd: float, thdd: float,
+                  mu: float) -> tuple[float, float, float, float, float, float, float]:
+    """d(dv/dt)/dr of :func:`_accel_lin` (1/s^2), entries as :func:`_gradient` (its value
+    at r = 0)."""
+    kg = -mu / (r0 * r0 * r0)
+    thd2 = thd * thd
+    return (thd2 - 2.0 * kg, thdd, 0.0, -thdd, kg + thd2, 0.0, kg)
+
+
+@njit(nogil=True, cache=True)
 def _state_pass(k: int, X0: np.ndarray, U: np.ndarray, ref: np.ndarray, cm: np.ndarray,
                 h: float, L: np.ndarray, mu: float, sens: bool, x: np.ndarray,
-                u: np.ndarray, co: np.ndarray) -> float:
+                u: np.ndarray, co: np.ndarray, lin: bool) -> float:
     """RK4 of element k over its S steps: [r, v] into x (6,), the end mass returned (kg).
     Kept for the derivatives: the stage thrusts and norms u (S, 4, 4) (N) and, with
     ``sens``, per stage co (S, 4, 12): d(dv/dt)/dr (entries 0-6, see _gradient),
     2 theta_dot (7), u/m^2 (8-10), 1/m (11). The mass flow -cm |u| involves neither r, v
-    nor m: the stage masses are its RK4 sums alone."""
+    nor m: the stage masses are its RK4 sums alone. ``lin``: eq. 4 linearised at the
+    reference (:func:`_accel_lin`) instead of eq. 4."""
     for i in range(6):
         x[i] = X0[k, i]
     m = X0[k, 6]
@@ -102,7 +126,10 @@ def _state_pass(k: int, X0: np.ndarray, U: np.ndarray, ref: np.ndarray, cm: np.n
             u[st, q, 0], u[st, q, 1], u[st, q, 2], u[st, q, 3] = u0, u1, u2, un
             r0, thd, thdd = ref[k, st, q, 0], ref[k, st, q, 1], ref[k, st, q, 2]
             k0, k1, k2 = vx, vy, vz
-            k3, k4, k5 = _accel(px, py, pz, vx, vy, mi, u0, u1, u2, r0, thd, thdd, mu)
+            if lin:
+                k3, k4, k5 = _accel_lin(px, py, pz, vx, vy, mi, u0, u1, u2, r0, thd, thdd, mu)
+            else:
+                k3, k4, k5 = _accel(px, py, pz, vx, vy, mi, u0, u1, u2, r0, thd, thdd, mu)
             km = -cm[k, st, q] * un
             wh = _WQ[q] * h
             b0 += wh * k0
@@ -114,7 +141,8 @@ def _state_pass(k: int, X0: np.ndarray, U: np.ndarray, ref: np.ndarray, cm: np.n
             bm += wh * km
             if sens:
                 (co[st, q, 0], co[st, q, 1], co[st, q, 2], co[st, q, 3], co[st, q, 4],
-                 co[st, q, 5], co[st, q, 6]) = _gradient(px, py, pz, r0, thd, thdd, mu)
+                 co[st, q, 5], co[st, q, 6]) = (_gradient_lin(r0, thd, thdd, mu) if lin else
+                                                _gradient(px, py, pz, r0, thd, thdd, mu))
                 co[st, q, 7] = 2.0 * thd
                 co[st, q, 8], co[st, q, 9] = u0 * mi * mi, u1 * mi * mi
                 co[st, q, 10], co[st, q, 11] = u2 * mi * mi, mi
@@ -200,8 +228,9 @@ def _derivative_pass(k: int, cm: np.ndarray, h: float, L: np.ndarray, u: np.ndar
 @njit(nogil=True, cache=True)
 def _rk4_nonlinear_kernel(idx: np.ndarray, X0: np.ndarray, U: np.ndarray, ref: np.ndarray,
                           cm: np.ndarray, hs: np.ndarray, L: np.ndarray, mu: float,
-                          sens: bool, Xe: np.ndarray, Se: np.ndarray) -> None:
-    """RK4 of eq. 4 for the elements ``idx``, writing X_end into Xe[k] and (``sens``)
+                          sens: bool, Xe: np.ndarray, Se: np.ndarray, lin: bool) -> None:
+    """RK4 of eq. 4 (``lin``: linearised at the reference) for the elements ``idx``,
+    writing X_end into Xe[k] and (``sens``)
     d X_end / d[X0, U] into Se[k] for every k in idx.
 
     X0 (K, 7) [m, m/s, kg]; U (K, p, 3) nodal thrusts (N); ref (K, S, 4, 3) = (r0,
@@ -222,7 +251,7 @@ def _rk4_nonlinear_kernel(idx: np.ndarray, X0: np.ndarray, U: np.ndarray, ref: n
     for ii in range(idx.shape[0]):
         k = idx[ii]
         h = hs[k]
-        m = _state_pass(k, X0, U, ref, cm, h, L, mu, sens, x, u, co)
+        m = _state_pass(k, X0, U, ref, cm, h, L, mu, sens, x, u, co, lin)
         for i in range(6):
             Xe[k, i] = x[i]
         Xe[k, 6] = m
@@ -247,7 +276,20 @@ def rk4_nonlinear_elements(idx: np.ndarray, X0: np.ndarray, U: np.ndarray, ref: 
     _rk4_nonlinear_kernel(c(idx, dtype=np.int64), c(X0, dtype=float), c(U, dtype=float),
                           c(ref, dtype=float), c(cm, dtype=float), c(hs, dtype=float),
                           c(L, dtype=float), float(mu), bool(sens), Xe,
-                          Se if Se is not None else _NO_SENS)
+                          Se if Se is not None else _NO_SENS, False)
+
+
+def rk4_linearised_elements(idx: np.ndarray, X0: np.ndarray, U: np.ndarray, ref: np.ndarray,
+                            cm: np.ndarray, hs: np.ndarray, L: np.ndarray, mu: float,
+                            sens: bool, Xe: np.ndarray, Se: np.ndarray | None) -> None:
+    """:func:`rk4_nonlinear_elements` on eq. 4 linearised at the reference (the nonlinear
+    model's warm start; the same RK4 as the precomputed RK4 matrices of the linear models,
+    equal to them to round-off, tested)."""
+    c = np.ascontiguousarray
+    _rk4_nonlinear_kernel(c(idx, dtype=np.int64), c(X0, dtype=float), c(U, dtype=float),
+                          c(ref, dtype=float), c(cm, dtype=float), c(hs, dtype=float),
+                          c(L, dtype=float), float(mu), bool(sens), Xe,
+                          Se if Se is not None else _NO_SENS, True)
 
 
 _NO_SENS = np.zeros((1, 7, 1))

@@ -696,11 +696,13 @@ def _chunk_task(token: str, grid: tuple | None, X0: np.ndarray,
 
 
 def _kernel(name: str) -> Callable[..., None]:
-    """The compiled element kernel: ``eq4`` (eq. 4, kernels.rk4_nonlinear_elements) or
+    """The compiled element kernel: ``eq4`` (eq. 4, kernels.rk4_nonlinear_elements),
+    ``eq4_lin`` (eq. 4 linearised at the reference, kernels.rk4_linearised_elements) or
     ``j2`` (with J2, kernels.rk4_j2_elements); numba is imported only when needed."""
     from tasks.orbit import kernels
 
-    return kernels.rk4_j2_elements if name == "j2" else kernels.rk4_nonlinear_elements
+    return {"j2": kernels.rk4_j2_elements, "eq4_lin": kernels.rk4_linearised_elements}.get(
+        name, kernels.rk4_nonlinear_elements)
 
 
 def _worker_ready() -> bool:
@@ -1098,13 +1100,12 @@ class ElementIntegrator:
     def __post_init__(self) -> None:
         K = self.grid.K
         g = self.grid
-        nonlin = g.ref_stage is not None and not self.linearised
+        # eq. 4 grids (also linearised, the warm start) run the compiled kernel
+        nonlin = g.ref_stage is not None
         if nonlin and self.gradient != "exact":
             raise ValueError("gradient='fd' is not available for model='nonlinear'")
         mode = resolve_segment_mode(self.mode, nonlin, self.n_jobs, K * g.steps,
                                     self.prefer)
-        if self.linearised:
-            mode = "rk4_matrices"
         self.mode_used: SegmentMode = mode
         self._nonlin = nonlin
         self._maps = (RK4Matrices.build(g.A_stage, g.g_stage, g.cm_stage, g.hs, g.L_stage,
@@ -1138,8 +1139,8 @@ class ElementIntegrator:
         processes (one chunk per worker, the first chunk here)."""
         g = self.grid
         c = np.ascontiguousarray
-        j2 = g.frame_stage is not None
-        self._kernel_name = "j2" if j2 else "eq4"
+        j2 = g.frame_stage is not None and not self.linearised
+        self._kernel_name = "eq4_lin" if self.linearised else "j2" if j2 else "eq4"
         self._kernel = _kernel(self._kernel_name)
         self._stage = (c(g.frame_stage if j2 else g.ref_stage, dtype=float),
                        c(g.cm_stage, dtype=float), c(g.hs, dtype=float),

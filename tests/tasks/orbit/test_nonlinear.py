@@ -7,19 +7,26 @@ import pytest
 
 from tasks.orbit.dynamics import G0, ReferenceOrbit, cw_relative_orbit_state
 from tasks.orbit.task import OrbitParams, run
-from tasks.orbit.transcription import ElementIntegrator, Grid, LinearModel, ShootingNLP
+from tasks.orbit.transcription import (
+    ElementIntegrator,
+    Grid,
+    LinearModel,
+    RK4Matrices,
+    ShootingNLP,
+)
 from tasks.params import ParamError
 from tests.numerics import central_jacobian
 
 FAST = {"n_phases": 4, "n_elements": 2}
 
 
-def _nlp(e: float, mode: str = "vectorized", n_jobs: int = 1) -> ShootingNLP:
+def _nlp(e: float, mode: str = "vectorized", n_jobs: int = 1,
+         linearised: bool = False) -> ShootingNLP:
     ref = ReferenceOrbit(7378e3 if e == 0.0 else 26570e3, e)
     g = Grid(LinearModel("nonlinear", ref), 0.0, ref.period, 3, 2, 2, 6, 4000 * G0,
              basis="piecewise_linear")
     xs = np.array([100, 100, 100, 100 * ref.n, 100 * ref.n, 100 * ref.n, 100.0])
-    integ = ElementIntegrator(g, mode=mode, n_jobs=n_jobs)
+    integ = ElementIntegrator(g, mode=mode, n_jobs=n_jobs, linearised=linearised)
     x0 = np.r_[cw_relative_orbit_state(ref.n, 100.0, 0.3), 100.0]
     return ShootingNLP(g, integ, x0, np.ones(6), 2e-3, xs, state_var_scale=10.0)
 
@@ -53,6 +60,41 @@ def test_nonlinear_segment_modes_give_the_same_map(mode: str, n_jobs: int) -> No
         assert other.integrator.mode_used == "processes"
     np.testing.assert_allclose(other.eq(z), ref.eq(z), rtol=1e-13, atol=1e-13)
     np.testing.assert_allclose(other.eq_jac(z), ref.eq_jac(z), rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("e", [0.0, 0.7])
+def test_linearised_kernel_equals_the_rk4_matrices(e: float) -> None:
+    """The warm start's map (eq. 4 linearised, compiled kernel) is the RK4 that the
+    precomputed matrices of the linear models write out: equal to round-off, sensitivities
+    included, and its Jacobian matches central differences."""
+    nlp = _nlp(e, linearised=True)
+    integ, g = nlp.integrator, nlp.grid
+    assert integ.mode_used == "vectorized" and integ._kernel_name == "eq4_lin"
+    M = RK4Matrices.build(g.A_stage, g.g_stage, g.cm_stage, g.hs, g.L_stage)
+    X, U = nlp.unpack(_point(nlp))
+    X0 = X[:g.K]
+    Xk, Sk = integ(X0, U, True)
+    Xm, Sm = M(X0, U, True)
+    scale = np.r_[nlp.xs[:6], 1.0]
+    np.testing.assert_allclose(Xk / scale, Xm / scale, rtol=0, atol=1e-13)
+    np.testing.assert_allclose(Sk, Sm, rtol=0, atol=1e-12 * np.max(np.abs(Sm)))
+    assert np.max(np.abs(Xk[:, :6] - X0[:, :6])) > 1e-3  # the elements do move
+    z = _point(nlp)
+    Je = nlp.eq_jac(z)
+    assert np.max(np.abs(Je - central_jacobian(nlp.eq, z))) < 1e-6 * np.max(np.abs(Je))
+
+
+@pytest.mark.parametrize("mode,n_jobs", [("sequential", 1), ("threads", 2), ("processes", 2)])
+def test_linearised_segment_modes_give_the_same_bits(mode: str, n_jobs: int) -> None:
+    ref = _nlp(0.7, linearised=True)
+    other = _nlp(0.7, mode=mode, n_jobs=n_jobs, linearised=True)
+    if mode == "processes":
+        other.integrator.prefer = "processes"
+        other.integrator.__post_init__()
+        assert other.integrator.mode_used == "processes"
+    z = _point(ref)
+    np.testing.assert_array_equal(other.eq(z), ref.eq(z))
+    np.testing.assert_array_equal(other.eq_jac(z), ref.eq_jac(z))
 
 
 def test_tiny_orbit_nonlinear_optimum_equals_cw() -> None:
