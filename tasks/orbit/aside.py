@@ -69,17 +69,22 @@ class Aside:
     def __init__(self, ctx: RunContext) -> None:
         self.n_workers = ctx.inner_n_jobs - 1 if ctx.inner_prefer == "processes" else 0
 
-    def submit(self, local: Callable[[], Any], remote: Callable[..., Any],
-               *args: Any) -> Piece:
-        """Start ``remote(*args)`` (a module-level function of picklable arguments that
-        returns what ``local()`` does) in a side worker, or compute ``local()`` now if no
-        worker is ready."""
+    def start(self, remote: Callable[..., Any], *args: Any) -> Future | None:
+        """Start ``remote(*args)`` (a module-level function of picklable arguments) in a
+        side worker; None if no worker is ready (then the caller computes it in place:
+        ``Piece(local, None)``)."""
         from tasks.orbit.transcription import ready_executor
 
         ex = ready_executor(self.n_workers) if self.n_workers >= 1 else None
         if ex is not None:
             try:
-                return Piece(local, ex.submit(remote, *args))
+                return ex.submit(remote, *args)
             except Exception:  # noqa: BLE001 - a broken pool: compute here
                 pass
-        return Piece(local, None)
+        return None
+
+    def submit(self, local: Callable[[], Any], remote: Callable[..., Any],
+               *args: Any) -> Piece:
+        """Start ``remote(*args)`` (returning what ``local()`` does) in a side worker
+        (:meth:`start`), or compute ``local()`` now if no worker is ready."""
+        return Piece(local, self.start(remote, *args))

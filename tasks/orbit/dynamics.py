@@ -224,6 +224,44 @@ def ltv_stm_at(e: float, thetas: np.ndarray, rtol: float = 1e-12) -> np.ndarray:
     return sol.y.T.reshape(len(thetas), 6, 6)
 
 
+class LTVTransitions:
+    """:func:`ltv_stm_at` that keeps its DOP853 runs: a run from thetas[0] to thetas[-1]
+    is made once, with its dense output, and later requests over the same interval cost an
+    interpolation (a case asks for the same interval on its grid and on the 2000 points
+    per period of the U* quadrature). The same bits as ltv_stm_at, laid out the same in
+    memory: the same steps, the same interpolants at the same points (tested)."""
+
+    def __init__(self, e: float, rtol: float = 1e-12) -> None:
+        self.e, self.rtol = float(e), rtol
+        self._runs: dict[tuple[float, float], object] = {}
+
+    def __call__(self, thetas: np.ndarray) -> np.ndarray:
+        """Transition matrices (len(thetas), 6, 6) from thetas[0] to each theta."""
+        thetas = np.asarray(thetas, dtype=float)
+        if len(thetas) == 1:
+            return np.eye(6)[None]
+        key = (float(thetas[0]), float(thetas[-1]))
+        sol = self._runs.get(key)
+        if sol is None:
+            e = self.e
+
+            def rhs(th: float, y: np.ndarray) -> np.ndarray:
+                return (ltv_matrix(e, th) @ y.reshape(6, 6)).ravel()
+
+            sol = self._runs[key] = solve_ivp(rhs, key, np.eye(6).ravel(), method="DOP853",
+                                              rtol=self.rtol, atol=1e-14,
+                                              dense_output=True).sol
+        # each step's interpolant on its points, stacked as solve_ivp stacks them for
+        # t_eval: the same values and the same memory layout as ltv_stm_at's (the layout
+        # decides how BLAS rounds the products made of them later)
+        ts = sol.ts
+        seg = np.clip(np.searchsorted(ts, thetas, side="left") - 1, 0, len(ts) - 2)
+        cuts = np.flatnonzero(np.diff(seg)) + 1
+        y = np.hstack([sol.interpolants[seg[a]](thetas[a:b])
+                       for a, b in zip(np.r_[0, cuts], np.r_[cuts, len(thetas)], strict=True)])
+        return y.T.reshape(len(thetas), 6, 6)
+
+
 @lru_cache(maxsize=64)
 def _monodromy(e: float) -> np.ndarray:
     """Transition matrix of eq. 10 over one period from pericentre (cached, read-only)."""

@@ -36,11 +36,12 @@ from typing import Literal
 import numpy as np
 from pydantic import model_validator
 
-from tasks.orbit.aside import Aside
+from tasks.orbit.aside import Aside, Piece
 from tasks.orbit.barrier import BarrierOptions, BarrierResult, barrier_solve, solve_subproblem
 from tasks.orbit.dynamics import (
     G0,
     J2Reference,
+    LTVTransitions,
     ReferenceOrbit,
     cw_closed_form,
     cw_min_energy,
@@ -48,7 +49,6 @@ from tasks.orbit.dynamics import (
     cw_relative_orbit_state,
     frame_from_states,
     ltv_relative_orbit_state,
-    ltv_stm_at,
     ltv_to_time_velocity,
     min_peak_thrust,
 )
@@ -320,6 +320,7 @@ def _setup(p: OrbitParams) -> TransferSetup:
     i0, i1 = math.radians(p.incl0_deg), math.radians(p.incl1_deg)
     ph0, ph1, sm = math.radians(p.phase0_deg), math.radians(p.phase1_deg), p.size_measure
     point = np.r_[np.array(p.start_point_m), 0.0, 0.0, 0.0]
+    trans = LTVTransitions(ref.e)  # eccentric: one DOP853 run for the grid and U*'s points
     if p.model == "nonlinear":  # eq. 4 in time; boundary orbits of the linear families
         s0, sf = 0.0, p.revolutions * ref.period
         if ref.e == 0.0:
@@ -338,7 +339,7 @@ def _setup(p: OrbitParams) -> TransferSetup:
                 return np.stack([cw_closed_form(e, ref.n, s) for e in np.eye(6)], axis=-1)
             th = np.atleast_1d(np.asarray(ref.theta_of(np.asarray(s, dtype=float))))
             uq, inv = np.unique(np.r_[0.0, th], return_inverse=True)
-            Pt = ltv_stm_at(ref.e, uq)[inv[1:]]
+            Pt = trans(uq)[inv[1:]]
             D = np.ones(th.shape + (6,))
             D[..., 3:] = np.asarray(ref.theta_dot(th))[..., None]
             D0 = np.r_[np.ones(3), np.full(3, 1.0 / ref.theta_dot(0.0))]
@@ -360,7 +361,7 @@ def _setup(p: OrbitParams) -> TransferSetup:
         vel = 1.0
 
         def stm(s: np.ndarray) -> np.ndarray:
-            return ltv_stm_at(ref.e, s)
+            return trans(s)
     L = max(p.rho0_m, p.rho1_m, float(np.max(np.abs(x0[:3]))), float(np.max(np.abs(x1[:3]))),
             1.0)
     xs = np.array([L, L, L, L * vel, L * vel, L * vel, p.mass0_kg])
@@ -667,8 +668,8 @@ def _references(p: OrbitParams, B: TransferProblem) -> References:
 
 
 def _references_of(p: OrbitParams) -> References:
-    """:func:`_references` from the parameters alone (a side worker rebuilds the problem;
-    BLAS on one thread, as in :func:`run`)."""
+    """:func:`_references` from the parameters alone (a side worker rebuilds the problem,
+    while the case builds its own; BLAS on one thread, as in :func:`run`)."""
     limiter = threadpool_limits(1) if threadpool_limits is not None else nullcontext()
     with limiter:
         return _references(p, build_problem(p))
@@ -787,14 +788,15 @@ def _add_replay(res: CaseResult, p: OrbitParams, S: TransferSetup, x_final: np.n
 
 
 def _run(p: OrbitParams, ctx: RunContext) -> CaseResult:
-    B = build_problem(p, ctx)
-    S, grid, nlp, opt = B.setup, B.grid, B.nlp, B.opt
     # on eq. 4 the references beside the solve when a second worker may take them
-    # (aside.py); else here, first, as always. (On the linear models the worker's rebuild
+    # (aside.py), started before the problem is built here (the worker builds its own
+    # meanwhile); else here, first, as always. (On the linear models the worker's rebuild
     # of the problem costs more than it saves: eccentric LTV 32 phases 0.23 -> 0.27 s.)
     beside = p.model == "nonlinear" and p.initial_guess != "unconstrained"
-    aside = Aside(ctx if beside else RunContext())
-    piece = aside.submit(lambda: _references(p, B), _references_of, p)
+    started = Aside(ctx if beside else RunContext()).start(_references_of, p)
+    B = build_problem(p, ctx)
+    S, grid, nlp, opt = B.setup, B.grid, B.nlp, B.opt
+    piece = Piece(lambda: _references(p, B), started)
     refs = None if piece.pending else piece.result()
     sol = _solve(p, B, None if refs is None else refs.z_unc)
     if sol is None:

@@ -9,6 +9,7 @@ from scipy.linalg import expm
 
 from tasks.orbit.dynamics import (
     G0,
+    LTVTransitions,
     ReferenceOrbit,
     cw_bounded_centred_state,
     cw_closed_form,
@@ -18,6 +19,7 @@ from tasks.orbit.dynamics import (
     ltv_matrix,
     ltv_periodic_state,
     ltv_stm,
+    ltv_stm_at,
     nonlinear_rhs,
 )
 from tasks.orbit.transcription import Grid, LinearModel, rk4_elements
@@ -90,6 +92,24 @@ def test_ltv_periodic_orbit_eq13_is_periodic_and_bounded() -> None:
     # symmetric (x'(0) = 0) and bounded: y' at pericentre follows from x(0)
     assert x0[3] == 0.0
     assert x0[4] == pytest.approx(-(2 + e) / (1 + e) * 100.0, rel=1e-8)
+
+
+@pytest.mark.parametrize("e,revs", [(0.1, 1.0), (0.7, 1.0), (0.7, 2.0), (0.9, 0.5)])
+def test_kept_ltv_transitions_have_the_bits_of_one_run_per_request(e: float,
+                                                                  revs: float) -> None:
+    """A case asks for the transition matrices on its grid and on U*'s quadrature points
+    over the same interval: one kept DOP853 run answers both with ltv_stm_at's bits."""
+    end = 2.0 * np.pi * revs
+    grid, quad = np.linspace(0.0, end, 17), np.linspace(0.0, end, int(2000 * revs) + 1)
+    T = LTVTransitions(e)
+    for th in (grid, quad, grid):
+        a, b = T(th), ltv_stm_at(e, th)
+        np.testing.assert_array_equal(a, b)
+        assert a.strides == b.strides  # laid out alike: later products round alike
+    assert len(T._runs) == 1
+    np.testing.assert_array_equal(T(grid[:9]), ltv_stm_at(e, grid[:9]))  # another interval
+    assert len(T._runs) == 2
+    np.testing.assert_allclose(T(grid)[-1], ltv_stm(e, 0.0, end), rtol=0, atol=1e-9)
 
 
 def test_kepler_time_true_anomaly_round_trip() -> None:
