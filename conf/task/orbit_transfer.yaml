@@ -49,8 +49,9 @@
 #    kernel with exact sensitivities (numba, tasks/orbit/kernels.py) integrates each element
 #    on its own: vectorized one call over all elements, threads chunks shared out to the
 #    caller and a thread pool, processes one chunk per loky worker. auto, with >= 2 inner
-#    workers and >= 512 element RK4 steps: threads, else vectorized (every mode gives the
-#    same bits, tested).
+#    workers and >= 8192 element RK4 steps: threads, else vectorized (every mode gives the
+#    same bits, tested; below that, two threads made whole cases slower, 0.84-0.96x at
+#    2560 steps, 2026-12-15).
 #    Before declaring a request infeasible (modified barrier still violating at mu_max), an
 #    exterior-penalty restoration phase (our addition) looks for a feasible point: eq. 32's tanh
 #    branch rewards margin at satisfied nodes and can trade it for violation elsewhere. Checked

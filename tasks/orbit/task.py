@@ -159,7 +159,7 @@ class OrbitParams(Params):
     segment_mode: Literal["auto", "rk4_matrices", "vectorized", "threads", "processes",
                           "sequential"] = P(
         "auto", "", "how element integrations run: auto (rk4_matrices on the linear models; "
-        "on the nonlinear model threads with ctx.inner_n_jobs >= 2 from 512 element RK4 "
+        "on the nonlinear model threads with ctx.inner_n_jobs >= 2 from 8192 element RK4 "
         "steps, else vectorized), the RK4 map as precomputed matrices (linear models), one "
         "vectorised batch of all elements (nonlinear: one call of the compiled kernel), "
         "threads/processes (ctx.inner_n_jobs workers; nonlinear: element chunks to the "
@@ -574,6 +574,9 @@ def run(p: OrbitParams, ctx: RunContext = RunContext()) -> CaseResult:
         return _run(p, ctx)
 
 
+_XS = False
+
+
 def build_problem(p: OrbitParams, ctx: RunContext = RunContext()) -> TransferProblem:
     """Setup, grid, NLP and barrier options of a case (also used by the peer/benchmark)."""
     S = _setup(p)
@@ -583,7 +586,7 @@ def build_problem(p: OrbitParams, ctx: RunContext = RunContext()) -> TransferPro
     note = ""
     if mode == "processes" and ctx.inner_prefer == "threads":
         note = " (segment_mode processes ran as threads: no processes inside a worker)"
-    integ = ElementIntegrator(grid, mode=mode, n_jobs=max(1, ctx.inner_n_jobs),
+    integ = ElementIntegrator(grid, mode=mode, n_jobs=1 if _XS else max(1, ctx.inner_n_jobs),
                               prefer=ctx.inner_prefer, gradient=p.gradient,
                               fd_dX=p.fd_step * S.xs, fd_dU=p.fd_step * p.thrust_max_N)
     if p.model == "nonlinear" and mode == "rk4_matrices":

@@ -770,7 +770,7 @@ class RK4Matrices:
               L: np.ndarray, n_threads: int = 1) -> RK4Matrices:
         """From the stage data of :class:`Grid` (A (K,S,4,3,6), g, cm (K,S,4), L (S,4,p)).
 
-        With ``n_threads`` > 1 and at least AUTO_THREADS_MIN_STEPS element RK4 steps, the
+        With ``n_threads`` > 1 and at least BUILD_THREADS_MIN_STEPS element RK4 steps, the
         elements are split into that many chunks, built by this thread and the pool's
         (numpy's loops release the GIL); every element's arithmetic is the same whatever
         the split, so the matrices have the same bits (tested). Phi and Gamma depend only on
@@ -791,7 +791,7 @@ class RK4Matrices:
                      L: np.ndarray, n_threads: int) -> RK4Matrices:
         """:meth:`build` of distinct elements, split over threads when worth it."""
         K, S = A.shape[0], A.shape[1]
-        if n_threads > 1 and K > 1 and K * S >= AUTO_THREADS_MIN_STEPS:
+        if n_threads > 1 and K > 1 and K * S >= BUILD_THREADS_MIN_STEPS:
             parts = [c for c in np.array_split(np.arange(K), n_threads) if len(c)]
 
             def one(c: np.ndarray) -> RK4Matrices:
@@ -909,10 +909,13 @@ def _integrate_chunk(X0: np.ndarray, U: np.ndarray, data: dict[str, np.ndarray],
     return Xe, _fd_sens(X0, U, data["A"], data["g"], data["cm"], data["hs"], L, dX, dU)
 
 
-AUTO_THREADS_MIN_STEPS = 512  # element RK4 steps (K x steps) from which auto uses threads
-# (nonlinear, n_jobs >= 2; the break-even measured with the compiled kernel, see
-# tests/benchmarks/bench_orbit.py: below it handing a chunk to a thread costs more than
-# the chunk)
+AUTO_THREADS_MIN_STEPS = 8192  # element RK4 steps (K x steps) from which auto uses threads
+# (nonlinear, n_jobs >= 2). Measured on whole cases (task.run, 2 threads over 1, medians of
+# 9 interleaved runs, 2026-12-15 14:57-15:00 UTC): 0.84-0.96x at 16x2x80 .. 32x2x40
+# (2560 steps), 0.89-0.93x at 5120, 1.05-1.13x at 10240; one evaluation of the element
+# maps alone gains from 512 steps (1.3-1.6x at 2560), but on this 2-vCPU machine the case's
+# other, serial parts then run slower by more than the maps save
+BUILD_THREADS_MIN_STEPS = 512  # element RK4 steps from which RK4Matrices.build splits
 
 
 def resolve_segment_mode(mode: SegmentMode, nonlinear: bool, n_jobs: int, n_steps: int,

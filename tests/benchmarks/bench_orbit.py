@@ -446,13 +446,14 @@ def replay_cost(reps: int) -> None:
 
 
 def whole_case(reps: int) -> None:
-    """task.run of the nonlinear 32 x 2 x 40 case with 1 inner worker, with 2 as threads
-    (how a case inside a pool worker may use them: the element maps) and with 2 where
-    processes are allowed (a case run in the main process: the element maps on threads and
-    the references beside the solve in a warm side worker, tasks/orbit/aside.py); medians
-    of ``reps`` interleaved runs. Also its RK4 matrix build for the linear warm start on 1
-    and 2 threads (RK4Matrices.build: on this circular orbit alike elements are built once)
-    and the same case's time in its parts (one worker)."""
+    """task.run of the nonlinear 32 x 2 x 40 case with 1 inner worker, with 2 where only
+    threads may run (a case inside a pool worker: auto then picks the element maps' mode
+    for the grid), with segment_mode threads on 2, and with 2 where processes are allowed
+    (a case run in the main process: the references beside the solve in a warm side worker,
+    tasks/orbit/aside.py); medians of ``reps`` interleaved runs. Also the RK4 matrix build
+    of that grid's linearisation on 1 and 2 threads (RK4Matrices.build, as the linear
+    models use it; on this circular orbit alike elements are built once) and the case's
+    time in its parts (one worker)."""
     from statistics import median
 
     from tasks.orbit import aside
@@ -462,21 +463,23 @@ def whole_case(reps: int) -> None:
     p = OrbitParams(model="nonlinear", n_phases=32, n_elements=2, rk4_steps=40)
     g = build_problem(p).grid
     stage = (g.A_stage, g.g_stage, g.cm_stage, g.hs, g.L_stage)
-    ctxs = {"one": RunContext(inner_n_jobs=1), "threads": RunContext(inner_n_jobs=2),
-            "beside": RunContext(inner_n_jobs=2, inner_prefer="processes")}
+    pt = p.model_copy(update={"segment_mode": "threads"})
+    ctxs = {"one": (p, RunContext(inner_n_jobs=1)), "threads": (p, RunContext(inner_n_jobs=2)),
+            "threads_forced": (pt, RunContext(inner_n_jobs=2)),
+            "beside": (p, RunContext(inner_n_jobs=2, inner_prefer="processes"))}
     if not aside.warm(1, timeout_s=120.0):
         print("# the side worker did not start: 'beside' runs in place")
-    for c in ctxs.values():
-        orbit_task.run(p, c)  # warm-up (kernels compiled or loaded)
+    for q, c in ctxs.values():
+        orbit_task.run(q, c)  # warm-up (kernels compiled or loaded)
     from contextlib import nullcontext
 
     t: dict[str, list[float]] = {k: [] for k in (*ctxs, "build1", "build2")}
     n0 = aside.remote_pieces
     with threadpool_limits(1) if threadpool_limits is not None else nullcontext():
         for _ in range(reps):  # (task.run limits BLAS to one thread itself; so does this)
-            for k, c in ctxs.items():
+            for k, (q, c) in ctxs.items():
                 t0 = time.perf_counter()
-                orbit_task.run(p, c)
+                orbit_task.run(q, c)
                 t[k].append(time.perf_counter() - t0)
             for w in (1, 2):
                 t0 = time.perf_counter()
@@ -485,14 +488,19 @@ def whole_case(reps: int) -> None:
         parts = _case_parts(p, reps)
     m = {k: median(v) for k, v in t.items()}
     tag = "orbit/case/nonlinear/N=32/steps=40"
+    auto = orbit_task.run(p, ctxs["threads"][1]).scalars["segment_mode_used"]
     print(f"# {tag}: task.run {m['one']:.3f} s with 1 inner worker, {m['threads']:.3f} s with "
-          f"2 threads, {m['beside']:.3f} s with 2 where processes may run (references "
+          f"2 where only threads may run (auto: {auto}), "
+          f"{m['threads_forced']:.3f} s with segment_mode threads on 2, "
+          f"{m['beside']:.3f} s with 2 where processes may run (references "
           f"computed beside in {aside.remote_pieces - n0} of {reps} runs); RK4 matrix build "
           f"{m['build1'] * 1e3:.1f} / {m['build2'] * 1e3:.1f} ms (medians of {reps})")
     print(f"# {tag} parts (ms, one worker): " + ", ".join(f"{k} {v * 1e3:.1f}"
                                                           for k, v in parts.items()))
     print(f"{tag}/run_two_workers_over_one_worker: {m['one'] / m['beside']:.3g}")
     print(f"{tag}/run_two_threads_over_one_worker: {m['one'] / m['threads']:.3g}")
+    print(f"{tag}/run_segment_mode_threads_two_over_one_worker: "
+          f"{m['one'] / m['threads_forced']:.3g}")
     print(f"{tag}/rk4_matrices_build_two_threads_over_one: {m['build1'] / m['build2']:.3g}")
 
 

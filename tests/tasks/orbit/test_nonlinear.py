@@ -143,7 +143,8 @@ def test_auto_segment_mode_follows_model_and_grid() -> None:
 
     assert resolve_segment_mode("auto", False, 2, 10_000) == "rk4_matrices"
     assert resolve_segment_mode("auto", True, 1, 10_000) == "vectorized"
-    assert resolve_segment_mode("auto", True, 2, 64 * 40) == "threads"
+    assert resolve_segment_mode("auto", True, 2, 64 * 160) == "threads"
+    assert resolve_segment_mode("auto", True, 2, 64 * 40) == "vectorized"  # whole cases lose
     assert resolve_segment_mode("auto", True, 2, 16 * 4) == "vectorized"
     assert resolve_segment_mode("rk4_matrices", True, 2, 10) == "vectorized"
 
@@ -151,17 +152,20 @@ def test_auto_segment_mode_follows_model_and_grid() -> None:
 def test_nonlinear_optimum_is_the_same_in_every_segment_mode() -> None:
     """The whole solve (warm start, barrier, replay) gives the same J, peak and miss
     whichever way the element integrations run (16 phases x 2 elements, 16 RK4 steps:
-    auto runs threads with 2 workers; the sequential and process modes are checked on the
-    element map above)."""
+    auto runs vectorized there, threads with 2 and 3 workers; the sequential and process
+    modes are checked on the element map above)."""
     from tasks.result import RunContext
 
     kw = dict(model="nonlinear", incl1_deg=35.0, n_phases=16, rk4_steps=16)
     out = {}
-    for mode, ctx in (("auto", RunContext(inner_n_jobs=2)), ("vectorized", RunContext()),
-                      ("threads", RunContext(inner_n_jobs=3))):
-        out[mode] = run(OrbitParams(**kw, segment_mode=mode), ctx)
-        assert out[mode].status == "ok", out[mode].message
-    assert out["auto"].scalars["segment_mode_used"] == "threads"
+    for name, mode, ctx in (("auto", "auto", RunContext(inner_n_jobs=2)),
+                            ("vectorized", "vectorized", RunContext()),
+                            ("threads2", "threads", RunContext(inner_n_jobs=2)),
+                            ("threads3", "threads", RunContext(inner_n_jobs=3))):
+        out[name] = run(OrbitParams(**kw, segment_mode=mode), ctx)
+        assert out[name].status == "ok", out[name].message
+    assert out["auto"].scalars["segment_mode_used"] == "vectorized"
+    assert out["threads2"].scalars["segment_mode_used"] == "threads"
     ref = out["vectorized"].scalars
     for mode, r in out.items():  # the compiled kernel: the same bits in every mode
         for col in ("J_N2s", "thrust_peak_N", "J_linearisation_rel", "nonlinear_miss_m"):

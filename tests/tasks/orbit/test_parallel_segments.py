@@ -10,6 +10,7 @@ import pytest
 from tasks.orbit.dynamics import G0, ReferenceOrbit, cw_relative_orbit_state
 from tasks.orbit.task import OrbitParams, run
 from tasks.orbit.transcription import (
+    AUTO_THREADS_MIN_STEPS,
     BATCH_STAGE_ELEMENTS,
     MIN_BLOCKS,
     THREAD_TASKS,
@@ -136,9 +137,11 @@ def test_derivative_blocks_follow_the_grid() -> None:
 def test_auto_picks_threads_on_big_nonlinear_grids() -> None:
     """The kernel releases the GIL and threads hand over no data: auto runs threads from
     AUTO_THREADS_MIN_STEPS element steps with two workers, wherever processes are allowed."""
-    assert resolve_segment_mode("auto", True, 2, 64 * 40, "processes") == "threads"
-    assert resolve_segment_mode("auto", True, 2, 64 * 40, "threads") == "threads"
-    assert resolve_segment_mode("auto", True, 1, 64 * 40, "processes") == "vectorized"
+    n = AUTO_THREADS_MIN_STEPS
+    assert resolve_segment_mode("auto", True, 2, n, "processes") == "threads"
+    assert resolve_segment_mode("auto", True, 2, n, "threads") == "threads"
+    assert resolve_segment_mode("auto", True, 2, n - 1, "threads") == "vectorized"
+    assert resolve_segment_mode("auto", True, 1, n, "processes") == "vectorized"
     assert resolve_segment_mode("auto", True, 2, 16, "processes") == "vectorized"
     assert resolve_segment_mode("auto", False, 2, 64 * 40, "processes") == "rk4_matrices"
     assert resolve_segment_mode("processes", True, 2, 10, "threads") == "threads"
