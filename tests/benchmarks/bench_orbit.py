@@ -486,6 +486,7 @@ def whole_case(reps: int) -> None:
                 RK4Matrices.build(*stage, n_threads=w)
                 t[f"build{w}"].append(time.perf_counter() - t0)
         parts = _case_parts(p, reps)
+        slowdown = _busy_neighbour_slowdown(p, ctxs["one"][1], reps)
     m = {k: median(v) for k, v in t.items()}
     tag = "orbit/case/nonlinear/N=32/steps=40"
     auto = orbit_task.run(p, ctxs["threads"][1]).scalars["segment_mode_used"]
@@ -497,11 +498,46 @@ def whole_case(reps: int) -> None:
           f"{m['build1'] * 1e3:.1f} / {m['build2'] * 1e3:.1f} ms (medians of {reps})")
     print(f"# {tag} parts (ms, one worker): " + ", ".join(f"{k} {v * 1e3:.1f}"
                                                           for k, v in parts.items()))
+    print(f"# {tag}: one worker's case beside another process running the same cases takes "
+          f"{slowdown:.3f}x as long as alone (this machine's two-vCPU penalty now, which bounds "
+          f"any two-process gain by 2 / that)")
     print(f"{tag}/run_two_workers_over_one_worker: {m['one'] / m['beside']:.3g}")
+    print(f"{tag}/case_slowdown_beside_a_busy_process: {slowdown:.3g}")
     print(f"{tag}/run_two_threads_over_one_worker: {m['one'] / m['threads']:.3g}")
     print(f"{tag}/run_segment_mode_threads_two_over_one_worker: "
           f"{m['one'] / m['threads_forced']:.3g}")
     print(f"{tag}/rk4_matrices_build_two_threads_over_one: {m['build1'] / m['build2']:.3g}")
+
+
+def _busy_neighbour_slowdown(p: OrbitParams, ctx: RunContext, reps: int) -> float:
+    """Median time of task.run(p) while another process runs the same case in a loop, over
+    its median alone (each ``reps`` runs, one after the other)."""
+    import subprocess
+    from statistics import median
+
+    from tasks.orbit import task as orbit_task
+
+    def loop() -> float:
+        out = []
+        for _ in range(reps):
+            t0 = time.perf_counter()
+            orbit_task.run(p, ctx)
+            out.append(time.perf_counter() - t0)
+        return median(out)
+
+    alone = loop()
+    code = ("import sys; sys.path.insert(0, sys.argv[1]); from threadpoolctl import "
+            "threadpool_limits; from tasks.orbit.task import OrbitParams, run; "
+            f"p = OrbitParams.model_validate({p.model_dump()!r})\n"
+            "with threadpool_limits(1):\n    while True: run(p)")
+    child = subprocess.Popen([sys.executable, "-c", code, str(Path(__file__).parents[2])])
+    try:
+        time.sleep(3.0)  # its imports and first case
+        busy = loop()
+    finally:
+        child.kill()
+        child.wait()
+    return busy / alone
 
 
 def _case_parts(p: OrbitParams, reps: int) -> dict[str, float]:
