@@ -31,8 +31,12 @@ Prints ``name: ratio`` lines, all relative to a baseline measured in the same pr
   the compiled right-hand sides (tasks/orbit/replay.py) over the same with the numpy ones;
   ``orbit/case/nonlinear/N=32/steps=40/run_two_workers_over_one_worker``: a whole task.run
   of that case with 2 inner workers over 1 where processes may run (its references beside
-  the solve in a side worker), ``run_two_threads_over_one_worker`` the same with threads
-  only, and its RK4 matrix build on 2 threads over 1 (all also alone with ``--case``);
+  the solve in a side worker), ``run_two_threads_over_one_worker`` the same where only
+  threads may run (auto picks the element maps' mode),
+  ``run_segment_mode_threads_two_over_one_worker`` with segment_mode threads,
+  ``case_slowdown_beside_a_busy_process`` the one-worker case's time while another process
+  runs it too over its time alone, and the RK4 matrix build of its linearisation on 2
+  threads over 1 (all also alone with ``--case``);
 Cases include the nonlinear model (``nl_*``, started from the linear optimum as task.run
 does) and the active limit at 0 -> 38 deg.
 Needs casadi for the peer lines (pip install casadi); they are skipped without it.
