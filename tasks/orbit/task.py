@@ -574,9 +574,6 @@ def run(p: OrbitParams, ctx: RunContext = RunContext()) -> CaseResult:
         return _run(p, ctx)
 
 
-_XS = False
-
-
 def build_problem(p: OrbitParams, ctx: RunContext = RunContext()) -> TransferProblem:
     """Setup, grid, NLP and barrier options of a case (also used by the peer/benchmark)."""
     S = _setup(p)
@@ -586,7 +583,7 @@ def build_problem(p: OrbitParams, ctx: RunContext = RunContext()) -> TransferPro
     note = ""
     if mode == "processes" and ctx.inner_prefer == "threads":
         note = " (segment_mode processes ran as threads: no processes inside a worker)"
-    integ = ElementIntegrator(grid, mode=mode, n_jobs=1 if _XS else max(1, ctx.inner_n_jobs),
+    integ = ElementIntegrator(grid, mode=mode, n_jobs=max(1, ctx.inner_n_jobs),
                               prefer=ctx.inner_prefer, gradient=p.gradient,
                               fd_dX=p.fd_step * S.xs, fd_dU=p.fd_step * p.thrust_max_N)
     if p.model == "nonlinear" and mode == "rk4_matrices":
@@ -793,8 +790,9 @@ def _add_replay(res: CaseResult, p: OrbitParams, S: TransferSetup, x_final: np.n
 def _run(p: OrbitParams, ctx: RunContext) -> CaseResult:
     # on eq. 4 the references beside the solve when a second worker may take them
     # (aside.py), started before the problem is built here (the worker builds its own
-    # meanwhile); else here, first, as always. (On the linear models the worker's rebuild
-    # of the problem costs more than it saves: eccentric LTV 32 phases 0.23 -> 0.27 s.)
+    # meanwhile); else here, first, as always. (On the linear models the references cost
+    # about what the worker's rebuild of the problem does: eccentric LTV 32 phases 1.05x,
+    # CW 1.08x beside, 2026-12-15 14:41-14:46 UTC.)
     beside = p.model == "nonlinear" and p.initial_guess != "unconstrained"
     started = Aside(ctx if beside else RunContext()).start(_references_of, p)
     B = build_problem(p, ctx)
