@@ -265,31 +265,21 @@ def _rk4_nonlinear_kernel(idx: np.ndarray, X0: np.ndarray, U: np.ndarray, ref: n
 
 def rk4_nonlinear_elements(idx: np.ndarray, X0: np.ndarray, U: np.ndarray, ref: np.ndarray,
                            cm: np.ndarray, hs: np.ndarray, L: np.ndarray, mu: float,
-                           sens: bool, Xe: np.ndarray, Se: np.ndarray | None) -> None:
+                           sens: bool, Xe: np.ndarray, Se: np.ndarray | None,
+                           linearised: bool = False) -> None:
     """RK4 of eq. 4 with exact sensitivities for the elements ``idx`` (indices into the
     K elements), into the preallocated Xe (K, 7) and Se (K, 7, 7 + 3p) (float64,
     C-contiguous; Se unused unless ``sens``). Inputs as in :func:`_rk4_nonlinear_kernel`
     (made float64 / int64 C-contiguous: one compiled specialisation, no copy when they
-    are already). Releases the GIL while it runs.
+    are already). Releases the GIL while it runs. ``linearised``: eq. 4 linearised at the
+    reference (the nonlinear model's warm start; the same RK4 as the precomputed RK4
+    matrices of the linear models, equal to them to round-off, tested).
     """
     c = np.ascontiguousarray
     _rk4_nonlinear_kernel(c(idx, dtype=np.int64), c(X0, dtype=float), c(U, dtype=float),
                           c(ref, dtype=float), c(cm, dtype=float), c(hs, dtype=float),
                           c(L, dtype=float), float(mu), bool(sens), Xe,
-                          Se if Se is not None else _NO_SENS, False)
-
-
-def rk4_linearised_elements(idx: np.ndarray, X0: np.ndarray, U: np.ndarray, ref: np.ndarray,
-                            cm: np.ndarray, hs: np.ndarray, L: np.ndarray, mu: float,
-                            sens: bool, Xe: np.ndarray, Se: np.ndarray | None) -> None:
-    """:func:`rk4_nonlinear_elements` on eq. 4 linearised at the reference (the nonlinear
-    model's warm start; the same RK4 as the precomputed RK4 matrices of the linear models,
-    equal to them to round-off, tested)."""
-    c = np.ascontiguousarray
-    _rk4_nonlinear_kernel(c(idx, dtype=np.int64), c(X0, dtype=float), c(U, dtype=float),
-                          c(ref, dtype=float), c(cm, dtype=float), c(hs, dtype=float),
-                          c(L, dtype=float), float(mu), bool(sens), Xe,
-                          Se if Se is not None else _NO_SENS, True)
+                          Se if Se is not None else _NO_SENS, bool(linearised))
 
 
 _NO_SENS = np.zeros((1, 7, 1))

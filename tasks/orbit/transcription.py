@@ -50,6 +50,7 @@ import time
 from collections.abc import Callable
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
+from functools import partial
 from typing import Literal
 
 import numpy as np
@@ -697,12 +698,13 @@ def _chunk_task(token: str, grid: tuple | None, X0: np.ndarray,
 
 def _kernel(name: str) -> Callable[..., None]:
     """The compiled element kernel: ``eq4`` (eq. 4, kernels.rk4_nonlinear_elements),
-    ``eq4_lin`` (eq. 4 linearised at the reference, kernels.rk4_linearised_elements) or
+    ``eq4_lin`` (eq. 4 linearised at the reference, the same with ``linearised=True``) or
     ``j2`` (with J2, kernels.rk4_j2_elements); numba is imported only when needed."""
     from tasks.orbit import kernels
 
-    return {"j2": kernels.rk4_j2_elements, "eq4_lin": kernels.rk4_linearised_elements}.get(
-        name, kernels.rk4_nonlinear_elements)
+    if name == "eq4_lin":
+        return partial(kernels.rk4_nonlinear_elements, linearised=True)
+    return kernels.rk4_j2_elements if name == "j2" else kernels.rk4_nonlinear_elements
 
 
 def _worker_ready() -> bool:
