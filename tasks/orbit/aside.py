@@ -17,7 +17,8 @@ result has the same bits wherever the piece ran (tested). While the worker start
 it imports numpy, scipy, numba and this package), and whenever it cannot answer, the
 piece is computed in the case's own process instead: the first case of a run, a worker
 that died, a pickling error. Elsewhere (one inner worker, or a case inside a pool worker)
-every piece is computed in place, at the point where it is submitted.
+every piece is computed in place, where the case makes its :class:`Piece`
+(``Piece(local, Aside(ctx).start(remote, *args))``).
 """
 
 from __future__ import annotations
@@ -82,9 +83,3 @@ class Aside:
             except Exception:  # noqa: BLE001 - a broken pool: compute here
                 pass
         return None
-
-    def submit(self, local: Callable[[], Any], remote: Callable[..., Any],
-               *args: Any) -> Piece:
-        """Start ``remote(*args)`` (returning what ``local()`` does) in a side worker
-        (:meth:`start`), or compute ``local()`` now if no worker is ready."""
-        return Piece(local, self.start(remote, *args))

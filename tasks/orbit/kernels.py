@@ -230,8 +230,8 @@ def _rk4_nonlinear_kernel(idx: np.ndarray, X0: np.ndarray, U: np.ndarray, ref: n
                           cm: np.ndarray, hs: np.ndarray, L: np.ndarray, mu: float,
                           sens: bool, Xe: np.ndarray, Se: np.ndarray, lin: bool) -> None:
     """RK4 of eq. 4 (``lin``: linearised at the reference) for the elements ``idx``,
-    writing X_end into Xe[k] and (``sens``)
-    d X_end / d[X0, U] into Se[k] for every k in idx.
+    writing X_end into Xe[k] and (``sens``) d X_end / d[X0, U] into Se[k] for every k in
+    idx.
 
     X0 (K, 7) [m, m/s, kg]; U (K, p, 3) nodal thrusts (N); ref (K, S, 4, 3) = (r0,
     theta_dot, theta_ddot) at the stages (m, rad/s, rad/s^2); cm (K, S, 4) (kg/s per N);

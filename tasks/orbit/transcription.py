@@ -777,8 +777,8 @@ class RK4Matrices:
         (numpy's loops release the GIL); every element's arithmetic is the same whatever
         the split, so the matrices have the same bits (tested). Phi and Gamma depend only on
         an element's A and RK4 step: elements whose stage data are bit for bit alike (a
-        time-invariant model on equal elements: CW, eq. 4 linearised on a circular orbit)
-        are built once and shared (the same bits again, tested)."""
+        time-invariant model on equal elements, e.g. CW) are built once and shared (the
+        same bits again, tested)."""
         K = A.shape[0]
         first, inv = _distinct_elements(A, hs)
         if len(first) < K:  # e.g. a circular reference: every element alike

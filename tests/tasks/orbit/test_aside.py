@@ -9,7 +9,7 @@ import os
 import pytest
 
 from tasks.orbit import aside
-from tasks.orbit.aside import Aside, warm
+from tasks.orbit.aside import Aside, Piece, warm
 from tasks.orbit.task import OrbitParams, run
 from tasks.result import RunContext
 
@@ -61,7 +61,7 @@ def test_one_inner_worker_or_threads_compute_every_piece_in_place() -> None:
     for ctx in (RunContext(), RunContext(inner_n_jobs=2),
                 RunContext(inner_n_jobs=1, inner_prefer="processes")):
         calls: list[int] = []
-        piece = Aside(ctx).submit(lambda calls=calls: calls.append(1) or 42, os.getpid)
+        piece = Piece(lambda calls=calls: calls.append(1) or 42, Aside(ctx).start(os.getpid))
         assert calls == [1] and not piece.pending
         assert piece.result() == 42 and not piece.remote and calls == [1]
 
@@ -74,11 +74,11 @@ def test_a_side_worker_that_dies_costs_the_piece_its_place_not_its_value(
         side_worker: None) -> None:
     """A worker killed under a piece: the piece is computed here (same value), and the next
     case warms a new worker and uses it."""
-    piece = Aside(BESIDE).submit(lambda: 7, _die)
+    piece = Piece(lambda: 7, Aside(BESIDE).start(_die))
     assert piece.pending
     assert piece.result() == 7 and not piece.remote
     assert warm(1, timeout_s=120.0)
-    again = Aside(BESIDE).submit(lambda: -1, os.getpid)
+    again = Piece(lambda: -1, Aside(BESIDE).start(os.getpid))
     assert again.result() != os.getpid() and again.remote  # a worker process's pid
 
 
@@ -93,11 +93,11 @@ def test_a_side_worker_ends_within_seconds_of_its_callers_kill(tmp_path) -> None
 
     root = Path(__file__).resolve().parents[3]
     code = ("import os, sys, time\n"
-            "from tasks.orbit.aside import Aside, warm\n"
+            "from tasks.orbit.aside import Aside, Piece, warm\n"
             "from tasks.result import RunContext\n"
             "assert warm(1, 120.0)\n"
-            "piece = Aside(RunContext(inner_n_jobs=2, inner_prefer='processes'))"
-            ".submit(lambda: -1, os.getpid)\n"
+            "piece = Piece(lambda: -1, Aside(RunContext(inner_n_jobs=2, "
+            "inner_prefer='processes')).start(os.getpid))\n"
             "print(piece.result(), flush=True)\n"
             "time.sleep(600)\n")
     caller = subprocess.Popen([sys.executable, "-c", code], cwd=root, stdout=subprocess.PIPE,
