@@ -1,5 +1,5 @@
-"""The high-accuracy replays of a transfer's control (scipy DOP853), with compiled
-right-hand sides (numba).
+"""The high-accuracy replays of a transfer's control (DOP853, Hairer and Wanner's code as
+``scipy.integrate.ode`` wraps it), with compiled right-hand sides (numba).
 
 The replays check the transcription independently of it: a different integrator (adaptive
 DOP853 instead of fixed RK4), in time, with the reference true anomaly carried as a state
@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 from numba import njit
-from scipy.integrate import solve_ivp
+from scipy.integrate import ode
 
 # block kinds of the eq. 4 replay state (8 states each: r, v, theta, m)
 NONLINEAR, LINEARISED = 0, 1
@@ -93,11 +93,14 @@ def _gravity_j2(mu: float, k: float, rx: float, ry: float, rz: float,
 
 
 @njit(cache=True)
-def j2_rhs(t: float, y: np.ndarray, nodes: np.ndarray, Uk: np.ndarray, b0: float,
-           hk: float, mu: float, k: float, isp_g0: float) -> np.ndarray:
-    """d/dt of [reference r, v; chaser r, v; chaser m] (ECI, m, m/s, kg) under point-mass +
-    J2 gravity, the chaser thrust given in the reference's LVLH frame (x along r, z along
-    r x v) and rotated to ECI; the element spans [b0, b0 + hk] s."""
+def j2_rhs(t: float, z: np.ndarray, nodes: np.ndarray, Uk: np.ndarray, b0: float,
+           hk: float, mu: float, k: float, isp_g0: float, scale: np.ndarray) -> np.ndarray:
+    """d/dt of z = y / scale, y = [reference r, v; chaser r, v; chaser m] (ECI, m, m/s, kg)
+    under point-mass + J2 gravity, the chaser thrust given in the reference's LVLH frame
+    (x along r, z along r x v) and rotated to ECI; the element spans [b0, b0 + hk] s.
+    (``scale`` (13,): the units of z, so that one absolute tolerance on z is a tolerance
+    per component on y; ones for y itself.)"""
+    y = z * scale
     out = np.empty(13)
     u = np.empty(3)
     g = np.empty(3)
@@ -119,22 +122,44 @@ def j2_rhs(t: float, y: np.ndarray, nodes: np.ndarray, Uk: np.ndarray, b0: float
     out[10] = g[1] + (u[0] * ex1 + u[1] * ey1 + u[2] * ez1) * mi
     out[11] = g[2] + (u[0] * ex2 + u[1] * ey2 + u[2] * ez2) * mi
     out[12] = -math.sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]) / isp_g0
-    return out
+    return out / scale
+
+
+MAX_STEPS = 1_000_000  # DOP853 steps per element before a replay counts as failed
+
+
+_DOP853_CODES = {-1: "input is not consistent", -2: "more steps needed than MAX_STEPS",
+                 -3: "step size became too small", -4: "problem is probably stiff"}
+
+
+class ReplayError(RuntimeError):
+    """A replay's integration did not reach the end of an element."""
 
 
 def _fly(rhs: object, y0: np.ndarray, t_bounds: np.ndarray, bounds: np.ndarray,
          widths: np.ndarray, U: np.ndarray, head: tuple, tail: tuple, rtol: float,
-         atol: float | np.ndarray) -> np.ndarray:
+         atol: float) -> np.ndarray:
     """DOP853 through the elements in turn (the control is only piecewise smooth): element k
     spans [t_bounds[k], t_bounds[k+1]] in time (s), starts at bounds[k] and is widths[k]
     long in the control's variable; ``rhs(t, y, *head, U[k], bounds[k], widths[k], *tail)``.
-    Returns the final state."""
+    Returns the final state; raises ReplayError if an element's integration fails.
+
+    The integrator is Hairer and Wanner's DOP853 as scipy wraps it
+    (``scipy.integrate.ode``): its step loop is compiled, where solve_ivp's DOP853 steps in
+    Python, which made the replay of a 64-element transfer about 4x slower for the same
+    method and tolerances (tests/benchmarks/bench_orbit.py, replay).
+    """
     y = np.asarray(y0, dtype=float)
+    r = ode(rhs).set_integrator("dop853", rtol=rtol, atol=atol, nsteps=MAX_STEPS)
     for k in range(len(bounds) - 1):
         args = (*head, np.ascontiguousarray(U[k]), float(bounds[k]), float(widths[k]), *tail)
-        sol = solve_ivp(rhs, (t_bounds[k], t_bounds[k + 1]), y, method="DOP853", rtol=rtol,
-                        atol=atol, args=args)
-        y = sol.y[:, -1]
+        r.set_initial_value(y, float(t_bounds[k])).set_f_params(*args)
+        y = r.integrate(float(t_bounds[k + 1]))
+        if not r.successful():
+            code = r.get_return_code()
+            raise ReplayError(f"DOP853 replay stopped in element {k} of {len(bounds) - 1} "
+                              f"at t = {r.t:.9g} s (return code {code}: "
+                              f"{_DOP853_CODES.get(code, 'unknown')})")
     return y
 
 
@@ -153,6 +178,14 @@ def replay_j2(y0: np.ndarray, bounds: np.ndarray, widths: np.ndarray, nodes: np.
               U: np.ndarray, mu: float, k: float, isp_g0: float, rtol: float,
               atol: np.ndarray) -> np.ndarray:
     """Fly the inertial J2 state (:func:`j2_rhs`) through the elements (:func:`_fly`; the
-    element bounds are times, s); returns the final state."""
-    return _fly(j2_rhs, y0, bounds, bounds, widths, U,
-                (np.ascontiguousarray(nodes, dtype=float),), (mu, k, isp_g0), rtol, atol)
+    element bounds are times, s) with the absolute tolerance ``atol`` (13,) per component;
+    returns the final state.
+
+    The integrator takes one absolute tolerance, so it flies z = y / (atol / min(atol))
+    with atol min(atol): the same error test, component by component."""
+    atol = np.asarray(atol, dtype=float)
+    scale = atol / atol.min()
+    z = _fly(j2_rhs, np.asarray(y0, dtype=float) / scale, bounds, bounds, widths, U,
+             (np.ascontiguousarray(nodes, dtype=float),), (mu, k, isp_g0, scale), rtol,
+             float(atol.min()))
+    return z * scale

@@ -417,16 +417,42 @@ def _replay_numpy(p: OrbitParams, S: Any, grid: Any, U: Any) -> Any:
     return [np.r_[y[:6], y[7]], np.r_[y[8:14], y[15]]]
 
 
+def _solve_ivp_fly(rhs: Any, y0: Any, t_bounds: Any, bounds: Any, widths: Any, U: Any,
+                   head: tuple, tail: tuple, rtol: float, atol: float) -> Any:
+    """replay._fly with solve_ivp's DOP853 (its step loop in Python), as it was until
+    2026-12-15: the baseline of the compiled step loop (Hairer's code, scipy.integrate.ode)."""
+    import numpy as np
+    from scipy.integrate import solve_ivp
+
+    y = np.asarray(y0, dtype=float)
+    for k in range(len(bounds) - 1):
+        args = (*head, np.ascontiguousarray(U[k]), float(bounds[k]), float(widths[k]), *tail)
+        y = solve_ivp(rhs, (t_bounds[k], t_bounds[k + 1]), y, method="DOP853", rtol=rtol,
+                      atol=atol, args=args).y[:, -1]
+    return y
+
+
 def replay_cost(reps: int) -> None:
-    """The replay check (DOP853 on eq. 4 and its linearisation) with the compiled
-    right-hand sides over the same replay with the numpy ones, medians of ``reps``
-    interleaved runs on each case's optimal control; and how far apart the two land."""
+    """The replay check (DOP853 on eq. 4 and its linearisation, compiled right-hand sides,
+    Hairer's DOP853 through scipy.integrate.ode) over the same replay with solve_ivp's
+    DOP853 (compiled right-hand sides) and over it with the numpy right-hand sides, medians
+    of ``reps`` interleaved runs on each case's optimal control; and how far apart they
+    land."""
     from statistics import median
 
     import numpy as np
 
+    from tasks.orbit import replay
     from tasks.orbit.task import _replay, _solve
 
+    def solve_ivp_replay(*args: Any) -> Any:
+        fly, replay._fly = replay._fly, _solve_ivp_fly
+        try:
+            return _replay(*args)
+        finally:
+            replay._fly = fly
+
+    runs = (("compiled", _replay), ("solve_ivp", solve_ivp_replay), ("numpy", _replay_numpy))
     for name, kw in REPLAY_CASES.items():
         p = OrbitParams(**kw)
         B = build_problem(p)
@@ -434,19 +460,27 @@ def replay_cost(reps: int) -> None:
         assert sol is not None
         U = B.nlp.unpack(sol.br.z)[1]
         args = (p, B.setup, B.grid, U)
-        ours, base = _replay(*args), _replay_numpy(*args)  # (compiles on the first case)
-        t: dict[str, list[float]] = {"compiled": [], "numpy": []}
+        got = {key: fn(*args) for key, fn in runs}  # (compiles on the first case)
+        t: dict[str, list[float]] = {key: [] for key, _ in runs}
         for _ in range(reps):
-            for key, fn in (("compiled", _replay), ("numpy", _replay_numpy)):
+            for key, fn in runs:
                 t0 = time.perf_counter()
                 fn(*args)
                 t[key].append(time.perf_counter() - t0)
         m = {k: median(v) for k, v in t.items()}
-        d = max(float(np.max(np.abs(a[:3] - b[:3]))) for a, b in zip(ours, base, strict=True))
+
+        def apart(a: Any, b: Any) -> float:
+            return max(float(np.max(np.abs(x[:3] - y[:3]))) for x, y in zip(a, b, strict=True))
+
         tag = f"orbit/replay/{name}"
-        print(f"# {tag}: compiled {m['compiled'] * 1e3:.1f} ms, numpy {m['numpy'] * 1e3:.1f} ms "
-              f"(medians of {reps}); final positions {d:.2g} m apart")
+        print(f"# {tag}: compiled {m['compiled'] * 1e3:.1f} ms, solve_ivp with the compiled "
+              f"right-hand sides {m['solve_ivp'] * 1e3:.1f} ms, numpy {m['numpy'] * 1e3:.1f} "
+              f"ms (medians of {reps}); final positions {apart(got['compiled'], got['numpy']):.2g}"
+              f" m from the numpy replay's, {apart(got['compiled'], got['solve_ivp']):.2g} m "
+              f"from solve_ivp's")
         print(f"{tag}/compiled_over_numpy_speedup: {m['numpy'] / m['compiled']:.3g}")
+        print(f"{tag}/compiled_step_loop_over_solve_ivp_speedup: "
+              f"{m['solve_ivp'] / m['compiled']:.3g}")
 
 
 def whole_case(reps: int) -> None:

@@ -4,6 +4,7 @@ of tasks/orbit/dynamics.py; the threaded RK4 matrix build; the dense trajectory'
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -76,7 +77,11 @@ def test_j2_rhs_is_point_mass_plus_j2_with_the_lvlh_thrust() -> None:
         vr *= math.sqrt(mu / np.linalg.norm(rr)) / np.linalg.norm(vr)
         y = np.r_[rr, vr, rr + rng.uniform(-100, 100, 3), vr + rng.uniform(-0.1, 0.1, 3), 97.0]
         t = float(rng.uniform(10.0, 70.0))
-        got = j2_rhs(t, y, nodes, Uk, 10.0, 60.0, mu, k, 4000 * 9.80665)
+        got = j2_rhs(t, y, nodes, Uk, 10.0, 60.0, mu, k, 4000 * 9.80665, np.ones(13))
+        # in scaled units (the replay's z = y / scale): the same rates, divided by scale
+        sc = rng.uniform(0.5, 2e3, 13)
+        zd = j2_rhs(t, y / sc, nodes, Uk, 10.0, 60.0, mu, k, 4000 * 9.80665, sc)
+        np.testing.assert_allclose(zd * sc, got, rtol=1e-13, atol=0.0)
         u = lagrange_basis(nodes, 2.0 * (t - 10.0) / 60.0 - 1.0) @ Uk
         R = frame_from_states(mu, k, y[:6])[1:10].reshape(3, 3)
         assert np.allclose(R.T @ R, np.eye(3), atol=1e-14)
@@ -90,15 +95,26 @@ def test_j2_rhs_is_point_mass_plus_j2_with_the_lvlh_thrust() -> None:
 
 
 def test_coast_matches_a_numpy_eq4_integration() -> None:
-    """Zero thrust through replay_eq4 == solve_ivp of dynamics.nonlinear_rhs (one DOP853
-    integration of 1.5 eccentric periods, both at rtol 1e-12): within 1e-7 m."""
+    """Zero thrust through replay_eq4 (DOP853, Hairer's code, rtol 1e-12) against solve_ivp
+    of dynamics.nonlinear_rhs at its tightest rtol (2.2e-14), after 1.5 eccentric periods
+    (25 km from the chief): within 1e-6 m and 1e-9 m/s, and no farther than solve_ivp's own
+    DOP853 at rtol 1e-12 lands from it (both errors are about 1e-6 m here)."""
     x = np.array([80.0, -30.0, 40.0, 0.01, -0.02, 0.005])
     T = 1.5 * ECC.period
     ours = _coast(ECC, x, T)
-    sol = solve_ivp(lambda t, y: nonlinear_rhs(ECC, y, np.zeros(3)), (0.0, T), np.r_[x, 0.0],
-                    method="DOP853", rtol=1e-12, atol=1e-12 * 80.0)
-    assert np.max(np.abs(ours[:3] - sol.y[:3, -1])) < 1e-7
-    assert np.max(np.abs(ours[3:] - sol.y[3:6, -1])) < 1e-10
+
+    def numpy_dop853(rtol: float) -> np.ndarray:
+        with warnings.catch_warnings():  # (solve_ivp raises rtol to 2.2e-14, and says so)
+            warnings.simplefilter("ignore", UserWarning)
+            sol = solve_ivp(lambda t, y: nonlinear_rhs(ECC, y, np.zeros(3)), (0.0, T),
+                            np.r_[x, 0.0], method="DOP853", rtol=rtol, atol=rtol * 80.0)
+        return sol.y[:6, -1]
+
+    tight, same = numpy_dop853(1e-14), numpy_dop853(1e-12)
+    err = np.linalg.norm(ours[:3] - tight[:3])
+    assert err < 1e-6
+    assert np.linalg.norm(ours[3:] - tight[3:]) < 1e-9
+    assert err <= np.linalg.norm(same[:3] - tight[:3])
     # and a block's mass is constant without thrust
     y = replay_eq4(np.r_[x, 0.0, 50.0], (NONLINEAR,), np.array([0.0, T]), np.array([T]),
                    np.array([0.0, T]), np.zeros(1), np.zeros((1, 1, 3)), False, ECC, 1.0,
@@ -169,3 +185,67 @@ def test_lagrange_values_have_the_bits_of_the_einsum_they_replace(p: int) -> Non
     Lb = rng.standard_normal((160, p))
     U = rng.standard_normal((64, p, 3)) * 1e-3
     np.testing.assert_array_equal(lagrange_values(Lb, U), np.einsum("sj,kjc->ksc", Lb, U))
+
+
+def _solve_ivp_fly(rhs: object, y0: np.ndarray, t_bounds: np.ndarray, bounds: np.ndarray,
+                   widths: np.ndarray, U: np.ndarray, head: tuple, tail: tuple, rtol: float,
+                   atol: float | np.ndarray) -> np.ndarray:
+    """replay._fly with solve_ivp's DOP853 (the Python step loop it replaced)."""
+    y = np.asarray(y0, dtype=float)
+    for k in range(len(bounds) - 1):
+        args = (*head, np.ascontiguousarray(U[k]), float(bounds[k]), float(widths[k]), *tail)
+        y = solve_ivp(rhs, (t_bounds[k], t_bounds[k + 1]), y, method="DOP853", rtol=rtol,
+                      atol=atol, args=args).y[:, -1]
+    return y
+
+
+@pytest.mark.parametrize("j2", [False, True])
+def test_replay_is_as_accurate_as_solve_ivps_dop853(j2: bool, monkeypatch) -> None:
+    """The paper's 0 -> 30 deg optimum on eq. 4 (and on J2) flown by replay's DOP853
+    (Hairer's code) and by solve_ivp's at the same tolerances, against solve_ivp at a
+    thousandth of them: ours within 1e-7 m and no farther than solve_ivp's lands (plus
+    3e-8 m, the reference's own round-off in the J2 replay's inertial coordinates), far
+    below the 1 cm the replay checks. J2 flies scaled states with one absolute tolerance;
+    solve_ivp takes the tolerance per component: the same error test."""
+    from tasks.orbit import replay, task
+
+    p = OrbitParams(model="nonlinear", j2=j2)
+    B = task.build_problem(p)
+    U = B.nlp.unpack(task._solve(p, B).br.z)[1]
+    ours = task._flown(p, B.setup, B.grid, U)
+
+    def by_solve_ivp(tighter: float) -> object:
+        def fly(rhs, y0, tb, b, w, U, head, tail, rtol, atol):  # noqa: ANN001, ANN202
+            if rhs is replay.j2_rhs:  # undo the scaling: solve_ivp takes atol per component
+                scale = tail[-1]
+                tail = (*tail[:-1], np.ones(13))
+                return _solve_ivp_fly(rhs, y0 * scale, tb, b, w, U, head, tail,
+                                      rtol * tighter, atol * scale * tighter) / scale
+            return _solve_ivp_fly(rhs, y0, tb, b, w, U, head, tail, rtol * tighter,
+                                  atol * tighter)
+        return fly
+
+    flown = {}
+    for tighter in (1.0, 1e-3):
+        monkeypatch.setattr(replay, "_fly", by_solve_ivp(tighter))
+        with warnings.catch_warnings():  # (solve_ivp raises rtol to 2.2e-14, and says so)
+            warnings.simplefilter("ignore", UserWarning)
+            flown[tighter] = task._flown(p, B.setup, B.grid, U)
+    for a, same, tight in zip(ours, flown[1.0], flown[1e-3], strict=True):
+        err = np.max(np.abs(a[:3] - tight[:3]))
+        assert err < 1e-7
+        assert err <= np.max(np.abs(same[:3] - tight[:3])) + 3e-8
+        assert abs(a[-1] - tight[-1]) < 1e-9  # mass (kg; its atol is 1e-10 kg)
+
+
+def test_a_replay_that_cannot_finish_raises(monkeypatch) -> None:
+    """An element the integrator cannot finish (here: a step budget of 3) ends the replay
+    with ReplayError naming the element, where the former code took the last state it had
+    as the final one."""
+    from tasks.orbit import replay
+
+    monkeypatch.setattr(replay, "MAX_STEPS", 3)
+    x = np.array([80.0, -30.0, 40.0, 0.01, -0.02, 0.005])
+    with pytest.warns(UserWarning), pytest.raises(replay.ReplayError,
+                                                  match=r"element 0 of 1 .*MAX_STEPS"):
+        _coast(ECC, x, ECC.period)
