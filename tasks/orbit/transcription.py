@@ -1299,32 +1299,29 @@ class ShootingNLP:
         self._jac_pattern()
 
     def _jac_pattern(self) -> None:
-        """Row/column indices of the nonzeros of :meth:`eq_jac_sparse`, in data order."""
+        """Row/column indices of the nonzeros of :meth:`eq_jac_sparse`, in data order: the
+        initial state's 7 rows (eq. 35-36), then element by element its defect rows against
+        X_k, against U_k and (all but the last element) against X_{k+1}; the last element's
+        defect has 6 rows (its mass is free)."""
         K, nu = self.K, 3 * self.p
-        rows, cols = [np.arange(7)], [np.arange(7)]  # initial state (eq. 35-36)
-        for k in range(K):
-            r = 7 + 7 * k
-            nr = 7 if k < K - 1 else 6
-            rr = r + np.arange(nr)
-            rows.append(np.repeat(rr, 7))
-            cols.append(np.tile(7 * k + np.arange(7), nr))
-            rows.append(np.repeat(rr, nu))
-            cols.append(np.tile(self.nX + nu * k + np.arange(nu), nr))
-            if k < K - 1:
-                rows.append(rr)
-                cols.append(7 * (k + 1) + np.arange(7))
-        self._jrows = np.concatenate(rows)
-        self._jcols = np.concatenate(cols)
+        k = np.arange(K)[:, None]
+        i7, inu = np.arange(7), np.arange(nu)
+        r = 7 + 7 * k  # first defect row of element k
+        rows = np.concatenate([r + np.repeat(i7, 7), r + np.repeat(i7, nu), r + i7], axis=1)
+        cols = np.concatenate([7 * k + np.tile(i7, 7), self.nX + nu * k + np.tile(inu, 7),
+                               7 * (k + 1) + i7], axis=1)
+        local = np.concatenate([np.repeat(i7, 7), np.repeat(i7, nu), np.full(7, 7)])
+        keep = np.ones(rows.shape, dtype=bool)
+        keep[-1] = local < 6  # the last element: 6 rows, and no next state
+        self._jrows = np.concatenate([i7, rows[keep]])
+        self._jcols = np.concatenate([i7, cols[keep]])
         self.eq_jac_pattern = (self._jrows, self._jcols)
         nc = self.K * self.p
         self.ineq_cols = self.nX + 3 * np.arange(nc)[:, None] + np.arange(3)[None, :]
         # KKT order element by element (X_k, U_k, defect rows of k): a banded KKT matrix
-        order = [self.n + np.arange(7)]
-        for k in range(K):
-            nr = 7 if k < K - 1 else 6
-            order += [7 * k + np.arange(7), self.nX + nu * k + np.arange(nu),
-                      self.n + 7 + 7 * k + np.arange(nr)]
-        self.kkt_order = np.concatenate(order)
+        order = np.concatenate([7 * k + i7, self.nX + nu * k + inu, self.n + 7 + 7 * k + i7],
+                               axis=1)
+        self.kkt_order = np.concatenate([self.n + i7, order.ravel()[:-1]])
 
     # ---- packing ------------------------------------------------------------------
     def unpack(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
