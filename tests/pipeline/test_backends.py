@@ -38,7 +38,10 @@ CHEAP: dict[str, list[dict]] = {
     "hydraulic_relief": [{"grid": {"Q_u": [-3.0e-3, 0.0, 2.5e-3, 7.0e-3],
                                    "solver": ["pseudo_dynamic", "pseudo_transient",
                                               "newton_hybr", "newton_lm"]}}],
-    "orbit_transfer": [{"n_phases": 4, "n_elements": 1, "nonlinear_check": False}],
+    "orbit_transfer": [{"n_phases": 4, "n_elements": 1, "nonlinear_check": False},
+                       # eq. 4 with its DOP853 replays (two at once in the threads backend)
+                       {"model": "nonlinear", "n_phases": 4, "n_elements": 1,
+                        "grid": {"incl1_deg": [20.0, 30.0]}}],
     "robot_design": [{"mode": "evaluate"},
                      {"mode": "scalarized", "max_iter": 25, "restarts": 0}],
 }
