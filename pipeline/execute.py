@@ -236,13 +236,18 @@ def _row(case: Case, res: CaseResult, started: float, wall: float) -> dict[str, 
     return row
 
 
+# a case's series as the writer takes them: (case_id, started_at, series by name); the
+# writer makes the tidy rows of all it holds at once (store.SeriesBlock), not case by case
+SeriesItem = tuple[str, datetime, Mapping[str, Any]]
+
+
 class Finished(NamedTuple):
     """One finished case as the writer takes it."""
 
     row: dict[str, Any]             # the results row: meta, params, provenance, outputs
     units: dict[str, str]           # unit of every column of the row
     tables: dict[str, pa.Table]     # per-case tables by name (Arrow, keyed by case_id)
-    series: pa.Table | None         # tidy time series, or None (not stored / none)
+    series: SeriesItem | None       # the series to store, or None (not stored / none)
 
 
 def _tables(case: Case, res: CaseResult, started: float) -> dict[str, pa.Table]:
@@ -269,7 +274,7 @@ def _finish(case: Case, res: CaseResult, started: float, wall: float,
     _record(case, res, opts)
     row = _row(case, res, started, wall)
     keep = row["status"] == res.status  # a broken output contract stores no outputs
-    series = store.series_part(case.case_id, row["started_at"], res.series) \
+    series = (case.case_id, row["started_at"], res.series) \
         if opts.store_series and res.series and keep else None
     return Finished(row, store.column_units(registry.get(case.task).params, res.units),
                     _tables(case, res, started) if keep else {}, series)
@@ -588,8 +593,9 @@ class _Buffers:
         # per dataset: row dicts and columnar batches (Arrow tables), in arrival order
         self.rows: dict[tuple[str, str], list[dict | pa.Table]] = {}
         self.tables: dict[tuple[str, str, str], list[pa.Table]] = {}
-        # per dataset: tidy tables (case by case) and batches' series blocks still to write
-        self.series: dict[tuple[str, str], list[pa.Table | _BlockLeft]] = {}
+        # per dataset: cases' series (made tidy rows when written) and batches' series
+        # blocks still to write
+        self.series: dict[tuple[str, str], list[SeriesItem | _BlockLeft]] = {}
 
     def __bool__(self) -> bool:
         return bool(self.rows or self.tables or self.series)
@@ -680,7 +686,7 @@ class _Writer:
         self.units.setdefault(task, {}).update(units)
         for name, t in tables.items():
             self.buf.tables.setdefault((task, name, ver), []).append(t)
-        if series is not None and series.num_rows:
+        if series is not None and any(len(s.x) for s in series[2].values()):
             self.buf.series.setdefault((task, ver), []).append(series)
         self.summary.keep(row)
         self.summary.counts[row["status"]] = self.summary.counts.get(row["status"], 0) + 1
@@ -797,18 +803,17 @@ class _Writer:
                 del buf.rows[(task, ver)]
         return done._replace(rows=rows_written)
 
-    def _write_series(self, task: str, ver: str, parts: list[pa.Table | _BlockLeft],
+    def _write_series(self, task: str, ver: str, parts: list[SeriesItem | _BlockLeft],
                       done: _Written) -> bool:
-        """Write a dataset's buffered series: the case-by-case tables as one part, each
-        batch's block as parts of at most SERIES_ROWS rows made one at a time (memory stays
-        bounded). What could not be written stays in ``parts``; False then."""
+        """Write a dataset's buffered series: the cases run one by one as one block (their
+        tidy rows made column-wise for all of them at once), then each batch's block, as
+        parts of at most SERIES_ROWS rows made one at a time (memory stays bounded). What
+        could not be written stays in ``parts``; False then."""
         root = self.opts.results_root
-        tables = [p for p in parts if isinstance(p, pa.Table)]
-        if tables:
-            if not _write(f"series of {task}", lambda: store.write_tables(
-                    tables, task, ver, "series", provenance(), root), done):
-                return False
-            parts[:] = [p for p in parts if not isinstance(p, pa.Table)]
+        items = [p for p in parts if not isinstance(p, _BlockLeft)]
+        if items:
+            parts[:] = [_BlockLeft(store.SeriesBlock(items)),
+                        *(p for p in parts if isinstance(p, _BlockLeft))]
         while parts:
             left = parts[0]
             assert isinstance(left, _BlockLeft)

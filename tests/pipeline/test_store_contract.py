@@ -368,3 +368,24 @@ def json_meta(schema):
     import json
 
     return json.loads(schema.metadata[b"mechsweep"])
+
+
+def test_cases_run_one_by_one_store_the_rows_series_part_makes(tmp_path):
+    """The writer makes the tidy series rows of the cases it holds at once (a SeriesBlock);
+    stored, they are the rows series_part makes of each case, in the same order (a
+    flush's cases in one part), with the same schema and metadata."""
+    from pipeline.store import series_part
+
+    cases = expand(Study("s", "demo", grid={"x": [0.5, -1.0, 2.0], "n": [3, 7]}))
+    execute(cases, _opts(tmp_path, flush_every=100))
+    parts = sorted((tmp_path / "series").rglob("part-*.parquet"))
+    stored = pa.concat_tables([pq.read_table(p) for p in parts])
+    rows = pa.concat_tables([pq.read_table(p, columns=["case_id", "started_at"])
+                             for p in (tmp_path / "results").rglob("part-*.parquet")])
+    starts = dict(zip(*rows.to_pydict().values(), strict=True))
+    by_case = {c.case_id: demo_task.run(c.params).series for c in cases}
+    order = list(dict.fromkeys(stored.column("case_id").to_pylist()))
+    assert sorted(order) == sorted(by_case)
+    ref = pa.concat_tables([series_part(cid, starts[cid], by_case[cid]) for cid in order])
+    assert stored.select(ref.column_names).cast(ref.schema).equals(ref)
+    assert stored.schema.field("value").metadata == ref.schema.field("value").metadata
