@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 from numba import njit
-from scipy.integrate import ode
+from scipy.integrate import ode, solve_ivp
 
 # block kinds of the eq. 4 replay state (8 states each: r, v, theta, m)
 NONLINEAR, LINEARISED = 0, 1
@@ -160,6 +160,20 @@ def _fly(rhs: object, y0: np.ndarray, t_bounds: np.ndarray, bounds: np.ndarray,
             raise ReplayError(f"DOP853 replay stopped in element {k} of {len(bounds) - 1} "
                               f"at t = {r.t:.9g} s (return code {code}: "
                               f"{_DOP853_CODES.get(code, 'unknown')})")
+    return y
+
+
+def fly_solve_ivp(rhs: object, y0: np.ndarray, t_bounds: np.ndarray, bounds: np.ndarray,
+                  widths: np.ndarray, U: np.ndarray, head: tuple, tail: tuple, rtol: float,
+                  atol: float | np.ndarray) -> np.ndarray:
+    """:func:`_fly` with solve_ivp's DOP853 (its step loop in Python; ``atol`` may be per
+    component), as the replays ran until 2026-12-15: the reference the compiled step loop
+    is tested (tests/tasks/orbit/test_replay.py) and benchmarked (bench_orbit.py) against."""
+    y = np.asarray(y0, dtype=float)
+    for k in range(len(bounds) - 1):
+        args = (*head, np.ascontiguousarray(U[k]), float(bounds[k]), float(widths[k]), *tail)
+        y = solve_ivp(rhs, (t_bounds[k], t_bounds[k + 1]), y, method="DOP853", rtol=rtol,
+                      atol=atol, args=args).y[:, -1]
     return y
 
 

@@ -417,21 +417,6 @@ def _replay_numpy(p: OrbitParams, S: Any, grid: Any, U: Any) -> Any:
     return [np.r_[y[:6], y[7]], np.r_[y[8:14], y[15]]]
 
 
-def _solve_ivp_fly(rhs: Any, y0: Any, t_bounds: Any, bounds: Any, widths: Any, U: Any,
-                   head: tuple, tail: tuple, rtol: float, atol: float) -> Any:
-    """replay._fly with solve_ivp's DOP853 (its step loop in Python), as it was until
-    2026-12-15: the baseline of the compiled step loop (Hairer's code, scipy.integrate.ode)."""
-    import numpy as np
-    from scipy.integrate import solve_ivp
-
-    y = np.asarray(y0, dtype=float)
-    for k in range(len(bounds) - 1):
-        args = (*head, np.ascontiguousarray(U[k]), float(bounds[k]), float(widths[k]), *tail)
-        y = solve_ivp(rhs, (t_bounds[k], t_bounds[k + 1]), y, method="DOP853", rtol=rtol,
-                      atol=atol, args=args).y[:, -1]
-    return y
-
-
 def replay_cost(reps: int) -> None:
     """The replay check (DOP853 on eq. 4 and its linearisation, compiled right-hand sides,
     Hairer's DOP853 through scipy.integrate.ode) over the same replay with solve_ivp's
@@ -446,7 +431,7 @@ def replay_cost(reps: int) -> None:
     from tasks.orbit.task import _replay, _solve
 
     def solve_ivp_replay(*args: Any) -> Any:
-        fly, replay._fly = replay._fly, _solve_ivp_fly
+        fly, replay._fly = replay._fly, replay.fly_solve_ivp
         try:
             return _replay(*args)
         finally:

@@ -187,18 +187,6 @@ def test_lagrange_values_have_the_bits_of_the_einsum_they_replace(p: int) -> Non
     np.testing.assert_array_equal(lagrange_values(Lb, U), np.einsum("sj,kjc->ksc", Lb, U))
 
 
-def _solve_ivp_fly(rhs: object, y0: np.ndarray, t_bounds: np.ndarray, bounds: np.ndarray,
-                   widths: np.ndarray, U: np.ndarray, head: tuple, tail: tuple, rtol: float,
-                   atol: float | np.ndarray) -> np.ndarray:
-    """replay._fly with solve_ivp's DOP853 (the Python step loop it replaced)."""
-    y = np.asarray(y0, dtype=float)
-    for k in range(len(bounds) - 1):
-        args = (*head, np.ascontiguousarray(U[k]), float(bounds[k]), float(widths[k]), *tail)
-        y = solve_ivp(rhs, (t_bounds[k], t_bounds[k + 1]), y, method="DOP853", rtol=rtol,
-                      atol=atol, args=args).y[:, -1]
-    return y
-
-
 @pytest.mark.parametrize("j2", [False, True])
 def test_replay_is_as_accurate_as_solve_ivps_dop853(j2: bool, monkeypatch) -> None:
     """The paper's 0 -> 30 deg optimum on eq. 4 (and on J2) flown by replay's DOP853
@@ -219,9 +207,9 @@ def test_replay_is_as_accurate_as_solve_ivps_dop853(j2: bool, monkeypatch) -> No
             if rhs is replay.j2_rhs:  # undo the scaling: solve_ivp takes atol per component
                 scale = tail[-1]
                 tail = (*tail[:-1], np.ones(13))
-                return _solve_ivp_fly(rhs, y0 * scale, tb, b, w, U, head, tail,
+                return replay.fly_solve_ivp(rhs, y0 * scale, tb, b, w, U, head, tail,
                                       rtol * tighter, atol * scale * tighter) / scale
-            return _solve_ivp_fly(rhs, y0, tb, b, w, U, head, tail, rtol * tighter,
+            return replay.fly_solve_ivp(rhs, y0, tb, b, w, U, head, tail, rtol * tighter,
                                   atol * tighter)
         return fly
 
