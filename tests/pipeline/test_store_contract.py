@@ -372,8 +372,8 @@ def json_meta(schema):
 
 def test_cases_run_one_by_one_store_the_rows_series_part_makes(tmp_path):
     """The writer makes the tidy series rows of the cases it holds at once (a SeriesBlock);
-    stored, they are the rows series_part makes of each case, in the same order (a
-    flush's cases in one part), with the same schema and metadata."""
+    stored, each case's rows are those series_part makes of it, in the same order, with
+    the same schema and metadata."""
     from pipeline.store import series_part
 
     cases = expand(Study("s", "demo", grid={"x": [0.5, -1.0, 2.0], "n": [3, 7]}))

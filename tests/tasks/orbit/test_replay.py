@@ -208,9 +208,9 @@ def test_replay_is_as_accurate_as_solve_ivps_dop853(j2: bool, monkeypatch) -> No
                 scale = tail[-1]
                 tail = (*tail[:-1], np.ones(13))
                 return replay.fly_solve_ivp(rhs, y0 * scale, tb, b, w, U, head, tail,
-                                      rtol * tighter, atol * scale * tighter) / scale
+                                            rtol * tighter, atol * scale * tighter) / scale
             return replay.fly_solve_ivp(rhs, y0, tb, b, w, U, head, tail, rtol * tighter,
-                                  atol * tighter)
+                                        atol * tighter)
         return fly
 
     flown = {}
