@@ -786,7 +786,7 @@ class _Writer:
                 failed_tasks.add(task)
         for (task, name, ver), parts in list(buf.tables.items()):
             if _write(f"table {name} of {task}", lambda p=parts, t=task, n=name, v=ver:
-                      store.write_tables(p, t, v, "tables", provenance(), root, n), done):
+                      store.write_tables(p, t, v, n, provenance(), root), done):
                 del buf.tables[(task, name, ver)]
             else:
                 failed_tasks.add(task)

@@ -290,7 +290,9 @@ def _components(s: Series) -> tuple[Sequence[str], np.ndarray]:
 
 
 def series_part(case_id: str, started_at: Any, series: Mapping[str, Series]) -> pa.Table:
-    """A case's series as tidy rows (one per sample and component), built column-wise."""
+    """A case's series as tidy rows (one per sample and component), built column-wise: the
+    row layout the stored series have. The writer makes them for many cases at once
+    (:class:`SeriesBlock`), which is tested against this."""
     cols: dict[str, list[pa.Array]] = {f[0]: [] for f in SERIES_FIELDS}
     for name, s in series.items():
         n = len(s.x)
@@ -645,21 +647,19 @@ def write_rows(task: str, version: str, table: pa.Table, provenance: Mapping[str
     return write_table(_with_metadata(table, provenance), dataset_dir(task, version, root))
 
 
-def write_tables(parts: Sequence[pa.Table], task: str, version: str, kind: str,
-                 provenance: Mapping[str, Any], root: str | Path = DEFAULT_ROOT,
-                 table: str | None = None) -> Path:
-    """Write buffered Arrow parts (one case's series or per-case table each) of one dataset
-    (``kind`` tables, with ``table``, or series) as one new part file."""
+def write_tables(parts: Sequence[pa.Table], task: str, version: str, table: str,
+                 provenance: Mapping[str, Any], root: str | Path = DEFAULT_ROOT) -> Path:
+    """Write buffered per-case tables (one case's rows of the task's table ``table`` each)
+    as one new part file of that table's dataset."""
     whole = pa.concat_tables(list(parts), promote_options="default")
     return write_table(_with_metadata(whole, provenance),
-                       dataset_dir(task, version, root, kind, table),
-                       **(SERIES_WRITE if kind == "series" else {}))
+                       dataset_dir(task, version, root, "tables", table))
 
 
 def write_series(block: SeriesBlock, lo: int, hi: int, task: str, version: str,
                  provenance: Mapping[str, Any], root: str | Path = DEFAULT_ROOT) -> Path:
-    """Write the tidy series of cases [lo, hi) of a block as one new series part (the same
-    schema, metadata and strings as :func:`write_tables` gives them). Its buffers come
+    """Write the tidy series of cases [lo, hi) of a block as one new series part (the
+    schema, metadata and plain strings of :func:`series_part`'s rows). Its buffers come
     from the C allocator, not Arrow's default (mimalloc keeps a heap per thread: what a
     writer thread frees there would stay in the process's memory)."""
     stored = _with_metadata(_series_schema().empty_table(), provenance).schema
